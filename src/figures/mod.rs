@@ -1,0 +1,1 @@
+//! SVG figures from plain series (knows nothing of vehicles).

@@ -1,0 +1,10 @@
+//! Objectives: decision variables and splines, the paper's criteria, ISO 2631 metrics,
+//! penalties, and the [`Objective`] trait every optimiser sees (paper §3–4, DESIGN §7–9).
+
+pub mod criteria;
+pub mod iso2631;
+pub mod penalty;
+pub mod problem;
+pub mod variables;
+
+pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};

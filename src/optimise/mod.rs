@@ -1,0 +1,1 @@
+//! Optimisers behind one trait, stepped by one executor loop (DESIGN §9).

@@ -1,0 +1,7 @@
+//! Simulation: multibody dynamics (trace and recursive formulations), road and contact,
+//! Fiala tyres, drive and steering, equilibrium, RK4 and signals (DESIGN §1, §3–6).
+
+pub mod contact;
+pub mod road;
+pub mod seat;
+pub mod tyre;

@@ -1,0 +1,1 @@
+//! Studies: the paper's analysis and the optimiser comparison (DESIGN §10).
