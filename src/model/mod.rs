@@ -1,4 +1,15 @@
 //! The vehicle as data: a kinematic tree of rigid bodies in joint coordinates, read from TOML
-//! and validated (DESIGN §1–2).
+//! and validated (DESIGN §1–2), and its URDF export.
 
+pub mod build;
+pub mod elements;
+pub mod inertia;
+pub mod joint;
+pub mod spec;
+pub mod tree;
 pub mod tyre;
+
+pub use build::{DEFAULT_VEHICLE_NAME, DEFAULT_VEHICLE_TOML};
+pub use inertia::BodyInertia;
+pub use joint::JointKind;
+pub use tree::{Body, BodyFrame, Link, Model};

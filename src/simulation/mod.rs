@@ -2,6 +2,12 @@
 //! Fiala tyres, drive and steering, equilibrium, RK4 and signals (DESIGN §1, §3–6).
 
 pub mod contact;
+pub mod recursive;
 pub mod road;
 pub mod seat;
+pub mod spatial;
+pub mod trace;
 pub mod tyre;
+pub mod workspace;
+
+pub use workspace::Workspace;

@@ -1,0 +1,206 @@
+//! The recursive O(n) dynamics (DESIGN §1, the fast path): forward kinematics, the
+//! composite-rigid-body algorithm for A(q) and recursive Newton–Euler for the velocity and
+//! gravity terms, all in world-frame spatial algebra; generalized forces Q = Jᵀ F and the
+//! absolute acceleration of a body point. Functions take `(model, workspace, q, q̇, …)`.
+
+use nalgebra::Vector3;
+
+use super::spatial::{Force, Motion, SpatialInertia};
+use super::workspace::Workspace;
+use crate::model::Model;
+
+/// Link poses, joint subspaces, velocities and world inertias from (q, q̇).
+pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f64]) {
+    assert_eq!(q.len(), model.dof(), "q has the wrong length");
+    assert_eq!(qd.len(), model.dof(), "q̇ has the wrong length");
+    for (i, link) in model.links.iter().enumerate() {
+        let (pr, pp, pv) = match link.parent {
+            Some(p) => (ws.rotation[p], ws.position[p], ws.velocity[p]),
+            None => (
+                nalgebra::Matrix3::identity(),
+                Vector3::zeros(),
+                Motion::zero(),
+            ),
+        };
+        let r_place = pr * link.rotation;
+        let origin = pp + pr * link.offset;
+        let axis = r_place * link.kind.axis();
+        let qi = q[link.coordinate];
+        let (rot, pos, s) = if link.kind.is_revolute() {
+            let s = Motion {
+                w: axis,
+                v: origin.cross(&axis),
+            };
+            (r_place * link.kind.rotation(qi), origin, s)
+        } else {
+            let s = Motion {
+                w: Vector3::zeros(),
+                v: axis,
+            };
+            (r_place, origin + axis * qi, s)
+        };
+        ws.rotation[i] = rot;
+        ws.position[i] = pos;
+        ws.subspace[i] = s;
+        ws.velocity[i] = pv.add_scaled(&s, qd[link.coordinate]);
+        ws.inertia[i] = match &link.inertia {
+            Some(b) => SpatialInertia::from_body(b, &rot, &pos),
+            None => SpatialInertia::default(),
+        };
+    }
+}
+
+/// Mass matrix A(q) by the composite-rigid-body algorithm; needs [`forward_kinematics`].
+pub fn mass_matrix(model: &Model, ws: &mut Workspace) {
+    let nl = model.links.len();
+    ws.composite.copy_from_slice(&ws.inertia);
+    for i in (0..nl).rev() {
+        if let Some(p) = model.links[i].parent {
+            let c = ws.composite[i];
+            ws.composite[p] = ws.composite[p].add(&c);
+        }
+    }
+    for i in 0..nl {
+        let f = ws.composite[i].apply(&ws.subspace[i]);
+        let ci = model.links[i].coordinate;
+        ws.mass_matrix[(ci, ci)] = ws.subspace[i].dot(&f);
+        let mut j = model.links[i].parent;
+        while let Some(k) = j {
+            let ck = model.links[k].coordinate;
+            let v = ws.subspace[k].dot(&f);
+            ws.mass_matrix[(ci, ck)] = v;
+            ws.mass_matrix[(ck, ci)] = v;
+            j = model.links[k].parent;
+        }
+    }
+}
+
+/// Inverse dynamics τ = A q̈ + bias by recursive Newton–Euler; with `qdd = None` it gives the
+/// bias (velocity + gravity terms) into `ws.bias`. Needs [`forward_kinematics`]. With
+/// `gravity = false` the gravity terms are left out.
+pub fn inverse_dynamics(
+    model: &Model,
+    ws: &mut Workspace,
+    qd: &[f64],
+    qdd: Option<&[f64]>,
+    gravity: bool,
+) {
+    let base = Motion {
+        w: Vector3::zeros(),
+        v: if gravity {
+            Vector3::new(0.0, 0.0, model.gravity)
+        } else {
+            Vector3::zeros()
+        },
+    };
+    for (i, link) in model.links.iter().enumerate() {
+        let c = link.coordinate;
+        let parent_acc = link.parent.map_or(base, |p| ws.acceleration[p]);
+        let sqd = Motion {
+            w: ws.subspace[i].w * qd[c],
+            v: ws.subspace[i].v * qd[c],
+        };
+        let mut a = parent_acc.add_scaled(&ws.velocity[i].cross_motion(&sqd), 1.0);
+        if let Some(qdd) = qdd {
+            a = a.add_scaled(&ws.subspace[i], qdd[c]);
+        }
+        ws.acceleration[i] = a;
+        let inertia = ws.inertia[i];
+        let mut f = inertia.apply(&a);
+        f += ws.velocity[i].cross_force(&inertia.apply(&ws.velocity[i]));
+        ws.force[i] = f;
+    }
+    for i in (0..model.links.len()).rev() {
+        let c = model.links[i].coordinate;
+        ws.bias[c] = ws.subspace[i].dot(&ws.force[i]);
+        if let Some(p) = model.links[i].parent {
+            let f = ws.force[i];
+            ws.force[p] += f;
+        }
+    }
+}
+
+/// A + bias at (q, q̇): kinematics, CRBA and RNEA in one call.
+pub fn dynamics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f64]) {
+    forward_kinematics(model, ws, q, qd);
+    mass_matrix(model, ws);
+    inverse_dynamics(model, ws, qd, None, true);
+}
+
+/// World position of a point given in a link's frame (`link = None`: world point).
+pub fn point_position(ws: &Workspace, link: Option<usize>, point: &Vector3<f64>) -> Vector3<f64> {
+    match link {
+        Some(l) => ws.rotation[l] * point + ws.position[l],
+        None => *point,
+    }
+}
+
+/// World velocity of a point given in a link's frame.
+pub fn point_velocity(ws: &Workspace, link: Option<usize>, point: &Vector3<f64>) -> Vector3<f64> {
+    match link {
+        Some(l) => ws.velocity[l].point_velocity(&point_position(ws, Some(l), point)),
+        None => Vector3::zeros(),
+    }
+}
+
+/// Adds to `q_gen` the generalized forces Q = Jᵀ F of a force `force` at the world point
+/// `at` and a free moment `moment` acting on `link`.
+pub fn add_point_force(
+    model: &Model,
+    ws: &Workspace,
+    link: usize,
+    at: &Vector3<f64>,
+    force: &Vector3<f64>,
+    moment: &Vector3<f64>,
+    q_gen: &mut [f64],
+) {
+    let f = Force::at_point(force, at, moment);
+    let mut j = Some(link);
+    while let Some(k) = j {
+        q_gen[model.links[k].coordinate] += ws.subspace[k].dot(&f);
+        j = model.links[k].parent;
+    }
+}
+
+/// Absolute (inertial) acceleration of a point fixed in `link`, from (q, q̇, q̈). Recomputes
+/// kinematics and the link accelerations without gravity.
+pub fn point_acceleration(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    link: usize,
+    point: &Vector3<f64>,
+) -> Vector3<f64> {
+    forward_kinematics(model, ws, q, qd);
+    link_accelerations(model, ws, qd, qdd);
+    classical_point_acceleration(ws, link, point)
+}
+
+/// Spatial accelerations of all links from q̇, q̈ (no gravity); needs [`forward_kinematics`].
+pub fn link_accelerations(model: &Model, ws: &mut Workspace, qd: &[f64], qdd: &[f64]) {
+    for (i, link) in model.links.iter().enumerate() {
+        let c = link.coordinate;
+        let parent_acc = link.parent.map_or(Motion::zero(), |p| ws.acceleration[p]);
+        let sqd = Motion {
+            w: ws.subspace[i].w * qd[c],
+            v: ws.subspace[i].v * qd[c],
+        };
+        ws.acceleration[i] = parent_acc
+            .add_scaled(&ws.velocity[i].cross_motion(&sqd), 1.0)
+            .add_scaled(&ws.subspace[i], qdd[c]);
+    }
+}
+
+/// Classical acceleration of a point of `link` from the stored spatial velocity and acceleration.
+pub fn classical_point_acceleration(
+    ws: &Workspace,
+    link: usize,
+    point: &Vector3<f64>,
+) -> Vector3<f64> {
+    let p = point_position(ws, Some(link), point);
+    let v = &ws.velocity[link];
+    let a = &ws.acceleration[link];
+    a.point_velocity(&p) + v.w.cross(&v.point_velocity(&p))
+}
