@@ -337,10 +337,18 @@ impl Builder<'_> {
         }
     }
 
+    /// A body index, or None for "ground".
+    fn body_or_ground(&self, owner: &str, field: &str, name: &str) -> Result<Option<usize>, ModelError> {
+        if name == "ground" {
+            return Ok(None);
+        }
+        self.body(owner, field, name).map(Some)
+    }
+
     fn point(
         &self,
         model: &Model,
-        body: usize,
+        body: Option<usize>,
         p: [f64; 3],
         owner: &str,
         field: &str,
@@ -348,6 +356,9 @@ impl Builder<'_> {
         if let Some(v) = p.iter().find(|v| !v.is_finite()) {
             return Err(self.err(owner, field, format!("{v} is not a finite number")));
         }
+        let Some(body) = body else {
+            return Ok(PointRef { link: None, point: Vector3::from(p) });
+        };
         let f = &model.bodies[body].frame;
         Ok(PointRef {
             link: f.link,
@@ -358,10 +369,8 @@ impl Builder<'_> {
     fn resolve_elements(&self, model: &mut Model) -> Result<(), ModelError> {
         let spec = self.spec;
         for e in &spec.spring_dampers {
-            let (a, b) = (
-                self.body(&e.name, "body_a", &e.body_a)?,
-                self.body(&e.name, "body_b", &e.body_b)?,
-            );
+            let a = self.body_or_ground(&e.name, "body_a", &e.body_a)?;
+            let b = self.body_or_ground(&e.name, "body_b", &e.body_b)?;
             let axis_local = match e.direction.as_str() {
                 "x" => Vector3::x(),
                 "y" => Vector3::y(),
@@ -378,7 +387,7 @@ impl Builder<'_> {
                 name: e.name.clone(),
                 a: self.point(model, a, e.point_a, &e.name, "point_a")?,
                 b: self.point(model, b, e.point_b, &e.name, "point_b")?,
-                axis: model.bodies[b].frame.rotation * axis_local,
+                axis: b.map_or(Matrix3::identity(), |b| model.bodies[b].frame.rotation) * axis_local,
                 stiffness: self.finite_nonneg(&e.name, "stiffness", e.stiffness)?,
                 damping: self.finite_nonneg(&e.name, "damping", e.damping)?,
             };

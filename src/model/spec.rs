@@ -88,11 +88,11 @@ pub struct JointSpec {
 pub struct SpringDamperSpec {
     /// Element name.
     pub name: String,
-    /// Body carrying point A.
+    /// Body carrying point A ("ground" for a fixed point).("ground" for a fixed point).
     pub body_a: String,
     /// Point A in body A's frame, m.
     pub point_a: [f64; 3],
-    /// Body carrying point B and the direction.
+    /// Body carrying point B and the direction ("ground": world axes).("ground": world axes).
     pub body_b: String,
     /// Point B in body B's frame, m.
     pub point_b: [f64; 3],
