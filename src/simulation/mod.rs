@@ -2,12 +2,18 @@
 //! Fiala tyres, drive and steering, equilibrium, RK4 and signals (DESIGN §1, §3–6).
 
 pub mod contact;
+pub mod equilibrium;
+pub mod forces;
+pub mod integrator;
+pub mod linalg;
 pub mod recursive;
 pub mod road;
 pub mod seat;
+pub mod signals;
 pub mod spatial;
 pub mod trace;
 pub mod tyre;
+pub mod vehicle;
 pub mod workspace;
 
 pub use workspace::Workspace;

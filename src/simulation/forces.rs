@@ -1,0 +1,114 @@
+//! External generalized forces Q (DESIGN §2–5): body-point and coordinate spring–dampers, the
+//! seat spring with level-control preload, Fiala tyres at their road contacts, and the drive
+//! torque through an open symmetric differential. Allocation-free.
+
+use nalgebra::Vector3;
+
+use super::contact::contact_point;
+use super::recursive::{add_point_force, point_position, point_velocity};
+use super::road::RoadSurface;
+use super::seat::SeatSchedule;
+use super::tyre::{fiala, tyre_axes, TyreForces, TyreKinematics};
+use super::workspace::Workspace;
+use crate::error::SimulationError;
+use crate::model::Model;
+
+/// What one tyre did at the last evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TyreOutput {
+    /// Forces and slips in the tyre axes.
+    pub forces: TyreForces,
+    /// Contact point (world), m; zero without contact.
+    pub contact: Vector3<f64>,
+    /// Penetration, m.
+    pub penetration: f64,
+}
+
+/// Adds the spring–damper forces of the model to `q_gen`.
+pub fn add_spring_dampers(model: &Model, ws: &Workspace, q: &[f64], qd: &[f64], q_gen: &mut [f64]) {
+    for e in &model.spring_dampers {
+        let pa = point_position(ws, e.a.link, &e.a.point);
+        let pb = point_position(ws, e.b.link, &e.b.point);
+        let va = point_velocity(ws, e.a.link, &e.a.point);
+        let vb = point_velocity(ws, e.b.link, &e.b.point);
+        let axis = match e.b.link {
+            Some(l) => ws.rotation[l] * e.axis,
+            None => e.axis,
+        };
+        let stretch = (pa - pb).dot(&axis);
+        let rate = (va - vb).dot(&axis);
+        let force = axis * (-(e.stiffness * stretch + e.damping * rate));
+        let zero = Vector3::zeros();
+        if let Some(l) = e.a.link {
+            add_point_force(model, ws, l, &pa, &force, &zero, q_gen);
+        }
+        if let Some(l) = e.b.link {
+            add_point_force(model, ws, l, &pb, &(-force), &zero, q_gen);
+        }
+    }
+    for s in &model.coordinate_springs {
+        let c = s.coordinate;
+        q_gen[c] -= s.stiffness * q[c] + s.damping * qd[c];
+    }
+}
+
+/// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it.
+pub fn add_seat_force(model: &Model, seat: &SeatSchedule, preload: f64, t: f64, q: &[f64], qd: &[f64], q_gen: &mut [f64]) -> f64 {
+    let Some(s) = &model.seat else { return 0.0 };
+    let c = s.coordinate;
+    let f = -seat.stiffness(t) * q[c] - seat.damping(t) * qd[c] + preload;
+    q_gen[c] += f;
+    f
+}
+
+/// Adds the tyre forces; fills `out` (one entry per tyre). Errors on a penetration beyond R0/2.
+pub fn add_tyre_forces<R: RoadSurface + ?Sized>(model: &Model, ws: &Workspace, road: &R, t: f64, q_gen: &mut [f64], out: &mut [TyreOutput]) -> Result<(), SimulationError> {
+    for (tyre, o) in model.tyres.iter().zip(out.iter_mut()) {
+        *o = TyreOutput::default();
+        let l = tyre.link;
+        let centre = ws.rotation[l] * tyre.centre + ws.position[l];
+        let axis = ws.rotation[l] * tyre.spin_axis;
+        let Some(contact) = contact_point(road, &centre, &axis, tyre.params.r0) else { continue };
+        if contact.penetration > 0.5 * tyre.params.r0 {
+            return Err(SimulationError::Diverged {
+                time: t,
+                body: model.bodies[tyre.wheel_body].name.clone(),
+                message: format!("tyre '{}' penetrates the road by {:.3} m (> R0/2)", tyre.name, contact.penetration),
+            });
+        }
+        let Some((e_x, e_y)) = tyre_axes(&axis, &contact.normal) else { continue };
+        let v = ws.velocity[l].point_velocity(&centre);
+        let kin = TyreKinematics {
+            penetration: contact.penetration,
+            penetration_rate: -v.dot(&contact.normal),
+            vx: v.dot(&e_x),
+            vy: v.dot(&e_y),
+            omega: ws.velocity[l].w.dot(&axis),
+        };
+        let f = fiala(&tyre.params, &kin);
+        let force = e_x * f.fx + e_y * f.fy + contact.normal * f.fz;
+        let moment = axis * f.my + contact.normal * f.mz;
+        add_point_force(model, ws, l, &contact.point, &force, &moment, q_gen);
+        *o = TyreOutput { forces: f, contact: contact.point, penetration: contact.penetration };
+    }
+    Ok(())
+}
+
+/// Drive torque of the PID speed controller: Kp·e + integral state, limited; Kd is not
+/// supported (it would make the torque depend on the acceleration being solved for).
+pub fn drive_torque(model: &Model, qd: &[f64], integral: f64) -> f64 {
+    let Some(d) = &model.drive else { return 0.0 };
+    let error = d.speed - qd[d.speed_coordinate];
+    (d.kp * error + integral).clamp(-d.torque_limit, d.torque_limit)
+}
+
+/// Adds the drive torque split equally over the driven wheels (open symmetric differential).
+/// The axle's reaction is internal to the wheel's joint: a generalized force on the wheel's
+/// spin coordinate alone (DESIGN §5).
+pub fn add_drive_torque(model: &Model, torque: f64, q_gen: &mut [f64]) {
+    let Some(d) = &model.drive else { return };
+    let share = torque / d.wheel_coordinates.len() as f64;
+    for &c in &d.wheel_coordinates {
+        q_gen[c] += share;
+    }
+}

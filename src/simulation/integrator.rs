@@ -1,0 +1,102 @@
+//! Classical fixed-step RK4 (paper §4) over the vehicle's equations, recording signals at every
+//! step and storing states at chosen steps so that a run can restart from them bit for bit.
+//! The step loop allocates nothing (buffers and signal storage are reserved up front).
+
+use super::road::RoadSurface;
+use super::signals::{SignalLayout, Signals};
+use super::vehicle::VehicleDynamics;
+use crate::error::SimulationError;
+
+/// Time grid of a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeGrid {
+    /// Step h, s.
+    pub step: f64,
+    /// Number of steps N (t_N = N h is the end).
+    pub steps: usize,
+}
+
+impl TimeGrid {
+    /// The grid for `duration` at `step` (N = round(duration / step)); errors on a bad step.
+    pub fn new(step: f64, duration: f64) -> Result<Self, SimulationError> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(SimulationError::Input(format!("step = {step}: must be a finite value > 0")));
+        }
+        if !(duration.is_finite() && duration >= step) {
+            return Err(SimulationError::Input(format!("duration = {duration}: must be finite and at least one step ({step} s)")));
+        }
+        Ok(Self { step, steps: (duration / step).round() as usize })
+    }
+
+    /// Time of step k.
+    pub fn time(&self, k: usize) -> f64 {
+        k as f64 * self.step
+    }
+
+    /// The last step index whose time is ≤ t.
+    pub fn step_at_or_before(&self, t: f64) -> usize {
+        (((t / self.step) + 1e-9).floor() as usize).min(self.steps)
+    }
+}
+
+/// RK4 buffers.
+pub struct Rk4 {
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    k3: Vec<f64>,
+    k4: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Rk4 {
+    /// Buffers for a state of length `len`.
+    pub fn new(len: usize) -> Self {
+        Self { k1: vec![0.0; len], k2: vec![0.0; len], k3: vec![0.0; len], k4: vec![0.0; len], tmp: vec![0.0; len] }
+    }
+
+    /// Integrates from step `start` (state `y`, overwritten) to the grid's end, recording a
+    /// signal row at every step from `start` to N inclusive; `store(k, y)` is called with the
+    /// state at every step k ≥ start before it is advanced (and at N).
+    pub fn run<R: RoadSurface + ?Sized>(
+        &mut self,
+        d: &mut VehicleDynamics<'_, R>,
+        grid: &TimeGrid,
+        start: usize,
+        y: &mut [f64],
+        layout: &SignalLayout,
+        signals: &mut Signals,
+        mut store: impl FnMut(usize, &[f64]),
+    ) -> Result<(), SimulationError> {
+        signals.data.reserve((grid.steps + 1 - start) * signals.names.len());
+        let h = grid.step;
+        for k in start..grid.steps {
+            let t = grid.time(k);
+            store(k, y);
+            d.rhs(t, y, &mut self.k1)?;
+            layout.record(signals, t, y, d);
+            stage(&mut self.tmp, y, &self.k1, 0.5 * h);
+            d.rhs(t + 0.5 * h, &self.tmp, &mut self.k2)?;
+            stage(&mut self.tmp, y, &self.k2, 0.5 * h);
+            d.rhs(t + 0.5 * h, &self.tmp, &mut self.k3)?;
+            stage(&mut self.tmp, y, &self.k3, h);
+            d.rhs(t + h, &self.tmp, &mut self.k4)?;
+            for i in 0..y.len() {
+                y[i] += h / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+            }
+            if y.iter().any(|v| !v.is_finite()) {
+                return Err(d.diverged(t + h, y, "non-finite state"));
+            }
+        }
+        let t_end = grid.time(grid.steps);
+        store(grid.steps, y);
+        d.rhs(t_end, y, &mut self.k1)?;
+        layout.record(signals, t_end, y, d);
+        Ok(())
+    }
+}
+
+fn stage(out: &mut [f64], y: &[f64], k: &[f64], h: f64) {
+    for i in 0..y.len() {
+        out[i] = y[i] + h * k[i];
+    }
+}

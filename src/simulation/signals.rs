@@ -1,0 +1,128 @@
+//! Signals recorded at every integration step (issue 3, item 7): time, seat acceleration,
+//! seat, cabin and frame motion, speed, tyre forces and contacts, drive torque, steering
+//! reactions. Stored flat in one preallocated buffer; written as CSV with units in the names.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::vehicle::{Outputs, VehicleDynamics};
+use super::road::RoadSurface;
+use crate::model::{JointKind, Model};
+
+/// Column indices of the fixed (model-independent) signals.
+pub mod col {
+    /// Time, s.
+    pub const TIME: usize = 0;
+    /// Seat acceleration, inertial vertical, m/s².
+    pub const SEAT_ACC: usize = 1;
+    /// Seat acceleration relative to the cabin (seat coordinate), m/s².
+    pub const SEAT_REL_ACC: usize = 2;
+    /// Vertical acceleration of the cabin point under the seat, m/s².
+    pub const CABIN_ACC: usize = 3;
+}
+
+/// Recorded signals: `names.len()` columns, one row per recorded step.
+#[derive(Clone, Debug, Default)]
+pub struct Signals {
+    /// Column names with units.
+    pub names: Vec<String>,
+    /// Row-major values.
+    pub data: Vec<f64>,
+}
+
+/// Indices of the coordinates whose motion is recorded.
+#[derive(Clone, Debug)]
+pub struct SignalLayout {
+    coords: Vec<usize>,
+    speed: Option<usize>,
+}
+
+impl SignalLayout {
+    /// Column names and the coordinates they read, for `model`.
+    pub fn new(model: &Model) -> (Self, Vec<String>) {
+        let mut names: Vec<String> = ["time_s", "seat_acc_mps2", "seat_rel_acc_mps2", "cabin_acc_mps2"].iter().map(|s| s.to_string()).collect();
+        let mut coords = Vec::new();
+        let wanted = |c: usize| {
+            let link = &model.links[model.coordinate_link[c]];
+            let body = &model.bodies[link.body];
+            let is_wheel = model.tyres.iter().any(|t| t.wheel_body == link.body) && link.kind == JointKind::Ry;
+            !is_wheel && !(body.parent.is_none() && matches!(link.kind, JointKind::Tx | JointKind::Ty))
+        };
+        for c in (0..model.dof()).filter(|&c| wanted(c)) {
+            let unit = if model.links[model.coordinate_link[c]].kind.is_revolute() { "rad" } else { "m" };
+            names.push(format!("q_{}_{unit}", model.coordinates[c]));
+            coords.push(c);
+        }
+        let speed = model.drive.as_ref().map(|d| d.speed_coordinate);
+        names.push("forward_speed_mps".into());
+        names.push("drive_torque_Nm".into());
+        names.push("seat_force_N".into());
+        for t in &model.tyres {
+            for q in ["fz_N", "fx_N", "fy_N", "contact_x_m", "contact_z_m"] {
+                names.push(format!("tyre_{}_{q}", t.name));
+            }
+        }
+        for &c in &model.prescribed {
+            names.push(format!("reaction_{}_Nm", model.coordinates[c]));
+        }
+        (Self { coords, speed }, names)
+    }
+
+    /// Appends one row from the state and the last evaluation's outputs.
+    pub fn record<R: RoadSurface + ?Sized>(&self, signals: &mut Signals, t: f64, y: &[f64], d: &mut VehicleDynamics<'_, R>) {
+        let n = d.model.dof();
+        let (seat, base) = d.seat_and_base_acceleration(y);
+        let out: &Outputs = &d.out;
+        let rel = d.model.seat.as_ref().map_or(0.0, |s| out.qdd[s.coordinate]);
+        signals.data.extend_from_slice(&[t, seat.z, rel, base.z]);
+        signals.data.extend(self.coords.iter().map(|&c| y[c]));
+        signals.data.push(self.speed.map_or(0.0, |c| y[n + c]));
+        signals.data.extend_from_slice(&[out.drive_torque, out.seat_force]);
+        for o in &out.tyres {
+            signals.data.extend_from_slice(&[o.forces.fz, o.forces.fx, o.forces.fy, o.contact.x, o.contact.z]);
+        }
+        signals.data.extend_from_slice(&out.reactions);
+    }
+}
+
+impl Signals {
+    /// Number of recorded rows.
+    pub fn rows(&self) -> usize {
+        if self.names.is_empty() {
+            0
+        } else {
+            self.data.len() / self.names.len()
+        }
+    }
+
+    /// Index of a column by name.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// One column as a vector.
+    pub fn column(&self, index: usize) -> Vec<f64> {
+        let w = self.names.len();
+        self.data.iter().skip(index).step_by(w).copied().collect()
+    }
+
+    /// Value at row `r`, column `c`.
+    pub fn get(&self, r: usize, c: usize) -> f64 {
+        self.data[r * self.names.len() + c]
+    }
+
+    /// Writes CSV (header row, one row per step) atomically.
+    pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
+        let tmp = path.with_extension("csv.tmp");
+        {
+            let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+            writeln!(w, "{}", self.names.join(","))?;
+            for row in self.data.chunks(self.names.len()) {
+                let line: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
+                writeln!(w, "{}", line.join(","))?;
+            }
+            w.flush()?;
+        }
+        std::fs::rename(tmp, path)
+    }
+}
