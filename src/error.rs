@@ -62,7 +62,9 @@ pub enum SimulationError {
         message: String,
     },
     /// The initial equilibrium did not converge.
-    #[error("equilibrium did not converge: residual {residual:.3e} N after {iterations} iterations")]
+    #[error(
+        "equilibrium did not converge: residual {residual:.3e} N after {iterations} iterations"
+    )]
     Equilibrium {
         /// Final residual norm.
         residual: f64,

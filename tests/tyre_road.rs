@@ -409,10 +409,10 @@ fn hand_computed_front_tyre_case() {
     let f = fiala(&front_tyre(), &k);
     assert!(close(f.fz, 27_200.0, 1e-9));
     assert!(close(f.slip_ratio, 0.02, 1e-12));
-    assert!(close(f.slip_angle, 0.019_997_333_973_150_535, 1e-15));
+    assert!(close(f.slip_angle, 0.019997333973150535, 1e-15));
     assert!(close(f.fx, 7000.0, 1e-6));
-    assert!(close(f.fy, -2508.183_008_809_848_6, 1e-6));
-    assert!(close(f.mz, 256.417_979_551_247_75, 1e-6));
+    assert!(close(f.fy, -2508.1830088098486, 1e-6));
+    assert!(close(f.mz, 256.41797955124775, 1e-6));
     assert!(close(f.my, -141.44, 1e-9));
 }
 

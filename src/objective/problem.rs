@@ -132,7 +132,9 @@ pub trait Objective: Sync {
     fn start(&self) -> Vec<f64>;
     /// Names of the variables (for messages and files).
     fn variable_names(&self) -> Vec<String> {
-        (0..self.dimension()).map(|i| format!("x{}", i + 1)).collect()
+        (0..self.dimension())
+            .map(|i| format!("x{}", i + 1))
+            .collect()
     }
     /// The criterion's structure as a function of the signal.
     fn form(&self) -> CriterionForm;

@@ -71,7 +71,7 @@ pub fn contact_point<R: RoadSurface + ?Sized>(
         .iter()
         .chain(spin_axis.iter())
         .all(|v| v.is_finite());
-    if !finite || !(r0.is_finite() && r0 > 0.0) {
+    if !(finite && r0.is_finite() && r0 > 0.0) {
         return None;
     }
     let forward = Vector2::new(spin_axis.y, -spin_axis.x); // horizontal part of a × ẑ

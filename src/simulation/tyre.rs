@@ -59,7 +59,7 @@ pub fn tyre_axes(
 ) -> Option<(Vector3<f64>, Vector3<f64>)> {
     let c = spin_axis.cross(normal);
     let len = c.norm();
-    if !(len > 1e-9) {
+    if len.is_nan() || len <= 1e-9 {
         return None;
     }
     let e_x = c / len;
@@ -72,7 +72,7 @@ pub fn tyre_axes(
 /// never pulls. Allocates nothing.
 pub fn fiala(p: &TyreParams, k: &TyreKinematics) -> TyreForces {
     let delta = k.penetration;
-    if !(delta > 0.0) {
+    if delta.is_nan() || delta <= 0.0 {
         return TyreForces::default();
     }
     let fz = (p.kz * delta + p.cz * k.penetration_rate).max(0.0);
@@ -90,7 +90,7 @@ pub fn fiala(p: &TyreParams, k: &TyreKinematics) -> TyreForces {
     let s = (kappa * kappa + tan_alpha * tan_alpha).sqrt().min(1.0);
     let u = p.u_max - (p.u_max - p.u_min) * s;
     let ufz = u * fz;
-    if !(ufz > 0.0) {
+    if ufz.is_nan() || ufz <= 0.0 {
         return out;
     }
     out.fx = longitudinal_force(p.cslip, ufz, kappa);
