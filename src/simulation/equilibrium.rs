@@ -94,61 +94,104 @@ fn layout(model: &Model, speed: f64) -> Layout {
 
 /// Solves the steady state at the drive's set speed (0 without a drive) on `road`, with the
 /// vehicle's root at x = 0; `seat` only matters through its (zero) velocity terms.
+///
+/// Rolling is solved in two stages: first standing still (smooth in the unknowns), then from
+/// that sag with pure-rolling wheel rates ω = V/(R0 − δ) and the drive torque that balances
+/// the rolling-resistance moments, so that Newton starts inside the tyres' linear slip range.
 pub fn solve_equilibrium<R: RoadSurface + ?Sized>(model: &Model, road: &R, seat: &SeatSchedule) -> Result<InitialState, SimulationError> {
     let speed = model.drive.as_ref().map_or(0.0, |d| d.speed);
-    let lay = layout(model, speed);
-    if lay.rows.len() != lay.unknowns.len() {
-        return Err(SimulationError::Input(format!("equilibrium: {} equations for {} unknowns", lay.rows.len(), lay.unknowns.len())));
-    }
     let mut dynamics = VehicleDynamics::new(model, road, seat.clone(), 0.0);
     let n = model.dof();
-    let mut base = vec![0.0; 2 * n + 1];
-    for c in root_coordinates(model, &[JointKind::Tx]) {
-        base[n + c] = speed;
-    }
     let r0 = model.tyres.iter().map(|t| t.params.r0).fold(0.0, f64::max);
+    let mut base = vec![0.0; 2 * n + 1];
     for c in root_coordinates(model, &[JointKind::Tz]) {
         base[c] = r0 - 0.05;
     }
-    let mut u = initial_guess(model, &lay, speed, r0);
+    let standing = layout(model, 0.0);
+    let u0 = initial_guess(model, &standing);
+    let (u_stand, _, it0) = newton(&mut dynamics, &standing, &base, u0)?;
+    let (y_stand, preload, _) = state_of(&standing, &base, &u_stand, n);
+    if speed == 0.0 || model.drive.is_none() {
+        return finish(&mut dynamics, &standing, &base, &u_stand, it0);
+    }
+    // Stage 2: rolling, from the standing sag.
+    let rolling = layout(model, speed);
+    let mut base_roll = y_stand.clone();
+    for c in root_coordinates(model, &[JointKind::Tx]) {
+        base_roll[n + c] = speed;
+    }
     let mut net = vec![0.0; n];
-    let mut res = residual(&mut dynamics, &lay, &base, &u, &mut net)?;
-    for iteration in 0..60 {
-        let norm = res.amax();
-        if norm < 1e-8 {
-            return Ok(finish(&lay, &base, &u, net, norm, iteration));
+    dynamics.seat_preload = preload;
+    dynamics.net_forces(0.0, &base_roll, &mut net)?;
+    let rolling_moment: f64 = model.tyres.iter().zip(&dynamics.out.tyres).map(|(t, o)| t.params.rolling_resistance * o.forces.fz * t.params.r0).sum();
+    let wheel_rate: Vec<f64> = model.tyres.iter().zip(&dynamics.out.tyres).map(|(t, o)| speed / (t.params.r0 - o.penetration)).collect();
+    for unk in &rolling.unknowns {
+        if let Unknown::Position(c) = unk {
+            base_roll[*c] = base[*c];
         }
-        let jac = jacobian(&mut dynamics, &lay, &base, &u, &res, &mut net)?;
+    }
+    let mut wheel = 0;
+    let u1 = DVector::from_iterator(
+        rolling.unknowns.len(),
+        rolling.unknowns.iter().map(|unk| match *unk {
+            Unknown::Position(c) => y_stand[c] - base[c],
+            Unknown::Preload => preload,
+            Unknown::DriveTorque => rolling_moment,
+            Unknown::Rate(_) => {
+                wheel += 1;
+                wheel_rate[wheel - 1]
+            }
+        }),
+    );
+    let (u, _, it1) = newton(&mut dynamics, &rolling, &base_roll, u1)?;
+    finish(&mut dynamics, &rolling, &base_roll, &u, it0 + it1)
+}
+
+/// Damped Newton iterations on the layout's residual; returns (u, residual norm, iterations).
+fn newton<R: RoadSurface + ?Sized>(dynamics: &mut VehicleDynamics<'_, R>, lay: &Layout, base: &[f64], mut u: DVector<f64>) -> Result<(DVector<f64>, f64, usize), SimulationError> {
+    if lay.rows.len() != lay.unknowns.len() {
+        return Err(SimulationError::Input(format!("equilibrium: {} equations for {} unknowns", lay.rows.len(), lay.unknowns.len())));
+    }
+    let mut net = vec![0.0; dynamics.model.dof()];
+    let mut res = residual(dynamics, lay, base, &u, &mut net)?;
+    for iteration in 0..MAX_ITERATIONS {
+        let norm = res.amax();
+        if norm < TOLERANCE {
+            return Ok((u, norm, iteration));
+        }
+        let jac = jacobian(dynamics, lay, base, &u, &res, &mut net)?;
         let Some(step) = jac.lu().solve(&(-&res)) else {
             return Err(SimulationError::Equilibrium { residual: norm, iterations: iteration });
         };
         let mut lambda = 1.0;
         loop {
             let trial = &u + &step * lambda;
-            let r_trial = residual(&mut dynamics, &lay, &base, &trial, &mut net);
-            if let Ok(r) = r_trial {
-                if r.amax() < norm || lambda < 1e-3 {
+            if let Ok(r) = residual(dynamics, lay, base, &trial, &mut net) {
+                if r.amax() < norm {
                     u = trial;
                     res = r;
                     break;
                 }
             }
             lambda *= 0.5;
-            if lambda < 1e-4 {
+            if lambda < 1e-6 {
                 return Err(SimulationError::Equilibrium { residual: norm, iterations: iteration });
             }
         }
     }
-    residual(&mut dynamics, &lay, &base, &u, &mut net)?;
-    Err(SimulationError::Equilibrium { residual: res.amax(), iterations: 60 })
+    Err(SimulationError::Equilibrium { residual: res.amax(), iterations: MAX_ITERATIONS })
 }
 
-fn initial_guess(model: &Model, lay: &Layout, speed: f64, r0: f64) -> DVector<f64> {
+/// Newton stops when every solved row's |Q − bias| is below this, N or N·m.
+const TOLERANCE: f64 = 1e-8;
+const MAX_ITERATIONS: usize = 60;
+
+fn initial_guess(model: &Model, lay: &Layout) -> DVector<f64> {
     DVector::from_iterator(
         lay.unknowns.len(),
         lay.unknowns.iter().map(|u| match u {
             Unknown::Position(_) => 0.0,
-            Unknown::Rate(_) => speed / r0,
+            Unknown::Rate(_) => 0.0,
             Unknown::Preload => model.seat.as_ref().map_or(0.0, |s| model.bodies[s.body].inertia.mass * model.gravity),
             Unknown::DriveTorque => 0.0,
         }),
@@ -195,8 +238,10 @@ fn jacobian<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>, lay: &Layou
     Ok(jac)
 }
 
-fn finish(lay: &Layout, base: &[f64], u: &DVector<f64>, net: Vec<f64>, residual: f64, iterations: usize) -> InitialState {
-    let n = net.len();
+fn finish<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>, lay: &Layout, base: &[f64], u: &DVector<f64>, iterations: usize) -> Result<InitialState, SimulationError> {
+    let n = d.model.dof();
+    let mut net = vec![0.0; n];
+    let r = residual(d, lay, base, u, &mut net)?;
     let (y, seat_preload, drive_torque) = state_of(lay, base, u, n);
-    InitialState { y, seat_preload, drive_torque, residual, net_forces: net, iterations }
+    Ok(InitialState { y, seat_preload, drive_torque, residual: r.amax(), net_forces: net, iterations })
 }

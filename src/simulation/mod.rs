@@ -6,6 +6,7 @@ pub mod equilibrium;
 pub mod forces;
 pub mod integrator;
 pub mod linalg;
+pub mod manoeuvre;
 pub mod recursive;
 pub mod road;
 pub mod seat;

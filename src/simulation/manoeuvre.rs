@@ -1,0 +1,141 @@
+//! The paper's manoeuvre (§4, DESIGN §4 and §6): steady rolling at the set speed, then a
+//! full-width speed bump whose leading edge lies a set distance ahead of the front tyres'
+//! contact points at t = 0. Solves the initial state once; each simulation reuses it.
+
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::equilibrium::{solve_equilibrium, InitialState};
+use super::integrator::{Rk4, TimeGrid};
+use super::road::{BumpShape, HeightProfile, SpeedBump, DEFAULT_DX};
+use super::seat::SeatSchedule;
+use super::signals::{SignalLayout, Signals};
+use super::vehicle::VehicleDynamics;
+use crate::error::SimulationError;
+use crate::model::Model;
+
+/// Default RK4 step, s, chosen by the convergence study in the README (issue 3, item 6).
+pub const DEFAULT_STEP: f64 = 5e-4;
+
+/// The road of a manoeuvre.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RoadChoice {
+    /// A built-in bump shape, placed `distance` ahead of the front contact points.
+    Bump(BumpShape),
+    /// A profile given in world coordinates (e.g. read from CSV), used as it is.
+    Profile(HeightProfile),
+}
+
+/// Settings of a manoeuvre.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ManoeuvreSettings {
+    /// RK4 step, s (default [`DEFAULT_STEP`]).
+    pub step: f64,
+    /// Simulated time t_e, s (default 3).
+    pub duration: f64,
+    /// Distance from the front contact points to the bump's leading edge at t = 0, m (default 1.0).
+    pub bump_distance: f64,
+    /// Road sample spacing, m (default 0.01).
+    pub dx: f64,
+}
+
+impl Default for ManoeuvreSettings {
+    fn default() -> Self {
+        Self { step: DEFAULT_STEP, duration: 3.0, bump_distance: 1.0, dx: DEFAULT_DX }
+    }
+}
+
+/// A prepared manoeuvre: model, road, initial state and time grid.
+pub struct Manoeuvre<'m> {
+    /// The vehicle.
+    pub model: &'m Model,
+    /// The road.
+    pub road: HeightProfile,
+    /// The steady initial state.
+    pub initial: InitialState,
+    /// The time grid.
+    pub grid: TimeGrid,
+    layout: SignalLayout,
+    names: Vec<String>,
+}
+
+/// One simulation's outcome.
+#[derive(Clone, Debug)]
+pub struct Run {
+    /// Recorded signals from the start step to the end.
+    pub signals: Signals,
+    /// CPU seconds of the calling thread.
+    pub cpu_seconds: f64,
+    /// Wall seconds.
+    pub wall_seconds: f64,
+}
+
+impl<'m> Manoeuvre<'m> {
+    /// Solves the initial state on the flat road and places the road.
+    pub fn new(model: &'m Model, road: &RoadChoice, settings: &ManoeuvreSettings) -> Result<Self, SimulationError> {
+        let grid = TimeGrid::new(settings.step, settings.duration)?;
+        let reference = reference_schedule(model);
+        let x_min = -20.0;
+        let x_max = 20.0 + settings.duration * model.drive.as_ref().map_or(0.0, |d| d.speed) * 1.5;
+        let flat = HeightProfile::flat(x_min, x_max)?;
+        let initial = solve_equilibrium(model, &flat, &reference)?;
+        let road = match road {
+            RoadChoice::Profile(p) => p.clone(),
+            RoadChoice::Bump(shape) => {
+                let front = front_contact_x(model, &flat, &initial)?;
+                let bump = SpeedBump { leading_edge: front + settings.bump_distance, shape: shape.clone() };
+                bump.profile(x_min, x_max, settings.dx)?
+            }
+        };
+        let (layout, names) = SignalLayout::new(model);
+        Ok(Self { model, road, initial, grid, layout, names })
+    }
+
+    /// Names of the recorded signal columns.
+    pub fn signal_names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Simulates from t = 0 with the seat schedule; `store(k, y)` sees the state at every step.
+    pub fn simulate_with(&self, seat: &SeatSchedule, store: impl FnMut(usize, &[f64])) -> Result<Run, SimulationError> {
+        self.simulate_from(seat, 0, &self.initial.y, store)
+    }
+
+    /// Simulates from t = 0 with the seat schedule.
+    pub fn simulate(&self, seat: &SeatSchedule) -> Result<Run, SimulationError> {
+        self.simulate_with(seat, |_, _| {})
+    }
+
+    /// Simulates from step `start` with state `y0` (a state stored by an earlier run).
+    pub fn simulate_from(&self, seat: &SeatSchedule, start: usize, y0: &[f64], store: impl FnMut(usize, &[f64])) -> Result<Run, SimulationError> {
+        let cpu = cpu_time::ThreadTime::now();
+        let wall = Instant::now();
+        let mut d = VehicleDynamics::new(self.model, &self.road, seat.clone(), self.initial.seat_preload);
+        let mut rk4 = Rk4::new(d.state_len());
+        let mut y = y0.to_vec();
+        let mut signals = Signals { names: self.names.clone(), data: Vec::new() };
+        rk4.run(&mut d, &self.grid, start, &mut y, &self.layout, &mut signals, store)?;
+        Ok(Run { signals, cpu_seconds: cpu.elapsed().as_secs_f64(), wall_seconds: wall.elapsed().as_secs_f64() })
+    }
+}
+
+/// The model's reference seat as a constant schedule (90 000 N/m, 1500 N·s/m for the truck).
+pub fn reference_schedule(model: &Model) -> SeatSchedule {
+    model.seat.as_ref().map_or(SeatSchedule::constant(0.0, 0.0), |s| SeatSchedule::constant(s.reference_stiffness, s.reference_damping))
+}
+
+/// The largest x of the tyres' contact points at the initial state (the front axle's).
+fn front_contact_x(model: &Model, flat: &HeightProfile, initial: &InitialState) -> Result<f64, SimulationError> {
+    let mut d = VehicleDynamics::new(model, flat, reference_schedule(model), initial.seat_preload);
+    let mut res = vec![0.0; model.dof()];
+    d.net_forces(0.0, &initial.y, &mut res)?;
+    d.out
+        .tyres
+        .iter()
+        .filter(|o| o.penetration > 0.0)
+        .map(|o| o.contact.x)
+        .reduce(f64::max)
+        .ok_or_else(|| SimulationError::Input("no tyre touches the road at the initial state".into()))
+}
