@@ -576,52 +576,24 @@ mod tests {
 
     #[test]
     fn invalid_settings_name_field_and_value() {
-        let base = VariableSettings::new(VariableSet::D3);
-        let cases = [
+        type Edit = fn(&mut VariableSettings);
+        let cases: [(Edit, &str); 6] = [
+            (|s| s.n_d = 0, "n_d = 0"),
+            (|s| s.duration = -1.0, "duration = -1"),
             (
-                VariableSettings {
-                    n_d: 0,
-                    ..base.clone()
-                },
-                "n_d = 0",
-            ),
-            (
-                VariableSettings {
-                    duration: -1.0,
-                    ..base.clone()
-                },
-                "duration = -1",
-            ),
-            (
-                VariableSettings {
-                    damping_bounds: (4000.0, 10.0),
-                    ..base.clone()
-                },
+                |s| s.damping_bounds = (4000.0, 10.0),
                 "damping_bounds = (4000, 10)",
             ),
             (
-                VariableSettings {
-                    stiffness_bounds: (f64::NAN, 1.0),
-                    ..base.clone()
-                },
+                |s| s.stiffness_bounds = (f64::NAN, 1.0),
                 "stiffness_bounds = (NaN, 1)",
             ),
-            (
-                VariableSettings {
-                    reference_damping: 5000.0,
-                    ..base.clone()
-                },
-                "reference_damping = 5000",
-            ),
-            (
-                VariableSettings {
-                    reference_stiffness: 0.0,
-                    ..base.clone()
-                },
-                "reference_stiffness = 0",
-            ),
+            (|s| s.reference_damping = 5000.0, "reference_damping = 5000"),
+            (|s| s.reference_stiffness = 0.0, "reference_stiffness = 0"),
         ];
-        for (settings, want) in cases {
+        for (edit, want) in cases {
+            let mut settings = VariableSettings::new(VariableSet::D3);
+            edit(&mut settings);
             let e = DecisionVariables::new(&settings).unwrap_err();
             assert!(e.contains(want), "{e} does not name {want}");
         }
