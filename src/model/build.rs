@@ -338,7 +338,12 @@ impl Builder<'_> {
     }
 
     /// A body index, or None for "ground".
-    fn body_or_ground(&self, owner: &str, field: &str, name: &str) -> Result<Option<usize>, ModelError> {
+    fn body_or_ground(
+        &self,
+        owner: &str,
+        field: &str,
+        name: &str,
+    ) -> Result<Option<usize>, ModelError> {
         if name == "ground" {
             return Ok(None);
         }
@@ -357,7 +362,10 @@ impl Builder<'_> {
             return Err(self.err(owner, field, format!("{v} is not a finite number")));
         }
         let Some(body) = body else {
-            return Ok(PointRef { link: None, point: Vector3::from(p) });
+            return Ok(PointRef {
+                link: None,
+                point: Vector3::from(p),
+            });
         };
         let f = &model.bodies[body].frame;
         Ok(PointRef {
@@ -387,7 +395,8 @@ impl Builder<'_> {
                 name: e.name.clone(),
                 a: self.point(model, a, e.point_a, &e.name, "point_a")?,
                 b: self.point(model, b, e.point_b, &e.name, "point_b")?,
-                axis: b.map_or(Matrix3::identity(), |b| model.bodies[b].frame.rotation) * axis_local,
+                axis: b.map_or(Matrix3::identity(), |b| model.bodies[b].frame.rotation)
+                    * axis_local,
                 stiffness: self.finite_nonneg(&e.name, "stiffness", e.stiffness)?,
                 damping: self.finite_nonneg(&e.name, "damping", e.damping)?,
             };

@@ -3,8 +3,12 @@
 
 pub mod criteria;
 pub mod iso2631;
+pub mod metrics;
 pub mod penalty;
 pub mod problem;
+pub mod seat;
 pub mod variables;
 
+pub use metrics::Metrics;
 pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+pub use seat::{CriterionKind, SeatObjective, SeatObjectiveSettings, SignalKind};

@@ -75,7 +75,12 @@ fn layout(model: &Model, speed: f64) -> Layout {
     let seat = model.seat.as_ref().map(|s| s.coordinate);
     let rolling = speed != 0.0 && model.drive.is_some();
     let mut unknowns: Vec<Unknown> = (0..model.dof())
-        .filter(|c| !model.prescribed.contains(c) && !wheels.contains(c) && !root_neutral.contains(c) && Some(*c) != seat)
+        .filter(|c| {
+            !model.prescribed.contains(c)
+                && !wheels.contains(c)
+                && !root_neutral.contains(c)
+                && Some(*c) != seat
+        })
         .map(Unknown::Position)
         .collect();
     if seat.is_some() {
@@ -98,7 +103,11 @@ fn layout(model: &Model, speed: f64) -> Layout {
 /// Rolling is solved in two stages: first standing still (smooth in the unknowns), then from
 /// that sag with pure-rolling wheel rates ω = V/(R0 − δ) and the drive torque that balances
 /// the rolling-resistance moments, so that Newton starts inside the tyres' linear slip range.
-pub fn solve_equilibrium<R: RoadSurface + ?Sized>(model: &Model, road: &R, seat: &SeatSchedule) -> Result<InitialState, SimulationError> {
+pub fn solve_equilibrium<R: RoadSurface + ?Sized>(
+    model: &Model,
+    road: &R,
+    seat: &SeatSchedule,
+) -> Result<InitialState, SimulationError> {
     let speed = model.drive.as_ref().map_or(0.0, |d| d.speed);
     let mut dynamics = VehicleDynamics::new(model, road, seat.clone(), 0.0);
     let n = model.dof();
@@ -123,8 +132,18 @@ pub fn solve_equilibrium<R: RoadSurface + ?Sized>(model: &Model, road: &R, seat:
     let mut net = vec![0.0; n];
     dynamics.seat_preload = preload;
     dynamics.net_forces(0.0, &base_roll, &mut net)?;
-    let rolling_moment: f64 = model.tyres.iter().zip(&dynamics.out.tyres).map(|(t, o)| t.params.rolling_resistance * o.forces.fz * t.params.r0).sum();
-    let wheel_rate: Vec<f64> = model.tyres.iter().zip(&dynamics.out.tyres).map(|(t, o)| speed / (t.params.r0 - o.penetration)).collect();
+    let rolling_moment: f64 = model
+        .tyres
+        .iter()
+        .zip(&dynamics.out.tyres)
+        .map(|(t, o)| t.params.rolling_resistance * o.forces.fz * t.params.r0)
+        .sum();
+    let wheel_rate: Vec<f64> = model
+        .tyres
+        .iter()
+        .zip(&dynamics.out.tyres)
+        .map(|(t, o)| speed / (t.params.r0 - o.penetration))
+        .collect();
     for unk in &rolling.unknowns {
         if let Unknown::Position(c) = unk {
             base_roll[*c] = base[*c];
@@ -148,9 +167,18 @@ pub fn solve_equilibrium<R: RoadSurface + ?Sized>(model: &Model, road: &R, seat:
 }
 
 /// Damped Newton iterations on the layout's residual; returns (u, residual norm, iterations).
-fn newton<R: RoadSurface + ?Sized>(dynamics: &mut VehicleDynamics<'_, R>, lay: &Layout, base: &[f64], mut u: DVector<f64>) -> Result<(DVector<f64>, f64, usize), SimulationError> {
+fn newton<R: RoadSurface + ?Sized>(
+    dynamics: &mut VehicleDynamics<'_, R>,
+    lay: &Layout,
+    base: &[f64],
+    mut u: DVector<f64>,
+) -> Result<(DVector<f64>, f64, usize), SimulationError> {
     if lay.rows.len() != lay.unknowns.len() {
-        return Err(SimulationError::Input(format!("equilibrium: {} equations for {} unknowns", lay.rows.len(), lay.unknowns.len())));
+        return Err(SimulationError::Input(format!(
+            "equilibrium: {} equations for {} unknowns",
+            lay.rows.len(),
+            lay.unknowns.len()
+        )));
     }
     let mut net = vec![0.0; dynamics.model.dof()];
     let mut res = residual(dynamics, lay, base, &u, &mut net)?;
@@ -161,7 +189,10 @@ fn newton<R: RoadSurface + ?Sized>(dynamics: &mut VehicleDynamics<'_, R>, lay: &
         }
         let jac = jacobian(dynamics, lay, base, &u, &res, &mut net)?;
         let Some(step) = jac.lu().solve(&(-&res)) else {
-            return Err(SimulationError::Equilibrium { residual: norm, iterations: iteration });
+            return Err(SimulationError::Equilibrium {
+                residual: norm,
+                iterations: iteration,
+            });
         };
         let mut lambda = 1.0;
         loop {
@@ -175,11 +206,17 @@ fn newton<R: RoadSurface + ?Sized>(dynamics: &mut VehicleDynamics<'_, R>, lay: &
             }
             lambda *= 0.5;
             if lambda < 1e-6 {
-                return Err(SimulationError::Equilibrium { residual: norm, iterations: iteration });
+                return Err(SimulationError::Equilibrium {
+                    residual: norm,
+                    iterations: iteration,
+                });
             }
         }
     }
-    Err(SimulationError::Equilibrium { residual: res.amax(), iterations: MAX_ITERATIONS })
+    Err(SimulationError::Equilibrium {
+        residual: res.amax(),
+        iterations: MAX_ITERATIONS,
+    })
 }
 
 /// Newton stops when every solved row's |Q − bias| is below this, N or N·m.
@@ -192,7 +229,10 @@ fn initial_guess(model: &Model, lay: &Layout) -> DVector<f64> {
         lay.unknowns.iter().map(|u| match u {
             Unknown::Position(_) => 0.0,
             Unknown::Rate(_) => 0.0,
-            Unknown::Preload => model.seat.as_ref().map_or(0.0, |s| model.bodies[s.body].inertia.mass * model.gravity),
+            Unknown::Preload => model
+                .seat
+                .as_ref()
+                .map_or(0.0, |s| model.bodies[s.body].inertia.mass * model.gravity),
             Unknown::DriveTorque => 0.0,
         }),
     )
@@ -213,15 +253,31 @@ fn state_of(lay: &Layout, base: &[f64], u: &DVector<f64>, n: usize) -> (Vec<f64>
     (y, preload, torque)
 }
 
-fn residual<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>, lay: &Layout, base: &[f64], u: &DVector<f64>, net: &mut [f64]) -> Result<DVector<f64>, SimulationError> {
+fn residual<R: RoadSurface + ?Sized>(
+    d: &mut VehicleDynamics<'_, R>,
+    lay: &Layout,
+    base: &[f64],
+    u: &DVector<f64>,
+    net: &mut [f64],
+) -> Result<DVector<f64>, SimulationError> {
     let n = d.model.dof();
     let (y, preload, _) = state_of(lay, base, u, n);
     d.seat_preload = preload;
     d.net_forces(0.0, &y, net)?;
-    Ok(DVector::from_iterator(lay.rows.len(), lay.rows.iter().map(|&c| net[c])))
+    Ok(DVector::from_iterator(
+        lay.rows.len(),
+        lay.rows.iter().map(|&c| net[c]),
+    ))
 }
 
-fn jacobian<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>, lay: &Layout, base: &[f64], u: &DVector<f64>, r0: &DVector<f64>, net: &mut [f64]) -> Result<DMatrix<f64>, SimulationError> {
+fn jacobian<R: RoadSurface + ?Sized>(
+    d: &mut VehicleDynamics<'_, R>,
+    lay: &Layout,
+    base: &[f64],
+    u: &DVector<f64>,
+    r0: &DVector<f64>,
+    net: &mut [f64],
+) -> Result<DMatrix<f64>, SimulationError> {
     let m = lay.unknowns.len();
     let mut jac = DMatrix::zeros(lay.rows.len(), m);
     for k in 0..m {
@@ -238,10 +294,23 @@ fn jacobian<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>, lay: &Layou
     Ok(jac)
 }
 
-fn finish<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>, lay: &Layout, base: &[f64], u: &DVector<f64>, iterations: usize) -> Result<InitialState, SimulationError> {
+fn finish<R: RoadSurface + ?Sized>(
+    d: &mut VehicleDynamics<'_, R>,
+    lay: &Layout,
+    base: &[f64],
+    u: &DVector<f64>,
+    iterations: usize,
+) -> Result<InitialState, SimulationError> {
     let n = d.model.dof();
     let mut net = vec![0.0; n];
     let r = residual(d, lay, base, u, &mut net)?;
     let (y, seat_preload, drive_torque) = state_of(lay, base, u, n);
-    Ok(InitialState { y, seat_preload, drive_torque, residual: r.amax(), net_forces: net, iterations })
+    Ok(InitialState {
+        y,
+        seat_preload,
+        drive_torque,
+        residual: r.amax(),
+        net_forces: net,
+        iterations,
+    })
 }

@@ -53,7 +53,15 @@ pub fn add_spring_dampers(model: &Model, ws: &Workspace, q: &[f64], qd: &[f64], 
 }
 
 /// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it.
-pub fn add_seat_force(model: &Model, seat: &SeatSchedule, preload: f64, t: f64, q: &[f64], qd: &[f64], q_gen: &mut [f64]) -> f64 {
+pub fn add_seat_force(
+    model: &Model,
+    seat: &SeatSchedule,
+    preload: f64,
+    t: f64,
+    q: &[f64],
+    qd: &[f64],
+    q_gen: &mut [f64],
+) -> f64 {
     let Some(s) = &model.seat else { return 0.0 };
     let c = s.coordinate;
     let f = -seat.stiffness(t) * q[c] - seat.damping(t) * qd[c] + preload;
@@ -62,21 +70,35 @@ pub fn add_seat_force(model: &Model, seat: &SeatSchedule, preload: f64, t: f64, 
 }
 
 /// Adds the tyre forces; fills `out` (one entry per tyre). Errors on a penetration beyond R0/2.
-pub fn add_tyre_forces<R: RoadSurface + ?Sized>(model: &Model, ws: &Workspace, road: &R, t: f64, q_gen: &mut [f64], out: &mut [TyreOutput]) -> Result<(), SimulationError> {
+pub fn add_tyre_forces<R: RoadSurface + ?Sized>(
+    model: &Model,
+    ws: &Workspace,
+    road: &R,
+    t: f64,
+    q_gen: &mut [f64],
+    out: &mut [TyreOutput],
+) -> Result<(), SimulationError> {
     for (tyre, o) in model.tyres.iter().zip(out.iter_mut()) {
         *o = TyreOutput::default();
         let l = tyre.link;
         let centre = ws.rotation[l] * tyre.centre + ws.position[l];
         let axis = ws.rotation[l] * tyre.spin_axis;
-        let Some(contact) = contact_point(road, &centre, &axis, tyre.params.r0) else { continue };
+        let Some(contact) = contact_point(road, &centre, &axis, tyre.params.r0) else {
+            continue;
+        };
         if contact.penetration > 0.5 * tyre.params.r0 {
             return Err(SimulationError::Diverged {
                 time: t,
                 body: model.bodies[tyre.wheel_body].name.clone(),
-                message: format!("tyre '{}' penetrates the road by {:.3} m (> R0/2)", tyre.name, contact.penetration),
+                message: format!(
+                    "tyre '{}' penetrates the road by {:.3} m (> R0/2)",
+                    tyre.name, contact.penetration
+                ),
             });
         }
-        let Some((e_x, e_y)) = tyre_axes(&axis, &contact.normal) else { continue };
+        let Some((e_x, e_y)) = tyre_axes(&axis, &contact.normal) else {
+            continue;
+        };
         let v = ws.velocity[l].point_velocity(&centre);
         let kin = TyreKinematics {
             penetration: contact.penetration,
@@ -89,7 +111,11 @@ pub fn add_tyre_forces<R: RoadSurface + ?Sized>(model: &Model, ws: &Workspace, r
         let force = e_x * f.fx + e_y * f.fy + contact.normal * f.fz;
         let moment = axis * f.my + contact.normal * f.mz;
         add_point_force(model, ws, l, &contact.point, &force, &moment, q_gen);
-        *o = TyreOutput { forces: f, contact: contact.point, penetration: contact.penetration };
+        *o = TyreOutput {
+            forces: f,
+            contact: contact.point,
+            penetration: contact.penetration,
+        };
     }
     Ok(())
 }

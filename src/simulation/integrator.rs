@@ -20,12 +20,19 @@ impl TimeGrid {
     /// The grid for `duration` at `step` (N = round(duration / step)); errors on a bad step.
     pub fn new(step: f64, duration: f64) -> Result<Self, SimulationError> {
         if !(step.is_finite() && step > 0.0) {
-            return Err(SimulationError::Input(format!("step = {step}: must be a finite value > 0")));
+            return Err(SimulationError::Input(format!(
+                "step = {step}: must be a finite value > 0"
+            )));
         }
         if !(duration.is_finite() && duration >= step) {
-            return Err(SimulationError::Input(format!("duration = {duration}: must be finite and at least one step ({step} s)")));
+            return Err(SimulationError::Input(format!(
+                "duration = {duration}: must be finite and at least one step ({step} s)"
+            )));
         }
-        Ok(Self { step, steps: (duration / step).round() as usize })
+        Ok(Self {
+            step,
+            steps: (duration / step).round() as usize,
+        })
     }
 
     /// Time of step k.
@@ -51,7 +58,13 @@ pub struct Rk4 {
 impl Rk4 {
     /// Buffers for a state of length `len`.
     pub fn new(len: usize) -> Self {
-        Self { k1: vec![0.0; len], k2: vec![0.0; len], k3: vec![0.0; len], k4: vec![0.0; len], tmp: vec![0.0; len] }
+        Self {
+            k1: vec![0.0; len],
+            k2: vec![0.0; len],
+            k3: vec![0.0; len],
+            k4: vec![0.0; len],
+            tmp: vec![0.0; len],
+        }
     }
 
     /// Integrates from step `start` (state `y`, overwritten) to the grid's end, recording a
@@ -67,7 +80,9 @@ impl Rk4 {
         signals: &mut Signals,
         mut store: impl FnMut(usize, &[f64]),
     ) -> Result<(), SimulationError> {
-        signals.data.reserve((grid.steps + 1 - start) * signals.names.len());
+        signals
+            .data
+            .reserve((grid.steps + 1 - start) * signals.names.len());
         let h = grid.step;
         for k in start..grid.steps {
             let t = grid.time(k);

@@ -56,6 +56,10 @@ mod tests {
         assert!(cholesky_solve_in_place(&mut a2, &mut b2, 5));
         assert!((b2 - x_ref).norm() < 1e-12);
         let mut bad = -DMatrix::<f64>::identity(2, 2);
-        assert!(!cholesky_solve_in_place(&mut bad, &mut DVector::zeros(2), 2));
+        assert!(!cholesky_solve_in_place(
+            &mut bad,
+            &mut DVector::zeros(2),
+            2
+        ));
     }
 }

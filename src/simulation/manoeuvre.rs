@@ -43,7 +43,12 @@ pub struct ManoeuvreSettings {
 
 impl Default for ManoeuvreSettings {
     fn default() -> Self {
-        Self { step: DEFAULT_STEP, duration: 3.0, bump_distance: 1.0, dx: DEFAULT_DX }
+        Self {
+            step: DEFAULT_STEP,
+            duration: 3.0,
+            bump_distance: 1.0,
+            dx: DEFAULT_DX,
+        }
     }
 }
 
@@ -74,7 +79,11 @@ pub struct Run {
 
 impl<'m> Manoeuvre<'m> {
     /// Solves the initial state on the flat road and places the road.
-    pub fn new(model: &'m Model, road: &RoadChoice, settings: &ManoeuvreSettings) -> Result<Self, SimulationError> {
+    pub fn new(
+        model: &'m Model,
+        road: &RoadChoice,
+        settings: &ManoeuvreSettings,
+    ) -> Result<Self, SimulationError> {
         let grid = TimeGrid::new(settings.step, settings.duration)?;
         let reference = reference_schedule(model);
         let x_min = -20.0;
@@ -85,12 +94,22 @@ impl<'m> Manoeuvre<'m> {
             RoadChoice::Profile(p) => p.clone(),
             RoadChoice::Bump(shape) => {
                 let front = front_contact_x(model, &flat, &initial)?;
-                let bump = SpeedBump { leading_edge: front + settings.bump_distance, shape: shape.clone() };
+                let bump = SpeedBump {
+                    leading_edge: front + settings.bump_distance,
+                    shape: shape.clone(),
+                };
                 bump.profile(x_min, x_max, settings.dx)?
             }
         };
         let (layout, names) = SignalLayout::new(model);
-        Ok(Self { model, road, initial, grid, layout, names })
+        Ok(Self {
+            model,
+            road,
+            initial,
+            grid,
+            layout,
+            names,
+        })
     }
 
     /// Names of the recorded signal columns.
@@ -99,7 +118,11 @@ impl<'m> Manoeuvre<'m> {
     }
 
     /// Simulates from t = 0 with the seat schedule; `store(k, y)` sees the state at every step.
-    pub fn simulate_with(&self, seat: &SeatSchedule, store: impl FnMut(usize, &[f64])) -> Result<Run, SimulationError> {
+    pub fn simulate_with(
+        &self,
+        seat: &SeatSchedule,
+        store: impl FnMut(usize, &[f64]),
+    ) -> Result<Run, SimulationError> {
         self.simulate_from(seat, 0, &self.initial.y, store)
     }
 
@@ -109,25 +132,60 @@ impl<'m> Manoeuvre<'m> {
     }
 
     /// Simulates from step `start` with state `y0` (a state stored by an earlier run).
-    pub fn simulate_from(&self, seat: &SeatSchedule, start: usize, y0: &[f64], store: impl FnMut(usize, &[f64])) -> Result<Run, SimulationError> {
+    pub fn simulate_from(
+        &self,
+        seat: &SeatSchedule,
+        start: usize,
+        y0: &[f64],
+        store: impl FnMut(usize, &[f64]),
+    ) -> Result<Run, SimulationError> {
         let cpu = cpu_time::ThreadTime::now();
         let wall = Instant::now();
-        let mut d = VehicleDynamics::new(self.model, &self.road, seat.clone(), self.initial.seat_preload);
+        let mut d = VehicleDynamics::new(
+            self.model,
+            &self.road,
+            seat.clone(),
+            self.initial.seat_preload,
+        );
         let mut rk4 = Rk4::new(d.state_len());
         let mut y = y0.to_vec();
-        let mut signals = Signals { names: self.names.clone(), data: Vec::new() };
-        rk4.run(&mut d, &self.grid, start, &mut y, &self.layout, &mut signals, store)?;
-        Ok(Run { signals, cpu_seconds: cpu.elapsed().as_secs_f64(), wall_seconds: wall.elapsed().as_secs_f64() })
+        let mut signals = Signals {
+            names: self.names.clone(),
+            data: Vec::new(),
+        };
+        rk4.run(
+            &mut d,
+            &self.grid,
+            start,
+            &mut y,
+            &self.layout,
+            &mut signals,
+            store,
+        )?;
+        Ok(Run {
+            signals,
+            cpu_seconds: cpu.elapsed().as_secs_f64(),
+            wall_seconds: wall.elapsed().as_secs_f64(),
+        })
     }
 }
 
 /// The model's reference seat as a constant schedule (90 000 N/m, 1500 N·s/m for the truck).
 pub fn reference_schedule(model: &Model) -> SeatSchedule {
-    model.seat.as_ref().map_or(SeatSchedule::constant(0.0, 0.0), |s| SeatSchedule::constant(s.reference_stiffness, s.reference_damping))
+    model
+        .seat
+        .as_ref()
+        .map_or(SeatSchedule::constant(0.0, 0.0), |s| {
+            SeatSchedule::constant(s.reference_stiffness, s.reference_damping)
+        })
 }
 
 /// The largest x of the tyres' contact points at the initial state (the front axle's).
-fn front_contact_x(model: &Model, flat: &HeightProfile, initial: &InitialState) -> Result<f64, SimulationError> {
+fn front_contact_x(
+    model: &Model,
+    flat: &HeightProfile,
+    initial: &InitialState,
+) -> Result<f64, SimulationError> {
     let mut d = VehicleDynamics::new(model, flat, reference_schedule(model), initial.seat_preload);
     let mut res = vec![0.0; model.dof()];
     d.net_forces(0.0, &initial.y, &mut res)?;
@@ -137,5 +195,7 @@ fn front_contact_x(model: &Model, flat: &HeightProfile, initial: &InitialState) 
         .filter(|o| o.penetration > 0.0)
         .map(|o| o.contact.x)
         .reduce(f64::max)
-        .ok_or_else(|| SimulationError::Input("no tyre touches the road at the initial state".into()))
+        .ok_or_else(|| {
+            SimulationError::Input("no tyre touches the road at the initial state".into())
+        })
 }

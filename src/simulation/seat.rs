@@ -38,7 +38,7 @@ impl SeatSchedule {
                 damping.len()
             ));
         }
-        if node_times.windows(2).any(|w| !(w[1] > w[0])) {
+        if node_times.windows(2).any(|w| w[1] <= w[0] || w[1].is_nan()) {
             return Err("node times must be strictly increasing".into());
         }
         if node_times

@@ -5,8 +5,8 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::vehicle::{Outputs, VehicleDynamics};
 use super::road::RoadSurface;
+use super::vehicle::{Outputs, VehicleDynamics};
 use crate::model::{JointKind, Model};
 
 /// Column indices of the fixed (model-independent) signals.
@@ -40,16 +40,30 @@ pub struct SignalLayout {
 impl SignalLayout {
     /// Column names and the coordinates they read, for `model`.
     pub fn new(model: &Model) -> (Self, Vec<String>) {
-        let mut names: Vec<String> = ["time_s", "seat_acc_mps2", "seat_rel_acc_mps2", "cabin_acc_mps2"].iter().map(|s| s.to_string()).collect();
+        let mut names: Vec<String> = [
+            "time_s",
+            "seat_acc_mps2",
+            "seat_rel_acc_mps2",
+            "cabin_acc_mps2",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
         let mut coords = Vec::new();
         let wanted = |c: usize| {
             let link = &model.links[model.coordinate_link[c]];
             let body = &model.bodies[link.body];
-            let is_wheel = model.tyres.iter().any(|t| t.wheel_body == link.body) && link.kind == JointKind::Ry;
-            !is_wheel && !(body.parent.is_none() && matches!(link.kind, JointKind::Tx | JointKind::Ty))
+            let is_wheel =
+                model.tyres.iter().any(|t| t.wheel_body == link.body) && link.kind == JointKind::Ry;
+            !is_wheel
+                && !(body.parent.is_none() && matches!(link.kind, JointKind::Tx | JointKind::Ty))
         };
         for c in (0..model.dof()).filter(|&c| wanted(c)) {
-            let unit = if model.links[model.coordinate_link[c]].kind.is_revolute() { "rad" } else { "m" };
+            let unit = if model.links[model.coordinate_link[c]].kind.is_revolute() {
+                "rad"
+            } else {
+                "m"
+            };
             names.push(format!("q_{}_{unit}", model.coordinates[c]));
             coords.push(c);
         }
@@ -69,7 +83,13 @@ impl SignalLayout {
     }
 
     /// Appends one row from the state and the last evaluation's outputs.
-    pub fn record<R: RoadSurface + ?Sized>(&self, signals: &mut Signals, t: f64, y: &[f64], d: &mut VehicleDynamics<'_, R>) {
+    pub fn record<R: RoadSurface + ?Sized>(
+        &self,
+        signals: &mut Signals,
+        t: f64,
+        y: &[f64],
+        d: &mut VehicleDynamics<'_, R>,
+    ) {
         let n = d.model.dof();
         let (seat, base) = d.seat_and_base_acceleration(y);
         let out: &Outputs = &d.out;
@@ -77,9 +97,17 @@ impl SignalLayout {
         signals.data.extend_from_slice(&[t, seat.z, rel, base.z]);
         signals.data.extend(self.coords.iter().map(|&c| y[c]));
         signals.data.push(self.speed.map_or(0.0, |c| y[n + c]));
-        signals.data.extend_from_slice(&[out.drive_torque, out.seat_force]);
+        signals
+            .data
+            .extend_from_slice(&[out.drive_torque, out.seat_force]);
         for o in &out.tyres {
-            signals.data.extend_from_slice(&[o.forces.fz, o.forces.fx, o.forces.fy, o.contact.x, o.contact.z]);
+            signals.data.extend_from_slice(&[
+                o.forces.fz,
+                o.forces.fx,
+                o.forces.fy,
+                o.contact.x,
+                o.contact.z,
+            ]);
         }
         signals.data.extend_from_slice(&out.reactions);
     }

@@ -80,9 +80,17 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     }
 
     /// Net generalized forces Q − bias at y (the residual of q̈ = 0), into `residual` (length n).
-    pub fn net_forces(&mut self, t: f64, y: &[f64], residual: &mut [f64]) -> Result<(), SimulationError> {
+    pub fn net_forces(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        residual: &mut [f64],
+    ) -> Result<(), SimulationError> {
         self.assemble(t, y)?;
-        for (r, (&qg, &b)) in residual.iter_mut().zip(self.q_gen.iter().zip(self.ws.bias.iter())) {
+        for (r, (&qg, &b)) in residual
+            .iter_mut()
+            .zip(self.q_gen.iter().zip(self.ws.bias.iter()))
+        {
             *r = qg - b;
         }
         Ok(())
@@ -96,8 +104,23 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         recursive::dynamics(self.model, &mut self.ws, q, qd);
         self.q_gen.iter_mut().for_each(|v| *v = 0.0);
         forces::add_spring_dampers(self.model, &self.ws, q, qd, &mut self.q_gen);
-        self.out.seat_force = forces::add_seat_force(self.model, &self.seat, self.seat_preload, t, q, qd, &mut self.q_gen);
-        forces::add_tyre_forces(self.model, &self.ws, self.road, t, &mut self.q_gen, &mut self.out.tyres)?;
+        self.out.seat_force = forces::add_seat_force(
+            self.model,
+            &self.seat,
+            self.seat_preload,
+            t,
+            q,
+            qd,
+            &mut self.q_gen,
+        );
+        forces::add_tyre_forces(
+            self.model,
+            &self.ws,
+            self.road,
+            t,
+            &mut self.q_gen,
+            &mut self.out.tyres,
+        )?;
         self.out.drive_torque = forces::drive_torque(self.model, qd, integral[0]);
         forces::add_drive_torque(self.model, self.out.drive_torque, &mut self.q_gen);
         Ok(())
@@ -124,7 +147,9 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
             self.out.qdd[ci] = self.rhs[i];
         }
         for (k, &c) in self.model.prescribed.iter().enumerate() {
-            let aq: f64 = (0..n).map(|j| self.ws.mass_matrix[(c, j)] * self.out.qdd[j]).sum();
+            let aq: f64 = (0..n)
+                .map(|j| self.ws.mass_matrix[(c, j)] * self.out.qdd[j])
+                .sum();
             self.out.reactions[k] = aq - (self.q_gen[c] - self.ws.bias[c]);
         }
         dy[..n].copy_from_slice(&y[n..2 * n]);
@@ -142,7 +167,12 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     /// An error naming the time and the body of the first non-finite coordinate (or the frame).
     pub fn diverged(&self, t: f64, y: &[f64], message: &str) -> SimulationError {
         let n = self.model.dof();
-        let coord = y.iter().take(2 * n).position(|v| !v.is_finite()).map(|k| k % n).unwrap_or(0);
+        let coord = y
+            .iter()
+            .take(2 * n)
+            .position(|v| !v.is_finite())
+            .map(|k| k % n)
+            .unwrap_or(0);
         let body = self.model.links[self.model.coordinate_link[coord]].body;
         SimulationError::Diverged {
             time: t,
@@ -154,7 +184,9 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     /// Inertial acceleration of the seat origin and of the cabin point under it (the seat
     /// slider) after [`Self::rhs`]; zero vectors without a seat.
     pub fn seat_and_base_acceleration(&mut self, y: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
-        let Some(seat) = &self.model.seat else { return (Vector3::zeros(), Vector3::zeros()) };
+        let Some(seat) = &self.model.seat else {
+            return (Vector3::zeros(), Vector3::zeros());
+        };
         let n = self.model.dof();
         recursive::link_accelerations(self.model, &mut self.ws, &y[n..2 * n], &self.out.qdd);
         let frame = &self.model.bodies[seat.body].frame;

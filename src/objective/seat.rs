@@ -1,0 +1,410 @@
+//! The seat-optimisation objective (paper §3–4): x → seat schedule → simulation of the
+//! manoeuvre → criterion; the [`Objective`] every optimiser sees, with exterior penalties
+//! (eq. 15), cost accounting and the Jacobian ∂a/∂x by restarted finite differences
+//! (DESIGN §9): node i only changes the spline on (t_{i−1}, t_{i+1}), so a perturbed run
+//! restarts from the base run's stored state at t_{i−1}; columns run in parallel (rayon).
+
+use std::str::FromStr;
+use std::sync::Mutex;
+
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::criteria::{dominant_extrema, trapezoid_weights};
+use super::metrics::Metrics;
+use super::penalty::{penalty, PenaltySettings};
+use super::problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+use super::variables::{DecisionVariables, VariableSettings};
+use crate::simulation::manoeuvre::{Manoeuvre, Run};
+use crate::simulation::signals::col;
+
+/// Which criterion is minimised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CriterionKind {
+    /// Ω1: squares of the dominant extrema (eq. 16).
+    Omega1,
+    /// Ω2: root mean quad as the paper writes it (eq. 17).
+    Omega2,
+    /// Ω_ref: the common yardstick (eq. 22).
+    OmegaRef,
+}
+
+impl FromStr for CriterionKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "omega1" => Ok(Self::Omega1),
+            "omega2" => Ok(Self::Omega2),
+            "omega-ref" => Ok(Self::OmegaRef),
+            _ => Err(format!(
+                "unknown criterion '{s}' (expected omega1, omega2 or omega-ref)"
+            )),
+        }
+    }
+}
+
+impl CriterionKind {
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Omega1 => "omega1",
+            Self::Omega2 => "omega2",
+            Self::OmegaRef => "omega-ref",
+        }
+    }
+}
+
+/// Which acceleration the criteria score.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SignalKind {
+    /// The seat's inertial vertical acceleration (default, DESIGN §6).
+    #[default]
+    Absolute,
+    /// The seat's acceleration relative to the cabin (exploration).
+    Relative,
+}
+
+/// Settings of the seat objective.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeatObjectiveSettings {
+    /// The minimised criterion.
+    pub criterion: CriterionKind,
+    /// Decision variables.
+    pub variables: VariableSettings,
+    /// Number of dominant extrema n_e (default 10).
+    #[serde(default = "default_n_e")]
+    pub n_e: usize,
+    /// Weight C (default 1).
+    #[serde(default = "default_c")]
+    pub c: f64,
+    /// Scored signal (default absolute).
+    #[serde(default)]
+    pub signal: SignalKind,
+    /// Penalty weights; default C₁ = 10·Ω(reference), C₂ = 10.
+    #[serde(default)]
+    pub penalty: Option<PenaltySettings>,
+    /// Relative finite-difference step of the Jacobian, times (upper − lower) (default 1e-6).
+    #[serde(default = "default_fd_step")]
+    pub fd_step: f64,
+}
+
+fn default_n_e() -> usize {
+    10
+}
+fn default_c() -> f64 {
+    1.0
+}
+fn default_fd_step() -> f64 {
+    1e-6
+}
+
+impl SeatObjectiveSettings {
+    /// The paper's settings for a criterion and variable set.
+    pub fn new(criterion: CriterionKind, variables: VariableSettings) -> Self {
+        Self {
+            criterion,
+            variables,
+            n_e: default_n_e(),
+            c: default_c(),
+            signal: SignalKind::Absolute,
+            penalty: None,
+            fd_step: default_fd_step(),
+        }
+    }
+}
+
+/// A base run kept for a following Jacobian at the same x.
+struct BaseRun {
+    x: Vec<f64>,
+    signal: Vec<f64>,
+    states: Vec<(usize, Vec<f64>)>,
+}
+
+/// The objective over a prepared manoeuvre.
+pub struct SeatObjective<'m> {
+    manoeuvre: &'m Manoeuvre<'m>,
+    variables: DecisionVariables,
+    settings: SeatObjectiveSettings,
+    weights: Vec<f64>,
+    penalty: PenaltySettings,
+    reference_metrics: Metrics,
+    checkpoints: Vec<usize>,
+    cost: Mutex<Cost>,
+    cache: Mutex<Option<BaseRun>>,
+}
+
+impl<'m> SeatObjective<'m> {
+    /// Builds the objective; simulates the reference seat once (not counted as cost).
+    pub fn new(
+        manoeuvre: &'m Manoeuvre<'m>,
+        settings: SeatObjectiveSettings,
+    ) -> Result<Self, ObjectiveError> {
+        let variables =
+            DecisionVariables::new(&settings.variables).map_err(ObjectiveError::Invalid)?;
+        if (settings.variables.duration - manoeuvre.grid.time(manoeuvre.grid.steps)).abs() > 1e-9 {
+            return Err(ObjectiveError::Invalid(format!(
+                "variables.duration = {} differs from the manoeuvre's {}",
+                settings.variables.duration,
+                manoeuvre.grid.time(manoeuvre.grid.steps)
+            )));
+        }
+        if !(settings.c.is_finite() && settings.c > 0.0)
+            || settings.n_e == 0
+            || !(settings.fd_step > 0.0 && settings.fd_step < 0.1)
+        {
+            return Err(ObjectiveError::Invalid(format!("objective settings: c = {}, n_e = {}, fd_step = {} (need c > 0, n_e ≥ 1, 0 < fd_step < 0.1)", settings.c, settings.n_e, settings.fd_step)));
+        }
+        let times: Vec<f64> = (0..=manoeuvre.grid.steps)
+            .map(|k| manoeuvre.grid.time(k))
+            .collect();
+        let weights = trapezoid_weights(&times);
+        let mut checkpoints: Vec<usize> = (0..variables.dimension())
+            .map(|j| {
+                manoeuvre
+                    .grid
+                    .step_at_or_before(variables.influence_start(j))
+            })
+            .collect();
+        checkpoints.sort_unstable();
+        checkpoints.dedup();
+        let mut obj = Self {
+            manoeuvre,
+            variables,
+            settings,
+            weights,
+            penalty: PenaltySettings { c1: 0.0, c2: 10.0 },
+            reference_metrics: Metrics::of(&[0.0, 0.0], &[0.5, 0.5], 1.0, 1.0, 1, 1.0),
+            checkpoints,
+            cost: Mutex::new(Cost::default()),
+            cache: Mutex::new(None),
+        };
+        let start = obj.variables.start();
+        let (signal, _) = obj.run_full(&start)?;
+        obj.reference_metrics = obj.metrics(&signal);
+        let reference_value = obj.criterion_of(&signal);
+        obj.penalty = match &obj.settings.penalty {
+            Some(p) => {
+                p.validate().map_err(ObjectiveError::Invalid)?;
+                p.clone()
+            }
+            None => PenaltySettings::from_reference(reference_value),
+        };
+        *obj.cost.lock().expect("cost lock") = Cost::default();
+        Ok(obj)
+    }
+
+    /// The decision variables.
+    pub fn variables(&self) -> &DecisionVariables {
+        &self.variables
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SeatObjectiveSettings {
+        &self.settings
+    }
+
+    /// Criteria of the reference seat.
+    pub fn reference_metrics(&self) -> &Metrics {
+        &self.reference_metrics
+    }
+
+    /// Every criterion of a signal.
+    pub fn metrics(&self, a: &[f64]) -> Metrics {
+        Metrics::of(
+            a,
+            &self.weights,
+            self.manoeuvre.grid.step,
+            self.duration(),
+            self.settings.n_e,
+            self.settings.c,
+        )
+    }
+
+    fn duration(&self) -> f64 {
+        self.manoeuvre.grid.time(self.manoeuvre.grid.steps)
+    }
+
+    fn criterion_of(&self, a: &[f64]) -> f64 {
+        let extrema = dominant_extrema(a, self.settings.n_e);
+        self.form().evaluate(a, &self.weights, &extrema)
+    }
+
+    fn signal_column(&self) -> usize {
+        match self.settings.signal {
+            SignalKind::Absolute => col::SEAT_ACC,
+            SignalKind::Relative => col::SEAT_REL_ACC,
+        }
+    }
+
+    fn add_cost(&self, run: &Run, fraction: f64) {
+        let mut c = self.cost.lock().expect("cost lock");
+        c.simulation_equivalents += fraction;
+        c.cpu_seconds += run.cpu_seconds;
+    }
+
+    /// A full run at x with the checkpoint states stored; counted as one simulation.
+    fn run_full(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<(usize, Vec<f64>)>), ObjectiveError> {
+        let schedule = self
+            .variables
+            .schedule(x)
+            .map_err(ObjectiveError::Invalid)?;
+        let mut states = Vec::with_capacity(self.checkpoints.len());
+        let run = self
+            .manoeuvre
+            .simulate_with(&schedule, |k, y| {
+                if self.checkpoints.binary_search(&k).is_ok() {
+                    states.push((k, y.to_vec()));
+                }
+            })
+            .map_err(|e| ObjectiveError::Simulation(e.to_string()))?;
+        self.add_cost(&run, 1.0);
+        Ok((run.signals.column(self.signal_column()), states))
+    }
+
+    /// The signal at x, from the cache when x was the last point simulated.
+    fn base(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+        self.check_dimension(x)?;
+        if let Some(b) = self.cache.lock().expect("cache lock").as_ref() {
+            if b.x == x {
+                return Ok(b.signal.clone());
+            }
+        }
+        let (signal, states) = self.run_full(x)?;
+        *self.cache.lock().expect("cache lock") = Some(BaseRun {
+            x: x.to_vec(),
+            signal: signal.clone(),
+            states,
+        });
+        Ok(signal)
+    }
+
+    fn check_dimension(&self, x: &[f64]) -> Result<(), ObjectiveError> {
+        if x.len() != self.variables.dimension() {
+            return Err(ObjectiveError::Dimension {
+                expected: self.variables.dimension(),
+                got: x.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Every criterion at x.
+    pub fn evaluate_metrics(&self, x: &[f64]) -> Result<Metrics, ObjectiveError> {
+        Ok(self.metrics(&self.base(x)?))
+    }
+
+    /// The Jacobian column of variable j by a forward difference restarted from t_{i−1}.
+    fn column(&self, x: &[f64], j: usize, base: &BaseRun) -> Result<Vec<f64>, ObjectiveError> {
+        let (lo, hi) = (
+            self.variables.lower_bounds()[j],
+            self.variables.upper_bounds()[j],
+        );
+        let mut h = self.settings.fd_step * (hi - lo);
+        if x[j] + h > hi {
+            h = -h;
+        }
+        let mut xp = x.to_vec();
+        xp[j] += h;
+        let schedule = self
+            .variables
+            .schedule(&xp)
+            .map_err(ObjectiveError::Invalid)?;
+        let start = self
+            .manoeuvre
+            .grid
+            .step_at_or_before(self.variables.influence_start(j));
+        let state = &base
+            .states
+            .iter()
+            .find(|(k, _)| *k == start)
+            .expect("checkpoint stored")
+            .1;
+        let run = self
+            .manoeuvre
+            .simulate_from(&schedule, start, state, |_, _| {})
+            .map_err(|e| ObjectiveError::Simulation(e.to_string()))?;
+        let steps = self.manoeuvre.grid.steps;
+        self.add_cost(&run, (steps - start) as f64 / steps as f64);
+        let perturbed = run.signals.column(self.signal_column());
+        let mut column = vec![0.0; base.signal.len()];
+        for (k, p) in perturbed.iter().enumerate() {
+            column[start + k] = (p - base.signal[start + k]) / h;
+        }
+        Ok(column)
+    }
+}
+
+impl Objective for SeatObjective<'_> {
+    fn dimension(&self) -> usize {
+        self.variables.dimension()
+    }
+    fn lower_bounds(&self) -> &[f64] {
+        self.variables.lower_bounds()
+    }
+    fn upper_bounds(&self) -> &[f64] {
+        self.variables.upper_bounds()
+    }
+    fn start(&self) -> Vec<f64> {
+        self.variables.start()
+    }
+    fn variable_names(&self) -> Vec<String> {
+        self.variables.names()
+    }
+    fn form(&self) -> CriterionForm {
+        let duration = self.duration();
+        match self.settings.criterion {
+            CriterionKind::Omega1 => CriterionForm::Omega1 { c: self.settings.c },
+            CriterionKind::Omega2 => CriterionForm::Omega2 {
+                c: self.settings.c,
+                duration,
+            },
+            CriterionKind::OmegaRef => CriterionForm::OmegaRef { duration },
+        }
+    }
+    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        Ok(self.criterion_of(&self.base(x)?))
+    }
+    /// The criterion at the projection of x onto the box plus the exterior penalty of x, so
+    /// that no simulation runs with unphysical (e.g. negative) seat parameters.
+    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.check_dimension(x)?;
+        let (lo, hi) = (self.lower_bounds(), self.upper_bounds());
+        let clamped: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v.clamp(lo[i], hi[i]))
+            .collect();
+        Ok(self.value(&clamped)? + penalty(x, lo, hi, &self.penalty))
+    }
+    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+        self.base(x)
+    }
+    fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
+        let signal = self.base(x)?;
+        let guard = self.cache.lock().expect("cache lock");
+        let base = guard.as_ref().expect("base run cached");
+        let columns: Vec<Vec<f64>> = (0..self.dimension())
+            .into_par_iter()
+            .map(|j| self.column(x, j, base))
+            .collect::<Result<_, _>>()?;
+        drop(guard);
+        let jacobian = DMatrix::from_fn(signal.len(), columns.len(), |r, c| columns[c][r]);
+        let extrema = dominant_extrema(&signal, self.settings.n_e);
+        Ok(Linearisation {
+            signal,
+            jacobian,
+            weights: self.weights.clone(),
+            extrema,
+        })
+    }
+    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        Ok(self.metrics(&self.base(x)?).omega_ref)
+    }
+    fn cost(&self) -> Cost {
+        *self.cost.lock().expect("cost lock")
+    }
+}

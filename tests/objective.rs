@@ -1,0 +1,102 @@
+//! The seat objective (issue 4): restarts reproduce full runs bit for bit, the restarted
+//! Jacobian matches central differences of full simulations, and its cost is below 0.6 n.
+
+use seatopt::model::Model;
+use seatopt::objective::variables::{VariableSet, VariableSettings};
+use seatopt::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
+use seatopt::simulation::manoeuvre::{
+    reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
+};
+use seatopt::simulation::road::BumpShape;
+
+fn manoeuvre(model: &Model) -> Manoeuvre<'_> {
+    Manoeuvre::new(
+        model,
+        &RoadChoice::Bump(BumpShape::sharp()),
+        &ManoeuvreSettings::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_restart_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
+    let model = Model::default_vehicle();
+    let m = manoeuvre(&model);
+    let seat = reference_schedule(&model);
+    let start = m.grid.step_at_or_before(1.2);
+    let mut stored = Vec::new();
+    let full = m
+        .simulate_with(&seat, |k, y| {
+            if k == start {
+                stored = y.to_vec()
+            }
+        })
+        .unwrap();
+    let restart = m.simulate_from(&seat, start, &stored, |_, _| {}).unwrap();
+    let w = full.signals.names.len();
+    assert_eq!(
+        restart.signals.data.len(),
+        full.signals.data.len() - start * w
+    );
+    assert!(restart
+        .signals
+        .data
+        .iter()
+        .zip(&full.signals.data[start * w..])
+        .all(|(a, b)| a.to_bits() == b.to_bits()));
+}
+
+#[test]
+fn restarted_jacobian_matches_central_differences_and_costs_under_0_6_n() {
+    let model = Model::default_vehicle();
+    let m = manoeuvre(&model);
+    let settings = SeatObjectiveSettings::new(
+        CriterionKind::Omega2,
+        VariableSettings::new(VariableSet::D3),
+    );
+    let obj = SeatObjective::new(&m, settings).unwrap();
+    let mut x = obj.start();
+    // A non-trivial point inside the box.
+    for (i, v) in x.iter_mut().enumerate() {
+        *v *= 1.0 + 0.2 * ((i as f64) * 0.7).sin();
+    }
+    let before = obj.cost();
+    let lin = obj.linearise(&x).unwrap();
+    let spent = obj.cost().simulation_equivalents - before.simulation_equivalents;
+    let n = obj.dimension() as f64;
+    // One base run plus Σ (t_e − t_{i−1}) / t_e over the columns: 1 + 2·8 = 17 for d3.
+    assert!((spent - 17.0).abs() < 1e-9, "spent {spent}");
+    assert!(
+        spent - 1.0 < 0.6 * n,
+        "Jacobian cost {} ≥ 0.6 n",
+        spent - 1.0
+    );
+    for j in [0, 7, 14, 15, 22, 29] {
+        let (lo, hi) = (obj.lower_bounds()[j], obj.upper_bounds()[j]);
+        let h = 1e-4 * (hi - lo);
+        let mut xp = x.clone();
+        let mut xm = x.clone();
+        xp[j] += h;
+        xm[j] -= h;
+        let (ap, am) = (obj.signal(&xp).unwrap(), obj.signal(&xm).unwrap());
+        let central: Vec<f64> = ap
+            .iter()
+            .zip(&am)
+            .map(|(p, q)| (p - q) / (2.0 * h))
+            .collect();
+        let col = lin.jacobian.column(j);
+        let diff: f64 = central
+            .iter()
+            .zip(col.iter())
+            .map(|(c, r)| (c - r).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let norm: f64 = central.iter().map(|c| c * c).sum::<f64>().sqrt();
+        assert!(norm > 0.0, "column {j} is zero");
+        assert!(
+            diff / norm < 1e-4,
+            "column {j}: relative difference {:e}",
+            diff / norm
+        );
+    }
+}
