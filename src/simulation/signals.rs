@@ -52,11 +52,9 @@ impl SignalLayout {
         let mut coords = Vec::new();
         let wanted = |c: usize| {
             let link = &model.links[model.coordinate_link[c]];
-            let body = &model.bodies[link.body];
             let is_wheel =
                 model.tyres.iter().any(|t| t.wheel_body == link.body) && link.kind == JointKind::Ry;
             !is_wheel
-                && !(body.parent.is_none() && matches!(link.kind, JointKind::Tx | JointKind::Ty))
         };
         for c in (0..model.dof()).filter(|&c| wanted(c)) {
             let unit = if model.links[model.coordinate_link[c]].kind.is_revolute() {
