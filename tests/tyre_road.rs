@@ -3,7 +3,7 @@
 
 use std::io::Write;
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2, Vector3};
 use rand::{Rng, SeedableRng};
 use seatopt::error::SimulationError;
 use seatopt::model::tyre::TyreParams;
@@ -162,6 +162,61 @@ fn bump_profiles_sample_the_shapes() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("dx = -0.01"), "{err}");
+}
+
+fn section(road: &HeightProfile, origin: (f64, f64), dir: (f64, f64)) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let (o, d) = (Vector2::new(origin.0, origin.1), Vector2::new(dir.0, dir.1));
+    road.visit_section(o, d, -0.25, 0.25, &mut |s, h| out.push((s, h)));
+    out
+}
+
+#[test]
+fn section_visits_end_points_and_vertices_in_order() {
+    let road = HeightProfile::new(vec![0.0, 0.1, 0.2, 0.3], vec![0.0, 1.0, 0.0, 2.0]).unwrap();
+    let fwd = section(&road, (0.15, 3.0), (1.0, 0.0));
+    let expected = [
+        (-0.25, 0.0),
+        (-0.15, 0.0),
+        (-0.05, 1.0),
+        (0.05, 0.0),
+        (0.15, 2.0),
+        (0.25, 2.0),
+    ];
+    assert_eq!(fwd.len(), expected.len());
+    for (a, b) in fwd.iter().zip(&expected) {
+        assert!(
+            (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12,
+            "{a:?} vs {b:?}"
+        );
+    }
+    // Backwards: the same points mirrored, still with increasing s.
+    let back = section(&road, (0.15, 3.0), (-1.0, 0.0));
+    assert!(back.windows(2).all(|w| w[0].0 < w[1].0));
+    assert!((back[1].1 - 2.0).abs() < 1e-12 && (back[4].1 - 0.0).abs() < 1e-12);
+    // Across the road (direction ⟂ x): only the end points, at the local height.
+    let across = section(&road, (0.05, 0.0), (0.0, 1.0));
+    assert_eq!(across, vec![(-0.25, 0.5), (0.25, 0.5)]);
+}
+
+#[test]
+fn sharp_bump_corners_are_exact_for_any_leading_edge() {
+    for le in [1.0, 1.003_7] {
+        let bump = SpeedBump {
+            leading_edge: le,
+            shape: BumpShape::sharp(),
+        };
+        let road = bump.profile(0.0, 3.0, DEFAULT_DX).unwrap();
+        for (c, h) in [(0.0, 0.0), (0.1, 0.1), (0.35, 0.1), (0.45, 0.0)] {
+            assert!(
+                road.xs().iter().any(|&x| (x - (le + c)).abs() < 1e-12),
+                "corner {c}"
+            );
+            assert!((road.height_at(le + c) - h).abs() < 1e-12);
+        }
+        assert!((road.height_at(le + 0.05) - 0.05).abs() < 1e-12);
+        assert_eq!(road.height_at(-5.0), 0.0);
+    }
 }
 
 // ---------------------------------------------------------------- contact point
@@ -427,4 +482,68 @@ fn tyre_axes_follow_the_contact_normal() {
         "e_x climbs the slope: {ex:?}"
     );
     assert!((ex.cross(&ey) - c.normal).norm() < 1e-15);
+}
+
+// ---------------------------------------------------------------- no allocation on the hot path
+
+/// Counts this thread's heap allocations (tests run on several threads).
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        unsafe { std::alloc::System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
+        unsafe { std::alloc::System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
+
+#[test]
+fn contact_and_tyre_allocate_nothing() {
+    let roads = [
+        SpeedBump::default().profile(-2.0, 5.0, DEFAULT_DX).unwrap(),
+        SpeedBump {
+            leading_edge: 1.0,
+            shape: BumpShape::sharp(),
+        }
+        .profile(-2.0, 5.0, DEFAULT_DX)
+        .unwrap(),
+    ];
+    let p = front_tyre();
+    let before = ALLOCATIONS.with(|n| n.get());
+    let mut sum = 0.0;
+    for road in &roads {
+        let road: &dyn RoadSurface = road;
+        for i in 0..1000 {
+            let centre = Vector3::new(0.5 + 1.5e-3 * i as f64, 0.3, 0.49);
+            if let Some(c) = contact_point(road, &centre, &Vector3::y(), R0) {
+                let (ex, _ey) = tyre_axes(&Vector3::y(), &c.normal).unwrap();
+                let k = TyreKinematics {
+                    penetration: c.penetration,
+                    vx: 2.7 * ex.x,
+                    ..rolling(0.0, 0.0)
+                };
+                sum += fiala(&p, &k).fz;
+            }
+        }
+    }
+    assert_eq!(
+        ALLOCATIONS.with(|n| n.get()),
+        before,
+        "allocations on the hot path"
+    );
+    assert!(sum > 0.0);
+    let probe = std::hint::black_box(vec![1u8; 8]);
+    assert!(
+        ALLOCATIONS.with(|n| n.get()) > before && probe.len() == 8,
+        "counter works"
+    );
 }

@@ -1,11 +1,11 @@
 //! Drawing figures with plotters' SVG backend: panels, mesh, series and legend.
 
-use std::ops::Range;
 use std::path::Path;
 
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axes::{check_range, clip_polyline, plottable, ranges, tick_label};
 use super::{Figure, FigureError, Series, SeriesStyle};
@@ -94,14 +94,19 @@ pub(crate) fn render(
 fn draw_figure(area: &Area, fig: &Figure) -> Result<(), String> {
     let (x, y) = ranges(fig);
     if fig.log_x {
-        draw_chart(area, fig, (x.0..x.1).log_scale(), y.0..y.1)
+        draw_chart(area, fig, (x.0..x.1).log_scale(), (x, y))
     } else {
-        draw_chart(area, fig, x.0..x.1, y.0..y.1)
+        draw_chart(area, fig, x.0..x.1, (x, y))
     }
 }
 
-/// Draws the chart with the x coordinate `x_spec` (linear or log) and y range `y`.
-fn draw_chart<X>(area: &Area, fig: &Figure, x_spec: X, y: Range<f64>) -> Result<(), String>
+/// Draws the chart with the x coordinate `x_spec` (linear or log) over the ranges `(xr, yr)`.
+fn draw_chart<X>(
+    area: &Area,
+    fig: &Figure,
+    x_spec: X,
+    (xr, yr): ((f64, f64), (f64, f64)),
+) -> Result<(), String>
 where
     X: AsRangedCoord<Value = f64>,
     X::CoordDescType: ValueFormatter<f64>,
@@ -111,9 +116,8 @@ where
         .margin(14)
         .x_label_area_size(52)
         .y_label_area_size(76)
-        .build_cartesian_2d(x_spec, y)
+        .build_cartesian_2d(x_spec, yr.0..yr.1)
         .map_err(|e| e.to_string())?;
-    let (xr, yr) = ranges(fig);
     let x_span = xr.1 - xr.0;
     let x_format = |v: &f64| match fig.log_x {
         true => tick_label(*v, 1e-6 * v.abs()),
@@ -151,18 +155,20 @@ where
         .iter()
         .any(|s| s.points.iter().any(|&p| plottable(fig, p)));
     if !has_data {
-        let plot = chart.plotting_area().strip_coord_spec();
-        let (w, h) = plot.dim_in_pixel();
-        let style = TextStyle::from((FONT, 20).into_font())
-            .color(&RGBColor(120, 120, 120))
-            .pos(plotters::style::text_anchor::Pos::new(
-                plotters::style::text_anchor::HPos::Center,
-                plotters::style::text_anchor::VPos::Center,
-            ));
-        plot.draw_text("no data", &style, (w as i32 / 2, h as i32 / 2))
-            .map_err(|e| e.to_string())?;
+        note_no_data(&chart.plotting_area().strip_coord_spec())?;
     }
     Ok(())
+}
+
+/// Writes "no data" in the middle of the plotting area.
+fn note_no_data(plot: &Area) -> Result<(), String> {
+    let (w, h) = plot.dim_in_pixel();
+    let centre = Pos::new(HPos::Center, VPos::Center);
+    let style = TextStyle::from((FONT, 20).into_font())
+        .color(&RGBColor(120, 120, 120))
+        .pos(centre);
+    plot.draw_text("no data", &style, (w as i32 / 2, h as i32 / 2))
+        .map_err(|e| e.to_string())
 }
 
 type Chart<'a, 'b, X> =

@@ -118,39 +118,15 @@ impl HeightProfile {
 /// Reads a CSV height profile; see [`HeightProfile::from_csv`].
 fn read_csv_profile(path: &Path) -> Result<HeightProfile, SimulationError> {
     let file = path.display().to_string();
-    let err = |line: u64, message: String| SimulationError::Road {
-        file: file.clone(),
-        line: line as usize,
-        message,
-    };
+    let err = |line: u64, message: String| road_error(&file, line, message);
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
         .flexible(true)
         .from_path(path)
         .map_err(|e| err(0, format!("cannot read: {e}")))?;
-    let header = reader
-        .headers()
-        .map_err(|e| err(csv_line(&e), e.to_string()))?
-        .clone();
-    let header_line = header.position().map_or(1, |p| p.line());
-    let column = |names: [&str; 2]| {
-        header
-            .iter()
-            .position(|h| names.contains(&h))
-            .ok_or_else(|| {
-                let found = header.iter().collect::<Vec<_>>().join(",");
-                err(
-                    header_line,
-                    format!(
-                        "missing column '{}' (or '{}'); header is '{found}'",
-                        names[0], names[1]
-                    ),
-                )
-            })
-    };
-    let (ix, ih) = (column(["x", "x_m"])?, column(["h", "h_m"])?);
-    let (mut xs, mut hs, mut line) = (Vec::new(), Vec::new(), header_line);
+    let (ix, ih, mut line) = csv_columns(&mut reader, &file)?;
+    let (mut xs, mut hs) = (Vec::new(), Vec::new());
     for record in reader.records() {
         let record = record.map_err(|e| err(csv_line(&e), e.to_string()))?;
         line = record.position().map_or(line + 1, |p| p.line());
@@ -163,23 +139,57 @@ fn read_csv_profile(path: &Path) -> Result<HeightProfile, SimulationError> {
             }
         };
         let (x, h) = (field(ix, "x")?, field(ih, "h")?);
-        if let Some(&prev) = xs.last() {
-            if x <= prev {
-                let message = format!("x = {x} does not increase (previous x = {prev})");
-                return Err(err(line, message));
-            }
+        if let Some(&prev) = xs.last().filter(|&&prev| x <= prev) {
+            return Err(err(
+                line,
+                format!("x = {x} does not increase (previous x = {prev})"),
+            ));
         }
         xs.push(x);
         hs.push(h);
     }
     if xs.len() < 2 {
-        let message = format!(
-            "a height profile needs at least 2 points, found {}",
-            xs.len()
-        );
-        return Err(err(line, message));
+        let found = xs.len();
+        return Err(err(
+            line,
+            format!("a height profile needs at least 2 points, found {found}"),
+        ));
     }
     HeightProfile::new(xs, hs).map_err(|e| err(line, e.to_string()))
+}
+
+/// Indices of the x and h columns and the header's line number.
+fn csv_columns(
+    reader: &mut csv::Reader<std::fs::File>,
+    file: &str,
+) -> Result<(usize, usize, u64), SimulationError> {
+    let header = reader
+        .headers()
+        .map_err(|e| road_error(file, csv_line(&e), e.to_string()))?;
+    let line = header.position().map_or(1, |p| p.line());
+    let column = |names: [&str; 2]| {
+        header
+            .iter()
+            .position(|h| names.contains(&h))
+            .ok_or_else(|| {
+                let found = header.iter().collect::<Vec<_>>().join(",");
+                let message = format!(
+                    "missing column '{}' (or '{}'); header is '{found}'",
+                    names[0], names[1]
+                );
+                road_error(file, line, message)
+            })
+    };
+    Ok((column(["x", "x_m"])?, column(["h", "h_m"])?, line))
+}
+
+/// A road-file error at a 1-based line (0: the file as a whole).
+fn road_error(file: &str, line: u64, message: String) -> SimulationError {
+    SimulationError::Road {
+        file: file.to_string(),
+        line: line as usize,
+        message,
+    }
 }
 
 /// Line number of a CSV error, 0 when unknown.
@@ -457,64 +467,4 @@ fn check_grid(leading_edge: f64, x_start: f64, x_end: f64, dx: f64) -> Result<()
         )));
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn section(road: &HeightProfile, origin: (f64, f64), dir: (f64, f64)) -> Vec<(f64, f64)> {
-        let mut out = Vec::new();
-        let (o, d) = (Vector2::new(origin.0, origin.1), Vector2::new(dir.0, dir.1));
-        road.visit_section(o, d, -0.25, 0.25, &mut |s, h| out.push((s, h)));
-        out
-    }
-
-    #[test]
-    fn section_visits_end_points_and_vertices_in_order() {
-        let road = HeightProfile::new(vec![0.0, 0.1, 0.2, 0.3], vec![0.0, 1.0, 0.0, 2.0]).unwrap();
-        let fwd = section(&road, (0.15, 3.0), (1.0, 0.0));
-        let expected = [
-            (-0.25, 0.0),
-            (-0.15, 0.0),
-            (-0.05, 1.0),
-            (0.05, 0.0),
-            (0.15, 2.0),
-            (0.25, 2.0),
-        ];
-        assert_eq!(fwd.len(), expected.len());
-        for (a, b) in fwd.iter().zip(&expected) {
-            assert!(
-                (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12,
-                "{a:?} vs {b:?}"
-            );
-        }
-        // Backwards: the same points mirrored, still with increasing s.
-        let back = section(&road, (0.15, 3.0), (-1.0, 0.0));
-        assert!(back.windows(2).all(|w| w[0].0 < w[1].0));
-        assert!((back[1].1 - 2.0).abs() < 1e-12 && (back[4].1 - 0.0).abs() < 1e-12);
-        // Across the road (direction ⟂ x): only the end points, at the local height.
-        let across = section(&road, (0.05, 0.0), (0.0, 1.0));
-        assert_eq!(across, vec![(-0.25, 0.5), (0.25, 0.5)]);
-    }
-
-    #[test]
-    fn sharp_bump_corners_are_exact_for_any_leading_edge() {
-        for le in [1.0, 1.003_7] {
-            let bump = SpeedBump {
-                leading_edge: le,
-                shape: BumpShape::sharp(),
-            };
-            let road = bump.profile(0.0, 3.0, DEFAULT_DX).unwrap();
-            for (c, h) in [(0.0, 0.0), (0.1, 0.1), (0.35, 0.1), (0.45, 0.0)] {
-                assert!(
-                    road.xs().iter().any(|&x| (x - (le + c)).abs() < 1e-12),
-                    "corner {c}"
-                );
-                assert!((road.height_at(le + c) - h).abs() < 1e-12);
-            }
-            assert!((road.height_at(le + 0.05) - 0.05).abs() < 1e-12);
-            assert_eq!(road.height_at(-5.0), 0.0);
-        }
-    }
 }
