@@ -4,7 +4,9 @@
 
 use seatopt::error::SimulationError;
 use seatopt::model::Model;
-use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice};
+use seatopt::simulation::manoeuvre::{
+    reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
+};
 use seatopt::simulation::road::{BumpShape, HeightProfile};
 use seatopt::simulation::signals::col;
 use seatopt::simulation::vehicle::VehicleDynamics;
@@ -18,7 +20,10 @@ fn rms(a: &[f64]) -> f64 {
 }
 
 fn tyre_column(m: &Manoeuvre<'_>, tyre: &str, q: &str) -> usize {
-    m.signal_names().iter().position(|n| n == &format!("tyre_{tyre}_{q}")).unwrap()
+    m.signal_names()
+        .iter()
+        .position(|n| n == &format!("tyre_{tyre}_{q}"))
+        .unwrap()
 }
 
 #[test]
@@ -28,19 +33,37 @@ fn standing_on_a_flat_road_the_vehicle_stays_in_equilibrium_with_the_design_tyre
     // At standstill Fiala's slip denominator max(|V_x|, v_min), v_min = 0.1 m/s, makes each
     // tyre a ~7e6 N·s/m longitudinal damper on its wheel: RK4 needs h ≲ 5e-5 s to stay stable
     // there (at 10 km/h the default step is 28× inside that limit).
-    let settings = ManoeuvreSettings { duration: 1.0, step: 2e-5, ..Default::default() };
+    let settings = ManoeuvreSettings {
+        duration: 1.0,
+        step: 2e-5,
+        ..Default::default()
+    };
     let m = Manoeuvre::new(&model, &flat_road(), &settings).unwrap();
     assert!(m.initial.residual < 1e-6, "residual {}", m.initial.residual);
     let run = m.simulate(&reference_schedule(&model)).unwrap();
     let a = run.signals.column(col::SEAT_ACC);
     assert!(rms(&a) < 1e-6, "seat acceleration RMS {} m/s²", rms(&a));
     // DESIGN §2: ≈ 25.9 kN per front tyre, 32.2 kN per rear tyre (hand-computed).
-    for (tyre, expected) in [("front_left", 25.9e3), ("front_right", 25.9e3), ("rear_left", 32.2e3), ("rear_right", 32.2e3)] {
+    for (tyre, expected) in [
+        ("front_left", 25.9e3),
+        ("front_right", 25.9e3),
+        ("rear_left", 32.2e3),
+        ("rear_right", 32.2e3),
+    ] {
         let fz = run.signals.get(0, tyre_column(&m, tyre, "fz_N"));
-        assert!((fz / expected - 1.0).abs() < 0.01, "{tyre}: {fz} N vs {expected} N");
+        assert!(
+            (fz / expected - 1.0).abs() < 0.01,
+            "{tyre}: {fz} N vs {expected} N"
+        );
     }
-    let total: f64 = ["front_left", "front_right", "rear_left", "rear_right"].iter().map(|t| run.signals.get(0, tyre_column(&m, t, "fz_N"))).sum();
-    assert!((total - model.total_mass() * model.gravity).abs() < 1e-3, "tyre loads {total} N carry the weight");
+    let total: f64 = ["front_left", "front_right", "rear_left", "rear_right"]
+        .iter()
+        .map(|t| run.signals.get(0, tyre_column(&m, t, "fz_N")))
+        .sum();
+    assert!(
+        (total - model.total_mass() * model.gravity).abs() < 1e-3,
+        "tyre loads {total} N carry the weight"
+    );
 }
 
 #[test]
@@ -49,11 +72,20 @@ fn rolling_on_a_flat_road_holds_the_speed_and_the_seat_is_quiet() {
     let m = Manoeuvre::new(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
     assert!(m.initial.residual < 1e-6, "residual {}", m.initial.residual);
     let run = m.simulate(&reference_schedule(&model)).unwrap();
-    let speed = run.signals.column(run.signals.index("forward_speed_mps").unwrap());
+    let speed = run
+        .signals
+        .column(run.signals.index("forward_speed_mps").unwrap());
     let set = 10.0 / 3.6;
-    assert!(speed.iter().all(|v| (v / set - 1.0).abs() < 0.005), "speed leaves ±0.5 %");
+    assert!(
+        speed.iter().all(|v| (v / set - 1.0).abs() < 0.005),
+        "speed leaves ±0.5 %"
+    );
     let a = run.signals.column(col::SEAT_ACC);
-    assert!(a.iter().all(|v| v.abs() < 0.01), "seat acceleration up to {}", a.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+    assert!(
+        a.iter().all(|v| v.abs() < 0.01),
+        "seat acceleration up to {}",
+        a.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+    );
 }
 
 /// Distance from point (px, pz) to the segment (ax, az)–(bx, bz).
@@ -66,13 +98,21 @@ fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
 #[test]
 fn over_the_sharp_bump_front_forces_rise_when_the_geometry_says_and_rear_ones_a_wheelbase_later() {
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(&model, &RoadChoice::Bump(BumpShape::sharp()), &ManoeuvreSettings::default()).unwrap();
+    let m = Manoeuvre::new(
+        &model,
+        &RoadChoice::Bump(BumpShape::sharp()),
+        &ManoeuvreSettings::default(),
+    )
+    .unwrap();
     let run = m.simulate(&reference_schedule(&model)).unwrap();
     let s = &run.signals;
     let rise = |tyre: &str| {
         let c = tyre_column(&m, tyre, "fz_N");
         let f0 = s.get(0, c);
-        (0..s.rows()).find(|&k| s.get(k, c) > 1.01 * f0).map(|k| s.get(k, col::TIME)).unwrap()
+        (0..s.rows())
+            .find(|&k| s.get(k, c) > 1.01 * f0)
+            .map(|k| s.get(k, col::TIME))
+            .unwrap()
     };
     // Geometry: the front wheel centre moves at the set speed from its initial x; the tyre,
     // deflected δ0, meets the up-ramp (leading edge 1.0 m ahead of the contact) when the
@@ -85,11 +125,21 @@ fn over_the_sharp_bump_front_forces_rise_when_the_geometry_says_and_rear_ones_a_
     let (mut lo, mut hi) = (0.0, 1.0);
     for _ in 0..60 {
         let t = 0.5 * (lo + hi);
-        if segment_distance((x_contact + v * t, radius), edge, top) < radius { hi = t } else { lo = t }
+        if segment_distance((x_contact + v * t, radius), edge, top) < radius {
+            hi = t
+        } else {
+            lo = t
+        }
     }
     let t_front = rise("front_left");
-    assert!(t_front > hi && t_front - hi < 0.02, "front rise at {t_front} s, geometric contact at {hi} s");
-    assert!(t_front < 1.0 / v, "the tyre meets the bump before its centre is above the edge");
+    assert!(
+        t_front > hi && t_front - hi < 0.02,
+        "front rise at {t_front} s, geometric contact at {hi} s"
+    );
+    assert!(
+        t_front < 1.0 / v,
+        "the tyre meets the bump before its centre is above the edge"
+    );
     // The rear tyre meets the bump one wheelbase of travel later: when its contact point
     // first lies on the bump, the frame has moved 3.9 m further than at the front's.
     let on_bump = |tyre: &str| {
@@ -99,19 +149,37 @@ fn over_the_sharp_bump_front_forces_rise_when_the_geometry_says_and_rear_ones_a_
     let (kf, kr) = (on_bump("front_left"), on_bump("rear_left"));
     let x = s.index("q_x1_m").unwrap();
     let travel = s.get(kr, x) - s.get(kf, x);
-    assert!((travel / 3.9 - 1.0).abs() < 0.01, "travel between the axles' contacts {travel} m");
+    assert!(
+        (travel / 3.9 - 1.0).abs() < 0.01,
+        "travel between the axles' contacts {travel} m"
+    );
     let delay = s.get(kr, col::TIME) - s.get(kf, col::TIME);
-    assert!((delay / (3.9 / v) - 1.0).abs() < 0.05, "rear later by {delay} s");
+    assert!(
+        (delay / (3.9 / v) - 1.0).abs() < 0.05,
+        "rear later by {delay} s"
+    );
     let c = tyre_column(&m, "rear_left", "fz_N");
     let before = s.get(kr, c);
-    let peak = (kr..(kr + 200).min(s.rows())).map(|k| s.get(k, c)).fold(0.0, f64::max);
-    assert!(peak > 1.2 * before, "rear tyre load rises over the bump: {before} → {peak} N");
+    let peak = (kr..(kr + 200).min(s.rows()))
+        .map(|k| s.get(k, c))
+        .fold(0.0, f64::max);
+    assert!(
+        peak > 1.2 * before,
+        "rear tyre load rises over the bump: {before} → {peak} N"
+    );
 }
 
 #[test]
 fn a_quarter_vehicle_has_its_analytic_natural_frequencies() {
-    let model = Model::from_file(std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/studies/vehicles/quarter-vehicle.toml"))).unwrap();
-    let settings = ManoeuvreSettings { duration: 0.1, ..Default::default() };
+    let model = Model::from_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/studies/vehicles/quarter-vehicle.toml"
+    )))
+    .unwrap();
+    let settings = ManoeuvreSettings {
+        duration: 0.1,
+        ..Default::default()
+    };
     let m = Manoeuvre::new(&model, &flat_road(), &settings).unwrap();
     let mut d = VehicleDynamics::new(&model, &m.road, reference_schedule(&model), 0.0);
     let y0 = m.initial.y.clone();
@@ -139,9 +207,15 @@ fn a_quarter_vehicle_has_its_analytic_natural_frequencies() {
     let (ms, mu, ks, kt): (f64, f64, f64, f64) = (400.0, 50.0, 2.0e4, 2.0e5);
     let b = ks / ms + (ks + kt) / mu;
     let c = ks * kt / (ms * mu);
-    let analytic = [((b - (b * b - 4.0 * c).sqrt()) / 2.0).sqrt(), ((b + (b * b - 4.0 * c).sqrt()) / 2.0).sqrt()];
+    let analytic = [
+        ((b - (b * b - 4.0 * c).sqrt()) / 2.0).sqrt(),
+        ((b + (b * b - 4.0 * c).sqrt()) / 2.0).sqrt(),
+    ];
     for (n, a) in numeric.iter().zip(&analytic) {
-        assert!((n / a - 1.0).abs() < 0.01, "ω = {n} rad/s, analytic {a} rad/s");
+        assert!(
+            (n / a - 1.0).abs() < 0.01,
+            "ω = {n} rad/s, analytic {a} rad/s"
+        );
     }
 }
 
@@ -152,12 +226,19 @@ fn a_tyre_pushed_too_deep_stops_with_an_error_naming_the_time_and_the_wheel() {
     let mut y = m.initial.y.clone();
     y[model.coordinate_index("z1").unwrap()] -= 0.3;
     match m.simulate_from(&reference_schedule(&model), 0, &y, |_, _| {}) {
-        Err(SimulationError::Diverged { time, body, message }) => {
+        Err(SimulationError::Diverged {
+            time,
+            body,
+            message,
+        }) => {
             assert_eq!(time, 0.0);
             assert!(body.starts_with("wheel_"), "{body}: {message}");
             assert!(message.contains("R0/2"), "{message}");
         }
-        other => panic!("expected a divergence error, got {:?}", other.map(|r| r.signals.rows())),
+        other => panic!(
+            "expected a divergence error, got {:?}",
+            other.map(|r| r.signals.rows())
+        ),
     }
 }
 
@@ -168,11 +249,18 @@ fn a_non_finite_state_stops_with_an_error_naming_the_time_and_the_body() {
     let mut y = m.initial.y.clone();
     y[model.dof() + model.coordinate_index("z3").unwrap()] = f64::NAN;
     match m.simulate_from(&reference_schedule(&model), 0, &y, |_, _| {}) {
-        Err(SimulationError::Diverged { time, body, message }) => {
+        Err(SimulationError::Diverged {
+            time,
+            body,
+            message,
+        }) => {
             assert_eq!(time, 0.0);
             assert_eq!(body, "seat", "{message}");
             assert!(message.contains("non-finite"), "{message}");
         }
-        other => panic!("expected a divergence error, got {:?}", other.map(|r| r.signals.rows())),
+        other => panic!(
+            "expected a divergence error, got {:?}",
+            other.map(|r| r.signals.rows())
+        ),
     }
 }

@@ -16,7 +16,7 @@ use crate::error::SimulationError;
 use crate::model::Model;
 
 /// Default RK4 step, s, chosen by the convergence study in the README (issue 3, item 6).
-pub const DEFAULT_STEP: f64 = 5e-4;
+pub const DEFAULT_STEP: f64 = 1e-3;
 
 /// The road of a manoeuvre.
 #[derive(Clone, Debug, PartialEq)]

@@ -46,6 +46,11 @@ pub trait RoadSurface: Send + Sync {
 pub struct HeightProfile {
     xs: Vec<f64>,
     hs: Vec<f64>,
+    /// x and h of the interior samples where the slope changes (the polyline's true
+    /// vertices): the contact search visits only these, so long straight runs (flat road,
+    /// ramps) cost nothing.
+    kink_xs: Vec<f64>,
+    kink_hs: Vec<f64>,
 }
 
 impl HeightProfile {
@@ -72,7 +77,13 @@ impl HeightProfile {
                 ));
             }
         }
-        Ok(Self { xs, hs })
+        let (kink_xs, kink_hs) = kinks(&xs, &hs);
+        Ok(Self {
+            xs,
+            hs,
+            kink_xs,
+            kink_hs,
+        })
     }
 
     /// A flat road at height 0 over `[x_start, x_end]` (flat beyond as well).
@@ -113,6 +124,27 @@ impl HeightProfile {
         let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
         hs[k - 1] + t * (hs[k] - hs[k - 1])
     }
+}
+
+/// The samples where the slope changes (relative tolerance 1e-12); the profile is flat
+/// beyond its end samples, so those count when their segment is not flat.
+fn kinks(xs: &[f64], hs: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = xs.len();
+    // Slope of segment j (from sample j − 1 to j); 0 for the flat extensions j = 0 and n.
+    let slope = |j: usize| {
+        if j == 0 || j == n {
+            0.0
+        } else {
+            (hs[j] - hs[j - 1]) / (xs[j] - xs[j - 1])
+        }
+    };
+    (0..n)
+        .filter(|&k| {
+            let (a, b) = (slope(k), slope(k + 1));
+            (a - b).abs() > 1e-12 * (1.0 + a.abs() + b.abs())
+        })
+        .map(|k| (xs[k], hs[k]))
+        .unzip()
 }
 
 /// Reads a CSV height profile; see [`HeightProfile::from_csv`].
@@ -220,12 +252,12 @@ impl RoadSurface for HeightProfile {
         if ux.abs() > 1e-12 {
             let (xa, xb) = (x_of(s_min), x_of(s_max));
             let (lo, hi) = if xa < xb { (xa, xb) } else { (xb, xa) };
-            let k0 = self.xs.partition_point(|&x| x <= lo);
-            let k1 = self.xs.partition_point(|&x| x < hi);
+            let k0 = self.kink_xs.partition_point(|&x| x <= lo);
+            let k1 = self.kink_xs.partition_point(|&x| x < hi);
             let mut emit = |k: usize| {
-                let s = (self.xs[k] - origin.x) / ux;
+                let s = (self.kink_xs[k] - origin.x) / ux;
                 if s > s_min && s < s_max {
-                    visit(s, self.hs[k]);
+                    visit(s, self.kink_hs[k]);
                 }
             };
             if ux > 0.0 {
