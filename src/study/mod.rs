@@ -1,1 +1,7 @@
-//! Studies: the paper's analysis and the optimiser comparison (DESIGN §10).
+//! Studies and commands: simulate, evaluate, the paper's analysis and the optimiser
+//! comparison (DESIGN §10). This layer ties model, simulation, objective, optimisers and
+//! figures together; the binary only parses arguments and calls it.
+
+pub mod inputs;
+pub mod io;
+pub mod simulate;
