@@ -6,8 +6,10 @@ pub mod elements;
 pub mod inertia;
 pub mod joint;
 pub mod spec;
+pub mod summary;
 pub mod tree;
 pub mod tyre;
+pub mod urdf;
 
 pub use build::{DEFAULT_VEHICLE_NAME, DEFAULT_VEHICLE_TOML};
 pub use inertia::BodyInertia;
