@@ -1,1 +1,312 @@
-fn main() {}
+//! The `study` command line (DESIGN §10): one subcommand per job. `model` inspects a vehicle
+//! description (summary, URDF export, mass matrix and bias at a state); the others are
+//! placeholders that say so and fail until their layers exist.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use clap::{ArgGroup, Args, Parser, Subcommand, ValueEnum};
+use nalgebra::{DMatrix, DVector};
+use seatopt::model::summary::ModelSummary;
+use seatopt::model::{urdf, Model, DEFAULT_VEHICLE_NAME, DEFAULT_VEHICLE_TOML};
+use seatopt::simulation::{recursive, trace, Workspace};
+use serde::Serialize;
+
+/// Ride-comfort dynamic optimisation of a driver seat on a fire-truck model.
+#[derive(Parser)]
+#[command(name = "study", version)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Inspect a vehicle: summary, URDF export, mass matrix and bias at a state
+    Model(ModelArgs),
+    /// Simulate the bump manoeuvre and write the seat acceleration (not implemented yet)
+    Simulate(SimulateArgs),
+    /// Evaluate the comfort criteria for a seat schedule (not implemented yet)
+    Evaluate(EvaluateArgs),
+    /// Optimise the seat damping/stiffness schedule with one method (not implemented yet)
+    Optimise(OptimiseArgs),
+    /// Run the paper's analysis and compare the optimisers (not implemented yet)
+    CompareOptimisers(CompareArgs),
+    /// Merge the result shards of a study run (not implemented yet)
+    Merge(MergeArgs),
+}
+
+/// Arguments of `study model`; exactly one of --summary, --urdf, --dynamics.
+#[derive(Args)]
+#[command(group(ArgGroup::new("output").required(true).args(["summary", "urdf", "dynamics"])))]
+struct ModelArgs {
+    /// Vehicle description (TOML); default: the built-in fire truck
+    #[arg(long, value_name = "FILE")]
+    vehicle: Option<PathBuf>,
+    /// Print bodies, coordinates, total and sprung mass and centres of mass at q = 0
+    #[arg(long)]
+    summary: bool,
+    /// With --summary: print JSON instead of text
+    #[arg(long, requires = "summary")]
+    json: bool,
+    /// Write the tree as URDF to this file ('-': standard output)
+    #[arg(long, value_name = "OUT.urdf")]
+    urdf: Option<PathBuf>,
+    /// Print {coordinates, mass_matrix, bias} as JSON at --q, --qd (A q̈ + bias = Q)
+    #[arg(long, requires = "q")]
+    dynamics: bool,
+    /// Generalized coordinates, comma-separated, in q order
+    #[arg(
+        long,
+        value_name = "V1,V2,…",
+        allow_hyphen_values = true,
+        requires = "dynamics"
+    )]
+    q: Option<String>,
+    /// Generalized velocities, comma-separated (default: zeros)
+    #[arg(
+        long,
+        value_name = "V1,V2,…",
+        allow_hyphen_values = true,
+        requires = "dynamics"
+    )]
+    qd: Option<String>,
+    /// Which evaluation of A and the bias to use
+    #[arg(long, value_enum, default_value_t = Formulation::Recursive, requires = "dynamics")]
+    formulation: Formulation,
+}
+
+/// The two evaluations of the equations of motion (DESIGN §1).
+#[derive(Clone, Copy, ValueEnum)]
+enum Formulation {
+    /// The paper's trace formulation with homogeneous transformations (the reference)
+    Trace,
+    /// Composite-rigid-body + recursive Newton–Euler (the fast path)
+    Recursive,
+}
+
+/// Arguments of `study simulate` (none yet).
+#[derive(Args)]
+struct SimulateArgs {}
+
+/// Arguments of `study evaluate` (none yet).
+#[derive(Args)]
+struct EvaluateArgs {}
+
+/// Arguments of `study optimise` (none yet).
+#[derive(Args)]
+struct OptimiseArgs {}
+
+/// Arguments of `study compare-optimisers` (none yet).
+#[derive(Args)]
+struct CompareArgs {}
+
+/// Arguments of `study merge` (none yet).
+#[derive(Args)]
+struct MergeArgs {}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", error_text(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and its causes joined by ": ", skipping a cause that the text already ends
+/// with (some errors repeat their source in their own message).
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let s = cause.to_string();
+        if !text.ends_with(&s) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&s);
+        }
+    }
+    text
+}
+
+fn run(command: Command) -> Result<()> {
+    match command {
+        Command::Model(args) => model(&args),
+        Command::Simulate(_) => not_implemented("simulate", "road, tyres, drive, RK4: DESIGN §3–6"),
+        Command::Evaluate(_) => {
+            not_implemented("evaluate", "criteria on a simulation: DESIGN §7–8")
+        }
+        Command::Optimise(_) => not_implemented("optimise", "the optimisers: DESIGN §9"),
+        Command::CompareOptimisers(_) => not_implemented(
+            "compare-optimisers",
+            "the study and its outputs: DESIGN §9–10",
+        ),
+        Command::Merge(_) => not_implemented("merge", "sharded study runs: DESIGN §10"),
+    }
+}
+
+/// The error of a subcommand whose layer does not exist yet.
+fn not_implemented(name: &str, needs: &str) -> Result<()> {
+    bail!("`study {name}` is not implemented yet (it needs {needs}, a later issue)")
+}
+
+/// `study model`: one of the three outputs.
+fn model(args: &ModelArgs) -> Result<()> {
+    let model = load_vehicle(args.vehicle.as_deref())?;
+    if args.summary {
+        let summary = ModelSummary::of(&model);
+        let text = if args.json {
+            serde_json::to_string_pretty(&summary)? + "\n"
+        } else {
+            format_summary(&summary)
+        };
+        write_stdout(&text)
+    } else if let Some(out) = &args.urdf {
+        write_urdf(&model, out)
+    } else {
+        let q_text = args.q.as_deref().context("--dynamics needs --q")?;
+        let q = parse_vector("--q", q_text, &model.coordinates)?;
+        let qd = match &args.qd {
+            Some(t) => parse_vector("--qd", t, &model.coordinates)?,
+            None => vec![0.0; model.dof()],
+        };
+        let (a, bias) = evaluate_dynamics(&model, &q, &qd, args.formulation);
+        write_stdout(&(dynamics_json(&model, &a, &bias)? + "\n"))
+    }
+}
+
+/// The vehicle file, or the built-in one.
+fn load_vehicle(path: Option<&Path>) -> Result<Model> {
+    Ok(match path {
+        Some(p) => Model::from_file(p)?,
+        None => Model::from_toml_str(DEFAULT_VEHICLE_TOML, DEFAULT_VEHICLE_NAME)?,
+    })
+}
+
+fn write_stdout(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .context("cannot write to standard output")
+}
+
+fn write_urdf(model: &Model, out: &Path) -> Result<()> {
+    let text = urdf::to_urdf(model);
+    if out == Path::new("-") {
+        return write_stdout(&text);
+    }
+    std::fs::write(out, text).with_context(|| format!("cannot write {}", out.display()))?;
+    eprintln!(
+        "wrote {} ({} joints, {} links)",
+        out.display(),
+        model.dof(),
+        model.links.len() + 1
+    );
+    Ok(())
+}
+
+/// Parses one comma-separated value per coordinate; errors name the option and the token.
+fn parse_vector(option: &str, text: &str, coordinates: &[String]) -> Result<Vec<f64>> {
+    let tokens: Vec<&str> = text.split(',').map(str::trim).collect();
+    if tokens.len() != coordinates.len() {
+        bail!(
+            "{option}: expected {} comma-separated values ({}), got {}",
+            coordinates.len(),
+            coordinates.join(","),
+            tokens.len()
+        );
+    }
+    tokens
+        .iter()
+        .zip(coordinates)
+        .enumerate()
+        .map(|(k, (tok, name))| match tok.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => bail!(
+                "{option}: value {} ('{name}') is '{tok}', not a finite number \
+                 (expected {} comma-separated numbers)",
+                k + 1,
+                coordinates.len()
+            ),
+        })
+        .collect()
+}
+
+/// A and the bias (velocity + gravity terms) at (q, q̇) by the chosen formulation.
+fn evaluate_dynamics(
+    model: &Model,
+    q: &[f64],
+    qd: &[f64],
+    formulation: Formulation,
+) -> (DMatrix<f64>, DVector<f64>) {
+    match formulation {
+        Formulation::Trace => trace::trace_dynamics(model, q, qd),
+        Formulation::Recursive => {
+            let mut ws = Workspace::new(model);
+            recursive::dynamics(model, &mut ws, q, qd);
+            (ws.mass_matrix, ws.bias)
+        }
+    }
+}
+
+/// The output of `study model --dynamics`.
+#[derive(Serialize)]
+struct DynamicsOutput<'a> {
+    coordinates: &'a [String],
+    mass_matrix: Vec<Vec<f64>>,
+    bias: &'a [f64],
+}
+
+fn dynamics_json(model: &Model, a: &DMatrix<f64>, bias: &DVector<f64>) -> Result<String> {
+    let output = DynamicsOutput {
+        coordinates: &model.coordinates,
+        mass_matrix: a.row_iter().map(|r| r.iter().copied().collect()).collect(),
+        bias: bias.as_slice(),
+    };
+    Ok(serde_json::to_string_pretty(&output)?)
+}
+
+/// The human-readable summary.
+fn format_summary(s: &ModelSummary) -> String {
+    let mut out = format!("vehicle: {}\n\nbodies ({}):\n", s.name, s.bodies.len());
+    out += &format!(
+        "  {:<20} {:<18} {:>9}  {:<16}  {}\n",
+        "name", "parent", "mass kg", "attachment", "sprung"
+    );
+    for b in &s.bodies {
+        let attachment = if b.rigid_attachment {
+            "rigid"
+        } else {
+            "jointed"
+        };
+        let sprung = if b.sprung { "sprung" } else { "unsprung" };
+        out += &format!(
+            "  {:<20} {:<18} {:>9.1}  {attachment:<16}  {sprung}\n",
+            b.name, b.parent, b.mass
+        );
+    }
+    out += &format!("\ncoordinates ({}):\n", s.coordinates.len());
+    for (i, c) in s.coordinates.iter().enumerate() {
+        out += &format!("  {:>2}  {:<10} {}  {}\n", i + 1, c.name, c.kind, c.body);
+    }
+    let [x, y, z] = s.total_com;
+    out += &format!("\ntotal mass        {:.1} kg\n", s.total_mass);
+    out += &format!("total CoM (q = 0) ({x:.3}, {y:.3}, {z:.3}) m in the world\n");
+    match &s.sprung {
+        Some(sp) => {
+            out += &format!("sprung mass       {:.1} kg\n", sp.mass);
+            out += &format!(
+                "sprung CoM        {:.3} m behind the front axle, {:.3} m above the wheel centres\n",
+                sp.behind_front_axle, sp.above_wheel_centres
+            );
+            out += &format!("unsprung bodies   {}\n", sp.unsprung_bodies.join(", "));
+        }
+        None => out += "sprung mass       (no tyres: no sprung/unsprung split)\n",
+    }
+    out
+}
