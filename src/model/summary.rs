@@ -32,7 +32,8 @@ pub struct BodySummary {
     pub mass: f64,
     /// Whether the body has no coordinate of its own (rigidly attached to its parent).
     pub rigid_attachment: bool,
-    /// Whether the body is sprung (see the module documentation).
+    /// Whether the body is sprung (see the module documentation); true for every body of a
+    /// vehicle without tyres.
     pub sprung: bool,
     /// Its centre of mass in the world at q = 0, m.
     pub com: [f64; 3],
