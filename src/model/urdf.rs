@@ -76,11 +76,9 @@ fn link_names(model: &Model) -> Vec<String> {
 
 /// Combined inertia of the bodies fixed to the ground, in the world frame.
 fn ground_inertia(model: &Model) -> Option<BodyInertia> {
-    model
-        .bodies
-        .iter()
-        .filter(|b| b.frame.link.is_none())
-        .map(|b| b.inertia.transformed(&b.frame.rotation, &b.frame.offset))
+    (0..model.bodies.len())
+        .filter(|&i| model.bodies[i].frame.link.is_none())
+        .map(|i| model.body_inertia_at_zero(i))
         .reduce(|a, b| a.combined(&b))
 }
 
