@@ -10,8 +10,11 @@ use anyhow::{bail, Context, Result};
 use clap::{ArgGroup, Args, Parser, Subcommand, ValueEnum};
 use nalgebra::{DMatrix, DVector};
 use seatopt::model::summary::ModelSummary;
-use seatopt::model::{urdf, Model, DEFAULT_VEHICLE_NAME, DEFAULT_VEHICLE_TOML};
+use seatopt::model::{urdf, Model};
+use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::{recursive, trace, Workspace};
+use seatopt::study::inputs::{load_vehicle, BumpArg};
+use seatopt::study::simulate::SimulateOptions;
 use serde::Serialize;
 
 /// Ride-comfort dynamic optimisation of a driver seat on a fire-truck model.
@@ -26,7 +29,7 @@ struct Cli {
 enum Command {
     /// Inspect a vehicle: summary, URDF export, mass matrix and bias at a state
     Model(ModelArgs),
-    /// Simulate the bump manoeuvre and write the seat acceleration (not implemented yet)
+    /// Simulate the bump manoeuvre and write signals, summary and a seat-acceleration plot
     Simulate(SimulateArgs),
     /// Evaluate the comfort criteria for a seat schedule (not implemented yet)
     Evaluate(EvaluateArgs),
@@ -87,9 +90,31 @@ enum Formulation {
     Recursive,
 }
 
-/// Arguments of `study simulate` (none yet).
+/// Arguments of `study simulate`.
 #[derive(Args)]
-struct SimulateArgs {}
+struct SimulateArgs {
+    /// Vehicle description (TOML); default: the built-in fire truck
+    #[arg(long, value_name = "FILE")]
+    vehicle: Option<PathBuf>,
+    /// The road: smooth, sharp, or a CSV height profile (columns x,h in m)
+    #[arg(long, default_value = "sharp", value_name = "smooth|sharp|PATH.csv")]
+    bump: BumpArg,
+    /// Constant seat damping, N·s/m (default: the vehicle's reference, 1500)
+    #[arg(long, value_name = "N")]
+    seat_damping: Option<f64>,
+    /// Constant seat stiffness, N/m (default: the vehicle's reference, 90000)
+    #[arg(long, value_name = "N")]
+    seat_stiffness: Option<f64>,
+    /// RK4 step, s
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
+    step: f64,
+    /// Simulated time, s
+    #[arg(long, value_name = "S", default_value_t = 3.0)]
+    duration: f64,
+    /// Output folder for signals.csv, summary.json, seat_acceleration.svg
+    #[arg(long, value_name = "DIR", default_value = "results/simulate")]
+    out: PathBuf,
+}
 
 /// Arguments of `study evaluate` (none yet).
 #[derive(Args)]
@@ -137,7 +162,7 @@ fn error_text(e: &anyhow::Error) -> String {
 fn run(command: Command) -> Result<()> {
     match command {
         Command::Model(args) => model(&args),
-        Command::Simulate(_) => not_implemented("simulate", "road, tyres, drive, RK4: DESIGN §3–6"),
+        Command::Simulate(args) => simulate(&args),
         Command::Evaluate(_) => {
             not_implemented("evaluate", "criteria on a simulation: DESIGN §7–8")
         }
@@ -151,6 +176,31 @@ fn run(command: Command) -> Result<()> {
 }
 
 /// The error of a subcommand whose layer does not exist yet.
+fn simulate(args: &SimulateArgs) -> Result<()> {
+    let opts = SimulateOptions {
+        vehicle: args.vehicle.clone(),
+        bump: args.bump.clone(),
+        seat_damping: args.seat_damping,
+        seat_stiffness: args.seat_stiffness,
+        manoeuvre: ManoeuvreSettings {
+            step: args.step,
+            duration: args.duration,
+            ..Default::default()
+        },
+        out: args.out.clone(),
+    };
+    let s = seatopt::study::simulate::simulate(&opts)?;
+    println!(
+        "{} bump, c = {} N/m, d = {} N·s/m: peak {:.3} m/s², RMS {:.3} m/s², Ω_ref {:.3}; {} steps of {} s in {:.3} CPU s",
+        s.bump, s.seat_stiffness, s.seat_damping, s.peak_seat_acc_mps2, s.rms_seat_acc_mps2, s.criteria.omega_ref, s.steps, s.step, s.cpu_seconds
+    );
+    println!(
+        "wrote {}/signals.csv, summary.json, seat_acceleration.svg",
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn not_implemented(name: &str, needs: &str) -> Result<()> {
     bail!("`study {name}` is not implemented yet (it needs {needs}, a later issue)")
 }
@@ -178,14 +228,6 @@ fn model(args: &ModelArgs) -> Result<()> {
         let (a, bias) = evaluate_dynamics(&model, &q, &qd, args.formulation);
         write_stdout(&(dynamics_json(&model, &a, &bias)? + "\n"))
     }
-}
-
-/// The vehicle file, or the built-in one.
-fn load_vehicle(path: Option<&Path>) -> Result<Model> {
-    Ok(match path {
-        Some(p) => Model::from_file(p)?,
-        None => Model::from_toml_str(DEFAULT_VEHICLE_TOML, DEFAULT_VEHICLE_NAME)?,
-    })
 }
 
 fn write_stdout(text: &str) -> Result<()> {

@@ -38,7 +38,9 @@ impl FromStr for BumpArg {
             "smooth" => Ok(Self::Smooth),
             "sharp" => Ok(Self::Sharp),
             p if p.ends_with(".csv") => Ok(Self::Csv(PathBuf::from(p))),
-            other => Err(format!("unknown bump '{other}' (expected smooth, sharp or a .csv file)")),
+            other => Err(format!(
+                "unknown bump '{other}' (expected smooth, sharp or a .csv file)"
+            )),
         }
     }
 }
@@ -58,7 +60,10 @@ impl BumpArg {
         Ok(match self {
             Self::Smooth => RoadChoice::Bump(BumpShape::smooth()),
             Self::Sharp => RoadChoice::Bump(BumpShape::sharp()),
-            Self::Csv(p) => RoadChoice::Profile(HeightProfile::from_csv(p).with_context(|| format!("reading road profile {}", p.display()))?),
+            Self::Csv(p) => RoadChoice::Profile(
+                HeightProfile::from_csv(p)
+                    .with_context(|| format!("reading road profile {}", p.display()))?,
+            ),
         })
     }
 }
@@ -70,7 +75,10 @@ pub fn parse_vector(option: &str, text: &str) -> Result<Vec<f64>> {
         .enumerate()
         .map(|(i, t)| match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(anyhow::anyhow!("{option}: value {} '{t}' is not a finite number", i + 1)),
+            _ => Err(anyhow::anyhow!(
+                "{option}: value {} '{t}' is not a finite number",
+                i + 1
+            )),
         })
         .collect()
 }

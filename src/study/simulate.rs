@@ -66,20 +66,36 @@ pub struct SimulationSummary {
 /// Runs the simulation and writes its three files; returns the summary.
 pub fn simulate(opts: &SimulateOptions) -> Result<SimulationSummary> {
     let model = load_vehicle(opts.vehicle.as_deref())?;
-    let seat_spec = model.seat.as_ref().context("the vehicle has no [seat] section")?;
+    let seat_spec = model
+        .seat
+        .as_ref()
+        .context("the vehicle has no [seat] section")?;
     let c = opts.seat_stiffness.unwrap_or(seat_spec.reference_stiffness);
     let d = opts.seat_damping.unwrap_or(seat_spec.reference_damping);
     for (name, v) in [("--seat-stiffness", c), ("--seat-damping", d)] {
-        anyhow::ensure!(v.is_finite() && v >= 0.0, "{name} = {v}: must be a finite value ≥ 0");
+        anyhow::ensure!(
+            v.is_finite() && v >= 0.0,
+            "{name} = {v}: must be a finite value ≥ 0"
+        );
     }
     let manoeuvre = Manoeuvre::new(&model, &opts.bump.road()?, &opts.manoeuvre)?;
     let run = manoeuvre.simulate(&SeatSchedule::constant(c, d))?;
-    std::fs::create_dir_all(&opts.out).with_context(|| format!("creating {}", opts.out.display()))?;
-    run.signals.write_csv(&opts.out.join("signals.csv")).with_context(|| format!("writing {}", opts.out.join("signals.csv").display()))?;
+    std::fs::create_dir_all(&opts.out)
+        .with_context(|| format!("creating {}", opts.out.display()))?;
+    run.signals
+        .write_csv(&opts.out.join("signals.csv"))
+        .with_context(|| format!("writing {}", opts.out.join("signals.csv").display()))?;
     let t = run.signals.column(col::TIME);
     let a = run.signals.column(col::SEAT_ACC);
     let duration = manoeuvre.grid.time(manoeuvre.grid.steps);
-    let criteria = Metrics::of(&a, &trapezoid_weights(&t), manoeuvre.grid.step, duration, 10, 1.0);
+    let criteria = Metrics::of(
+        &a,
+        &trapezoid_weights(&t),
+        manoeuvre.grid.step,
+        duration,
+        10,
+        1.0,
+    );
     let summary = SimulationSummary {
         version: env!("CARGO_PKG_VERSION").into(),
         vehicle: model.name.clone(),
@@ -97,18 +113,37 @@ pub fn simulate(opts: &SimulateOptions) -> Result<SimulationSummary> {
     };
     write_json_atomic(&opts.out.join("summary.json"), &summary)?;
     let base = run.signals.column(col::CABIN_ACC);
-    seat_figure(&opts.out.join("seat_acceleration.svg"), &summary, &t, &a, &base)?;
+    seat_figure(
+        &opts.out.join("seat_acceleration.svg"),
+        &summary,
+        &t,
+        &a,
+        &base,
+    )?;
     Ok(summary)
 }
 
-fn seat_figure(path: &Path, s: &SimulationSummary, t: &[f64], a: &[f64], base: &[f64]) -> Result<()> {
+fn seat_figure(
+    path: &Path,
+    s: &SimulationSummary,
+    t: &[f64],
+    a: &[f64],
+    base: &[f64],
+) -> Result<()> {
     let zip = |v: &[f64]| t.iter().copied().zip(v.iter().copied()).collect::<Vec<_>>();
     let fig = Figure::new(
-        format!("Seat acceleration, {} bump (c = {:.0} N/m, d = {:.0} N·s/m)", s.bump, s.seat_stiffness, s.seat_damping),
+        format!(
+            "Seat acceleration, {} bump (c = {:.0} N/m, d = {:.0} N·s/m)",
+            s.bump, s.seat_stiffness, s.seat_damping
+        ),
         "time t [s]",
         "vertical acceleration [m/s²]",
     )
-    .with_series(Series::new("cabin floor under the seat", zip(base), SeriesStyle::Line))
+    .with_series(Series::new(
+        "cabin floor under the seat",
+        zip(base),
+        SeriesStyle::Line,
+    ))
     .with_series(Series::new("seat (driver)", zip(a), SeriesStyle::Line));
     write_svg(&fig, path)?;
     Ok(())
