@@ -11,8 +11,11 @@ use clap::{ArgGroup, Args, Parser, Subcommand, ValueEnum};
 use nalgebra::{DMatrix, DVector};
 use seatopt::model::summary::ModelSummary;
 use seatopt::model::{urdf, Model};
+use seatopt::objective::variables::VariableSet;
+use seatopt::objective::CriterionKind;
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::{recursive, trace, Workspace};
+use seatopt::study::evaluate::EvaluateOptions;
 use seatopt::study::inputs::{load_vehicle, BumpArg};
 use seatopt::study::simulate::SimulateOptions;
 use serde::Serialize;
@@ -31,7 +34,7 @@ enum Command {
     Model(ModelArgs),
     /// Simulate the bump manoeuvre and write signals, summary and a seat-acceleration plot
     Simulate(SimulateArgs),
-    /// Evaluate the comfort criteria for a seat schedule (not implemented yet)
+    /// Evaluate every criterion (Ω1, Ω2, Ω_ref, a_w, VDV, peak) for a seat schedule
     Evaluate(EvaluateArgs),
     /// Optimise the seat damping/stiffness schedule with one method (not implemented yet)
     Optimise(OptimiseArgs),
@@ -116,9 +119,39 @@ struct SimulateArgs {
     out: PathBuf,
 }
 
-/// Arguments of `study evaluate` (none yet).
+/// Arguments of `study evaluate`.
 #[derive(Args)]
-struct EvaluateArgs {}
+struct EvaluateArgs {
+    /// Vehicle description (TOML); default: the built-in fire truck
+    #[arg(long, value_name = "FILE")]
+    vehicle: Option<PathBuf>,
+    /// The road: smooth, sharp, or a CSV height profile
+    #[arg(long, default_value = "sharp", value_name = "smooth|sharp|PATH.csv")]
+    bump: BumpArg,
+    /// The criterion reported as "value": omega1, omega2 or omega-ref
+    #[arg(long, default_value = "omega2")]
+    criterion: CriterionKind,
+    /// Decision variables x belongs to: d1 (damping), d2 (stiffness), d3 (both)
+    #[arg(long, default_value = "d3")]
+    variables: VariableSet,
+    /// The node values, comma-separated (default: the reference seat)
+    #[arg(
+        long,
+        value_name = "V1,V2,…",
+        allow_hyphen_values = true,
+        conflicts_with = "x_file"
+    )]
+    x: Option<String>,
+    /// Read x from an optimiser's result.json
+    #[arg(long, value_name = "result.json")]
+    x_file: Option<PathBuf>,
+    /// RK4 step, s
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
+    step: f64,
+    /// Print JSON
+    #[arg(long)]
+    json: bool,
+}
 
 /// Arguments of `study optimise` (none yet).
 #[derive(Args)]
@@ -163,9 +196,7 @@ fn run(command: Command) -> Result<()> {
     match command {
         Command::Model(args) => model(&args),
         Command::Simulate(args) => simulate(&args),
-        Command::Evaluate(_) => {
-            not_implemented("evaluate", "criteria on a simulation: DESIGN §7–8")
-        }
+        Command::Evaluate(args) => evaluate(&args),
         Command::Optimise(_) => not_implemented("optimise", "the optimisers: DESIGN §9"),
         Command::CompareOptimisers(_) => not_implemented(
             "compare-optimisers",
@@ -198,6 +229,44 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         "wrote {}/signals.csv, summary.json, seat_acceleration.svg",
         args.out.display()
     );
+    Ok(())
+}
+
+fn evaluate(args: &EvaluateArgs) -> Result<()> {
+    let opts = EvaluateOptions {
+        vehicle: args.vehicle.clone(),
+        bump: args.bump.clone(),
+        criterion: args.criterion,
+        variables: args.variables,
+        x: args
+            .x
+            .as_deref()
+            .map(|t| seatopt::study::inputs::parse_vector("--x", t))
+            .transpose()?,
+        x_file: args.x_file.clone(),
+        manoeuvre: ManoeuvreSettings {
+            step: args.step,
+            ..Default::default()
+        },
+    };
+    let r = seatopt::study::evaluate::evaluate(&opts)?;
+    if args.json {
+        return write_stdout(&(serde_json::to_string_pretty(&r)? + "\n"));
+    }
+    let rows = [
+        ("value", r.value, r.criterion.as_str()),
+        ("omega1", r.omega1, "(m/s²)²"),
+        ("omega2", r.omega2, "m/s² · s^-3/4"),
+        ("omega_ref", r.omega_ref, ""),
+        ("a_w", r.a_w, "m/s² (ISO 2631-1 W_k)"),
+        ("vdv", r.vdv, "m/s^1.75"),
+        ("peak_acc", r.peak_acc, "m/s²"),
+        ("evaluations", r.evaluations, "simulations"),
+        ("cpu_seconds", r.cpu_seconds, "s"),
+    ];
+    for (name, v, unit) in rows {
+        println!("{name:<12} {v:>14.6} {unit}");
+    }
     Ok(())
 }
 

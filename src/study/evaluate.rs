@@ -1,0 +1,118 @@
+//! `study evaluate`: every criterion of one seat schedule x (issue 4, item 6); x defaults to
+//! the reference seat, or comes from a list or from an optimiser's result.json.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::inputs::{load_vehicle, BumpArg};
+use crate::objective::variables::{VariableSet, VariableSettings};
+use crate::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
+use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+
+/// Options of `study evaluate`.
+#[derive(Clone, Debug)]
+pub struct EvaluateOptions {
+    /// Vehicle file (None: built-in).
+    pub vehicle: Option<PathBuf>,
+    /// The road.
+    pub bump: BumpArg,
+    /// The criterion reported as `value`.
+    pub criterion: CriterionKind,
+    /// The decision-variable set x belongs to.
+    pub variables: VariableSet,
+    /// x as given on the command line.
+    pub x: Option<Vec<f64>>,
+    /// A result.json whose field "x" holds x.
+    pub x_file: Option<PathBuf>,
+    /// Manoeuvre settings.
+    pub manoeuvre: ManoeuvreSettings,
+}
+
+/// What `study evaluate` prints.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct EvaluateReport {
+    /// The chosen criterion's name.
+    pub criterion: String,
+    /// Its value at x (without penalties).
+    pub value: f64,
+    /// Ω1.
+    pub omega1: f64,
+    /// Ω2.
+    pub omega2: f64,
+    /// Ω_ref.
+    pub omega_ref: f64,
+    /// ISO 2631-1 W_k-weighted RMS, m/s².
+    pub a_w: f64,
+    /// Vibration dose value, m/s^1.75.
+    pub vdv: f64,
+    /// Peak |seat acceleration|, m/s².
+    pub peak_acc: f64,
+    /// Simulation-equivalents spent.
+    pub evaluations: f64,
+    /// CPU seconds spent.
+    pub cpu_seconds: f64,
+}
+
+/// Reads x from a result.json's "x" field.
+fn read_x_file(path: &PathBuf) -> Result<Vec<f64>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let json: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not valid JSON", path.display()))?;
+    let x = json
+        .get("x")
+        .with_context(|| format!("{}: no field 'x'", path.display()))?;
+    serde_json::from_value(x.clone())
+        .with_context(|| format!("{}: field 'x' is not a list of numbers", path.display()))
+}
+
+/// Evaluates x and returns the report.
+pub fn evaluate(opts: &EvaluateOptions) -> Result<EvaluateReport> {
+    let model = load_vehicle(opts.vehicle.as_deref())?;
+    let manoeuvre = Manoeuvre::new(&model, &opts.bump.road()?, &opts.manoeuvre)?;
+    let mut variables = VariableSettings::new(opts.variables);
+    variables.duration = opts.manoeuvre.duration;
+    if let Some(seat) = &model.seat {
+        variables.reference_stiffness = seat.reference_stiffness;
+        variables.reference_damping = seat.reference_damping;
+    }
+    let objective = SeatObjective::new(
+        &manoeuvre,
+        SeatObjectiveSettings::new(opts.criterion, variables),
+    )?;
+    let x = match (&opts.x, &opts.x_file) {
+        (Some(_), Some(_)) => bail!("give either --x or --x-file, not both"),
+        (Some(x), None) => x.clone(),
+        (None, Some(p)) => read_x_file(p)?,
+        (None, None) => objective.start(),
+    };
+    if x.len() != objective.dimension() {
+        bail!(
+            "x has {} values; variables {} need {} ({}, …)",
+            x.len(),
+            opts.variables,
+            objective.dimension(),
+            objective.variable_names()[0]
+        );
+    }
+    objective
+        .variables()
+        .check_bounds(&x)
+        .map_err(anyhow::Error::msg)?;
+    let m = objective.evaluate_metrics(&x)?;
+    let cost = objective.cost();
+    Ok(EvaluateReport {
+        criterion: opts.criterion.name().into(),
+        value: objective.value(&x)?,
+        omega1: m.omega1,
+        omega2: m.omega2,
+        omega_ref: m.omega_ref,
+        a_w: m.a_w,
+        vdv: m.vdv,
+        peak_acc: m.peak_acc,
+        evaluations: cost.simulation_equivalents,
+        cpu_seconds: cost.cpu_seconds,
+    })
+}
