@@ -117,11 +117,14 @@ impl SeatObjectiveSettings {
     }
 }
 
+/// States stored at checkpoint steps: (step index, state y).
+type Checkpoints = Vec<(usize, Vec<f64>)>;
+
 /// A base run kept for a following Jacobian at the same x.
 struct BaseRun {
     x: Vec<f64>,
     signal: Vec<f64>,
-    states: Vec<(usize, Vec<f64>)>,
+    states: Checkpoints,
 }
 
 /// The objective over a prepared manoeuvre.
@@ -189,7 +192,7 @@ impl<'m> SeatObjective<'m> {
         obj.penalty = match &obj.settings.penalty {
             Some(p) => {
                 p.validate().map_err(ObjectiveError::Invalid)?;
-                p.clone()
+                *p
             }
             None => PenaltySettings::from_reference(reference_value),
         };
@@ -247,7 +250,7 @@ impl<'m> SeatObjective<'m> {
     }
 
     /// A full run at x with the checkpoint states stored; counted as one simulation.
-    fn run_full(&self, x: &[f64]) -> Result<(Vec<f64>, Vec<(usize, Vec<f64>)>), ObjectiveError> {
+    fn run_full(&self, x: &[f64]) -> Result<(Vec<f64>, Checkpoints), ObjectiveError> {
         let schedule = self
             .variables
             .schedule(x)

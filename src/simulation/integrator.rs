@@ -53,17 +53,20 @@ pub struct Rk4 {
     k3: Vec<f64>,
     k4: Vec<f64>,
     tmp: Vec<f64>,
+    grid: TimeGrid,
 }
 
 impl Rk4 {
-    /// Buffers for a state of length `len`.
-    pub fn new(len: usize) -> Self {
+    /// Buffers for a state of length `len` on `grid`.
+    pub fn new(len: usize, grid: TimeGrid) -> Self {
+        let v = || vec![0.0; len];
         Self {
-            k1: vec![0.0; len],
-            k2: vec![0.0; len],
-            k3: vec![0.0; len],
-            k4: vec![0.0; len],
-            tmp: vec![0.0; len],
+            k1: v(),
+            k2: v(),
+            k3: v(),
+            k4: v(),
+            tmp: v(),
+            grid,
         }
     }
 
@@ -73,13 +76,13 @@ impl Rk4 {
     pub fn run<R: RoadSurface + ?Sized>(
         &mut self,
         d: &mut VehicleDynamics<'_, R>,
-        grid: &TimeGrid,
         start: usize,
         y: &mut [f64],
         layout: &SignalLayout,
         signals: &mut Signals,
         mut store: impl FnMut(usize, &[f64]),
     ) -> Result<(), SimulationError> {
+        let grid = self.grid;
         signals
             .data
             .reserve((grid.steps + 1 - start) * signals.names.len());
@@ -95,8 +98,8 @@ impl Rk4 {
             d.rhs(t + 0.5 * h, &self.tmp, &mut self.k3)?;
             stage(&mut self.tmp, y, &self.k3, h);
             d.rhs(t + h, &self.tmp, &mut self.k4)?;
-            for i in 0..y.len() {
-                y[i] += h / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
+            for (i, yi) in y.iter_mut().enumerate() {
+                *yi += h / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
             }
             if y.iter().any(|v| !v.is_finite()) {
                 return Err(d.diverged(t + h, y, "non-finite state"));

@@ -147,21 +147,13 @@ impl<'m> Manoeuvre<'m> {
             seat.clone(),
             self.initial.seat_preload,
         );
-        let mut rk4 = Rk4::new(d.state_len());
+        let mut rk4 = Rk4::new(d.state_len(), self.grid);
         let mut y = y0.to_vec();
         let mut signals = Signals {
             names: self.names.clone(),
             data: Vec::new(),
         };
-        rk4.run(
-            &mut d,
-            &self.grid,
-            start,
-            &mut y,
-            &self.layout,
-            &mut signals,
-            store,
-        )?;
+        rk4.run(&mut d, start, &mut y, &self.layout, &mut signals, store)?;
         Ok(Run {
             signals,
             cpu_seconds: cpu.elapsed().as_secs_f64(),
