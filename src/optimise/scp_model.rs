@@ -1,0 +1,239 @@
+//! The convex subproblem of sequential convex programming (DESIGN §9), solved by Clarabel:
+//! minimise the criterion's exact convex form of the linearised signal y = a + J_u Δ over
+//! the scaled step Δ, subject to per-variable bounds (box ∩ ℓ∞ trust region).
+//!
+//! - mean square and Ω1 (extrema frozen): QPs condensed to the n step variables;
+//! - Ω_ref: the mean-square QP plus Σ|y_i| at the frozen extrema via s_i ≥ ±y_i;
+//! - Ω2: minimise Σ w_k v_k² with v_k ≥ y_k², each written as the standard second-order cone
+//!   ‖(v_k − 1, 2y_k)‖ ≤ v_k + 1. At the optimum v_k = y_k², so Σ w v² = Σ w y⁴, and Ω2 is
+//!   a monotone function of it: same minimiser. (Chosen over power cones: one cone type,
+//!   a quadratic objective, Clarabel's best-tested path.)
+//!
+//! Scaling: Δ is in scaled units ([0, 1] per variable); quadratic objectives are divided by
+//! Ω(x_k); for Ω2 the signal is divided by max|a| and the weights normalised so the
+//! objective is 1 at Δ = 0.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+};
+use nalgebra::DMatrix;
+
+use crate::objective::CriterionForm;
+
+/// The data of one subproblem.
+pub(crate) struct Subproblem<'d> {
+    /// Criterion structure.
+    pub form: CriterionForm,
+    /// Signal a at x_k.
+    pub signal: &'d [f64],
+    /// Jacobian in scaled variables, J·diag(hi − lo).
+    pub jacobian: &'d DMatrix<f64>,
+    /// Quadrature weights.
+    pub weights: &'d [f64],
+    /// Frozen dominant extrema.
+    pub extrema: &'d [usize],
+    /// Lower bounds on Δ.
+    pub lower: &'d [f64],
+    /// Upper bounds on Δ.
+    pub upper: &'d [f64],
+    /// Ω(x_k), for scaling the objective.
+    pub value: f64,
+}
+
+/// A solved subproblem.
+pub(crate) struct Step {
+    /// The step Δ, clipped to its bounds.
+    pub delta: Vec<f64>,
+    /// Convex model value Ω(a + J_u Δ) with frozen extrema.
+    pub model: f64,
+    /// Clarabel's status when not fully `Solved`.
+    pub note: Option<String>,
+}
+
+/// Problem data in Clarabel's form: ½ xᵀPx + qᵀx, Ax + s = b, s ∈ cones.
+#[derive(Default)]
+struct Conic {
+    p: (Vec<usize>, Vec<usize>, Vec<f64>),
+    q: Vec<f64>,
+    a: (Vec<usize>, Vec<usize>, Vec<f64>),
+    b: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+}
+
+impl Conic {
+    /// A row `entries`·x + s = `rhs` (its cone is added separately).
+    fn row(&mut self, entries: impl IntoIterator<Item = (usize, f64)>, rhs: f64) {
+        let r = self.b.len();
+        for (c, v) in entries {
+            self.a.0.push(r);
+            self.a.1.push(c);
+            self.a.2.push(v);
+        }
+        self.b.push(rhs);
+    }
+
+    /// P entry (r, c) with r ≤ c (upper triangle).
+    fn p_entry(&mut self, r: usize, c: usize, v: f64) {
+        self.p.0.push(r);
+        self.p.1.push(c);
+        self.p.2.push(v);
+    }
+
+    /// Adds the dense quadratic ½ΔᵀHΔ + gᵀΔ on the first n variables.
+    fn quadratic(&mut self, h: &DMatrix<f64>, g: &[f64]) {
+        for c in 0..h.ncols() {
+            for r in 0..=c {
+                if h[(r, c)] != 0.0 {
+                    self.p_entry(r, c, h[(r, c)]);
+                }
+            }
+            self.q[c] += g[c];
+        }
+    }
+
+    /// Solves with Clarabel; the first `n` primal values, or the failing status.
+    fn solve(self, n: usize, max_iter: u32) -> Result<(Vec<f64>, Option<String>), String> {
+        let nvar = self.q.len();
+        let p = CscMatrix::new_from_triplets(nvar, nvar, self.p.0, self.p.1, self.p.2);
+        let a = CscMatrix::new_from_triplets(self.b.len(), nvar, self.a.0, self.a.1, self.a.2);
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(max_iter)
+            .build()
+            .map_err(|e| format!("Clarabel settings: {e}"))?;
+        let mut solver = DefaultSolver::new(&p, &self.q, &a, &self.b, &self.cones, settings)
+            .map_err(|e| format!("Clarabel setup: {e}"))?;
+        solver.solve();
+        let sol = &solver.solution;
+        match sol.status {
+            SolverStatus::Solved => Ok((sol.x[..n].to_vec(), None)),
+            SolverStatus::AlmostSolved => Ok((
+                sol.x[..n].to_vec(),
+                Some("subproblem solved to reduced accuracy (Clarabel AlmostSolved)".into()),
+            )),
+            other => Err(format!("Clarabel status {other:?}")),
+        }
+    }
+}
+
+/// Solves `sp` with at most `max_iter` Clarabel iterations.
+pub(crate) fn solve(sp: &Subproblem<'_>, max_iter: u32) -> Result<Step, String> {
+    let n = sp.jacobian.ncols();
+    let conic = match sp.form {
+        CriterionForm::Omega2 { .. } => omega2_conic(sp),
+        _ => quadratic_conic(sp),
+    };
+    let (x, note) = conic.solve(n, max_iter)?;
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err("Clarabel returned a non-finite step".into());
+    }
+    let delta: Vec<f64> = (0..n)
+        .map(|j| x[j].clamp(sp.lower[j], sp.upper[j]))
+        .collect();
+    let model = model_value(sp, &delta);
+    Ok(Step { delta, model, note })
+}
+
+/// Ω of the linearised signal a + J_u Δ with the frozen extrema.
+pub(crate) fn model_value(sp: &Subproblem<'_>, delta: &[f64]) -> f64 {
+    let step = sp.jacobian * nalgebra::DVector::from_column_slice(delta);
+    let y: Vec<f64> = sp
+        .signal
+        .iter()
+        .zip(step.iter())
+        .map(|(a, d)| a + d)
+        .collect();
+    sp.form.evaluate(&y, sp.weights, sp.extrema)
+}
+
+/// Bounds lower ≤ Δ ≤ upper as nonnegative rows.
+fn bound_rows(c: &mut Conic, sp: &Subproblem<'_>) -> usize {
+    for j in 0..sp.lower.len() {
+        c.row([(j, 1.0)], sp.upper[j]);
+        c.row([(j, -1.0)], -sp.lower[j]);
+    }
+    2 * sp.lower.len()
+}
+
+/// Mean square, Ω1 and Ω_ref as QPs in Δ (plus s for Ω_ref's ℓ1 term).
+fn quadratic_conic(sp: &Subproblem<'_>) -> Conic {
+    let (n, j) = (sp.jacobian.ncols(), sp.jacobian);
+    let scale = 1.0 / sp.value.abs().max(f64::MIN_POSITIVE);
+    let (rows, factor): (Vec<usize>, Vec<f64>) = match sp.form {
+        CriterionForm::Omega1 { c } => (sp.extrema.to_vec(), vec![2.0 * c; sp.extrema.len()]),
+        CriterionForm::MeanSquare { duration } | CriterionForm::OmegaRef { duration } => (
+            (0..sp.signal.len()).collect(),
+            sp.weights.iter().map(|w| 2.0 * w / duration).collect(),
+        ),
+        CriterionForm::Omega2 { .. } => (Vec::new(), Vec::new()),
+    };
+    let sub = j.select_rows(&rows);
+    let weighted = DMatrix::from_fn(rows.len(), n, |r, c| sub[(r, c)] * factor[r] * scale);
+    let h = sub.transpose() * &weighted;
+    let a_sub: Vec<f64> = rows.iter().map(|&r| sp.signal[r]).collect();
+    let g: Vec<f64> = (0..n)
+        .map(|c| {
+            weighted
+                .column(c)
+                .iter()
+                .zip(&a_sub)
+                .map(|(x, a)| x * a)
+                .sum()
+        })
+        .collect();
+    let l1 = matches!(sp.form, CriterionForm::OmegaRef { .. });
+    let ne = if l1 { sp.extrema.len() } else { 0 };
+    let mut conic = Conic {
+        q: vec![0.0; n + ne],
+        ..Conic::default()
+    };
+    conic.quadratic(&h, &g);
+    let mut nonneg = bound_rows(&mut conic, sp);
+    for (k, &i) in sp.extrema.iter().enumerate().take(ne) {
+        conic.q[n + k] = scale;
+        let ji = || (0..n).map(move |c| (c, j[(i, c)]));
+        conic.row(ji().chain([(n + k, -1.0)]), -sp.signal[i]);
+        conic.row(
+            ji().map(|(c, v)| (c, -v)).chain([(n + k, -1.0)]),
+            sp.signal[i],
+        );
+        nonneg += 2;
+    }
+    conic.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
+    conic
+}
+
+/// Ω2 as Σ w̃ v² / S̃0 with v_k ≥ ỹ_k² (second-order cones), ỹ = (a + J_u Δ)/max|a|.
+fn omega2_conic(sp: &Subproblem<'_>) -> Conic {
+    let (n, m, j) = (sp.jacobian.ncols(), sp.signal.len(), sp.jacobian);
+    let sigma = sp.signal.iter().fold(0.0_f64, |s, a| s.max(a.abs()));
+    let sigma = if sigma > 0.0 { sigma } else { 1.0 };
+    let wsum: f64 = sp.weights.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    let s0: f64 = sp
+        .signal
+        .iter()
+        .zip(sp.weights)
+        .map(|(a, w)| w / wsum * (a / sigma).powi(4))
+        .sum::<f64>()
+        .max(f64::MIN_POSITIVE);
+    let mut conic = Conic {
+        q: vec![0.0; n + m],
+        ..Conic::default()
+    };
+    for k in 0..m {
+        conic.p_entry(n + k, n + k, 2.0 * sp.weights[k] / wsum / s0);
+    }
+    let nonneg = bound_rows(&mut conic, sp);
+    conic.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
+    for k in 0..m {
+        conic.row([(n + k, -1.0)], 1.0);
+        conic.row([(n + k, -1.0)], -1.0);
+        conic.row(
+            (0..n).map(|c| (c, -2.0 * j[(k, c)] / sigma)),
+            2.0 * sp.signal[k] / sigma,
+        );
+        conic.cones.push(SupportedConeT::SecondOrderConeT(3));
+    }
+    conic
+}
