@@ -29,9 +29,9 @@ type Inner = LBFGS<MoreThuenteLineSearch<Vec<f64>, Vec<f64>, f64>, Vec<f64>, Vec
 pub struct Lbfgs {
     /// Number of correction pairs kept (≥ 1). Default 7.
     pub memory: usize,
-    /// Stop when ‖∇_z Ω‖ falls below this times |Ω(start)|. Default 1e-8.
+    /// Stop when ‖∇_z Ω‖ falls below this times |Ω(start)|. Default 1e-10.
     pub relative_gradient_tolerance: f64,
-    /// Stop when an iteration changes Ω by less than this times |Ω(start)|. Default 1e-12.
+    /// Stop when an iteration changes Ω by less than this times the current |Ω|. Default 1e-12.
     pub relative_cost_tolerance: f64,
     /// The start is pulled this far (scaled units) inside the box, in (0, 0.5). Default 1e-6.
     pub bound_margin: f64,
@@ -45,7 +45,7 @@ impl Default for Lbfgs {
     fn default() -> Self {
         Lbfgs {
             memory: 7,
-            relative_gradient_tolerance: 1e-8,
+            relative_gradient_tolerance: 1e-10,
             relative_cost_tolerance: 1e-12,
             bound_margin: 1e-6,
             c1: 1e-4,
@@ -121,12 +121,13 @@ impl Lbfgs {
         self.validate().map(|()| self)
     }
 
-    /// argmin's L-BFGS with tolerances made absolute by `f0` = |Ω(start)|.
-    fn inner(&self, f0: f64) -> Result<Inner, argmin::core::Error> {
+    /// argmin's L-BFGS; its own tolerance tests are disabled (set to 0) because ours are
+    /// relative (see `converged`).
+    fn inner(&self) -> Result<Inner, argmin::core::Error> {
         let ls = MoreThuenteLineSearch::new().with_c(self.c1, self.c2)?;
         LBFGS::new(ls, self.memory)
-            .with_tolerance_grad(self.relative_gradient_tolerance * f0)?
-            .with_tolerance_cost(self.relative_cost_tolerance * f0)
+            .with_tolerance_grad(0.0)?
+            .with_tolerance_cost(0.0)
     }
 }
 
@@ -142,6 +143,7 @@ impl Optimiser for Lbfgs {
             inner: None,
             state: None,
             cache: None,
+            f0: 0.0,
         }))
     }
 }
@@ -152,6 +154,29 @@ struct LbfgsState {
     inner: Option<Inner>,
     state: Option<LbState>,
     cache: Option<ZCache>,
+    /// |Ω| at the (moved) start.
+    f0: f64,
+}
+
+impl LbfgsState {
+    /// Our convergence tests on argmin's state: gradient norm relative to |Ω(start)|, cost
+    /// change of the last iteration relative to the current |Ω|.
+    fn converged(&self, state: &LbState) -> Option<Termination> {
+        let g = state.get_gradient()?;
+        let norm = g.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if norm <= self.settings.relative_gradient_tolerance * self.f0 {
+            return Some(Termination::Converged(
+                "gradient norm below tolerance".into(),
+            ));
+        }
+        let (f, previous) = (state.get_cost(), state.get_prev_cost());
+        if (previous - f).abs() <= self.settings.relative_cost_tolerance * f.abs() {
+            return Some(Termination::Converged(
+                "relative cost change below tolerance".into(),
+            ));
+        }
+        None
+    }
 }
 
 /// A method error as a termination of the run.
@@ -168,15 +193,16 @@ impl Solver for LbfgsState {
             ev: RefCell::new(&mut *ev),
             cache: RefCell::new(&mut self.cache),
         };
-        let (f0, g0) = match bridge.at(&z0) {
-            Ok(r) => r,
+        let f0 = match bridge.at(&z0) {
+            Ok((f0, _)) => f0,
             Err(e) => return Err(take_halt(bridge, e)),
         };
-        let mut inner = self
-            .settings
-            .inner(f0.abs().max(f64::MIN_POSITIVE))
-            .map_err(failed)?;
-        let state = LbState::new().param(z0).cost(f0).gradient(g0);
+        self.f0 = f0.abs();
+        let mut inner = self.settings.inner().map_err(failed)?;
+        // Only the parameter goes into the state: argmin's init asks for cost and gradient,
+        // which the cache answers without a second linearisation. (Passing the cost in
+        // would make argmin's previous cost equal to it and trip its cost-change test.)
+        let state = LbState::new().param(z0);
         let (mut state, _) = inner
             .init(&mut Problem::new(bridge), state)
             .map_err(failed)?;
@@ -187,7 +213,13 @@ impl Solver for LbfgsState {
     }
 
     fn next_iter(&mut self, ev: &mut Evaluator<'_, '_>) -> Result<Option<Termination>, Halt> {
-        let (Some(inner), Some(state)) = (self.inner.as_mut(), self.state.take()) else {
+        let Some(state) = self.state.take() else {
+            return Ok(Some(Termination::SolverFailed("not initialised".into())));
+        };
+        if let Some(t) = self.converged(&state) {
+            return Ok(Some(t));
+        }
+        let Some(inner) = self.inner.as_mut() else {
             return Ok(Some(Termination::SolverFailed("not initialised".into())));
         };
         if let TerminationStatus::Terminated(r) =

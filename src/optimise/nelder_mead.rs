@@ -3,7 +3,8 @@
 //!
 //! The argmin solver is stepped through argmin's `Solver` trait by our executor; its
 //! convergence test (standard deviation of the simplex values) is set relative to the
-//! criterion at the start point.
+//! criterion at the start point. A converged run is restarted from its best vertex with a
+//! fresh simplex (`max_restarts`), the usual remedy for a simplex collapsed on a bound.
 
 use std::cell::RefCell;
 
@@ -27,6 +28,11 @@ pub struct NelderMead {
     /// Stop when the standard deviation of the simplex values falls below this times
     /// |Ω(start)| (argmin's `sd_tolerance`, made relative). Default 1e-10.
     pub relative_sd_tolerance: f64,
+    /// Most restarts from the best vertex with a fresh simplex once a run has converged
+    /// (a simplex that has collapsed against a penalty wall then recovers its dimension).
+    /// A restart happens only if the previous run improved on its start by more than the
+    /// tolerance. Default 5.
+    pub max_restarts: usize,
 }
 
 impl Default for NelderMead {
@@ -34,6 +40,7 @@ impl Default for NelderMead {
         NelderMead {
             initial_edge: 0.1,
             relative_sd_tolerance: 1e-10,
+            max_restarts: 5,
         }
     }
 }
@@ -59,16 +66,23 @@ impl NelderMead {
         Ok(self)
     }
 
-    /// The initial simplex around scaled start `u0`: u0, then u0 ± edge along each axis
-    /// (− where + would leave [0, 1]).
-    fn simplex(&self, u0: &[f64]) -> Vec<Vec<f64>> {
+    /// With at most `n` restarts (0 disables them).
+    pub fn with_max_restarts(mut self, n: usize) -> Result<Self, OptimiseError> {
+        self.max_restarts = n;
+        Ok(self)
+    }
+
+    /// The initial simplex around scaled start `u0`: u0, then u0 + `sign`·edge along each
+    /// axis (the other side where that would leave [0, 1]).
+    fn simplex(&self, u0: &[f64], sign: f64) -> Vec<Vec<f64>> {
         let mut out = vec![u0.to_vec()];
         for j in 0..u0.len() {
             let mut v = u0.to_vec();
-            v[j] += if u0[j] + self.initial_edge <= 1.0 {
-                self.initial_edge
+            let step = sign * self.initial_edge;
+            v[j] += if (0.0..=1.0).contains(&(u0[j] + step)) {
+                step
             } else {
-                -self.initial_edge
+                -step
             };
             out.push(v);
         }
@@ -87,27 +101,36 @@ impl Optimiser for NelderMead {
             settings: self.clone(),
             inner: None,
             state: None,
+            restarts: 0,
+            run_start: f64::INFINITY,
         }))
     }
 }
 
-/// argmin's solver and state between iterations.
+/// argmin's solver and state between iterations, and the restart bookkeeping.
 struct NelderMeadState {
     settings: NelderMead,
     inner: Option<ArgminNelderMead<Vec<f64>, f64>>,
     state: Option<NmState>,
+    restarts: usize,
+    run_start: f64,
 }
 
-impl Solver for NelderMeadState {
-    fn init(&mut self, ev: &mut Evaluator<'_, '_>) -> Result<(), Halt> {
-        let u0 = ev.scaling().to_u(&ev.problem().start());
-        let mut inner = ArgminNelderMead::new(self.settings.simplex(&u0));
+/// A method error as a termination of the run.
+fn failed(e: argmin::core::Error) -> Halt {
+    Halt::Stop(Termination::SolverFailed(e.to_string()))
+}
+
+impl NelderMeadState {
+    /// Builds a fresh simplex at scaled `u` and initialises argmin's solver on it.
+    fn start_run(&mut self, ev: &mut Evaluator<'_, '_>, u: &[f64]) -> Result<(), Halt> {
+        // Restarts alternate the side of the simplex, so a collapsed one is rebuilt differently.
+        let sign = if self.restarts % 2 == 0 { 1.0 } else { -1.0 };
+        let mut inner = ArgminNelderMead::new(self.settings.simplex(u, sign));
         let mut problem = Problem::new(PenalisedScaled {
             ev: RefCell::new(&mut *ev),
         });
-        let (mut state, _) = inner
-            .init(&mut problem, NmState::new())
-            .map_err(|e| Halt::Stop(Termination::SolverFailed(e.to_string())))?;
+        let (mut state, _) = inner.init(&mut problem, NmState::new()).map_err(failed)?;
         drop(problem);
         state.update();
         let f0 = ev
@@ -116,12 +139,39 @@ impl Solver for NelderMeadState {
             .abs()
             .max(f64::MIN_POSITIVE);
         let tol = self.settings.relative_sd_tolerance * f0;
-        let inner = inner
-            .with_sd_tolerance(tol)
-            .map_err(|e| Halt::Stop(Termination::SolverFailed(e.to_string())))?;
-        self.inner = Some(inner);
+        self.inner = Some(inner.with_sd_tolerance(tol).map_err(failed)?);
+        self.run_start = state.get_best_cost();
         self.state = Some(state);
         Ok(())
+    }
+
+    /// Restarts at the best vertex if the finished run improved on its start by more than
+    /// the tolerance and restarts remain.
+    fn restart(&mut self, ev: &mut Evaluator<'_, '_>, state: &NmState) -> Result<bool, Halt> {
+        let f0 = ev.start_criterion().unwrap_or(1.0).abs();
+        let gain = self.run_start - state.get_best_cost();
+        let Some(best) = state.get_best_param().cloned() else {
+            return Ok(false);
+        };
+        if self.restarts >= self.settings.max_restarts
+            || !(gain > self.settings.relative_sd_tolerance * f0)
+        {
+            return Ok(false);
+        }
+        self.restarts += 1;
+        ev.note(format!(
+            "Nelder-Mead restart {} at best vertex",
+            self.restarts
+        ));
+        self.start_run(ev, &best)?;
+        Ok(true)
+    }
+}
+
+impl Solver for NelderMeadState {
+    fn init(&mut self, ev: &mut Evaluator<'_, '_>) -> Result<(), Halt> {
+        let u0 = ev.scaling().to_u(&ev.problem().start());
+        self.start_run(ev, &u0)
     }
 
     fn next_iter(&mut self, ev: &mut Evaluator<'_, '_>) -> Result<Option<Termination>, Halt> {
@@ -131,14 +181,15 @@ impl Solver for NelderMeadState {
         if let TerminationStatus::Terminated(r) =
             ArgminSolver::<PenalisedScaled<'_, '_, '_>, NmState>::terminate_internal(inner, &state)
         {
+            if self.restart(ev, &state)? {
+                return Ok(None);
+            }
             return Ok(Some(termination_of(&r, "simplex values within tolerance")));
         }
         let mut problem = Problem::new(PenalisedScaled {
             ev: RefCell::new(&mut *ev),
         });
-        let (mut state, _) = inner
-            .next_iter(&mut problem, state)
-            .map_err(|e| Halt::Stop(Termination::SolverFailed(e.to_string())))?;
+        let (mut state, _) = inner.next_iter(&mut problem, state).map_err(failed)?;
         state.update();
         state.increment_iter();
         self.state = Some(state);
@@ -152,7 +203,7 @@ mod tests {
 
     #[test]
     fn simplex_steps_inward_at_the_upper_bound() {
-        let s = NelderMead::default().simplex(&[0.95, 0.2]);
+        let s = NelderMead::default().simplex(&[0.95, 0.2], 1.0);
         assert_eq!(s.len(), 3);
         assert!((s[1][0] - 0.85).abs() < 1e-12 && s[1][1] == 0.2);
         assert!((s[2][1] - 0.3).abs() < 1e-12 && s[2][0] == 0.95);

@@ -10,7 +10,7 @@
 use nalgebra::DMatrix;
 
 use super::error::{positive, unit_open};
-use super::scp_model::{self, Subproblem};
+use super::scp_model::{self, ClarabelLimits, Subproblem};
 use super::{Evaluator, Halt, OptimiseError, Optimiser, Solver, Termination};
 use crate::objective::Linearisation;
 
@@ -39,6 +39,9 @@ pub struct Scp {
     pub relative_decrease_tolerance: f64,
     /// Clarabel's iteration limit per subproblem. Default 200.
     pub subproblem_max_iter: u32,
+    /// Clarabel's gap and feasibility tolerances (absolute and relative) per subproblem,
+    /// in (0, 1). Default 1e-10 (Clarabel's own default is 1e-8).
+    pub subproblem_tolerance: f64,
 }
 
 impl Default for Scp {
@@ -54,6 +57,7 @@ impl Default for Scp {
             grow_factor: 2.0,
             relative_decrease_tolerance: 1e-9,
             subproblem_max_iter: 200,
+            subproblem_tolerance: 1e-10,
         }
     }
 }
@@ -98,6 +102,7 @@ impl Scp {
             "relative_decrease_tolerance",
             self.relative_decrease_tolerance,
         )?;
+        unit_open(NAME, "subproblem_tolerance", self.subproblem_tolerance)?;
         if self.subproblem_max_iter == 0 {
             return Err(OptimiseError::setting(
                 NAME,
@@ -146,6 +151,7 @@ impl Optimiser for Scp {
             radius: self.initial_radius,
             settings: self.clone(),
             model: None,
+            start_value: 0.0,
         }))
     }
 }
@@ -164,6 +170,8 @@ struct ScpState {
     settings: Scp,
     radius: f64,
     model: Option<Iterate>,
+    /// Ω at the start point.
+    start_value: f64,
 }
 
 impl ScpState {
@@ -185,8 +193,7 @@ impl ScpState {
         (self.radius < self.settings.min_radius).then(why)
     }
 
-    /// The ratio test and radius update for a step with predicted decrease `pred` that
-    /// reached the trust region if `hit`; the trial point `u_t` has value `f_t`.
+    /// The ratio test ρ = actual / predicted decrease, acceptance and radius update.
     fn update(
         &mut self,
         ev: &mut Evaluator<'_, '_>,
@@ -220,7 +227,9 @@ struct Trial {
 impl Solver for ScpState {
     fn init(&mut self, ev: &mut Evaluator<'_, '_>) -> Result<(), Halt> {
         let u0 = ev.scaling().to_u(&ev.problem().start());
-        self.model = Some(Self::linearise(ev, u0)?);
+        let it = Self::linearise(ev, u0)?;
+        self.start_value = it.value;
+        self.model = Some(it);
         Ok(())
     }
 
@@ -228,6 +237,9 @@ impl Solver for ScpState {
         let Some(it) = self.model.as_ref() else {
             return Ok(Some(Termination::SolverFailed("not initialised".into())));
         };
+        if it.value <= 0.0 {
+            return Ok(Some(Termination::Converged("criterion is zero".into())));
+        }
         let r = self.radius;
         let lower: Vec<f64> = it.u.iter().map(|u| (-r).max(-u)).collect();
         let upper: Vec<f64> = it.u.iter().map(|u| r.min(1.0 - u)).collect();
@@ -239,9 +251,13 @@ impl Solver for ScpState {
             extrema: &it.lin.extrema,
             lower: &lower,
             upper: &upper,
-            value: it.value,
+            value: it.value.max(1e-12 * self.start_value),
         };
-        let step = match scp_model::solve(&sp, self.settings.subproblem_max_iter) {
+        let limits = ClarabelLimits {
+            max_iter: self.settings.subproblem_max_iter,
+            tolerance: self.settings.subproblem_tolerance,
+        };
+        let step = match scp_model::solve(&sp, limits) {
             Ok(step) => step,
             Err(status) => {
                 ev.note(format!("radius {r:.3e}: {status}; radius shrunk"));

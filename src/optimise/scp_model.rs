@@ -37,8 +37,17 @@ pub(crate) struct Subproblem<'d> {
     pub lower: &'d [f64],
     /// Upper bounds on Δ.
     pub upper: &'d [f64],
-    /// Ω(x_k), for scaling the objective.
+    /// Ω(x_k), for scaling the objective (kept away from 0 by the caller).
     pub value: f64,
+}
+
+/// Clarabel's limits for one subproblem.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ClarabelLimits {
+    /// Iteration limit.
+    pub max_iter: u32,
+    /// Absolute and relative gap and feasibility tolerance.
+    pub tolerance: f64,
 }
 
 /// A solved subproblem.
@@ -93,13 +102,16 @@ impl Conic {
     }
 
     /// Solves with Clarabel; the first `n` primal values, or the failing status.
-    fn solve(self, n: usize, max_iter: u32) -> Result<(Vec<f64>, Option<String>), String> {
+    fn solve(self, n: usize, limits: ClarabelLimits) -> Result<(Vec<f64>, Option<String>), String> {
         let nvar = self.q.len();
         let p = CscMatrix::new_from_triplets(nvar, nvar, self.p.0, self.p.1, self.p.2);
         let a = CscMatrix::new_from_triplets(self.b.len(), nvar, self.a.0, self.a.1, self.a.2);
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
-            .max_iter(max_iter)
+            .max_iter(limits.max_iter)
+            .tol_gap_abs(limits.tolerance)
+            .tol_gap_rel(limits.tolerance)
+            .tol_feas(limits.tolerance)
             .build()
             .map_err(|e| format!("Clarabel settings: {e}"))?;
         let mut solver = DefaultSolver::new(&p, &self.q, &a, &self.b, &self.cones, settings)
@@ -117,14 +129,14 @@ impl Conic {
     }
 }
 
-/// Solves `sp` with at most `max_iter` Clarabel iterations.
-pub(crate) fn solve(sp: &Subproblem<'_>, max_iter: u32) -> Result<Step, String> {
+/// Solves `sp` with Clarabel within `limits`.
+pub(crate) fn solve(sp: &Subproblem<'_>, limits: ClarabelLimits) -> Result<Step, String> {
     let n = sp.jacobian.ncols();
     let conic = match sp.form {
         CriterionForm::Omega2 { .. } => omega2_conic(sp),
         _ => quadratic_conic(sp),
     };
-    let (x, note) = conic.solve(n, max_iter)?;
+    let (x, note) = conic.solve(n, limits)?;
     if x.iter().any(|v| !v.is_finite()) {
         return Err("Clarabel returned a non-finite step".into());
     }
