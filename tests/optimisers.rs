@@ -30,6 +30,7 @@ struct SignalProblem {
     model: Model,
     c1: f64,
     spin: u32,
+    fails: fn(&[f64]) -> bool,
     cost: Mutex<Cost>,
 }
 
@@ -52,6 +53,7 @@ impl SignalProblem {
             model,
             c1: 0.0,
             spin: 0,
+            fails: |_| false,
             cost: Mutex::default(),
         };
         let (a, _) = (p.model)(&p.start);
@@ -79,12 +81,17 @@ impl SignalProblem {
         out
     }
 
+    /// Dimension check; where `fails`, the "simulation" fails (charged one simulation).
     fn check(&self, x: &[f64]) -> Result<(), ObjectiveError> {
         if x.len() != self.lower.len() {
             return Err(ObjectiveError::Dimension {
                 expected: self.lower.len(),
                 got: x.len(),
             });
+        }
+        if (self.fails)(x) {
+            self.charge(1.0, || ());
+            return Err(ObjectiveError::Simulation(format!("diverged at {x:?}")));
         }
         Ok(())
     }
@@ -376,8 +383,13 @@ fn run(method: &dyn Optimiser, p: &SignalProblem, budget: Budget) -> RunRecord {
     );
     assert!(r.cpu_seconds >= last.cpu_seconds);
     eprintln!(
-        "{:<12} f = {:.6e} evals = {:>6} iters = {:>5} ({})",
-        r.optimiser, r.criterion_best, r.evaluations, r.iterations, r.termination
+        "{:<12} f = {:.6e} (start {:.4e}) evals = {:>6} iters = {:>5} ({})",
+        r.optimiser,
+        r.criterion_best,
+        r.criterion_start,
+        r.evaluations,
+        r.iterations,
+        r.termination
     );
     r
 }
@@ -500,7 +512,7 @@ fn scp_solves_bounded_least_squares_in_one_accepted_step() {
         .filter(|&j| x_star[j] == p.lower[j] || x_star[j] == p.upper[j])
         .count();
     assert!(
-        active >= 1 && active < 3,
+        (1..3).contains(&active),
         "test problem should have active and free bounds: {x_star:?}"
     );
     let scp = Scp::default().with_initial_radius(1.0).unwrap();
@@ -691,75 +703,39 @@ fn iteration_limit_log_and_record_round_trip() {
 #[test]
 fn failed_simulations_are_rejected_points_for_pattern_search() {
     let mut p = quadratic_with_active_bounds();
-    let inner = std::mem::replace(
-        &mut p.model,
-        Box::new(|_: &[f64]| (Vec::new(), DMatrix::zeros(0, 0))),
-    );
-    p.model = Box::new(move |x: &[f64]| {
-        if x[0] > 0.75 {
-            (vec![f64::NAN; 4], DMatrix::zeros(4, 4))
-        } else {
-            inner(x)
-        }
-    });
-    let failing = FailingProblem(p);
-    let r = HookeJeeves::default()
-        .run(&failing, &Budget::simulations(3000.0), &mut [])
-        .unwrap();
+    p.fails = |x| x[0] > 0.75;
+    let r = run(&HookeJeeves::default(), &p, Budget::simulations(3000.0));
     assert_eq!(r.termination, Termination::StepTolerance);
-    assert!(r.x_best[0] <= 0.75 && r.x_best[0] > 0.7, "{:?}", r.x_best);
+    assert!(r.x_best[0] <= 0.75 && r.x_best[0] > 0.74, "{:?}", r.x_best);
     assert!(
-        (r.x_best[1] - 0.0).abs() < 2e-3 && (r.x_best[3] - 1.0).abs() < 2e-3,
+        dist(&r.x_best[1..], &[0.0, 0.4, 1.0]) < 2e-3,
         "{:?}",
         r.x_best
     );
 }
 
-/// A problem whose simulation fails (ObjectiveError::Simulation) where its signal is NaN.
-struct FailingProblem(SignalProblem);
-
-impl FailingProblem {
-    fn guard(&self, x: &[f64]) -> Result<(), ObjectiveError> {
-        if (self.0.model)(x).0.iter().any(|v| v.is_nan()) {
-            self.0.charge(1.0, || ());
-            return Err(ObjectiveError::Simulation(format!("diverged at {x:?}")));
-        }
-        Ok(())
-    }
-}
-
-impl Objective for FailingProblem {
-    fn dimension(&self) -> usize {
-        self.0.dimension()
-    }
-    fn lower_bounds(&self) -> &[f64] {
-        self.0.lower_bounds()
-    }
-    fn upper_bounds(&self) -> &[f64] {
-        self.0.upper_bounds()
-    }
-    fn start(&self) -> Vec<f64> {
-        self.0.start()
-    }
-    fn form(&self) -> CriterionForm {
-        self.0.form()
-    }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.guard(x).and_then(|()| self.0.value(x))
-    }
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.guard(x).and_then(|()| self.0.penalised_value(x))
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
-        self.guard(x).and_then(|()| self.0.signal(x))
-    }
-    fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
-        self.guard(x).and_then(|()| self.0.linearise(x))
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.0.omega_ref(x)
-    }
-    fn cost(&self) -> Cost {
-        self.0.cost()
-    }
+/// Ω2 at a realistic size (3001 samples, 30 variables, one SOC per sample): SCP and L-BFGS
+/// agree (Ω2 of an affine signal is convex, so both must find its minimum).
+#[test]
+fn scp_omega2_at_realistic_size_agrees_with_lbfgs() {
+    let n = 30;
+    let t: Vec<f64> = (0..3001).map(|k| k as f64 * 0.001).collect();
+    let b: Vec<f64> = t
+        .iter()
+        .map(|t| 8.0 * (9.0 * t).sin() * (-t).exp() + 2.0 * (31.0 * t).sin())
+        .collect();
+    let m = DMatrix::from_fn(3001, n, |r, c| {
+        let d = (t[r] - 0.1 * (c + 1) as f64) / 0.15;
+        (-d * d).exp() * (5.0 + c as f64) * (9.0 * t[r]).sin() * 0.3
+    });
+    let form = CriterionForm::Omega2 {
+        c: 1.0,
+        duration: 3.0,
+    };
+    let (lo, hi, x0) = (vec![-1.0; n], vec![1.0; n], vec![0.0; n]);
+    let p = linear(b, m, lo, hi, x0, form, trapezoid_weights(&t));
+    let scp = run(&Scp::default(), &p, Budget::simulations(2000.0));
+    let lb = run(&Lbfgs::default(), &p, Budget::simulations(20000.0));
+    assert!((scp.criterion_best - lb.criterion_best).abs() < 1e-7 * lb.criterion_best);
+    assert!(scp.criterion_best < 0.7 * scp.criterion_start && scp.evaluations < 300.0);
 }

@@ -125,7 +125,11 @@ impl NelderMeadState {
     /// Builds a fresh simplex at scaled `u` and initialises argmin's solver on it.
     fn start_run(&mut self, ev: &mut Evaluator<'_, '_>, u: &[f64]) -> Result<(), Halt> {
         // Restarts alternate the side of the simplex, so a collapsed one is rebuilt differently.
-        let sign = if self.restarts % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = if self.restarts.is_multiple_of(2) {
+            1.0
+        } else {
+            -1.0
+        };
         let mut inner = ArgminNelderMead::new(self.settings.simplex(u, sign));
         let mut problem = Problem::new(PenalisedScaled {
             ev: RefCell::new(&mut *ev),
@@ -154,7 +158,8 @@ impl NelderMeadState {
             return Ok(false);
         };
         if self.restarts >= self.settings.max_restarts
-            || !(gain > self.settings.relative_sd_tolerance * f0)
+            || gain.is_nan()
+            || gain <= self.settings.relative_sd_tolerance * f0
         {
             return Ok(false);
         }

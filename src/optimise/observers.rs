@@ -118,7 +118,7 @@ impl<W: Write> Observer for LogObserver<W> {
 
     fn on_evaluation(&mut self, point: &HistoryPoint) {
         self.calls += 1;
-        if self.calls % self.every == 0 {
+        if self.calls.is_multiple_of(self.every) {
             let _ = writeln!(
                 self.writer,
                 "{}: call {} sims {:.3} cpu {:.3} s best {:.9e}",

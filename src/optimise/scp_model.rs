@@ -249,3 +249,90 @@ fn omega2_conic(sp: &Subproblem<'_>) -> Conic {
     }
     conic
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Minimum of the frozen-extrema model over the bounds by a grid refined three times.
+    fn grid(sp: &Subproblem<'_>) -> f64 {
+        let (mut lo, mut hi) = (sp.lower.to_vec(), sp.upper.to_vec());
+        let mut best = (vec![0.0; 2], f64::INFINITY);
+        for _ in 0..4 {
+            let h: Vec<f64> = (0..2).map(|j| (hi[j] - lo[j]) / 200.0).collect();
+            for i in 0..=200 {
+                for k in 0..=200 {
+                    let d = vec![lo[0] + i as f64 * h[0], lo[1] + k as f64 * h[1]];
+                    let f = model_value(sp, &d);
+                    if f < best.1 {
+                        best = (d, f);
+                    }
+                }
+            }
+            lo = (0..2)
+                .map(|j| (best.0[j] - 2.0 * h[j]).max(sp.lower[j]))
+                .collect();
+            hi = (0..2)
+                .map(|j| (best.0[j] + 2.0 * h[j]).min(sp.upper[j]))
+                .collect();
+        }
+        best.1
+    }
+
+    /// Each form's conic model is minimised exactly: Clarabel's step matches a grid search
+    /// of Ω(a + JΔ) with the extrema frozen, and respects the bounds.
+    #[test]
+    fn every_form_matches_a_grid_of_its_model() {
+        let m = 60;
+        let signal: Vec<f64> = (0..m).map(|k| 5.0 * (k as f64 * 0.2).sin() + 1.0).collect();
+        let jac = DMatrix::from_fn(m, 2, |r, c| {
+            if c == 0 {
+                -3.0 * (r as f64 * 0.2).sin()
+            } else {
+                (r as f64 * 0.05).cos()
+            }
+        });
+        let weights = vec![0.05; m];
+        let extrema = vec![8, 23, 39];
+        let (lower, upper) = (vec![-0.2, -1.0], vec![1.0, 0.5]);
+        let forms = [
+            CriterionForm::MeanSquare { duration: 3.0 },
+            CriterionForm::Omega1 { c: 2.0 },
+            CriterionForm::OmegaRef { duration: 3.0 },
+            CriterionForm::Omega2 {
+                c: 1.0,
+                duration: 3.0,
+            },
+        ];
+        for form in forms {
+            let mut sp = Subproblem {
+                form,
+                signal: &signal,
+                jacobian: &jac,
+                weights: &weights,
+                extrema: &extrema,
+                lower: &lower,
+                upper: &upper,
+                value: 1.0,
+            };
+            sp.value = model_value(&sp, &[0.0, 0.0]);
+            let limits = ClarabelLimits {
+                max_iter: 200,
+                tolerance: 1e-10,
+            };
+            let step = solve(&sp, limits).unwrap();
+            let g = grid(&sp);
+            assert!(
+                step.model <= g * (1.0 + 1e-7),
+                "{form:?}: {} vs grid {g}",
+                step.model
+            );
+            assert!(
+                step.model >= g * (1.0 - 1e-4),
+                "{form:?}: {} vs grid {g}",
+                step.model
+            );
+            assert!((0..2).all(|j| lower[j] <= step.delta[j] && step.delta[j] <= upper[j]));
+        }
+    }
+}
