@@ -12,7 +12,7 @@ use nalgebra::DMatrix;
 use super::error::{positive, unit_open};
 use super::scp_model::{self, ClarabelLimits, Subproblem};
 use super::{Evaluator, Halt, OptimiseError, Optimiser, Solver, Termination};
-use crate::objective::Linearisation;
+use crate::objective::{CriterionForm, Linearisation};
 
 const NAME: &str = "SCP";
 
@@ -187,6 +187,28 @@ impl ScpState {
         Ok(Iterate { u, value, lin, ju })
     }
 
+    /// Solves the convex subproblem at `it` within the box and the current trust radius.
+    fn subproblem(&self, it: &Iterate, form: CriterionForm) -> Result<scp_model::Step, String> {
+        let r = self.radius;
+        let lower: Vec<f64> = it.u.iter().map(|u| (-r).max(-u)).collect();
+        let upper: Vec<f64> = it.u.iter().map(|u| r.min(1.0 - u)).collect();
+        let sp = Subproblem {
+            form,
+            signal: &it.lin.signal,
+            jacobian: &it.ju,
+            weights: &it.lin.weights,
+            extrema: &it.lin.extrema,
+            lower: &lower,
+            upper: &upper,
+            value: it.value.max(1e-12 * self.start_value),
+        };
+        let limits = ClarabelLimits {
+            max_iter: self.settings.subproblem_max_iter,
+            tolerance: self.settings.subproblem_tolerance,
+        };
+        scp_model::solve(&sp, limits)
+    }
+
     /// Shrinks the radius; the termination once it is below the minimum.
     fn shrink(&mut self, why: impl FnOnce() -> Termination) -> Option<Termination> {
         self.radius *= self.settings.shrink_factor;
@@ -203,6 +225,7 @@ impl ScpState {
             return Ok(Some(Termination::SolverFailed("not initialised".into())));
         };
         let rho = (it.value - trial.value) / trial.predicted;
+        let rho = if rho.is_nan() { f64::NEG_INFINITY } else { rho };
         if rho > self.settings.accept_ratio {
             self.model = Some(Self::linearise(ev, trial.u)?);
         }
@@ -241,23 +264,7 @@ impl Solver for ScpState {
             return Ok(Some(Termination::Converged("criterion is zero".into())));
         }
         let r = self.radius;
-        let lower: Vec<f64> = it.u.iter().map(|u| (-r).max(-u)).collect();
-        let upper: Vec<f64> = it.u.iter().map(|u| r.min(1.0 - u)).collect();
-        let sp = Subproblem {
-            form: ev.problem().form(),
-            signal: &it.lin.signal,
-            jacobian: &it.ju,
-            weights: &it.lin.weights,
-            extrema: &it.lin.extrema,
-            lower: &lower,
-            upper: &upper,
-            value: it.value.max(1e-12 * self.start_value),
-        };
-        let limits = ClarabelLimits {
-            max_iter: self.settings.subproblem_max_iter,
-            tolerance: self.settings.subproblem_tolerance,
-        };
-        let step = match scp_model::solve(&sp, limits) {
+        let step = match self.subproblem(it, ev.problem().form()) {
             Ok(step) => step,
             Err(status) => {
                 ev.note(format!("radius {r:.3e}: {status}; radius shrunk"));
