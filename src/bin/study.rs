@@ -13,10 +13,12 @@ use seatopt::model::summary::ModelSummary;
 use seatopt::model::{urdf, Model};
 use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
+use seatopt::optimise::ProgressObserver;
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::{recursive, trace, Workspace};
 use seatopt::study::evaluate::EvaluateOptions;
 use seatopt::study::inputs::{load_vehicle, BumpArg};
+use seatopt::study::optimise::{OptimiseOptions, OptimiserKind};
 use seatopt::study::simulate::SimulateOptions;
 use serde::Serialize;
 
@@ -36,7 +38,7 @@ enum Command {
     Simulate(SimulateArgs),
     /// Evaluate every criterion (Ω1, Ω2, Ω_ref, a_w, VDV, peak) for a seat schedule
     Evaluate(EvaluateArgs),
-    /// Optimise the seat damping/stiffness schedule with one method (not implemented yet)
+    /// Optimise the seat damping/stiffness schedule with one method
     Optimise(OptimiseArgs),
     /// Run the paper's analysis and compare the optimisers (not implemented yet)
     CompareOptimisers(CompareArgs),
@@ -153,9 +155,34 @@ struct EvaluateArgs {
     json: bool,
 }
 
-/// Arguments of `study optimise` (none yet).
+/// Arguments of `study optimise`.
 #[derive(Args)]
-struct OptimiseArgs {}
+struct OptimiseArgs {
+    /// Vehicle description (TOML); default: the built-in fire truck
+    #[arg(long, value_name = "FILE")]
+    vehicle: Option<PathBuf>,
+    /// The optimiser: hooke-jeeves, nelder-mead, lbfgs or scp
+    #[arg(long, default_value = "scp")]
+    optimiser: OptimiserKind,
+    /// The minimised criterion: omega1, omega2 or omega-ref
+    #[arg(long, default_value = "omega2")]
+    criterion: CriterionKind,
+    /// Decision variables: d1 (damping), d2 (stiffness), d3 (both)
+    #[arg(long, default_value = "d3")]
+    variables: VariableSet,
+    /// The road: smooth, sharp, or a CSV height profile
+    #[arg(long, default_value = "sharp", value_name = "smooth|sharp|PATH.csv")]
+    bump: BumpArg,
+    /// Budget in simulation-equivalents (one full 3 s simulation = 1)
+    #[arg(long, value_name = "N", default_value_t = 400.0)]
+    budget: f64,
+    /// RK4 step, s
+    #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
+    step: f64,
+    /// Output folder for result.json and history.csv
+    #[arg(long, value_name = "DIR", default_value = "results/optimise")]
+    out: PathBuf,
+}
 
 /// Arguments of `study compare-optimisers` (none yet).
 #[derive(Args)]
@@ -197,7 +224,7 @@ fn run(command: Command) -> Result<()> {
         Command::Model(args) => model(&args),
         Command::Simulate(args) => simulate(&args),
         Command::Evaluate(args) => evaluate(&args),
-        Command::Optimise(_) => not_implemented("optimise", "the optimisers: DESIGN §9"),
+        Command::Optimise(args) => optimise(&args),
         Command::CompareOptimisers(_) => not_implemented(
             "compare-optimisers",
             "the study and its outputs: DESIGN §9–10",
@@ -267,6 +294,31 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
     for (name, v, unit) in rows {
         println!("{name:<12} {v:>14.6} {unit}");
     }
+    Ok(())
+}
+
+fn optimise(args: &OptimiseArgs) -> Result<()> {
+    let opts = OptimiseOptions {
+        vehicle: args.vehicle.clone(),
+        bump: args.bump.clone(),
+        criterion: args.criterion,
+        variables: args.variables,
+        optimiser: args.optimiser,
+        budget: args.budget,
+        manoeuvre: ManoeuvreSettings {
+            step: args.step,
+            ..Default::default()
+        },
+        out: args.out.clone(),
+    };
+    let mut bar = ProgressObserver::new();
+    let r = seatopt::study::optimise::optimise(&opts, &mut [&mut bar])?;
+    println!(
+        "{} on {} {} {}: Ω_ref {:.3} → {:.3} (Δ = {:.2} %), {} = {:.4}; {:.1} simulations, {:.2} CPU s; {}",
+        r.optimiser, r.bump, r.criterion, r.variables, r.omega_ref_before, r.omega_ref_after, r.delta_percent,
+        r.criterion, r.criterion_value, r.evaluations, r.cpu_seconds, r.termination
+    );
+    println!("wrote {}/result.json, history.csv", args.out.display());
     Ok(())
 }
 

@@ -5,4 +5,6 @@
 pub mod evaluate;
 pub mod inputs;
 pub mod io;
+pub mod optimise;
 pub mod simulate;
+pub mod tracking;
