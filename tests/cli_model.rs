@@ -196,16 +196,9 @@ fn a_bad_vehicle_file_is_reported_with_file_body_and_field() {
 }
 
 #[test]
-fn unimplemented_subcommands_say_so() {
-    for cmd in [
-        "simulate",
-        "evaluate",
-        "optimise",
-        "compare-optimisers",
-        "merge",
-    ] {
-        let o = study(&[cmd]);
-        assert_fails_cleanly(&o, &["not implemented", cmd]);
-        assert!(stdout(&o).is_empty());
-    }
+fn a_bad_study_input_fails_cleanly() {
+    let o = study(&["evaluate", "--variables", "d1", "--x", "1500,1500"]);
+    assert_fails_cleanly(&o, &["x has 2 values", "15"]);
+    let o = study(&["compare-optimisers", "--study", "/no/such/study.toml"]);
+    assert_fails_cleanly(&o, &["/no/such/study.toml"]);
 }

@@ -16,11 +16,15 @@ use seatopt::objective::CriterionKind;
 use seatopt::optimise::ProgressObserver;
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::{recursive, trace, Workspace};
+use seatopt::study::compare::{self, CompareOptions};
+use seatopt::study::definition::Shard;
 use seatopt::study::evaluate::EvaluateOptions;
 use seatopt::study::inputs::{load_vehicle, BumpArg};
 use seatopt::study::optimise::{OptimiseOptions, OptimiserKind};
 use seatopt::study::simulate::SimulateOptions;
 use serde::Serialize;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// Ride-comfort dynamic optimisation of a driver seat on a fire-truck model.
 #[derive(Parser)]
@@ -40,9 +44,9 @@ enum Command {
     Evaluate(EvaluateArgs),
     /// Optimise the seat damping/stiffness schedule with one method
     Optimise(OptimiseArgs),
-    /// Run the paper's analysis and compare the optimisers (not implemented yet)
+    /// Run the paper's analysis (Tables 1–2, Figs. 10–15) and compare the optimisers
     CompareOptimisers(CompareArgs),
-    /// Merge the result shards of a study run (not implemented yet)
+    /// Build the tables and figures from the result folders of sharded runs
     Merge(MergeArgs),
 }
 
@@ -184,13 +188,45 @@ struct OptimiseArgs {
     out: PathBuf,
 }
 
-/// Arguments of `study compare-optimisers` (none yet).
+/// Arguments of `study compare-optimisers`.
 #[derive(Args)]
-struct CompareArgs {}
+struct CompareArgs {
+    /// Study definition (TOML); default: the built-in paper study (studies/paper.toml)
+    #[arg(long, value_name = "FILE")]
+    study: Option<PathBuf>,
+    /// Small budgets: a quick end-to-end check of the whole pipeline
+    #[arg(long)]
+    quick: bool,
+    /// Results folder (run files, tables.md, tables.csv, timings.csv, results.json)
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    out: PathBuf,
+    /// Folder for the SVG figures
+    #[arg(long, value_name = "DIR", default_value = "figures")]
+    figures: PathBuf,
+    /// Run only the k-th of N slices of the runs (e.g. a job-array index); merge afterwards
+    #[arg(long, value_name = "k/N")]
+    shard: Option<Shard>,
+    /// Skip runs already finished in DIR (this is also what a plain rerun does)
+    #[arg(long)]
+    resume: bool,
+}
 
-/// Arguments of `study merge` (none yet).
+/// Arguments of `study merge`.
 #[derive(Args)]
-struct MergeArgs {}
+struct MergeArgs {
+    /// Result folders of the shards
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Study definition the shards ran (default: the built-in paper study)
+    #[arg(long, value_name = "FILE")]
+    study: Option<PathBuf>,
+    /// Folder for the merged run files and tables
+    #[arg(long, value_name = "DIR", default_value = "results")]
+    out: PathBuf,
+    /// Folder for the SVG figures
+    #[arg(long, value_name = "DIR", default_value = "figures")]
+    figures: PathBuf,
+}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
@@ -225,11 +261,8 @@ fn run(command: Command) -> Result<()> {
         Command::Simulate(args) => simulate(&args),
         Command::Evaluate(args) => evaluate(&args),
         Command::Optimise(args) => optimise(&args),
-        Command::CompareOptimisers(_) => not_implemented(
-            "compare-optimisers",
-            "the study and its outputs: DESIGN §9–10",
-        ),
-        Command::Merge(_) => not_implemented("merge", "sharded study runs: DESIGN §10"),
+        Command::CompareOptimisers(args) => compare(&args),
+        Command::Merge(args) => merge(&args),
     }
 }
 
@@ -322,8 +355,57 @@ fn optimise(args: &OptimiseArgs) -> Result<()> {
     Ok(())
 }
 
-fn not_implemented(name: &str, needs: &str) -> Result<()> {
-    bail!("`study {name}` is not implemented yet (it needs {needs}, a later issue)")
+fn compare(args: &CompareArgs) -> Result<()> {
+    let interrupt = Arc::new(AtomicBool::new(false));
+    let flag = interrupt.clone();
+    ctrlc::set_handler(move || {
+        eprintln!("interrupt: stopping the running optimisations (finished runs are kept)");
+        flag.store(true, Ordering::SeqCst);
+    })
+    .context("installing the Ctrl-C handler")?;
+    let opts = CompareOptions {
+        study: args.study.clone(),
+        quick: args.quick,
+        out: args.out.clone(),
+        figures: args.figures.clone(),
+        shard: args.shard,
+    };
+    let _ = args.resume;
+    let r = compare::compare(&opts, interrupt)?;
+    let o = &r.outcome;
+    println!(
+        "{} runs: {} finished now, {} already done, {} interrupted; wall time {:.1} s",
+        o.total, o.finished, o.skipped, o.interrupted, o.wall_seconds
+    );
+    if o.interrupted > 0 {
+        println!(
+            "interrupted: rerun the same command to resume; finished runs are in {}/runs",
+            args.out.display()
+        );
+        std::process::exit(130);
+    }
+    if r.report_written {
+        println!(
+            "wrote {}/tables.md, tables.csv, timings.csv, results.json and {} figures in {}",
+            args.out.display(),
+            r.figures.len(),
+            args.figures.display()
+        );
+    } else {
+        println!("shard done; build the tables with `study merge` over every shard's folder");
+    }
+    Ok(())
+}
+
+fn merge(args: &MergeArgs) -> Result<()> {
+    let figures = compare::merge(&args.dirs, args.study.as_deref(), &args.out, &args.figures)?;
+    println!(
+        "wrote {}/tables.md, tables.csv, timings.csv, results.json and {} figures in {}",
+        args.out.display(),
+        figures.len(),
+        args.figures.display()
+    );
+    Ok(())
 }
 
 /// `study model`: one of the three outputs.

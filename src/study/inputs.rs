@@ -21,7 +21,7 @@ pub fn load_vehicle(path: Option<&Path>) -> Result<Model> {
 
 /// The road of a command: `smooth`, `sharp` or the path of a CSV profile.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[serde(try_from = "String", into = "String")]
 pub enum BumpArg {
     /// The smooth bump (0.06 m sin², 0.5 m).
     Smooth,
@@ -42,6 +42,19 @@ impl FromStr for BumpArg {
                 "unknown bump '{other}' (expected smooth, sharp or a .csv file)"
             )),
         }
+    }
+}
+
+impl TryFrom<String> for BumpArg {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
+}
+
+impl From<BumpArg> for String {
+    fn from(b: BumpArg) -> String {
+        b.name()
     }
 }
 

@@ -2,9 +2,15 @@
 //! comparison (DESIGN §10). This layer ties model, simulation, objective, optimisers and
 //! figures together; the binary only parses arguments and calls it.
 
+pub mod compare;
+pub mod definition;
 pub mod evaluate;
 pub mod inputs;
 pub mod io;
 pub mod optimise;
+pub mod plots;
+pub mod report;
+pub mod runner;
 pub mod simulate;
+pub mod spectrum;
 pub mod tracking;

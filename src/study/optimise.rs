@@ -13,7 +13,7 @@ use super::io::{write_json_atomic, write_text_atomic};
 use super::tracking::TrackedObjective;
 use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
-use crate::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
+use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
 use crate::optimise::{
     Budget, Executor, HookeJeeves, Lbfgs, NelderMead, Observer, Optimiser, RunRecord, Scp,
 };
@@ -101,6 +101,10 @@ pub struct CaseRun {
     pub signal_before: Vec<f64>,
     /// Seat acceleration at the best point.
     pub signal_after: Vec<f64>,
+    /// Every criterion at the start point.
+    pub metrics_before: Metrics,
+    /// Every criterion at the best point.
+    pub metrics_after: Metrics,
 }
 
 /// Runs `kind` on the case; `interrupt` stops it early (Termination::Interrupted).
@@ -125,6 +129,8 @@ pub fn run_case(
     Ok(CaseRun {
         omega_ref_trajectory: tracked.omega_ref_trajectory(),
         names: objective.variable_names(),
+        metrics_before: objective.metrics(&signal_before),
+        metrics_after: objective.metrics(&signal_after),
         record,
         signal_before,
         signal_after,

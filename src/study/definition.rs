@@ -1,0 +1,191 @@
+//! Study definitions (TOML): which bumps, criteria, variable sets and optimisers, the budget
+//! per run and the manoeuvre settings; the default (the paper's analysis) is embedded.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::inputs::BumpArg;
+use super::optimise::OptimiserKind;
+use crate::objective::variables::VariableSet;
+use crate::objective::CriterionKind;
+use crate::simulation::manoeuvre::ManoeuvreSettings;
+
+/// The default study, embedded so that the bare command works anywhere.
+pub const DEFAULT_STUDY_TOML: &str = include_str!("../../studies/paper.toml");
+
+/// A study definition.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyDefinition {
+    /// Study name.
+    pub name: String,
+    /// Vehicle file relative to the study file (None: the built-in truck).
+    #[serde(default)]
+    pub vehicle: Option<PathBuf>,
+    /// Roads.
+    pub bumps: Vec<BumpArg>,
+    /// Minimised criteria.
+    pub criteria: Vec<CriterionKind>,
+    /// Variable sets.
+    pub variables: Vec<VariableSet>,
+    /// Optimisers run on every case.
+    pub optimisers: Vec<OptimiserKind>,
+    /// Budget per run, simulation-equivalents.
+    pub budget: f64,
+    /// Budget per run with --quick.
+    pub quick_budget: f64,
+    /// Manoeuvre settings.
+    #[serde(default)]
+    pub manoeuvre: ManoeuvreSettings,
+}
+
+/// One case: a road, a criterion and a variable set.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Case {
+    /// Road.
+    pub bump: BumpArg,
+    /// Criterion.
+    pub criterion: CriterionKind,
+    /// Variable set.
+    pub variables: VariableSet,
+}
+
+impl Case {
+    /// File-name friendly id, e.g. "sharp-omega2-d3".
+    pub fn id(&self) -> String {
+        let bump = match &self.bump {
+            BumpArg::Csv(p) => p
+                .file_stem()
+                .map_or("road".into(), |s| s.to_string_lossy().into_owned()),
+            b => b.name(),
+        };
+        format!("{bump}-{}-{}", self.criterion.name(), self.variables)
+    }
+}
+
+/// One run: a case and an optimiser.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSpec {
+    /// The case.
+    pub case: Case,
+    /// The optimiser.
+    pub optimiser: OptimiserKind,
+}
+
+impl RunSpec {
+    /// File-name friendly id, e.g. "sharp-omega2-d3-scp".
+    pub fn id(&self) -> String {
+        format!("{}-{}", self.case.id(), self.optimiser.name())
+    }
+}
+
+impl StudyDefinition {
+    /// The embedded default study.
+    pub fn default_study() -> Self {
+        Self::from_toml(DEFAULT_STUDY_TOML, "studies/paper.toml (built in)", None)
+            .expect("the built-in study is valid (checked by tests)")
+    }
+
+    /// Reads a study file; a relative vehicle path is taken relative to the file.
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read study file {}", path.display()))?;
+        Self::from_toml(&text, &path.display().to_string(), path.parent())
+    }
+
+    /// Parses and validates; `file` names the source in errors.
+    pub fn from_toml(text: &str, file: &str, dir: Option<&Path>) -> Result<Self> {
+        let mut def: StudyDefinition =
+            toml::from_str(text).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
+        if let (Some(v), Some(dir)) = (&def.vehicle, dir) {
+            if v.is_relative() {
+                def.vehicle = Some(dir.join(v));
+            }
+        }
+        def.validate(file)?;
+        Ok(def)
+    }
+
+    fn validate(&self, file: &str) -> Result<()> {
+        for (field, empty) in [
+            ("bumps", self.bumps.is_empty()),
+            ("criteria", self.criteria.is_empty()),
+            ("variables", self.variables.is_empty()),
+            ("optimisers", self.optimisers.is_empty()),
+        ] {
+            if empty {
+                bail!("{file}: field '{field}' is empty");
+            }
+        }
+        for (field, v) in [("budget", self.budget), ("quick_budget", self.quick_budget)] {
+            if !(v.is_finite() && v >= 1.0) {
+                bail!("{file}: field '{field}' = {v}: must be a finite number ≥ 1");
+            }
+        }
+        Ok(())
+    }
+
+    /// Every case, in table order (bump, criterion, variables).
+    pub fn cases(&self) -> Vec<Case> {
+        let mut out = Vec::new();
+        for bump in &self.bumps {
+            for &criterion in &self.criteria {
+                for &variables in &self.variables {
+                    out.push(Case {
+                        bump: bump.clone(),
+                        criterion,
+                        variables,
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// Every run, in table order (case, then optimiser).
+    pub fn runs(&self) -> Vec<RunSpec> {
+        self.cases()
+            .into_iter()
+            .flat_map(|case| {
+                self.optimisers.iter().map(move |&optimiser| RunSpec {
+                    case: case.clone(),
+                    optimiser,
+                })
+            })
+            .collect()
+    }
+}
+
+/// A slice k of N (1-based) of a study's runs, for job arrays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This slice, 1..=count.
+    pub index: usize,
+    /// Number of slices.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("--shard '{s}': expected k/N with 1 ≤ k ≤ N, e.g. 2/8");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            k.trim().parse().map_err(|_| bad())?,
+            n.trim().parse().map_err(|_| bad())?,
+        );
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl Shard {
+    /// Whether the run with position `i` in the study belongs to this slice (round robin).
+    pub fn contains(&self, i: usize) -> bool {
+        i % self.count == self.index - 1
+    }
+}

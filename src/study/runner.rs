@@ -1,0 +1,355 @@
+//! Running a study (issue 6): every (case, optimiser) run in parallel over the cores, each
+//! written atomically to its own file when it ends; a rerun into the same folder skips the
+//! finished runs; Ctrl-C stops the running ones without writing them; `--shard k/N` runs
+//! one slice for job arrays. Progress: an overall bar and one bar per running run (plain
+//! lines when stderr is not a terminal).
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::definition::{RunSpec, Shard, StudyDefinition};
+use super::inputs::{load_vehicle, BumpArg};
+use super::io::write_json_atomic;
+use super::optimise::{case_settings, run_case};
+use crate::model::Model;
+use crate::objective::criteria::trapezoid_weights;
+use crate::objective::Metrics;
+use crate::optimise::{HistoryPoint, Observer, RunRecord, Termination};
+use crate::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use crate::simulation::signals::col;
+
+/// One finished run as stored in `runs/<id>.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct RunFile {
+    /// Run id.
+    pub id: String,
+    /// What was run.
+    pub spec: RunSpec,
+    /// The inputs that must match for a rerun to reuse this file.
+    pub key: String,
+    /// The optimiser's record (with its history).
+    pub record: RunRecord,
+    /// Ω_ref at the best point after each history point.
+    pub omega_ref_trajectory: Vec<f64>,
+    /// Variable names.
+    pub names: Vec<String>,
+    /// Criteria at the start (reference) point.
+    pub metrics_before: Metrics,
+    /// Criteria at the best point.
+    pub metrics_after: Metrics,
+    /// Seat acceleration at the best point, one sample per step.
+    pub signal_after: Vec<f64>,
+}
+
+/// The reference seat on one road, stored in `runs/reference-<bump>.json`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct ReferenceFile {
+    /// Road.
+    pub bump: BumpArg,
+    /// Inputs key.
+    pub key: String,
+    /// Step, s.
+    pub step: f64,
+    /// Seat acceleration, m/s².
+    pub seat_acc: Vec<f64>,
+    /// Cabin floor acceleration under the seat, m/s².
+    pub cabin_acc: Vec<f64>,
+    /// Criteria of the seat acceleration.
+    pub metrics: Metrics,
+    /// Seat stiffness c, N/m, and the seat's suspended mass, kg.
+    pub seat_stiffness: f64,
+    /// Suspended mass of the seat (seat + driver), kg.
+    pub seat_mass: f64,
+    /// Lower stiffness bound of the variables, N/m.
+    pub stiffness_lower_bound: f64,
+}
+
+/// How to run a study.
+#[derive(Clone, Debug)]
+pub struct StudyOptions {
+    /// The definition.
+    pub definition: StudyDefinition,
+    /// Use the quick budget.
+    pub quick: bool,
+    /// Results folder.
+    pub out: PathBuf,
+    /// Only this slice of the runs.
+    pub shard: Option<Shard>,
+    /// Raised by Ctrl-C.
+    pub interrupt: Arc<AtomicBool>,
+}
+
+/// What a study run did.
+#[derive(Clone, Debug, Default)]
+pub struct StudyOutcome {
+    /// Runs finished now.
+    pub finished: usize,
+    /// Runs skipped because a matching file existed.
+    pub skipped: usize,
+    /// Runs stopped by an interrupt (not written).
+    pub interrupted: usize,
+    /// Runs in this slice.
+    pub total: usize,
+    /// Wall seconds.
+    pub wall_seconds: f64,
+}
+
+/// The budget per run of these options.
+pub fn budget(opts: &StudyOptions) -> f64 {
+    if opts.quick {
+        opts.definition.quick_budget
+    } else {
+        opts.definition.budget
+    }
+}
+
+/// The key that a stored run must carry to be reused: program version and every input.
+pub fn inputs_key(def: &StudyDefinition, budget: f64) -> String {
+    let m = &def.manoeuvre;
+    let vehicle = def
+        .vehicle
+        .as_ref()
+        .map_or("built-in".to_string(), |p| p.display().to_string());
+    format!(
+        "v{} vehicle={vehicle} budget={budget} step={} duration={} bump_distance={} dx={}",
+        env!("CARGO_PKG_VERSION"),
+        m.step,
+        m.duration,
+        m.bump_distance,
+        m.dx
+    )
+}
+
+/// Path of a run's file.
+pub fn run_path(out: &Path, id: &str) -> PathBuf {
+    out.join("runs").join(format!("{id}.json"))
+}
+
+fn reference_path(out: &Path, bump: &BumpArg) -> PathBuf {
+    let case = super::definition::Case {
+        bump: bump.clone(),
+        criterion: crate::objective::CriterionKind::Omega1,
+        variables: crate::objective::variables::VariableSet::D1,
+    };
+    let name = case.id().split('-').next().unwrap_or("road").to_string();
+    out.join("runs").join(format!("reference-{name}.json"))
+}
+
+/// Reads a stored run if it exists and its key matches.
+pub fn read_run(path: &Path, key: &str) -> Option<RunFile> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let run: RunFile = serde_json::from_str(&text).ok()?;
+    (run.key == key).then_some(run)
+}
+
+/// Reads the reference file of a road.
+pub fn read_reference(out: &Path, bump: &BumpArg) -> Result<ReferenceFile> {
+    let path = reference_path(out, bump);
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{}: not a reference file", path.display()))
+}
+
+fn write_reference(
+    out: &Path,
+    model: &Model,
+    m: &Manoeuvre<'_>,
+    bump: &BumpArg,
+    key: &str,
+    def: &StudyDefinition,
+) -> Result<()> {
+    let path = reference_path(out, bump);
+    if read_reference(out, bump).is_ok_and(|r| r.key == key) {
+        return Ok(());
+    }
+    let run = m.simulate(&reference_schedule(model))?;
+    let (t, seat_acc, cabin_acc) = (
+        run.signals.column(col::TIME),
+        run.signals.column(col::SEAT_ACC),
+        run.signals.column(col::CABIN_ACC),
+    );
+    let settings = case_settings(
+        model,
+        crate::objective::CriterionKind::Omega1,
+        crate::objective::variables::VariableSet::D2,
+        def.manoeuvre.duration,
+    );
+    let metrics = Metrics::of(
+        &seat_acc,
+        &trapezoid_weights(&t),
+        m.grid.step,
+        m.grid.time(m.grid.steps),
+        settings.n_e,
+        settings.c,
+    );
+    let seat = model.seat.as_ref().context("the vehicle has no seat")?;
+    let file = ReferenceFile {
+        bump: bump.clone(),
+        key: key.to_string(),
+        step: m.grid.step,
+        seat_acc,
+        cabin_acc,
+        metrics,
+        seat_stiffness: seat.reference_stiffness,
+        seat_mass: model.bodies[seat.body].inertia.mass,
+        stiffness_lower_bound: settings.variables.stiffness_bounds.0,
+    };
+    write_json_atomic(&path, &file)
+}
+
+/// A progress bar of one run: simulations spent and the best criterion's improvement.
+struct RunBar {
+    bar: ProgressBar,
+    first: Option<f64>,
+}
+
+impl Observer for RunBar {
+    fn on_evaluation(&mut self, p: &HistoryPoint) {
+        let first = *self.first.get_or_insert(p.best_criterion);
+        self.bar.set_position(p.simulation_equivalents as u64);
+        let gain = if first != 0.0 {
+            (first - p.best_criterion) / first * 100.0
+        } else {
+            0.0
+        };
+        self.bar.set_message(format!("criterion −{gain:.1} %"));
+    }
+}
+
+/// Runs the (slice of the) study; finished runs are written as they end.
+pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
+    let start = Instant::now();
+    let def = &opts.definition;
+    let model = load_vehicle(def.vehicle.as_deref())?;
+    let budget = budget(opts);
+    let key = inputs_key(def, budget);
+    let settings: ManoeuvreSettings = def.manoeuvre.clone();
+    let manoeuvres: Vec<(BumpArg, Manoeuvre<'_>)> = def
+        .bumps
+        .iter()
+        .map(|b| Ok((b.clone(), Manoeuvre::new(&model, &b.road()?, &settings)?)))
+        .collect::<Result<_>>()?;
+    std::fs::create_dir_all(opts.out.join("runs"))
+        .with_context(|| format!("creating {}", opts.out.join("runs").display()))?;
+    for (bump, m) in &manoeuvres {
+        write_reference(&opts.out, &model, m, bump, &key, def)?;
+    }
+    let all = def.runs();
+    let mine: Vec<RunSpec> = all
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| opts.shard.is_none_or(|s| s.contains(*i)))
+        .map(|(_, r)| r)
+        .collect();
+    let pending: Vec<&RunSpec> = mine
+        .iter()
+        .filter(|r| read_run(&run_path(&opts.out, &r.id()), &key).is_none())
+        .collect();
+    let mut outcome = StudyOutcome {
+        total: mine.len(),
+        skipped: mine.len() - pending.len(),
+        ..Default::default()
+    };
+    let terminal = std::io::stderr().is_terminal();
+    let multi = MultiProgress::with_draw_target(if terminal {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    });
+    let overall = multi.add(ProgressBar::new(pending.len() as u64));
+    overall.set_style(
+        ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} runs, {elapsed}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    overall.set_prefix("study");
+    let done = AtomicUsize::new(0);
+    let interrupted = AtomicUsize::new(0);
+    let results: Vec<Result<()>> = pending
+        .par_iter()
+        .map(|spec| {
+            if opts.interrupt.load(Ordering::SeqCst) {
+                interrupted.fetch_add(1, Ordering::SeqCst);
+                return Ok(());
+            }
+            let m = &manoeuvres
+                .iter()
+                .find(|(b, _)| *b == spec.case.bump)
+                .expect("manoeuvre per bump")
+                .1;
+            let bar = multi.insert_before(&overall, ProgressBar::new(budget as u64));
+            bar.set_style(
+                ProgressStyle::with_template("{prefix:>28} [{bar:20}] {pos}/{len} sims {msg}")
+                    .expect("template")
+                    .progress_chars("=> "),
+            );
+            bar.set_prefix(spec.id());
+            let mut observer = RunBar {
+                bar: bar.clone(),
+                first: None,
+            };
+            let settings = case_settings(
+                &model,
+                spec.case.criterion,
+                spec.case.variables,
+                def.manoeuvre.duration,
+            );
+            let run = run_case(
+                m,
+                settings,
+                spec.optimiser,
+                budget,
+                Some(opts.interrupt.clone()),
+                &mut [&mut observer],
+            )
+            .with_context(|| format!("run {}", spec.id()))?;
+            bar.finish_and_clear();
+            if run.record.termination == Termination::Interrupted {
+                interrupted.fetch_add(1, Ordering::SeqCst);
+                return Ok(());
+            }
+            let file = RunFile {
+                id: spec.id(),
+                spec: (*spec).clone(),
+                key: key.clone(),
+                omega_ref_trajectory: run.omega_ref_trajectory,
+                names: run.names,
+                metrics_before: run.metrics_before,
+                metrics_after: run.metrics_after,
+                signal_after: run.signal_after,
+                record: run.record,
+            };
+            write_json_atomic(&run_path(&opts.out, &file.id), &file)?;
+            let k = done.fetch_add(1, Ordering::SeqCst) + 1;
+            overall.inc(1);
+            if !terminal {
+                eprintln!(
+                    "[{k}/{}] {}: Δ = {:.2} %, {:.1} simulations, {:.1} CPU s ({})",
+                    pending.len(),
+                    file.id,
+                    file.record.delta_percent,
+                    file.record.evaluations,
+                    file.record.cpu_seconds,
+                    file.record.termination
+                );
+            }
+            Ok(())
+        })
+        .collect();
+    overall.finish_and_clear();
+    for r in results {
+        r?;
+    }
+    outcome.finished = done.load(Ordering::SeqCst);
+    outcome.interrupted = interrupted.load(Ordering::SeqCst);
+    outcome.wall_seconds = start.elapsed().as_secs_f64();
+    Ok(outcome)
+}
