@@ -1,0 +1,251 @@
+//! The study end to end (issue 6): the quick paper study through the CLI, its files and
+//! their contents; resuming, shards + merge and an interrupted run all give the same
+//! tables.csv as one uninterrupted run.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use seatopt::study::definition::{Shard, StudyDefinition};
+
+fn study(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_study"))
+        .args(args)
+        .output()
+        .expect("run study")
+}
+
+fn ok(o: &Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "exit {:?}: {err}", o.status.code());
+    assert!(!err.contains("panicked"), "{err}");
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn the_default_study_has_the_papers_twelve_cases_times_four_optimisers() {
+    let def = StudyDefinition::default_study();
+    let runs = def.runs();
+    assert_eq!(def.cases().len(), 12);
+    assert_eq!(runs.len(), 48);
+    assert_eq!(runs[0].id(), "smooth-omega1-d1-hooke-jeeves");
+    assert_eq!(runs[47].id(), "sharp-omega2-d3-scp");
+    // Shards partition the runs: every run in exactly one of 5 slices.
+    let shards: Vec<Shard> = (1..=5).map(|k| format!("{k}/5").parse().unwrap()).collect();
+    for i in 0..runs.len() {
+        assert_eq!(shards.iter().filter(|s| s.contains(i)).count(), 1);
+    }
+    assert!(
+        "0/3".parse::<Shard>().is_err()
+            && "4/3".parse::<Shard>().is_err()
+            && "x".parse::<Shard>().is_err()
+    );
+}
+
+#[test]
+fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, figs) = (dir.path().join("results"), dir.path().join("figures"));
+    let (o, f) = (out.to_str().unwrap(), figs.to_str().unwrap());
+    let text = ok(&study(&[
+        "compare-optimisers",
+        "--quick",
+        "--out",
+        o,
+        "--figures",
+        f,
+    ]));
+    assert!(text.contains("48 finished now"), "{text}");
+    let csv = read(&out.join("tables.csv"));
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 48);
+    for r in &rows {
+        let (before, after, delta): (f64, f64, f64) = (
+            r[4].parse().unwrap(),
+            r[5].parse().unwrap(),
+            r[6].parse().unwrap(),
+        );
+        assert!(
+            after <= before + 1e-9,
+            "{r:?}: the best point is never worse than the start"
+        );
+        assert!(
+            (delta - (before - after) / before * 100.0).abs() < 1e-3,
+            "{r:?}"
+        );
+        let (c0, c1): (f64, f64) = (r[7].parse().unwrap(), r[8].parse().unwrap());
+        assert!(c1 <= c0 + 1e-12, "{r:?}");
+    }
+    // The reference Ω_ref in the tables is the one `study evaluate` computes independently.
+    let eval = ok(&study(&["evaluate", "--bump", "sharp", "--json"]));
+    let json: serde_json::Value = serde_json::from_str(&eval).unwrap();
+    let reference = json["omega_ref"].as_f64().unwrap();
+    let sharp_before: f64 = rows.iter().find(|r| r[0] == "sharp").unwrap()[4]
+        .parse()
+        .unwrap();
+    assert!(
+        (sharp_before - reference).abs() < 1e-5 * reference,
+        "{sharp_before} vs {reference}"
+    );
+    let md = read(&out.join("tables.md"));
+    for needle in [
+        "Table 1 — smooth bump",
+        "Table 2 — sharp bump",
+        "13.94",
+        "153.97",
+        "84.00",
+        "Optimiser comparison",
+        "d3 best",
+        "isolation frequency",
+    ] {
+        assert!(md.contains(needle), "tables.md lacks '{needle}'");
+    }
+    let results: serde_json::Value =
+        serde_json::from_str(&read(&out.join("results.json"))).unwrap();
+    assert_eq!(results["runs"].as_array().unwrap().len(), 48);
+    assert_eq!(results["version"], env!("CARGO_PKG_VERSION"));
+    for name in [
+        "decision_variables_sharp.svg",
+        "seat_acceleration_smooth.svg",
+        "criteria_sharp.svg",
+        "convergence_sharp_omega2.svg",
+        "cabin_spectrum_smooth.svg",
+    ] {
+        let svg = read(&figs.join(name));
+        assert!(
+            svg.contains("time t [s]")
+                || svg.contains("CPU time [s]")
+                || svg.contains("frequency f [Hz]"),
+            "{name} has no axis label"
+        );
+    }
+    // A rerun into the same folder skips every run and rewrites identical tables.
+    let again = ok(&study(&[
+        "compare-optimisers",
+        "--quick",
+        "--out",
+        o,
+        "--figures",
+        f,
+    ]));
+    assert!(again.contains("0 finished now, 48 already done"), "{again}");
+    assert_eq!(read(&out.join("tables.csv")), csv);
+}
+
+const SMALL_STUDY: &str = r#"
+name = "small"
+bumps = ["smooth"]
+criteria = ["omega2"]
+variables = ["d1", "d3"]
+optimisers = ["hooke-jeeves", "scp"]
+budget = 40
+quick_budget = 5
+"#;
+
+fn small_study(dir: &Path) -> PathBuf {
+    let p = dir.join("small.toml");
+    std::fs::write(&p, SMALL_STUDY).unwrap();
+    p
+}
+
+fn run_small(study_file: &Path, out: &Path, extra: &[&str]) -> String {
+    let mut args = vec![
+        "compare-optimisers",
+        "--study",
+        study_file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--figures",
+    ];
+    let figs = out.join("figures");
+    args.push(figs.to_str().unwrap());
+    args.extend_from_slice(extra);
+    ok(&study(&args))
+}
+
+#[test]
+fn shards_merged_and_an_interrupted_run_resumed_give_the_same_tables() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = small_study(dir.path());
+    let single = dir.path().join("single");
+    run_small(&file, &single, &[]);
+    let reference = read(&single.join("tables.csv"));
+    assert_eq!(reference.lines().count(), 5);
+
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    assert!(run_small(&file, &a, &["--shard", "1/2"]).contains("shard done"));
+    run_small(&file, &b, &["--shard", "2/2"]);
+    let merged = dir.path().join("merged");
+    let m = merged.to_str().unwrap();
+    ok(&study(&[
+        "merge",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--study",
+        file.to_str().unwrap(),
+        "--out",
+        m,
+        "--figures",
+        &format!("{m}/figures"),
+    ]));
+    assert_eq!(read(&merged.join("tables.csv")), reference);
+
+    // Interrupt a run with SIGINT while its optimisations are going, then rerun.
+    let broken = dir.path().join("broken");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_study"))
+        .args([
+            "compare-optimisers",
+            "--study",
+            file.to_str().unwrap(),
+            "--out",
+            broken.to_str().unwrap(),
+            "--figures",
+            broken.join("figures").to_str().unwrap(),
+        ])
+        .spawn()
+        .unwrap();
+    let count_runs = |d: &Path| -> usize {
+        std::fs::read_dir(d.join("runs")).map_or(0, |it| {
+            it.filter(|e| {
+                !e.as_ref()
+                    .unwrap()
+                    .file_name()
+                    .to_string_lossy()
+                    .starts_with("reference")
+            })
+            .count()
+        })
+    };
+    // Interrupt as soon as the first run has been written, while the others are running.
+    let t0 = Instant::now();
+    while count_runs(&broken) == 0 && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    let status = child.wait().unwrap();
+    let written = count_runs(&broken);
+    if status.code() == Some(130) {
+        assert!(
+            (1..4).contains(&written),
+            "{written} runs written before the interrupt"
+        );
+        assert!(!broken.join("tables.csv").exists());
+    }
+    let resumed = run_small(&file, &broken, &["--resume"]);
+    assert!(
+        resumed.contains(&format!("{} already done", written)),
+        "{resumed}"
+    );
+    assert_eq!(read(&broken.join("tables.csv")), reference);
+}
