@@ -221,11 +221,13 @@ fn unwritable_path_names_the_path() {
     assert!(err.to_string().contains(&path.display().to_string()));
 }
 
-/// Writes demo figures to `target/figure-demo/` for looking at (`cargo test -- --ignored`).
+/// Writes a single and a 3-panel grid figure (log axis, empty panel) end to end; set
+/// SEATOPT_FIGURE_DEMO=DIR to keep them for looking at.
 #[test]
-#[ignore]
 fn demo_figures_for_visual_check() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/figure-demo");
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = std::env::var_os("SEATOPT_FIGURE_DEMO")
+        .map_or(tmp.path().to_path_buf(), std::path::PathBuf::from);
     write_svg(&demo_figure(), &dir.join("single.svg")).unwrap();
     let mut log = Figure::new(
         "Best criterion vs CPU time",
@@ -250,4 +252,9 @@ fn demo_figures_for_visual_check() {
     }
     let empty = Figure::new("Empty", "x [m]", "y [m]");
     write_svg_grid(&[demo_figure(), log, empty], 3, &dir.join("grid.svg")).unwrap();
+    for name in ["single.svg", "grid.svg"] {
+        assert!(std::fs::read_to_string(dir.join(name))
+            .unwrap()
+            .contains("</svg>"));
+    }
 }

@@ -35,7 +35,7 @@ pub fn mean_square_share_below(a: &[f64], dt: f64, f: f64) -> f64 {
             re += v * phase.cos();
             im -= v * phase.sin();
         }
-        let weight = if k == 0 || (n % 2 == 0 && k == n / 2) {
+        let weight = if k == 0 || (n.is_multiple_of(2) && k == n / 2) {
             1.0
         } else {
             2.0
