@@ -13,27 +13,56 @@ use seatopt::simulation::road::BumpShape;
 use seatopt::study::optimise::{case_settings, run_case, CaseRun, OptimiserKind};
 
 fn main() {
-    let budget: f64 = std::env::var("SEATOPT_BENCH_BUDGET").ok().and_then(|s| s.parse().ok()).unwrap_or(200.0);
+    let budget: f64 = std::env::var("SEATOPT_BENCH_BUDGET")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200.0);
     let model = Model::default_vehicle();
     let settings = ManoeuvreSettings::default();
-    let m = Manoeuvre::new(&model, &RoadChoice::Bump(BumpShape::sharp()), &settings).expect("manoeuvre");
+    let m = Manoeuvre::new(&model, &RoadChoice::Bump(BumpShape::sharp()), &settings)
+        .expect("manoeuvre");
     let runs: Vec<(OptimiserKind, CaseRun)> = OptimiserKind::ALL
         .iter()
         .map(|&k| {
-            let s = case_settings(&model, CriterionKind::Omega2, VariableSet::D3, settings.duration);
+            let s = case_settings(
+                &model,
+                CriterionKind::Omega2,
+                VariableSet::D3,
+                settings.duration,
+            );
             (k, run_case(&m, s, k, budget, None, &mut []).expect("run"))
         })
         .collect();
     let before = runs[0].1.record.omega_ref_before;
-    let best = runs.iter().map(|(_, r)| r.record.omega_ref_after).fold(f64::INFINITY, f64::min);
+    let best = runs
+        .iter()
+        .map(|(_, r)| r.record.omega_ref_after)
+        .fold(f64::INFINITY, f64::min);
     println!("sharp bump, Ω2, d3, budget {budget} simulation-equivalents; Ω_ref before {before:.3}, best after {best:.3}");
-    println!("{:<14} {:>10} {:>8} {:>8} {:>12} {:>12} {:>12}", "optimiser", "Ω_ref", "Δ %", "CPU s", "CPU s→50 %", "CPU s→90 %", "Δ % per CPU s");
+    println!(
+        "{:<14} {:>10} {:>8} {:>8} {:>12} {:>12} {:>12}",
+        "optimiser", "Ω_ref", "Δ %", "CPU s", "CPU s→50 %", "CPU s→90 %", "Δ % per CPU s"
+    );
     for (k, r) in &runs {
         let reach = |share: f64| {
             let target = before - share * (before - best);
-            r.record.history.iter().zip(&r.omega_ref_trajectory).find(|(_, o)| **o <= target).map_or("—".to_string(), |(h, _)| format!("{:.2}", h.cpu_seconds))
+            r.record
+                .history
+                .iter()
+                .zip(&r.omega_ref_trajectory)
+                .find(|(_, o)| **o <= target)
+                .map_or("—".to_string(), |(h, _)| format!("{:.2}", h.cpu_seconds))
         };
         let rec = &r.record;
-        println!("{:<14} {:>10.3} {:>8.2} {:>8.2} {:>12} {:>12} {:>12.3}", k.name(), rec.omega_ref_after, rec.delta_percent, rec.cpu_seconds, reach(0.5), reach(0.9), rec.delta_percent / rec.cpu_seconds);
+        println!(
+            "{:<14} {:>10.3} {:>8.2} {:>8.2} {:>12} {:>12} {:>12.3}",
+            k.name(),
+            rec.omega_ref_after,
+            rec.delta_percent,
+            rec.cpu_seconds,
+            reach(0.5),
+            reach(0.9),
+            rec.delta_percent / rec.cpu_seconds
+        );
     }
 }

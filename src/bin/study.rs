@@ -315,12 +315,12 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
     }
     let rows = [
         ("value", r.value, r.criterion.as_str()),
-        ("omega1", r.omega1, "(m/s²)²"),
-        ("omega2", r.omega2, "m/s² · s^-3/4"),
-        ("omega_ref", r.omega_ref, ""),
-        ("a_w", r.a_w, "m/s² (ISO 2631-1 W_k)"),
-        ("vdv", r.vdv, "m/s^1.75"),
-        ("peak_acc", r.peak_acc, "m/s²"),
+        ("omega1", r.metrics.omega1, "(m/s²)²"),
+        ("omega2", r.metrics.omega2, "m/s² · s^-3/4"),
+        ("omega_ref", r.metrics.omega_ref, ""),
+        ("a_w", r.metrics.a_w, "m/s² (ISO 2631-1 W_k)"),
+        ("vdv", r.metrics.vdv, "m/s^1.75"),
+        ("peak_acc", r.metrics.peak_acc, "m/s²"),
         ("evaluations", r.evaluations, "simulations"),
         ("cpu_seconds", r.cpu_seconds, "s"),
     ];

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::inputs::{load_vehicle, BumpArg};
 use crate::objective::variables::{VariableSet, VariableSettings};
-use crate::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
+use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 
 /// Options of `study evaluate`.
@@ -37,18 +37,9 @@ pub struct EvaluateReport {
     pub criterion: String,
     /// Its value at x (without penalties).
     pub value: f64,
-    /// Ω1.
-    pub omega1: f64,
-    /// Ω2.
-    pub omega2: f64,
-    /// Ω_ref.
-    pub omega_ref: f64,
-    /// ISO 2631-1 W_k-weighted RMS, m/s².
-    pub a_w: f64,
-    /// Vibration dose value, m/s^1.75.
-    pub vdv: f64,
-    /// Peak |seat acceleration|, m/s².
-    pub peak_acc: f64,
+    /// Every criterion at x.
+    #[serde(flatten)]
+    pub metrics: Metrics,
     /// Simulation-equivalents spent.
     pub evaluations: f64,
     /// CPU seconds spent.
@@ -106,12 +97,7 @@ pub fn evaluate(opts: &EvaluateOptions) -> Result<EvaluateReport> {
     Ok(EvaluateReport {
         criterion: opts.criterion.name().into(),
         value: objective.value(&x)?,
-        omega1: m.omega1,
-        omega2: m.omega2,
-        omega_ref: m.omega_ref,
-        a_w: m.a_w,
-        vdv: m.vdv,
-        peak_acc: m.peak_acc,
+        metrics: m,
         evaluations: cost.simulation_equivalents,
         cpu_seconds: cost.cpu_seconds,
     })

@@ -155,72 +155,72 @@ fn decision_variables(results: &StudyResults, bump: &BumpArg) -> Vec<Figure> {
     vec![damping, stiffness]
 }
 
+/// A panel of seat accelerations: the reference seat and the given optimised runs.
+fn signal_panel(title: String, reference: &ReferenceFile, runs: Vec<(String, &RunFile)>) -> Figure {
+    let mut fig = Figure::new(title, "time t [s]", "seat acceleration z̈ [m/s²]");
+    fig.series.push(signal_series(
+        "reference seat",
+        &reference.seat_acc,
+        reference.step,
+    ));
+    for (label, run) in runs {
+        fig.series
+            .push(signal_series(&label, &run.signal_after, reference.step));
+    }
+    fig
+}
+
+/// Paper Figs. 11–13: one panel per variable set, each criterion's optimum beside the reference.
 fn seat_acceleration(
     results: &StudyResults,
     bump: &BumpArg,
     reference: &ReferenceFile,
 ) -> Vec<Figure> {
     let method = results.paper_optimiser();
-    VariableSet::ALL
+    let def = &results.definition;
+    def.variables
         .iter()
-        .filter(|v| results.definition.variables.contains(v))
         .map(|&v| {
-            let mut fig = Figure::new(
+            let runs = def
+                .criteria
+                .iter()
+                .filter_map(|&c| {
+                    results
+                        .run(bump, c, v, method)
+                        .map(|r| (format!("optimised for {}", c.name()), r))
+                })
+                .collect();
+            signal_panel(
                 format!("{} bump, variables {v} ({})", bump.name(), method.name()),
-                "time t [s]",
-                "seat acceleration z̈ [m/s²]",
-            );
-            fig.series.push(signal_series(
-                "reference seat",
-                &reference.seat_acc,
-                reference.step,
-            ));
-            for &criterion in &results.definition.criteria {
-                if let Some(run) = results.run(bump, criterion, v, method) {
-                    fig.series.push(signal_series(
-                        &format!("optimised for {}", criterion.name()),
-                        &run.signal_after,
-                        reference.step,
-                    ));
-                }
-            }
-            fig
+                reference,
+                runs,
+            )
         })
         .collect()
 }
 
+/// Paper Figs. 14–15: one panel per criterion, each variable set's optimum beside the reference.
 fn criteria(results: &StudyResults, bump: &BumpArg, reference: &ReferenceFile) -> Vec<Figure> {
     let method = results.paper_optimiser();
-    results
-        .definition
-        .criteria
+    let def = &results.definition;
+    def.criteria
         .iter()
-        .map(|&criterion| {
-            let mut fig = Figure::new(
+        .map(|&c| {
+            let runs = def
+                .variables
+                .iter()
+                .filter_map(|&v| results.run(bump, c, v, method).map(|r| (format!("{v}"), r)))
+                .collect();
+            signal_panel(
                 format!(
                     "{} bump, minimising {} ({})",
                     bump.name(),
-                    criterion.name(),
+                    c.name(),
                     method.name()
                 ),
-                "time t [s]",
-                "seat acceleration z̈ [m/s²]",
-            );
-            fig.series.push(signal_series(
-                "reference seat",
-                &reference.seat_acc,
-                reference.step,
-            ));
-            for &v in &results.definition.variables {
-                if let Some(run) = results.run(bump, criterion, v, method) {
-                    fig.series.push(signal_series(
-                        &format!("{v}"),
-                        &run.signal_after,
-                        reference.step,
-                    ));
-                }
-            }
-            fig
+                reference,
+                runs,
+            )
         })
         .collect()
 }
