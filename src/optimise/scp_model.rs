@@ -5,13 +5,18 @@
 //! - mean square and Ω1 (extrema frozen): QPs condensed to the n step variables;
 //! - Ω_ref: the mean-square QP plus Σ|y_i| at the frozen extrema via s_i ≥ ±y_i;
 //! - Ω2: minimise Σ w_k v_k² with v_k ≥ y_k², each written as the standard second-order cone
-//!   ‖(v_k − 1, 2y_k)‖ ≤ v_k + 1. At the optimum v_k = y_k², so Σ w v² = Σ w y⁴, and Ω2 is
-//!   a monotone function of it: same minimiser. (Chosen over power cones: one cone type,
-//!   a quadratic objective, Clarabel's best-tested path.)
+//!   ‖(v_k − c, 2√c y_k)‖ ≤ v_k + c (any c > 0). At the optimum v_k = y_k², so Σ w v² =
+//!   Σ w y⁴, and Ω2 is a monotone function of it: same minimiser. (Chosen over power cones:
+//!   one cone type, a quadratic objective, Clarabel's best-tested path; an epigraph form,
+//!   min t with one (m+1)-cone over √w v, took about twice Clarabel's iterations.)
 //!
 //! Scaling: Δ is in scaled units ([0, 1] per variable); quadratic objectives are divided by
-//! Ω(x_k); for Ω2 the signal is divided by max|a| and the weights normalised so the
-//! objective is 1 at Δ = 0.
+//! Ω(x_k); for Ω2 the signal is divided by max|a|, the weights normalised so the objective
+//! is 1 at Δ = 0, and c is the typical size of y², so the Ω2 program is well scaled by
+//! construction: Clarabel runs it without equilibration and iterative refinement (measured
+//! on the fire-truck subproblems, 3001 samples × 30 variables: 15 IPM iterations instead of
+//! 18, each about a third cheaper), falling back to its full defaults on any status other
+//! than `Solved`.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -102,29 +107,57 @@ impl Conic {
     }
 
     /// Solves with Clarabel; the first `n` primal values, or the failing status.
-    fn solve(self, n: usize, limits: ClarabelLimits) -> Result<(Vec<f64>, Option<String>), String> {
+    ///
+    /// With `lean`, Clarabel first runs without equilibration and iterative refinement
+    /// (the Ω2 cone program is scaled by construction, see [`omega2_conic`]); any status other
+    /// than `Solved` is then re-solved with Clarabel's full defaults, whose status decides.
+    fn solve(
+        self,
+        n: usize,
+        limits: ClarabelLimits,
+        lean: bool,
+    ) -> Result<(Vec<f64>, Option<String>), String> {
         let nvar = self.q.len();
         let p = CscMatrix::new_from_triplets(nvar, nvar, self.p.0, self.p.1, self.p.2);
         let a = CscMatrix::new_from_triplets(self.b.len(), nvar, self.a.0, self.a.1, self.a.2);
-        let settings = DefaultSettingsBuilder::default()
-            .verbose(false)
-            .max_iter(limits.max_iter)
-            .tol_gap_abs(limits.tolerance)
-            .tol_gap_rel(limits.tolerance)
-            .tol_feas(limits.tolerance)
-            .build()
-            .map_err(|e| format!("Clarabel settings: {e}"))?;
-        let mut solver = DefaultSolver::new(&p, &self.q, &a, &self.b, &self.cones, settings)
-            .map_err(|e| format!("Clarabel setup: {e}"))?;
-        solver.solve();
-        let sol = &solver.solution;
-        match sol.status {
-            SolverStatus::Solved => Ok((sol.x[..n].to_vec(), None)),
+        let run = |lean: bool| -> Result<(SolverStatus, Vec<f64>), String> {
+            let settings = DefaultSettingsBuilder::default()
+                .verbose(false)
+                .max_iter(limits.max_iter)
+                .tol_gap_abs(limits.tolerance)
+                .tol_gap_rel(limits.tolerance)
+                .tol_feas(limits.tolerance)
+                .equilibrate_enable(!lean)
+                .iterative_refinement_enable(!lean)
+                .build()
+                .map_err(|e| format!("Clarabel settings: {e}"))?;
+            let mut solver = DefaultSolver::new(&p, &self.q, &a, &self.b, &self.cones, settings)
+                .map_err(|e| format!("Clarabel setup: {e}"))?;
+            solver.solve();
+            let sol = solver.solution;
+            Ok((sol.status, sol.x))
+        };
+        let mut retried = None;
+        let (mut status, mut x) = run(lean)?;
+        if lean && status != SolverStatus::Solved {
+            retried = Some(status);
+            (status, x) = run(false)?;
+        }
+        let retry =
+            retried.map(|s| format!("lean Clarabel run ended {s:?}, re-solved with defaults; "));
+        match status {
+            SolverStatus::Solved => Ok((x[..n].to_vec(), retry)),
             SolverStatus::AlmostSolved => Ok((
-                sol.x[..n].to_vec(),
-                Some("subproblem solved to reduced accuracy (Clarabel AlmostSolved)".into()),
+                x[..n].to_vec(),
+                Some(format!(
+                    "{}subproblem solved to reduced accuracy (Clarabel AlmostSolved)",
+                    retry.unwrap_or_default()
+                )),
             )),
-            other => Err(format!("Clarabel status {other:?}")),
+            other => Err(format!(
+                "{}Clarabel status {other:?}",
+                retry.unwrap_or_default()
+            )),
         }
     }
 }
@@ -132,11 +165,11 @@ impl Conic {
 /// Solves `sp` with Clarabel within `limits`.
 pub(crate) fn solve(sp: &Subproblem<'_>, limits: ClarabelLimits) -> Result<Step, String> {
     let n = sp.jacobian.ncols();
-    let conic = match sp.form {
-        CriterionForm::Omega2 { .. } => omega2_conic(sp),
-        _ => quadratic_conic(sp),
+    let (conic, lean) = match sp.form {
+        CriterionForm::Omega2 { .. } => (omega2_conic(sp), true),
+        _ => (quadratic_conic(sp), false),
     };
-    let (x, note) = conic.solve(n, limits)?;
+    let (x, note) = conic.solve(n, limits, lean)?;
     if x.iter().any(|v| !v.is_finite()) {
         return Err("Clarabel returned a non-finite step".into());
     }
@@ -204,7 +237,11 @@ fn quadratic_conic(sp: &Subproblem<'_>) -> Conic {
     let mut nonneg = bound_rows(&mut conic, sp);
     for (k, &i) in sp.extrema.iter().enumerate().take(ne) {
         conic.q[n + k] = scale;
-        let ji = || (0..n).map(move |c| (c, j[(i, c)]));
+        let ji = || {
+            (0..n)
+                .map(move |c| (c, j[(i, c)]))
+                .filter(|(_, v)| *v != 0.0)
+        };
         conic.row(ji().chain([(n + k, -1.0)]), -sp.signal[i]);
         conic.row(
             ji().map(|(c, v)| (c, -v)).chain([(n + k, -1.0)]),
@@ -217,6 +254,11 @@ fn quadratic_conic(sp: &Subproblem<'_>) -> Conic {
 }
 
 /// Ω2 as Σ w̃ v² / S̃0 with v_k ≥ ỹ_k² (second-order cones), ỹ = (a + J_u Δ)/max|a|.
+///
+/// Each cone is (v_k + c, v_k − c, 2√c ỹ_k) ∈ SOC(3), i.e. 4c v_k ≥ 4c ỹ_k², with c = √S̃0,
+/// the size of a typical ỹ² (S̃0 = Σ w̃ ỹ⁴ at Δ = 0), so the cone's entries are of one
+/// magnitude. Structural zeros of J (a node does not act before t_{i−1}) are left out of A:
+/// about half its entries, and half of Clarabel's factorisation work.
 fn omega2_conic(sp: &Subproblem<'_>) -> Conic {
     let (n, m, j) = (sp.jacobian.ncols(), sp.signal.len(), sp.jacobian);
     let sigma = sp.signal.iter().fold(0.0_f64, |s, a| s.max(a.abs()));
@@ -229,6 +271,7 @@ fn omega2_conic(sp: &Subproblem<'_>) -> Conic {
         .map(|(a, w)| w / wsum * (a / sigma).powi(4))
         .sum::<f64>()
         .max(f64::MIN_POSITIVE);
+    let c = s0.sqrt();
     let mut conic = Conic {
         q: vec![0.0; n + m],
         ..Conic::default()
@@ -238,12 +281,15 @@ fn omega2_conic(sp: &Subproblem<'_>) -> Conic {
     }
     let nonneg = bound_rows(&mut conic, sp);
     conic.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
+    let y_scale = 2.0 * c.sqrt() / sigma;
     for k in 0..m {
-        conic.row([(n + k, -1.0)], 1.0);
-        conic.row([(n + k, -1.0)], -1.0);
+        conic.row([(n + k, -1.0)], c);
+        conic.row([(n + k, -1.0)], -c);
         conic.row(
-            (0..n).map(|c| (c, -2.0 * j[(k, c)] / sigma)),
-            2.0 * sp.signal[k] / sigma,
+            (0..n)
+                .map(|col| (col, -y_scale * j[(k, col)]))
+                .filter(|(_, v)| *v != 0.0),
+            y_scale * sp.signal[k],
         );
         conic.cones.push(SupportedConeT::SecondOrderConeT(3));
     }
@@ -334,5 +380,53 @@ mod tests {
             );
             assert!((0..2).all(|j| lower[j] <= step.delta[j] && step.delta[j] <= upper[j]));
         }
+    }
+
+    /// The lean Clarabel run of the Ω2 program (no equilibration, no iterative refinement,
+    /// structural zeros of J left out) finds the same step as Clarabel's full defaults on a
+    /// staircase Jacobian like the seat's (column j acts from sample 20·j on).
+    #[test]
+    fn omega2_lean_run_matches_full_defaults() {
+        let (m, n) = (200, 5);
+        let signal: Vec<f64> = (0..m)
+            .map(|k| 3.0 * (k as f64 * 0.1).sin() * (-(k as f64) / 150.0).exp())
+            .collect();
+        let jac = DMatrix::from_fn(m, n, |r, c| {
+            if r < 20 * c {
+                0.0
+            } else {
+                ((r - 20 * c) as f64 * 0.1 + c as f64).cos() * 0.8
+            }
+        });
+        let weights = vec![0.01; m];
+        let (lower, upper) = (vec![-0.5; n], vec![0.5; n]);
+        let mut sp = Subproblem {
+            form: CriterionForm::Omega2 {
+                c: 1.0,
+                duration: 2.0,
+            },
+            signal: &signal,
+            jacobian: &jac,
+            weights: &weights,
+            extrema: &[],
+            lower: &lower,
+            upper: &upper,
+            value: 1.0,
+        };
+        sp.value = model_value(&sp, &[0.0; 5]);
+        let limits = ClarabelLimits {
+            max_iter: 200,
+            tolerance: 1e-10,
+        };
+        let (lean, note) = omega2_conic(&sp).solve(n, limits, true).unwrap();
+        assert!(note.is_none(), "{note:?}");
+        let (full, _) = omega2_conic(&sp).solve(n, limits, false).unwrap();
+        assert!(lean.iter().zip(&full).all(|(a, b)| (a - b).abs() < 1e-6));
+        let (fl, ff) = (model_value(&sp, &lean), model_value(&sp, &full));
+        assert!(
+            (fl - ff).abs() < 1e-9 * ff && fl < 0.9 * sp.value,
+            "{fl} {ff} {}",
+            sp.value
+        );
     }
 }
