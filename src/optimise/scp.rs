@@ -4,8 +4,10 @@
 //! accept by the ratio of actual to predicted decrease.
 //!
 //! Each iteration: one subproblem, one `value` at the trial point; an accepted step is then
-//! linearised (the next model). A subproblem Clarabel does not solve shrinks the radius and
-//! never aborts the run; `AlmostSolved` is accepted with a note in the record.
+//! linearised (the next model; the objective reuses the trial's simulation as the base
+//! run), a rejected one keeps the current linearisation and only shrinks the radius. A
+//! subproblem Clarabel does not solve shrinks the radius and never aborts the run;
+//! `AlmostSolved` is accepted with a note in the record.
 
 use nalgebra::DMatrix;
 
@@ -19,7 +21,10 @@ const NAME: &str = "SCP";
 /// SCP settings (the method itself: it implements [`Optimiser`]). Radii in scaled units.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scp {
-    /// Initial trust radius. Default 0.1.
+    /// Initial trust radius. Default 1 (the whole box): a rejected trial costs one
+    /// simulation and keeps the linearisation, while each accepted step costs a Jacobian
+    /// (0.53·n simulation-equivalents on the seat), so starting small only spends
+    /// linearisations on steps the radius cut short.
     pub initial_radius: f64,
     /// Largest trust radius (1 covers the whole box). Default 1.
     pub max_radius: f64,
@@ -47,7 +52,7 @@ pub struct Scp {
 impl Default for Scp {
     fn default() -> Self {
         Scp {
-            initial_radius: 0.1,
+            initial_radius: 1.0,
             max_radius: 1.0,
             min_radius: 1e-3,
             accept_ratio: 0.1,
