@@ -1,0 +1,81 @@
+//! Cost of the vehicle simulation (DESIGN §6): one right-hand-side evaluation
+//! `VehicleDynamics::rhs` (kinematics, CRBA + RNEA, forces, contacts, Fiala tyres, reduced
+//! solve, steering reactions) at the sharp-bump manoeuvre's initial state and at a state with
+//! the front tyres on the bump, and one full 3 s manoeuvre at the default RK4 step with the
+//! reference seat. Targets: RHS ≤ 4 µs, manoeuvre ≤ 50 ms (medians).
+//!
+//! Run: `cargo bench --bench simulation`.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use seatopt::model::Model;
+use seatopt::simulation::manoeuvre::{
+    reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
+};
+use seatopt::simulation::road::BumpShape;
+use seatopt::simulation::vehicle::VehicleDynamics;
+
+/// Time at which the front tyres are on the sharp bump's top (edge reached at ≈ 0.36 s).
+const ON_BUMP: f64 = 0.42;
+
+fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
+    Manoeuvre::new(
+        model,
+        &RoadChoice::Bump(BumpShape::sharp()),
+        &ManoeuvreSettings::default(),
+    )
+    .expect("sharp-bump manoeuvre")
+}
+
+/// The state of the reference run at `t`, from its stored states.
+fn state_at(m: &Manoeuvre<'_>, t: f64) -> Vec<f64> {
+    let k = m.grid.step_at_or_before(t);
+    let mut y = Vec::new();
+    m.simulate_with(&reference_schedule(m.model), |j, s| {
+        if j == k {
+            y = s.to_vec()
+        }
+    })
+    .expect("reference run");
+    y
+}
+
+fn rhs(c: &mut Criterion) {
+    let model = Model::default_vehicle();
+    let m = sharp_bump(&model);
+    let seat = reference_schedule(&model);
+    let mut d = VehicleDynamics::new(&model, &m.road, seat, m.initial.seat_preload);
+    let mut dy = vec![0.0; d.state_len()];
+    let on_bump = state_at(&m, ON_BUMP);
+    d.rhs(ON_BUMP, &on_bump, &mut dy).unwrap();
+    let raised = d.out.tyres.iter().filter(|o| o.contact.z > 0.05).count();
+    assert_eq!(raised, 2, "the front tyres are on the bump at {ON_BUMP} s");
+    let mut group = c.benchmark_group("rhs");
+    group.bench_function("initial_state", |b| {
+        b.iter(|| {
+            d.rhs(0.0, black_box(&m.initial.y), &mut dy).unwrap();
+            black_box(dy[20])
+        })
+    });
+    group.bench_function("front_tyres_on_bump", |b| {
+        b.iter(|| {
+            d.rhs(ON_BUMP, black_box(&on_bump), &mut dy).unwrap();
+            black_box(dy[20])
+        })
+    });
+    group.finish();
+}
+
+fn manoeuvre(c: &mut Criterion) {
+    let model = Model::default_vehicle();
+    let m = sharp_bump(&model);
+    let seat = reference_schedule(&model);
+    let mut group = c.benchmark_group("manoeuvre");
+    group.sample_size(20);
+    group.bench_function("sharp_bump_3s_reference_seat", |b| {
+        b.iter(|| black_box(m.simulate(black_box(&seat)).unwrap().signals.data.len()))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, rhs, manoeuvre);
+criterion_main!(benches);
