@@ -1,0 +1,139 @@
+//! "No allocation inside the step loop" (DESIGN §6, the simulation's hot path): a counting
+//! global allocator checks that RK4 steps with signal recording, and right-hand-side
+//! evaluations of the vehicle, allocate nothing once their buffers exist (the signal buffer
+//! is reserved before the loop).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use seatopt::model::Model;
+use seatopt::simulation::integrator::{Rk4, TimeGrid};
+use seatopt::simulation::manoeuvre::{
+    reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
+};
+use seatopt::simulation::road::BumpShape;
+use seatopt::simulation::signals::{SignalLayout, Signals};
+use seatopt::simulation::vehicle::VehicleDynamics;
+
+/// The system allocator, counting (per thread) the allocations made by a thread that
+/// switched counting on; per-thread counts keep the tests, which run in parallel, apart.
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note() {
+    if COUNTING.with(|c| c.get()) {
+        ALLOCATIONS.with(|n| n.set(n.get() + 1));
+    }
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        System.alloc(layout)
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        System.alloc_zeroed(layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        System.realloc(ptr, layout, new_size)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by this thread while `f` runs.
+fn allocations_in<T>(f: impl FnOnce() -> T) -> (usize, T) {
+    let before = ALLOCATIONS.with(|n| n.get());
+    COUNTING.with(|c| c.set(true));
+    let out = f();
+    COUNTING.with(|c| c.set(false));
+    (ALLOCATIONS.with(|n| n.get()) - before, out)
+}
+
+fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
+    Manoeuvre::new(
+        model,
+        &RoadChoice::Bump(BumpShape::sharp()),
+        &ManoeuvreSettings::default(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let (n, v) = allocations_in(|| vec![1.0f64; 3]);
+    assert!(n >= 1 && v.len() == 3);
+}
+
+#[test]
+fn rk4_steps_over_the_bump_with_recording_allocate_nothing() {
+    let model = Model::default_vehicle();
+    let m = sharp_bump(&model);
+    // 0.6 s: the front tyres run onto the bump (≈ 0.36 s) and over its top.
+    let grid = TimeGrid::new(m.grid.step, 0.6).unwrap();
+    let mut d = VehicleDynamics::new(
+        &model,
+        &m.road,
+        reference_schedule(&model),
+        m.initial.seat_preload,
+    );
+    let mut rk4 = Rk4::new(d.state_len(), grid);
+    let (layout, names) = SignalLayout::new(&model);
+    let width = names.len();
+    let mut signals = Signals {
+        names,
+        data: Vec::with_capacity((grid.steps + 1) * width),
+    };
+    let mut y = m.initial.y.clone();
+    let mut stored = 0;
+    let (n, result) =
+        allocations_in(|| rk4.run(&mut d, 0, &mut y, &layout, &mut signals, |_, _| stored += 1));
+    result.unwrap();
+    assert_eq!(stored, grid.steps + 1);
+    assert_eq!(signals.rows(), grid.steps + 1);
+    let climb = signals.index("tyre_front_left_contact_z_m").unwrap();
+    let peak = (0..signals.rows())
+        .map(|r| signals.get(r, climb))
+        .fold(0.0, f64::max);
+    assert!(
+        peak > 0.09,
+        "the front tyre reached {peak} m, not the bump's top"
+    );
+    assert_eq!(n, 0, "{n} allocations in {} RK4 steps", grid.steps);
+}
+
+#[test]
+fn right_hand_side_evaluations_allocate_nothing() {
+    let model = Model::default_vehicle();
+    let m = sharp_bump(&model);
+    let mut d = VehicleDynamics::new(
+        &model,
+        &m.road,
+        reference_schedule(&model),
+        m.initial.seat_preload,
+    );
+    let mut dy = vec![0.0; d.state_len()];
+    let mut y = m.initial.y.clone();
+    let x = model.coordinate_index("x1").unwrap();
+    let (n, result) = allocations_in(|| -> Result<(), seatopt::error::SimulationError> {
+        // Move the vehicle forward in 1 cm steps over the bump (the tyres climb into it).
+        for k in 0..200 {
+            y[x] = m.initial.y[x] + 0.01 * k as f64;
+            d.rhs(0.0, &y, &mut dy)?;
+            let _ = d.seat_and_base_acceleration(&y);
+        }
+        Ok(())
+    });
+    result.unwrap();
+    assert_eq!(n, 0, "{n} allocations in 200 right-hand sides");
+}
