@@ -1,5 +1,7 @@
-//! Allocation-free dense Cholesky factorisation and solve on preallocated buffers, for the
-//! reduced mass matrix of the constrained equations (paper eq. 12) in the hot loop.
+//! Allocation-free factorisations and solves on preallocated buffers for the reduced mass
+//! matrix of the constrained equations (paper eq. 12) in the hot loop: a dense Cholesky, and
+//! the tree-sparse LᵀDL factorisation that exploits the branch-induced sparsity of a
+//! kinematic tree's mass matrix (Featherstone, *Rigid Body Dynamics Algorithms*, §6.5).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -42,6 +44,95 @@ pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>, n: us
     true
 }
 
+/// The sparsity of a mass matrix of a kinematic tree: for each index, its ancestors in a
+/// parents-first numbering (every ancestor's index is smaller), nearest first. Entry (i, j)
+/// of such a matrix is structurally nonzero only when one of i, j is an ancestor of the other.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TreeSparsity {
+    start: Vec<usize>,
+    ancestors: Vec<usize>,
+}
+
+impl TreeSparsity {
+    /// From each index's parent (`None`: a root); panics unless every parent precedes its child.
+    pub fn from_parents(parents: &[Option<usize>]) -> Self {
+        let mut start = vec![0];
+        let mut ancestors = Vec::new();
+        for (i, &p) in parents.iter().enumerate() {
+            let mut a = p;
+            while let Some(k) = a {
+                assert!(k < i, "parent {k} of index {i} does not precede it");
+                ancestors.push(k);
+                a = parents[k];
+            }
+            start.push(ancestors.len());
+        }
+        Self { start, ancestors }
+    }
+
+    /// Matrix order n.
+    pub fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    /// Whether the matrix is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Ancestors of `i`, nearest first.
+    pub fn ancestors(&self, i: usize) -> &[usize] {
+        &self.ancestors[self.start[i]..self.start[i + 1]]
+    }
+}
+
+/// Factorises H = Lᵀ D L in place (L unit lower triangular with the tree's sparsity, no
+/// fill-in; D diagonal) and solves H x = b, overwriting `b` with x. `h` is n × n row-major;
+/// only the entries (i, i) and (i, j) for the ancestors j of i are read and written (the
+/// lower triangle), the rest is ignored. On return those hold L below the diagonal and
+/// 1 / D on it. Returns false if H is not positive definite. O(Σ depth²) work, n divisions
+/// and no square roots (Featherstone's LTDL).
+pub fn ltdl_solve_in_place(h: &mut [f64], tree: &TreeSparsity, b: &mut [f64]) -> bool {
+    let n = tree.len();
+    assert!(
+        h.len() >= n * n && b.len() >= n,
+        "ltdl_solve_in_place: buffers too small"
+    );
+    for k in (0..n).rev() {
+        let anc = tree.ancestors(k);
+        let d = h[k * n + k];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let inv_d = 1.0 / d;
+        h[k * n + k] = inv_d;
+        for (p, &i) in anc.iter().enumerate() {
+            // H_ij −= H_ki H_kj / d over i's own ancestors and i, with row k still unscaled
+            // from position p on; then L_ki = H_ki / d.
+            let lki = h[k * n + i] * inv_d;
+            for &j in &anc[p..] {
+                h[i * n + j] -= lki * h[k * n + j];
+            }
+            h[k * n + i] = lki;
+        }
+    }
+    // Lᵀ y = b (leaves first), z = D⁻¹ y, L x = z (roots first).
+    for i in (0..n).rev() {
+        let yi = b[i];
+        for &j in tree.ancestors(i) {
+            b[j] -= h[i * n + j] * yi;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i] * h[i * n + i];
+        for &j in tree.ancestors(i) {
+            s -= h[i * n + j] * b[j];
+        }
+        b[i] = s;
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -61,5 +152,61 @@ mod tests {
             &mut DVector::zeros(2),
             2
         ));
+    }
+
+    /// A tree: 0 ← 1 ← 2, 1 ← 3, 0 ← 4 ← 5 (branch-induced sparsity).
+    fn tree() -> Vec<Option<usize>> {
+        vec![None, Some(0), Some(1), Some(1), Some(0), Some(4)]
+    }
+
+    #[test]
+    fn tree_sparsity_lists_ancestors_nearest_first() {
+        let t = TreeSparsity::from_parents(&tree());
+        assert_eq!(t.len(), 6);
+        assert_eq!(t.ancestors(0), &[] as &[usize]);
+        assert_eq!(t.ancestors(2), &[1, 0]);
+        assert_eq!(t.ancestors(3), &[1, 0]);
+        assert_eq!(t.ancestors(5), &[4, 0]);
+    }
+
+    #[test]
+    fn ltdl_solves_a_tree_sparse_spd_system_like_nalgebra() {
+        let parents = tree();
+        let t = TreeSparsity::from_parents(&parents);
+        let n = t.len();
+        // Diagonally dominant (so SPD) with the tree's pattern: zero where neither index is
+        // an ancestor of the other.
+        let related = |i: usize, j: usize| {
+            i == j || t.ancestors(i).contains(&j) || t.ancestors(j).contains(&i)
+        };
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                10.0 + i as f64
+            } else if related(i, j) {
+                1.0 / (1.0 + i as f64 + j as f64)
+            } else {
+                0.0
+            }
+        });
+        let b = DVector::from_fn(n, |i, _| i as f64 - 2.5);
+        let x_ref = a.clone().cholesky().unwrap().solve(&b);
+        // Garbage outside the pattern must be ignored.
+        let mut h: Vec<f64> = (0..n * n)
+            .map(|k| {
+                let (i, j) = (k / n, k % n);
+                if j <= i && related(i, j) {
+                    a[(i, j)]
+                } else {
+                    f64::NAN
+                }
+            })
+            .collect();
+        let mut x = b.as_slice().to_vec();
+        assert!(ltdl_solve_in_place(&mut h, &t, &mut x));
+        for i in 0..n {
+            assert!((x[i] - x_ref[i]).abs() < 1e-14, "x[{i}]");
+        }
+        let mut bad = vec![-1.0; n * n];
+        assert!(!ltdl_solve_in_place(&mut bad, &t, &mut vec![0.0; n]));
     }
 }

@@ -1,11 +1,16 @@
 //! The vehicle's equations of motion as a first-order system ẏ = f(t, y) (paper eq. 12):
 //! y = [q, q̇, drive integral]; A q̈ − Φ r = Q − bias with the prescribed (steering)
 //! coordinates' accelerations imposed, solved on the reduced system. Allocation-free.
+//!
+//! The reduced mass matrix (the free coordinates' rows and columns) keeps the tree's
+//! branch-induced sparsity, with each free link's parent its nearest free ancestor, so it is
+//! gathered entry by entry over that pattern and factorised LᵀDL without fill-in
+//! ([`ltdl_solve_in_place`]).
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::Vector3;
 
 use super::forces::{self, TyreOutput};
-use super::linalg::cholesky_solve_in_place;
+use super::linalg::{ltdl_solve_in_place, TreeSparsity};
 use super::recursive;
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
@@ -43,17 +48,37 @@ pub struct VehicleDynamics<'a, R: RoadSurface + ?Sized> {
     /// Outputs of the last evaluation.
     pub out: Outputs,
     q_gen: Vec<f64>,
+    /// Coordinates of the free (not prescribed) links, in link order (parents first).
     free: Vec<usize>,
-    reduced: DMatrix<f64>,
-    rhs: DVector<f64>,
+    /// Sparsity of the reduced matrix: each free link's free ancestors.
+    tree: TreeSparsity,
+    /// Reduced mass matrix, row-major, only the lower pattern entries are used.
+    reduced: Vec<f64>,
+    /// Reduced right-hand side Q − bias, overwritten by the free q̈.
+    rhs: Vec<f64>,
+    /// For each prescribed coordinate, the coordinates coupled to it in A (ascending).
+    coupled: Vec<Vec<usize>>,
 }
 
 impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     /// Buffers for `model` on `road` with the given seat schedule and preload.
     pub fn new(model: &'a Model, road: &'a R, seat: SeatSchedule, seat_preload: f64) -> Self {
         let n = model.dof();
-        let free: Vec<usize> = (0..n).filter(|c| !model.prescribed.contains(c)).collect();
+        let (free, tree) = reduced_tree(model);
         let nf = free.len();
+        let coupled = model
+            .prescribed
+            .iter()
+            .map(|&c| {
+                let l = model.coordinate_link[c];
+                (0..n)
+                    .filter(|&j| {
+                        let k = model.coordinate_link[j];
+                        model.is_ancestor(k, l) || model.is_ancestor(l, k)
+                    })
+                    .collect()
+            })
+            .collect();
         Self {
             model,
             road,
@@ -69,8 +94,10 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
             },
             q_gen: vec![0.0; n],
             free,
-            reduced: DMatrix::zeros(nf, nf),
-            rhs: DVector::zeros(nf),
+            tree,
+            reduced: vec![0.0; nf * nf],
+            rhs: vec![0.0; nf],
+            coupled,
         }
     }
 
@@ -130,25 +157,28 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimulationError> {
         let n = self.model.dof();
         self.assemble(t, y)?;
-        let a = &self.ws.mass_matrix;
-        for (i, &ci) in self.free.iter().enumerate() {
+        let nf = self.free.len();
+        // A is column-major n × n: A[(i, j)] = a[i + n j].
+        let a = self.ws.mass_matrix.as_slice();
+        for (r, &cr) in self.free.iter().enumerate() {
             // Prescribed accelerations are zero, so A_fc·w drops out of the right-hand side.
-            self.rhs[i] = self.q_gen[ci] - self.ws.bias[ci];
-            for (j, &cj) in self.free.iter().enumerate() {
-                self.reduced[(i, j)] = a[(ci, cj)];
+            self.rhs[r] = self.q_gen[cr] - self.ws.bias[cr];
+            self.reduced[r * nf + r] = a[cr + n * cr];
+            for &s in self.tree.ancestors(r) {
+                self.reduced[r * nf + s] = a[cr + n * self.free[s]];
             }
         }
-        let nf = self.free.len();
-        if !cholesky_solve_in_place(&mut self.reduced, &mut self.rhs, nf) {
+        if !ltdl_solve_in_place(&mut self.reduced, &self.tree, &mut self.rhs) {
             return Err(self.diverged(t, y, "the mass matrix is not positive definite"));
         }
         self.out.qdd.iter_mut().for_each(|v| *v = 0.0);
-        for (i, &ci) in self.free.iter().enumerate() {
-            self.out.qdd[ci] = self.rhs[i];
+        for (&c, &v) in self.free.iter().zip(&self.rhs) {
+            self.out.qdd[c] = v;
         }
         for (k, &c) in self.model.prescribed.iter().enumerate() {
-            let aq: f64 = (0..n)
-                .map(|j| self.ws.mass_matrix[(c, j)] * self.out.qdd[j])
+            let aq: f64 = self.coupled[k]
+                .iter()
+                .map(|&j| a[c + n * j] * self.out.qdd[j])
                 .sum();
             self.out.reactions[k] = aq - (self.q_gen[c] - self.ws.bias[c]);
         }
@@ -198,4 +228,25 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         };
         (seat_acc, base)
     }
+}
+
+/// The free (not prescribed) links' coordinates in link order, and the sparsity of the
+/// reduced matrix: each free link's parent is its nearest free ancestor.
+fn reduced_tree(model: &Model) -> (Vec<usize>, TreeSparsity) {
+    let mut reduced_index = vec![None; model.links.len()];
+    let mut free = Vec::new();
+    let mut parents = Vec::new();
+    for (i, link) in model.links.iter().enumerate() {
+        if model.prescribed.contains(&link.coordinate) {
+            continue;
+        }
+        let mut p = link.parent;
+        while let Some(k) = p.filter(|&k| reduced_index[k].is_none()) {
+            p = model.links[k].parent;
+        }
+        parents.push(p.and_then(|k| reduced_index[k]));
+        reduced_index[i] = Some(free.len());
+        free.push(link.coordinate);
+    }
+    (free, TreeSparsity::from_parents(&parents))
 }
