@@ -1,13 +1,18 @@
 //! External generalized forces Q (DESIGN §2–5): body-point and coordinate spring–dampers, the
 //! seat spring with level-control preload, Fiala tyres at their road contacts, and the drive
 //! torque through an open symmetric differential. Allocation-free.
+//!
+//! Body-point forces are accumulated as spatial forces on their links
+//! ([`Workspace::external`]); [`super::recursive::add_external_forces`] turns them into
+//! generalized forces Q = Jᵀ F in one backward pass over the tree.
 
 use nalgebra::Vector3;
 
 use super::contact::contact_point;
-use super::recursive::{add_point_force, point_position, point_velocity};
+use super::recursive::point_position;
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
+use super::spatial::Force;
 use super::tyre::{fiala, tyre_axes, TyreForces, TyreKinematics};
 use super::workspace::Workspace;
 use crate::error::SimulationError;
@@ -24,13 +29,24 @@ pub struct TyreOutput {
     pub penetration: f64,
 }
 
-/// Adds the spring–damper forces of the model to `q_gen`.
-pub fn add_spring_dampers(model: &Model, ws: &Workspace, q: &[f64], qd: &[f64], q_gen: &mut [f64]) {
+/// Adds the spring–damper forces of the model: body-point elements to `ws.external`,
+/// coordinate elements to `q_gen`. Needs the kinematics in `ws`.
+pub fn add_spring_dampers(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    q_gen: &mut [f64],
+) {
     for e in &model.spring_dampers {
         let pa = point_position(ws, e.a.link, &e.a.point);
         let pb = point_position(ws, e.b.link, &e.b.point);
-        let va = point_velocity(ws, e.a.link, &e.a.point);
-        let vb = point_velocity(ws, e.b.link, &e.b.point);
+        let va =
+            e.a.link
+                .map_or(Vector3::zeros(), |l| ws.velocity[l].point_velocity(&pa));
+        let vb =
+            e.b.link
+                .map_or(Vector3::zeros(), |l| ws.velocity[l].point_velocity(&pb));
         let axis = match e.b.link {
             Some(l) => ws.rotation[l] * e.axis,
             None => e.axis,
@@ -38,12 +54,17 @@ pub fn add_spring_dampers(model: &Model, ws: &Workspace, q: &[f64], qd: &[f64], 
         let stretch = (pa - pb).dot(&axis);
         let rate = (va - vb).dot(&axis);
         let force = axis * (-(e.stiffness * stretch + e.damping * rate));
-        let zero = Vector3::zeros();
         if let Some(l) = e.a.link {
-            add_point_force(model, ws, l, &pa, &force, &zero, q_gen);
+            ws.external[l] += Force {
+                n: pa.cross(&force),
+                f: force,
+            };
         }
         if let Some(l) = e.b.link {
-            add_point_force(model, ws, l, &pb, &(-force), &zero, q_gen);
+            ws.external[l] += Force {
+                n: -pb.cross(&force),
+                f: -force,
+            };
         }
     }
     for s in &model.coordinate_springs {
@@ -69,13 +90,13 @@ pub fn add_seat_force(
     f
 }
 
-/// Adds the tyre forces; fills `out` (one entry per tyre). Errors on a penetration beyond R0/2.
+/// Adds the tyre forces to `ws.external`; fills `out` (one entry per tyre). Errors on a
+/// penetration beyond R0/2. Needs the kinematics in `ws`.
 pub fn add_tyre_forces<R: RoadSurface + ?Sized>(
     model: &Model,
-    ws: &Workspace,
+    ws: &mut Workspace,
     road: &R,
     t: f64,
-    q_gen: &mut [f64],
     out: &mut [TyreOutput],
 ) -> Result<(), SimulationError> {
     for (tyre, o) in model.tyres.iter().zip(out.iter_mut()) {
@@ -110,7 +131,7 @@ pub fn add_tyre_forces<R: RoadSurface + ?Sized>(
         let f = fiala(&tyre.params, &kin);
         let force = e_x * f.fx + e_y * f.fy + contact.normal * f.fz;
         let moment = axis * f.my + contact.normal * f.mz;
-        add_point_force(model, ws, l, &contact.point, &force, &moment, q_gen);
+        ws.external[l] += Force::at_point(&force, &contact.point, &moment);
         *o = TyreOutput {
             forces: f,
             contact: contact.point,

@@ -162,6 +162,21 @@ pub fn add_point_force(
     }
 }
 
+/// Adds to `q_gen` the generalized forces Q_i = S_i · (Σ of `ws.external` over the subtree
+/// of link i) of the external spatial forces accumulated per link, in one backward pass;
+/// the same Q as [`add_point_force`] for each force, for all of them at once. Leaves the
+/// subtree sums in `ws.external` (clear it before accumulating the next evaluation's forces).
+pub fn add_external_forces(model: &Model, ws: &mut Workspace, q_gen: &mut [f64]) {
+    for i in (0..model.links.len()).rev() {
+        let link = &model.links[i];
+        let f = ws.external[i];
+        q_gen[link.coordinate] += ws.subspace[i].dot(&f);
+        if let Some(p) = link.parent {
+            ws.external[p] += f;
+        }
+    }
+}
+
 /// Absolute (inertial) acceleration of a point fixed in `link`, from (q, q̇, q̈). Recomputes
 /// kinematics and the link accelerations without gravity.
 pub fn point_acceleration(

@@ -14,6 +14,7 @@ use super::linalg::{ltdl_solve_in_place, TreeSparsity};
 use super::recursive;
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
+use super::spatial::Force;
 use super::workspace::Workspace;
 use crate::error::SimulationError;
 use crate::model::Model;
@@ -130,7 +131,8 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         let (qd, integral) = rest.split_at(n);
         recursive::dynamics(self.model, &mut self.ws, q, qd);
         self.q_gen.iter_mut().for_each(|v| *v = 0.0);
-        forces::add_spring_dampers(self.model, &self.ws, q, qd, &mut self.q_gen);
+        self.ws.external.iter_mut().for_each(|f| *f = Force::zero());
+        forces::add_spring_dampers(self.model, &mut self.ws, q, qd, &mut self.q_gen);
         self.out.seat_force = forces::add_seat_force(
             self.model,
             &self.seat,
@@ -140,14 +142,8 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
             qd,
             &mut self.q_gen,
         );
-        forces::add_tyre_forces(
-            self.model,
-            &self.ws,
-            self.road,
-            t,
-            &mut self.q_gen,
-            &mut self.out.tyres,
-        )?;
+        forces::add_tyre_forces(self.model, &mut self.ws, self.road, t, &mut self.out.tyres)?;
+        recursive::add_external_forces(self.model, &mut self.ws, &mut self.q_gen);
         self.out.drive_torque = forces::drive_torque(self.model, qd, integral[0]);
         forces::add_drive_torque(self.model, self.out.drive_torque, &mut self.q_gen);
         Ok(())

@@ -21,6 +21,10 @@ pub struct Workspace {
     pub acceleration: Vec<Motion>,
     /// Spatial force transmitted by each link's joint.
     pub force: Vec<Force>,
+    /// External spatial force on each link (about the world origin), accumulated by the force
+    /// elements and turned into generalized forces by
+    /// [`super::recursive::add_external_forces`].
+    pub external: Vec<Force>,
     /// Each link's own spatial inertia in the world.
     pub inertia: Vec<SpatialInertia>,
     /// Composite (subtree) inertias.
@@ -43,6 +47,7 @@ impl Workspace {
             velocity: vec![Motion::zero(); nl],
             acceleration: vec![Motion::zero(); nl],
             force: vec![Force::zero(); nl],
+            external: vec![Force::zero(); nl],
             inertia: vec![SpatialInertia::default(); nl],
             composite: vec![SpatialInertia::default(); nl],
             mass_matrix: DMatrix::zeros(n, n),
