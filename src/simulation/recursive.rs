@@ -3,7 +3,7 @@
 //! gravity terms, all in world-frame spatial algebra; generalized forces Q = Jᵀ F and the
 //! absolute acceleration of a body point. Functions take `(model, workspace, q, q̇, …)`.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::spatial::{Force, Motion, SpatialInertia};
 use super::workspace::Workspace;
@@ -16,22 +16,23 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
     for (i, link) in model.links.iter().enumerate() {
         let (pr, pp, pv) = match link.parent {
             Some(p) => (ws.rotation[p], ws.position[p], ws.velocity[p]),
-            None => (
-                nalgebra::Matrix3::identity(),
-                Vector3::zeros(),
-                Motion::zero(),
-            ),
+            None => (Matrix3::identity(), Vector3::zeros(), Motion::zero()),
         };
-        let r_place = pr * link.rotation;
+        let r_place = if ws.unrotated[i] {
+            pr
+        } else {
+            pr * link.rotation
+        };
         let origin = pp + pr * link.offset;
-        let axis = r_place * link.kind.axis();
+        let k = link.kind.axis_index();
+        let axis: Vector3<f64> = r_place.column(k).into_owned();
         let qi = q[link.coordinate];
         let (rot, pos, s) = if link.kind.is_revolute() {
             let s = Motion {
                 w: axis,
                 v: origin.cross(&axis),
             };
-            (r_place * link.kind.rotation(qi), origin, s)
+            (times_axis_rotation(&r_place, k, qi), origin, s)
         } else {
             let s = Motion {
                 w: Vector3::zeros(),
@@ -43,16 +44,38 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
         ws.position[i] = pos;
         ws.subspace[i] = s;
         ws.velocity[i] = pv.add_scaled(&s, qd[link.coordinate]);
-        ws.inertia[i] = match &link.inertia {
-            Some(b) => SpatialInertia::from_body(b, &rot, &pos),
-            None => SpatialInertia::default(),
-        };
+        if !ws.massless[i] {
+            if let Some(b) = &link.inertia {
+                ws.inertia[i] = SpatialInertia::from_body(b, &rot, &pos);
+            }
+        }
     }
 }
 
+/// `r · R_k(q)`, the rotation `r` followed by the elementary rotation about its local axis
+/// `k` (0 = x, 1 = y, 2 = z; [`crate::model::JointKind::rotation`]), by columns: the axis
+/// column stays, the other two turn in their plane.
+fn times_axis_rotation(r: &Matrix3<f64>, k: usize, q: f64) -> Matrix3<f64> {
+    let (s, c) = q.sin_cos();
+    // R_k maps e_i → c e_i + s e_j and e_j → −s e_i + c e_j, (i, j, k) cyclic.
+    let (i, j) = match k {
+        0 => (1, 2),
+        1 => (2, 0),
+        _ => (0, 1),
+    };
+    let (ri, rj) = (r.column(i).into_owned(), r.column(j).into_owned());
+    let mut out = *r;
+    out.set_column(i, &(ri * c + rj * s));
+    out.set_column(j, &(rj * c - ri * s));
+    out
+}
+
 /// Mass matrix A(q) by the composite-rigid-body algorithm; needs [`forward_kinematics`].
+/// Only the entries of related coordinates (one an ancestor of the other) are written; the
+/// others are structurally zero and stay as [`Workspace::new`] left them.
 pub fn mass_matrix(model: &Model, ws: &mut Workspace) {
     let nl = model.links.len();
+    let n = model.dof();
     ws.composite.copy_from_slice(&ws.inertia);
     for i in (0..nl).rev() {
         if let Some(p) = model.links[i].parent {
@@ -60,16 +83,17 @@ pub fn mass_matrix(model: &Model, ws: &mut Workspace) {
             ws.composite[p] = ws.composite[p].add(&c);
         }
     }
+    let a = ws.mass_matrix.as_mut_slice();
     for i in 0..nl {
         let f = ws.composite[i].apply(&ws.subspace[i]);
         let ci = model.links[i].coordinate;
-        ws.mass_matrix[(ci, ci)] = ws.subspace[i].dot(&f);
+        a[ci + n * ci] = ws.subspace[i].dot(&f);
         let mut j = model.links[i].parent;
         while let Some(k) = j {
             let ck = model.links[k].coordinate;
             let v = ws.subspace[k].dot(&f);
-            ws.mass_matrix[(ci, ck)] = v;
-            ws.mass_matrix[(ck, ci)] = v;
+            a[ci + n * ck] = v;
+            a[ck + n * ci] = v;
             j = model.links[k].parent;
         }
     }
@@ -105,10 +129,14 @@ pub fn inverse_dynamics(
             a = a.add_scaled(&ws.subspace[i], qdd[c]);
         }
         ws.acceleration[i] = a;
-        let inertia = ws.inertia[i];
-        let mut f = inertia.apply(&a);
-        f += ws.velocity[i].cross_force(&inertia.apply(&ws.velocity[i]));
-        ws.force[i] = f;
+        ws.force[i] = if ws.massless[i] {
+            Force::zero()
+        } else {
+            let inertia = &ws.inertia[i];
+            let mut f = inertia.apply(&a);
+            f += ws.velocity[i].cross_force(&inertia.apply(&ws.velocity[i]));
+            f
+        };
     }
     for i in (0..model.links.len()).rev() {
         let c = model.links[i].coordinate;

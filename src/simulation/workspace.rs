@@ -1,5 +1,7 @@
 //! Preallocated per-link buffers for the recursive algorithms (Pinocchio's `Data`): built
-//! once from a model, reused by every call, so the hot loop allocates nothing.
+//! once from a model, reused by every call, so the hot loop allocates nothing. It also keeps
+//! a few facts about the model's links that the hot loop would otherwise recompute (which
+//! links carry no mass, which placements are pure translations).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
@@ -33,6 +35,11 @@ pub struct Workspace {
     pub mass_matrix: DMatrix<f64>,
     /// Velocity and gravity terms: A q̈ + bias = Q.
     pub bias: DVector<f64>,
+    /// Whether each link carries no mass (an intermediate link of a multi-coordinate joint):
+    /// its inertia stays zero and the algorithms skip its inertia terms.
+    pub(crate) massless: Vec<bool>,
+    /// Whether each link's placement rotation is the identity (the default vehicle's are).
+    pub(crate) unrotated: Vec<bool>,
 }
 
 impl Workspace {
@@ -40,6 +47,20 @@ impl Workspace {
     pub fn new(model: &Model) -> Self {
         let nl = model.links.len();
         let n = model.dof();
+        let massless = model
+            .links
+            .iter()
+            .map(|l| {
+                l.inertia
+                    .as_ref()
+                    .is_none_or(|b| b.mass == 0.0 && b.inertia == Matrix3::zeros())
+            })
+            .collect();
+        let unrotated = model
+            .links
+            .iter()
+            .map(|l| l.rotation == Matrix3::identity())
+            .collect();
         Self {
             rotation: vec![Matrix3::identity(); nl],
             position: vec![Vector3::zeros(); nl],
@@ -52,6 +73,8 @@ impl Workspace {
             composite: vec![SpatialInertia::default(); nl],
             mass_matrix: DMatrix::zeros(n, n),
             bias: DVector::zeros(n),
+            massless,
+            unrotated,
         }
     }
 }
