@@ -82,51 +82,75 @@ impl TreeSparsity {
 
     /// Ancestors of `i`, nearest first.
     pub fn ancestors(&self, i: usize) -> &[usize] {
-        &self.ancestors[self.start[i]..self.start[i + 1]]
+        &self.ancestors[self.row(i)]
+    }
+
+    /// Where row `i`'s off-diagonal entries lie in a packed lower triangle (one per ancestor,
+    /// in [`Self::ancestors`] order).
+    pub fn row(&self, i: usize) -> std::ops::Range<usize> {
+        self.start[i]..self.start[i + 1]
+    }
+
+    /// Number of off-diagonal entries of the packed lower triangle.
+    pub fn entries(&self) -> usize {
+        self.ancestors.len()
     }
 }
 
 /// Factorises H = Lᵀ D L in place (L unit lower triangular with the tree's sparsity, no
-/// fill-in; D diagonal) and solves H x = b, overwriting `b` with x. `h` is n × n row-major;
-/// only the entries (i, i) and (i, j) for the ancestors j of i are read and written (the
-/// lower triangle), the rest is ignored. On return those hold L below the diagonal and
-/// 1 / D on it. Returns false if H is not positive definite. O(Σ depth²) work, n divisions
-/// and no square roots (Featherstone's LTDL).
-pub fn ltdl_solve_in_place(h: &mut [f64], tree: &TreeSparsity, b: &mut [f64]) -> bool {
+/// fill-in; D diagonal) and solves H x = b, overwriting `b` with x (Featherstone's LTDL).
+///
+/// H is given packed: `diag[i]` = H_ii and `lower[k]` for k in [`TreeSparsity::row`]`(i)`
+/// the entries H_ij of i's ancestors j in [`TreeSparsity::ancestors`] order. On return they
+/// hold 1 / D_ii and L_ij. Since the ancestors of an ancestor of i are the tail of i's list,
+/// every update is a contiguous axpy. Returns false if H is not positive definite.
+/// O(Σ depth²) work, n divisions and no square roots.
+pub fn ltdl_solve_in_place(
+    diag: &mut [f64],
+    lower: &mut [f64],
+    tree: &TreeSparsity,
+    b: &mut [f64],
+) -> bool {
     let n = tree.len();
     assert!(
-        h.len() >= n * n && b.len() >= n,
+        diag.len() >= n && lower.len() >= tree.entries() && b.len() >= n,
         "ltdl_solve_in_place: buffers too small"
     );
     for k in (0..n).rev() {
-        let anc = tree.ancestors(k);
-        let d = h[k * n + k];
+        let d = diag[k];
         if d.is_nan() || d <= 0.0 {
             return false;
         }
         let inv_d = 1.0 / d;
-        h[k * n + k] = inv_d;
-        for (p, &i) in anc.iter().enumerate() {
-            // H_ij −= H_ki H_kj / d over i's own ancestors and i, with row k still unscaled
-            // from position p on; then L_ki = H_ki / d.
-            let lki = h[k * n + i] * inv_d;
-            for &j in &anc[p..] {
-                h[i * n + j] -= lki * h[k * n + j];
+        diag[k] = inv_d;
+        let row = tree.row(k);
+        // Every ancestor's row lies before row k.
+        let (before, from_k) = lower.split_at_mut(row.start);
+        let row_k = &mut from_k[..row.len()];
+        for (p, &i) in tree.ancestors(k).iter().enumerate() {
+            // H_ij −= H_ki H_kj / d for j = i and i's ancestors (row k's tail after p,
+            // still unscaled); then L_ki = H_ki / d.
+            let hki = row_k[p];
+            let lki = hki * inv_d;
+            diag[i] -= lki * hki;
+            let row_i = &mut before[tree.row(i)];
+            for (x, &y) in row_i.iter_mut().zip(&row_k[p + 1..]) {
+                *x -= lki * y;
             }
-            h[k * n + i] = lki;
+            row_k[p] = lki;
         }
     }
     // Lᵀ y = b (leaves first), z = D⁻¹ y, L x = z (roots first).
     for i in (0..n).rev() {
         let yi = b[i];
-        for &j in tree.ancestors(i) {
-            b[j] -= h[i * n + j] * yi;
+        for (&j, &l) in tree.ancestors(i).iter().zip(&lower[tree.row(i)]) {
+            b[j] -= l * yi;
         }
     }
     for i in 0..n {
-        let mut s = b[i] * h[i * n + i];
-        for &j in tree.ancestors(i) {
-            s -= h[i * n + j] * b[j];
+        let mut s = b[i] * diag[i];
+        for (&j, &l) in tree.ancestors(i).iter().zip(&lower[tree.row(i)]) {
+            s -= l * b[j];
         }
         b[i] = s;
     }
@@ -190,23 +214,24 @@ mod tests {
         });
         let b = DVector::from_fn(n, |i, _| i as f64 - 2.5);
         let x_ref = a.clone().cholesky().unwrap().solve(&b);
-        // Garbage outside the pattern must be ignored.
-        let mut h: Vec<f64> = (0..n * n)
-            .map(|k| {
-                let (i, j) = (k / n, k % n);
-                if j <= i && related(i, j) {
-                    a[(i, j)]
-                } else {
-                    f64::NAN
-                }
-            })
+        let mut diag: Vec<f64> = (0..n).map(|i| a[(i, i)]).collect();
+        let mut lower: Vec<f64> = (0..n)
+            .flat_map(|i| t.ancestors(i).iter().map(move |&j| (i, j)))
+            .map(|(i, j)| a[(i, j)])
             .collect();
+        assert_eq!(lower.len(), t.entries());
         let mut x = b.as_slice().to_vec();
-        assert!(ltdl_solve_in_place(&mut h, &t, &mut x));
+        assert!(ltdl_solve_in_place(&mut diag, &mut lower, &t, &mut x));
         for i in 0..n {
             assert!((x[i] - x_ref[i]).abs() < 1e-14, "x[{i}]");
         }
-        let mut bad = vec![-1.0; n * n];
-        assert!(!ltdl_solve_in_place(&mut bad, &t, &mut vec![0.0; n]));
+        let mut bad = vec![-1.0; n];
+        let mut lower = vec![0.0; t.entries()];
+        assert!(!ltdl_solve_in_place(
+            &mut bad,
+            &mut lower,
+            &t,
+            &mut vec![0.0; n]
+        ));
     }
 }

@@ -70,12 +70,31 @@ fn times_axis_rotation(r: &Matrix3<f64>, k: usize, q: f64) -> Matrix3<f64> {
     out
 }
 
-/// Mass matrix A(q) by the composite-rigid-body algorithm; needs [`forward_kinematics`].
-/// Only the entries of related coordinates (one an ancestor of the other) are written; the
-/// others are structurally zero and stay as [`Workspace::new`] left them.
+/// Mass matrix A(q) by the composite-rigid-body algorithm into `ws.mass_matrix`; needs
+/// [`forward_kinematics`]. Only the entries of related coordinates (one an ancestor of the
+/// other) are written; the others are structurally zero and stay as [`Workspace::new`] left
+/// them.
 pub fn mass_matrix(model: &Model, ws: &mut Workspace) {
-    let nl = model.links.len();
+    mass_matrix_packed(model, ws);
     let n = model.dof();
+    let a = ws.mass_matrix.as_mut_slice();
+    for (i, link) in model.links.iter().enumerate() {
+        let ci = link.coordinate;
+        a[ci + n * ci] = ws.mass_diag[i];
+        let row = &ws.mass_lower[ws.tree.row(i)];
+        for (&v, &k) in row.iter().zip(ws.tree.ancestors(i)) {
+            let ck = model.links[k].coordinate;
+            a[ci + n * ck] = v;
+            a[ck + n * ci] = v;
+        }
+    }
+}
+
+/// Mass matrix A(q) by the composite-rigid-body algorithm, packed over the tree in link
+/// order into `ws.mass_diag` and `ws.mass_lower` (the layout of
+/// [`super::linalg::ltdl_solve_in_place`]); needs [`forward_kinematics`].
+pub fn mass_matrix_packed(model: &Model, ws: &mut Workspace) {
+    let nl = model.links.len();
     ws.composite.copy_from_slice(&ws.inertia);
     for i in (0..nl).rev() {
         if let Some(p) = model.links[i].parent {
@@ -83,18 +102,12 @@ pub fn mass_matrix(model: &Model, ws: &mut Workspace) {
             ws.composite[p] = ws.composite[p].add(&c);
         }
     }
-    let a = ws.mass_matrix.as_mut_slice();
     for i in 0..nl {
         let f = ws.composite[i].apply(&ws.subspace[i]);
-        let ci = model.links[i].coordinate;
-        a[ci + n * ci] = ws.subspace[i].dot(&f);
-        let mut j = model.links[i].parent;
-        while let Some(k) = j {
-            let ck = model.links[k].coordinate;
-            let v = ws.subspace[k].dot(&f);
-            a[ci + n * ck] = v;
-            a[ck + n * ci] = v;
-            j = model.links[k].parent;
+        ws.mass_diag[i] = ws.subspace[i].dot(&f);
+        let row = &mut ws.mass_lower[ws.tree.row(i)];
+        for (v, &k) in row.iter_mut().zip(ws.tree.ancestors(i)) {
+            *v = ws.subspace[k].dot(&f);
         }
     }
 }
@@ -148,7 +161,7 @@ pub fn inverse_dynamics(
     }
 }
 
-/// A + bias at (q, q̇): kinematics, CRBA and RNEA in one call.
+/// A + bias at (q, q̇): kinematics, CRBA and RNEA in one call (A both dense and packed).
 pub fn dynamics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f64]) {
     forward_kinematics(model, ws, q, qd);
     mass_matrix(model, ws);

@@ -4,7 +4,7 @@
 //!
 //! The reduced mass matrix (the free coordinates' rows and columns) keeps the tree's
 //! branch-induced sparsity, with each free link's parent its nearest free ancestor, so it is
-//! gathered entry by entry over that pattern and factorised LᵀDL without fill-in
+//! gathered from the packed A over that pattern and factorised LᵀDL without fill-in
 //! ([`ltdl_solve_in_place`]).
 
 use nalgebra::Vector3;
@@ -49,43 +49,21 @@ pub struct VehicleDynamics<'a, R: RoadSurface + ?Sized> {
     /// Outputs of the last evaluation.
     pub out: Outputs,
     q_gen: Vec<f64>,
-    /// Coordinates of the free (not prescribed) links, in link order (parents first).
-    free: Vec<usize>,
-    /// Sparsity of the reduced matrix: each free link's free ancestors.
-    tree: TreeSparsity,
-    /// Reduced mass matrix, row-major, only the lower pattern entries are used.
-    reduced: Vec<f64>,
-    /// Reduced right-hand side Q − bias, overwritten by the free q̈.
-    rhs: Vec<f64>,
-    /// For each prescribed coordinate, the coordinates coupled to it in A (ascending).
-    coupled: Vec<Vec<usize>>,
+    reduced: ReducedSystem,
 }
 
 impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     /// Buffers for `model` on `road` with the given seat schedule and preload.
     pub fn new(model: &'a Model, road: &'a R, seat: SeatSchedule, seat_preload: f64) -> Self {
         let n = model.dof();
-        let (free, tree) = reduced_tree(model);
-        let nf = free.len();
-        let coupled = model
-            .prescribed
-            .iter()
-            .map(|&c| {
-                let l = model.coordinate_link[c];
-                (0..n)
-                    .filter(|&j| {
-                        let k = model.coordinate_link[j];
-                        model.is_ancestor(k, l) || model.is_ancestor(l, k)
-                    })
-                    .collect()
-            })
-            .collect();
+        let ws = Workspace::new(model);
+        let reduced = ReducedSystem::new(model, &ws);
         Self {
             model,
             road,
             seat,
             seat_preload,
-            ws: Workspace::new(model),
+            ws,
             out: Outputs {
                 qdd: vec![0.0; n],
                 tyres: vec![TyreOutput::default(); model.tyres.len()],
@@ -94,11 +72,7 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
                 reactions: vec![0.0; model.prescribed.len()],
             },
             q_gen: vec![0.0; n],
-            free,
-            tree,
-            reduced: vec![0.0; nf * nf],
-            rhs: vec![0.0; nf],
-            coupled,
+            reduced,
         }
     }
 
@@ -124,12 +98,13 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         Ok(())
     }
 
-    /// Kinematics, A, bias and Q at (t, y).
+    /// Kinematics, bias and Q at (t, y) (not A).
     fn assemble(&mut self, t: f64, y: &[f64]) -> Result<(), SimulationError> {
         let n = self.model.dof();
         let (q, rest) = y.split_at(n);
         let (qd, integral) = rest.split_at(n);
-        recursive::dynamics(self.model, &mut self.ws, q, qd);
+        recursive::forward_kinematics(self.model, &mut self.ws, q, qd);
+        recursive::inverse_dynamics(self.model, &mut self.ws, qd, None, true);
         self.q_gen.iter_mut().for_each(|v| *v = 0.0);
         self.ws.external.iter_mut().for_each(|f| *f = Force::zero());
         forces::add_spring_dampers(self.model, &mut self.ws, q, qd, &mut self.q_gen);
@@ -150,34 +125,21 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     }
 
     /// ẏ = f(t, y) into `dy`. Prescribed coordinates get q̈ = δ̈ = 0 (straight manoeuvre).
+    /// A is formed packed only (`ws.mass_diag`, `ws.mass_lower`), not in `ws.mass_matrix`.
     pub fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimulationError> {
         let n = self.model.dof();
         self.assemble(t, y)?;
-        let nf = self.free.len();
-        // A is column-major n × n: A[(i, j)] = a[i + n j].
-        let a = self.ws.mass_matrix.as_slice();
-        for (r, &cr) in self.free.iter().enumerate() {
-            // Prescribed accelerations are zero, so A_fc·w drops out of the right-hand side.
-            self.rhs[r] = self.q_gen[cr] - self.ws.bias[cr];
-            self.reduced[r * nf + r] = a[cr + n * cr];
-            for &s in self.tree.ancestors(r) {
-                self.reduced[r * nf + s] = a[cr + n * self.free[s]];
-            }
-        }
-        if !ltdl_solve_in_place(&mut self.reduced, &self.tree, &mut self.rhs) {
+        recursive::mass_matrix_packed(self.model, &mut self.ws);
+        if !self.reduced.solve(&self.ws, &self.q_gen, &mut self.out.qdd) {
             return Err(self.diverged(t, y, "the mass matrix is not positive definite"));
         }
-        self.out.qdd.iter_mut().for_each(|v| *v = 0.0);
-        for (&c, &v) in self.free.iter().zip(&self.rhs) {
-            self.out.qdd[c] = v;
-        }
-        for (k, &c) in self.model.prescribed.iter().enumerate() {
-            let aq: f64 = self.coupled[k]
-                .iter()
-                .map(|&j| a[c + n * j] * self.out.qdd[j])
-                .sum();
-            self.out.reactions[k] = aq - (self.q_gen[c] - self.ws.bias[c]);
-        }
+        self.reduced.reactions(
+            self.model,
+            &self.ws,
+            &self.q_gen,
+            &self.out.qdd,
+            &mut self.out.reactions,
+        );
         dy[..n].copy_from_slice(&y[n..2 * n]);
         dy[n..2 * n].copy_from_slice(&self.out.qdd);
         dy[2 * n] = match &self.model.drive {
@@ -226,23 +188,128 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     }
 }
 
-/// The free (not prescribed) links' coordinates in link order, and the sparsity of the
-/// reduced matrix: each free link's parent is its nearest free ancestor.
-fn reduced_tree(model: &Model) -> (Vec<usize>, TreeSparsity) {
-    let mut reduced_index = vec![None; model.links.len()];
-    let mut free = Vec::new();
-    let mut parents = Vec::new();
-    for (i, link) in model.links.iter().enumerate() {
-        if model.prescribed.contains(&link.coordinate) {
-            continue;
+/// The equations of the free (not prescribed) coordinates with the prescribed accelerations
+/// zero: A_ff q̈_f = (Q − bias)_f, and the reactions r = A_cf q̈_f − (Q − bias)_c.
+///
+/// A_ff keeps the tree's branch-induced sparsity with each free link's parent its nearest
+/// free ancestor, so it is gathered from the packed A over that pattern and factorised
+/// LᵀDL without fill-in ([`ltdl_solve_in_place`]).
+struct ReducedSystem {
+    /// Link and coordinate of each free link, in link order (parents first).
+    free: Vec<(usize, usize)>,
+    /// Sparsity of A_ff: each free link's free ancestors.
+    tree: TreeSparsity,
+    /// For each packed entry of A_ff, its index in the packed A (`ws.mass_lower`).
+    gather: Vec<usize>,
+    /// A_ff packed (diagonal, lower), factorised in place.
+    diag: Vec<f64>,
+    lower: Vec<f64>,
+    /// (Q − bias)_f, overwritten by q̈_f.
+    rhs: Vec<f64>,
+    /// For each prescribed coordinate c: (index in `ws.mass_lower`, coordinate j) of the
+    /// entries A_cj coupled to it, ascending in j.
+    coupled: Vec<Vec<(usize, usize)>>,
+}
+
+impl ReducedSystem {
+    fn new(model: &Model, ws: &Workspace) -> Self {
+        let mut reduced_index = vec![None; model.links.len()];
+        let mut free = Vec::new();
+        let mut parents = Vec::new();
+        for (i, link) in model.links.iter().enumerate() {
+            if model.prescribed.contains(&link.coordinate) {
+                continue;
+            }
+            let mut p = link.parent;
+            while let Some(k) = p.filter(|&k| reduced_index[k].is_none()) {
+                p = model.links[k].parent;
+            }
+            parents.push(p.and_then(|k| reduced_index[k]));
+            reduced_index[i] = Some(free.len());
+            free.push((i, link.coordinate));
         }
-        let mut p = link.parent;
-        while let Some(k) = p.filter(|&k| reduced_index[k].is_none()) {
-            p = model.links[k].parent;
+        let tree = TreeSparsity::from_parents(&parents);
+        // Index in the packed A of the entry of link i with its ancestor k.
+        let packed = |i: usize, k: usize| {
+            let t = ws.tree.ancestors(i).iter().position(|&a| a == k);
+            ws.tree.row(i).start + t.expect("an ancestor")
+        };
+        let gather = (0..free.len())
+            .flat_map(|r| tree.ancestors(r).iter().map(move |&s| (r, s)))
+            .map(|(r, s)| packed(free[r].0, free[s].0))
+            .collect();
+        let coupled = model
+            .prescribed
+            .iter()
+            .map(|&c| {
+                let l = model.coordinate_link[c];
+                (0..model.dof())
+                    .filter(|&j| j != c)
+                    .filter_map(|j| {
+                        let k = model.coordinate_link[j];
+                        if model.is_ancestor(k, l) {
+                            Some((packed(l, k), j))
+                        } else if model.is_ancestor(l, k) {
+                            Some((packed(k, l), j))
+                        } else {
+                            None
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let nf = free.len();
+        Self {
+            free,
+            diag: vec![0.0; nf],
+            lower: vec![0.0; tree.entries()],
+            tree,
+            gather,
+            rhs: vec![0.0; nf],
+            coupled,
         }
-        parents.push(p.and_then(|k| reduced_index[k]));
-        reduced_index[i] = Some(free.len());
-        free.push(link.coordinate);
     }
-    (free, TreeSparsity::from_parents(&parents))
+
+    /// q̈ (prescribed entries 0) from the packed A, Q and bias in `ws`; false if A_ff is not
+    /// positive definite.
+    fn solve(&mut self, ws: &Workspace, q_gen: &[f64], qdd: &mut [f64]) -> bool {
+        for (r, &(l, c)) in self.free.iter().enumerate() {
+            // Prescribed accelerations are zero, so A_fc·w drops out of the right-hand side.
+            self.rhs[r] = q_gen[c] - ws.bias[c];
+            self.diag[r] = ws.mass_diag[l];
+        }
+        for (h, &g) in self.lower.iter_mut().zip(&self.gather) {
+            *h = ws.mass_lower[g];
+        }
+        if !ltdl_solve_in_place(&mut self.diag, &mut self.lower, &self.tree, &mut self.rhs) {
+            return false;
+        }
+        qdd.iter_mut().for_each(|v| *v = 0.0);
+        for (&(_, c), &v) in self.free.iter().zip(&self.rhs) {
+            qdd[c] = v;
+        }
+        true
+    }
+
+    /// The reactions r = A_cf q̈_f − (Q − bias)_c of the prescribed coordinates.
+    fn reactions(
+        &self,
+        model: &Model,
+        ws: &Workspace,
+        q_gen: &[f64],
+        qdd: &[f64],
+        reactions: &mut [f64],
+    ) {
+        for ((r, &c), coupled) in reactions
+            .iter_mut()
+            .zip(&model.prescribed)
+            .zip(&self.coupled)
+        {
+            let aq: f64 = coupled
+                .iter()
+                .map(|&(g, j)| ws.mass_lower[g] * qdd[j])
+                .sum();
+            *r = aq - (q_gen[c] - ws.bias[c]);
+        }
+    }
 }

@@ -5,6 +5,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
+use super::linalg::TreeSparsity;
 use super::spatial::{Force, Motion, SpatialInertia};
 use crate::model::Model;
 
@@ -31,8 +32,17 @@ pub struct Workspace {
     pub inertia: Vec<SpatialInertia>,
     /// Composite (subtree) inertias.
     pub composite: Vec<SpatialInertia>,
-    /// Joint-space mass matrix A(q).
+    /// Joint-space mass matrix A(q) (coordinate order), filled by
+    /// [`super::recursive::mass_matrix`].
     pub mass_matrix: DMatrix<f64>,
+    /// The links' tree: each link's ancestors, nearest first.
+    pub tree: TreeSparsity,
+    /// A(q) packed in link order ([`super::recursive::mass_matrix_packed`]): the diagonal
+    /// entry of each link's coordinate.
+    pub mass_diag: Vec<f64>,
+    /// A(q) packed in link order: per link ([`TreeSparsity::row`]), its entries with the
+    /// coordinates of its ancestors; every other entry of A is structurally zero.
+    pub mass_lower: Vec<f64>,
     /// Velocity and gravity terms: A q̈ + bias = Q.
     pub bias: DVector<f64>,
     /// Whether each link carries no mass (an intermediate link of a multi-coordinate joint):
@@ -61,6 +71,8 @@ impl Workspace {
             .iter()
             .map(|l| l.rotation == Matrix3::identity())
             .collect();
+        let parents: Vec<Option<usize>> = model.links.iter().map(|l| l.parent).collect();
+        let tree = TreeSparsity::from_parents(&parents);
         Self {
             rotation: vec![Matrix3::identity(); nl],
             position: vec![Vector3::zeros(); nl],
@@ -72,6 +84,9 @@ impl Workspace {
             inertia: vec![SpatialInertia::default(); nl],
             composite: vec![SpatialInertia::default(); nl],
             mass_matrix: DMatrix::zeros(n, n),
+            mass_diag: vec![0.0; nl],
+            mass_lower: vec![0.0; tree.entries()],
+            tree,
             bias: DVector::zeros(n),
             massless,
             unrotated,
