@@ -1,5 +1,7 @@
-//! Allocation-free dense Cholesky factorisation and solve on preallocated buffers, for the
-//! reduced mass matrix of the constrained equations (paper eq. 12) in the hot loop.
+//! Allocation-free factorisations and solves on preallocated buffers for the reduced mass
+//! matrix of the constrained equations (paper eq. 12) in the hot loop: a dense Cholesky, and
+//! the tree-sparse LᵀDL factorisation that exploits the branch-induced sparsity of a
+//! kinematic tree's mass matrix (Featherstone, *Rigid Body Dynamics Algorithms*, §6.5).
 
 use nalgebra::{DMatrix, DVector};
 
@@ -42,6 +44,119 @@ pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>, n: us
     true
 }
 
+/// The sparsity of a mass matrix of a kinematic tree: for each index, its ancestors in a
+/// parents-first numbering (every ancestor's index is smaller), nearest first. Entry (i, j)
+/// of such a matrix is structurally nonzero only when one of i, j is an ancestor of the other.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TreeSparsity {
+    start: Vec<usize>,
+    ancestors: Vec<usize>,
+}
+
+impl TreeSparsity {
+    /// From each index's parent (`None`: a root); panics unless every parent precedes its child.
+    pub fn from_parents(parents: &[Option<usize>]) -> Self {
+        let mut start = vec![0];
+        let mut ancestors = Vec::new();
+        for (i, &p) in parents.iter().enumerate() {
+            let mut a = p;
+            while let Some(k) = a {
+                assert!(k < i, "parent {k} of index {i} does not precede it");
+                ancestors.push(k);
+                a = parents[k];
+            }
+            start.push(ancestors.len());
+        }
+        Self { start, ancestors }
+    }
+
+    /// Matrix order n.
+    pub fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    /// Whether the matrix is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Ancestors of `i`, nearest first.
+    pub fn ancestors(&self, i: usize) -> &[usize] {
+        &self.ancestors[self.row(i)]
+    }
+
+    /// Where row `i`'s off-diagonal entries lie in a packed lower triangle (one per ancestor,
+    /// in [`Self::ancestors`] order).
+    pub fn row(&self, i: usize) -> std::ops::Range<usize> {
+        self.start[i]..self.start[i + 1]
+    }
+
+    /// Number of off-diagonal entries of the packed lower triangle.
+    pub fn entries(&self) -> usize {
+        self.ancestors.len()
+    }
+}
+
+/// Factorises H = Lᵀ D L in place (L unit lower triangular with the tree's sparsity, no
+/// fill-in; D diagonal) and solves H x = b, overwriting `b` with x (Featherstone's LTDL).
+///
+/// H is given packed: `diag[i]` = H_ii and `lower[k]` for k in [`TreeSparsity::row`]`(i)`
+/// the entries H_ij of i's ancestors j in [`TreeSparsity::ancestors`] order. On return they
+/// hold 1 / D_ii and L_ij. Since the ancestors of an ancestor of i are the tail of i's list,
+/// every update is a contiguous axpy. Returns false if H is not positive definite.
+/// O(Σ depth²) work, n divisions and no square roots.
+pub fn ltdl_solve_in_place(
+    diag: &mut [f64],
+    lower: &mut [f64],
+    tree: &TreeSparsity,
+    b: &mut [f64],
+) -> bool {
+    let n = tree.len();
+    assert!(
+        diag.len() >= n && lower.len() >= tree.entries() && b.len() >= n,
+        "ltdl_solve_in_place: buffers too small"
+    );
+    for k in (0..n).rev() {
+        let d = diag[k];
+        if d.is_nan() || d <= 0.0 {
+            return false;
+        }
+        let inv_d = 1.0 / d;
+        diag[k] = inv_d;
+        let row = tree.row(k);
+        // Every ancestor's row lies before row k.
+        let (before, from_k) = lower.split_at_mut(row.start);
+        let row_k = &mut from_k[..row.len()];
+        for (p, &i) in tree.ancestors(k).iter().enumerate() {
+            // H_ij −= H_ki H_kj / d for j = i and i's ancestors (row k's tail after p,
+            // still unscaled); then L_ki = H_ki / d.
+            let hki = row_k[p];
+            let lki = hki * inv_d;
+            diag[i] -= lki * hki;
+            let row_i = &mut before[tree.row(i)];
+            for (x, &y) in row_i.iter_mut().zip(&row_k[p + 1..]) {
+                *x -= lki * y;
+            }
+            row_k[p] = lki;
+        }
+    }
+    // Lᵀ y = b (leaves first), z = D⁻¹ y, L x = z (roots first).
+    for i in (0..n).rev() {
+        let yi = b[i];
+        for (&j, &l) in tree.ancestors(i).iter().zip(&lower[tree.row(i)]) {
+            b[j] -= l * yi;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i] * diag[i];
+        for (&j, &l) in tree.ancestors(i).iter().zip(&lower[tree.row(i)]) {
+            s -= l * b[j];
+        }
+        b[i] = s;
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -60,6 +175,63 @@ mod tests {
             &mut bad,
             &mut DVector::zeros(2),
             2
+        ));
+    }
+
+    /// A tree: 0 ← 1 ← 2, 1 ← 3, 0 ← 4 ← 5 (branch-induced sparsity).
+    fn tree() -> Vec<Option<usize>> {
+        vec![None, Some(0), Some(1), Some(1), Some(0), Some(4)]
+    }
+
+    #[test]
+    fn tree_sparsity_lists_ancestors_nearest_first() {
+        let t = TreeSparsity::from_parents(&tree());
+        assert_eq!(t.len(), 6);
+        assert_eq!(t.ancestors(0), &[] as &[usize]);
+        assert_eq!(t.ancestors(2), &[1, 0]);
+        assert_eq!(t.ancestors(3), &[1, 0]);
+        assert_eq!(t.ancestors(5), &[4, 0]);
+    }
+
+    #[test]
+    fn ltdl_solves_a_tree_sparse_spd_system_like_nalgebra() {
+        let parents = tree();
+        let t = TreeSparsity::from_parents(&parents);
+        let n = t.len();
+        // Diagonally dominant (so SPD) with the tree's pattern: zero where neither index is
+        // an ancestor of the other.
+        let related = |i: usize, j: usize| {
+            i == j || t.ancestors(i).contains(&j) || t.ancestors(j).contains(&i)
+        };
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            if i == j {
+                10.0 + i as f64
+            } else if related(i, j) {
+                1.0 / (1.0 + i as f64 + j as f64)
+            } else {
+                0.0
+            }
+        });
+        let b = DVector::from_fn(n, |i, _| i as f64 - 2.5);
+        let x_ref = a.clone().cholesky().unwrap().solve(&b);
+        let mut diag: Vec<f64> = (0..n).map(|i| a[(i, i)]).collect();
+        let mut lower: Vec<f64> = (0..n)
+            .flat_map(|i| t.ancestors(i).iter().map(move |&j| (i, j)))
+            .map(|(i, j)| a[(i, j)])
+            .collect();
+        assert_eq!(lower.len(), t.entries());
+        let mut x = b.as_slice().to_vec();
+        assert!(ltdl_solve_in_place(&mut diag, &mut lower, &t, &mut x));
+        for i in 0..n {
+            assert!((x[i] - x_ref[i]).abs() < 1e-14, "x[{i}]");
+        }
+        let mut bad = vec![-1.0; n];
+        let mut lower = vec![0.0; t.entries()];
+        assert!(!ltdl_solve_in_place(
+            &mut bad,
+            &mut lower,
+            &t,
+            &mut vec![0.0; n]
         ));
     }
 }
