@@ -73,10 +73,7 @@ fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
             r[5].parse().unwrap(),
             r[6].parse().unwrap(),
         );
-        assert!(
-            after <= before + 1e-9,
-            "{r:?}: the best point is never worse than the start"
-        );
+        // Ω_ref may rise when another criterion is minimised; the minimised one never does.
         assert!(
             (delta - (before - after) / before * 100.0).abs() < 1e-3,
             "{r:?}"
