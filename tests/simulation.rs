@@ -264,3 +264,66 @@ fn a_non_finite_state_stops_with_an_error_naming_the_time_and_the_body() {
         ),
     }
 }
+
+/// The reduced solve of the right-hand side equals a direct solve of the augmented (KKT)
+/// system of paper eq. 12, [A −Φ; Φᵀ 0] [q̈; r] = [Q − bias; w] with w = δ̈ = 0, at a state
+/// with the front tyres on the bump.
+#[test]
+fn steering_reactions_and_accelerations_solve_the_augmented_system_of_eq_12() {
+    use nalgebra::{DMatrix, DVector};
+    let model = Model::default_vehicle();
+    let m = Manoeuvre::new(
+        &model,
+        &RoadChoice::Bump(BumpShape::sharp()),
+        &ManoeuvreSettings::default(),
+    )
+    .unwrap();
+    let seat = reference_schedule(&model);
+    let mut y = Vec::new();
+    let k = m.grid.step_at_or_before(0.45);
+    m.simulate_with(&seat, |i, s| {
+        if i == k {
+            y = s.to_vec()
+        }
+    })
+    .unwrap();
+    let n = model.dof();
+    let mut d = VehicleDynamics::new(&model, &m.road, seat, m.initial.seat_preload);
+    let mut f = vec![0.0; n];
+    d.net_forces(m.grid.time(k), &y, &mut f).unwrap();
+    let mut dy = vec![0.0; y.len()];
+    d.rhs(m.grid.time(k), &y, &mut dy).unwrap();
+    let mut ws = seatopt::simulation::Workspace::new(&model);
+    seatopt::simulation::recursive::dynamics(&model, &mut ws, &y[..n], &y[n..2 * n]);
+    let p = model.prescribed.len();
+    let mut kkt = DMatrix::zeros(n + p, n + p);
+    kkt.view_mut((0, 0), (n, n)).copy_from(&ws.mass_matrix);
+    for (j, &c) in model.prescribed.iter().enumerate() {
+        kkt[(c, n + j)] = -1.0;
+        kkt[(n + j, c)] = 1.0;
+    }
+    let mut rhs = DVector::zeros(n + p);
+    rhs.rows_mut(0, n).copy_from_slice(&f);
+    let sol = kkt.lu().solve(&rhs).unwrap();
+    for i in 0..n {
+        assert!(
+            (sol[i] - dy[n + i]).abs() < 1e-8 * (1.0 + sol[i].abs()),
+            "q̈[{i}]: {} vs {}",
+            sol[i],
+            dy[n + i]
+        );
+    }
+    for j in 0..p {
+        let r = d.out.reactions[j];
+        assert!(
+            (sol[n + j] - r).abs() < 1e-6 * (1.0 + r.abs()),
+            "reaction {j}: {} vs {r}",
+            sol[n + j]
+        );
+    }
+    assert!(
+        d.out.reactions.iter().any(|r| r.abs() > 1.0),
+        "the bump loads the steering: {:?}",
+        d.out.reactions
+    );
+}
