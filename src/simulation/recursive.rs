@@ -13,8 +13,12 @@ use crate::model::Model;
 pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f64]) {
     assert_eq!(q.len(), model.dof(), "q has the wrong length");
     assert_eq!(qd.len(), model.dof(), "q̇ has the wrong length");
+    // The previous link's pose and velocity, kept in locals: most parents are the link just
+    // before, and reading back what was just stored is slower than keeping it.
+    let mut prev = (Matrix3::identity(), Vector3::zeros(), Motion::zero());
     for (i, link) in model.links.iter().enumerate() {
         let (pr, pp, pv) = match link.parent {
+            Some(p) if p + 1 == i => prev,
             Some(p) => (ws.rotation[p], ws.position[p], ws.velocity[p]),
             None => (Matrix3::identity(), Vector3::zeros(), Motion::zero()),
         };
@@ -25,7 +29,11 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
         };
         let origin = pp + pr * link.offset;
         let k = link.kind.axis_index();
-        let axis: Vector3<f64> = r_place.column(k).into_owned();
+        let axis = match k {
+            0 => column(&r_place, 0),
+            1 => column(&r_place, 1),
+            _ => column(&r_place, 2),
+        };
         let qi = q[link.coordinate];
         let (rot, pos, s) = if link.kind.is_revolute() {
             let s = Motion {
@@ -40,10 +48,12 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
             };
             (r_place, origin + axis * qi, s)
         };
+        let v = pv.add_scaled(&s, qd[link.coordinate]);
         ws.rotation[i] = rot;
         ws.position[i] = pos;
         ws.subspace[i] = s;
-        ws.velocity[i] = pv.add_scaled(&s, qd[link.coordinate]);
+        ws.velocity[i] = v;
+        prev = (rot, pos, v);
         if !ws.massless[i] {
             if let Some(b) = &link.inertia {
                 ws.inertia[i] = SpatialInertia::from_body(b, &rot, &pos);
@@ -57,17 +67,20 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
 /// column stays, the other two turn in their plane.
 fn times_axis_rotation(r: &Matrix3<f64>, k: usize, q: f64) -> Matrix3<f64> {
     let (s, c) = q.sin_cos();
+    let (x, y, z) = (column(r, 0), column(r, 1), column(r, 2));
     // R_k maps e_i → c e_i + s e_j and e_j → −s e_i + c e_j, (i, j, k) cyclic.
-    let (i, j) = match k {
-        0 => (1, 2),
-        1 => (2, 0),
-        _ => (0, 1),
+    let columns = match k {
+        0 => [x, y * c + z * s, z * c - y * s],
+        1 => [x * c - z * s, y, z * c + x * s],
+        _ => [x * c + y * s, y * c - x * s, z],
     };
-    let (ri, rj) = (r.column(i).into_owned(), r.column(j).into_owned());
-    let mut out = *r;
-    out.set_column(i, &(ri * c + rj * s));
-    out.set_column(j, &(rj * c - ri * s));
-    out
+    Matrix3::from_columns(&columns)
+}
+
+/// Column `k` of `r`, read element by element (with a constant `k` the optimiser keeps it
+/// in registers, where a column view at a run-time index is read back through memory).
+fn column(r: &Matrix3<f64>, k: usize) -> Vector3<f64> {
+    Vector3::new(r[(0, k)], r[(1, k)], r[(2, k)])
 }
 
 /// Mass matrix A(q) by the composite-rigid-body algorithm into `ws.mass_matrix`; needs
