@@ -219,22 +219,16 @@ fn a_quarter_vehicle_has_its_analytic_natural_frequencies() {
     }
 }
 
-#[test]
-fn a_tyre_pushed_too_deep_stops_with_an_error_naming_the_time_and_the_wheel() {
-    let model = Model::default_vehicle();
-    let m = Manoeuvre::new(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
-    let mut y = m.initial.y.clone();
-    y[model.coordinate_index("z1").unwrap()] -= 0.3;
-    match m.simulate_from(&reference_schedule(&model), 0, &y, |_, _| {}) {
+/// The (time, body, message) of a divergence error; panics on anything else.
+fn divergence(
+    result: Result<seatopt::simulation::manoeuvre::Run, SimulationError>,
+) -> (f64, String, String) {
+    match result {
         Err(SimulationError::Diverged {
             time,
             body,
             message,
-        }) => {
-            assert_eq!(time, 0.0);
-            assert!(body.starts_with("wheel_"), "{body}: {message}");
-            assert!(message.contains("R0/2"), "{message}");
-        }
+        }) => (time, body, message),
         other => panic!(
             "expected a divergence error, got {:?}",
             other.map(|r| r.signals.rows())
@@ -243,26 +237,29 @@ fn a_tyre_pushed_too_deep_stops_with_an_error_naming_the_time_and_the_wheel() {
 }
 
 #[test]
+fn a_tyre_pushed_too_deep_stops_with_an_error_naming_the_time_and_the_wheel() {
+    let model = Model::default_vehicle();
+    let m = Manoeuvre::new(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
+    let mut y = m.initial.y.clone();
+    y[model.coordinate_index("z1").unwrap()] -= 0.3;
+    let (time, body, message) =
+        divergence(m.simulate_from(&reference_schedule(&model), 0, &y, |_, _| {}));
+    assert_eq!(time, 0.0);
+    assert!(body.starts_with("wheel_"), "{body}: {message}");
+    assert!(message.contains("R0/2"), "{message}");
+}
+
+#[test]
 fn a_non_finite_state_stops_with_an_error_naming_the_time_and_the_body() {
     let model = Model::default_vehicle();
     let m = Manoeuvre::new(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
     let mut y = m.initial.y.clone();
     y[model.dof() + model.coordinate_index("z3").unwrap()] = f64::NAN;
-    match m.simulate_from(&reference_schedule(&model), 0, &y, |_, _| {}) {
-        Err(SimulationError::Diverged {
-            time,
-            body,
-            message,
-        }) => {
-            assert_eq!(time, 0.0);
-            assert_eq!(body, "seat", "{message}");
-            assert!(message.contains("non-finite"), "{message}");
-        }
-        other => panic!(
-            "expected a divergence error, got {:?}",
-            other.map(|r| r.signals.rows())
-        ),
-    }
+    let (time, body, message) =
+        divergence(m.simulate_from(&reference_schedule(&model), 0, &y, |_, _| {}));
+    assert_eq!(time, 0.0);
+    assert_eq!(body, "seat", "{message}");
+    assert!(message.contains("non-finite"), "{message}");
 }
 
 /// The reduced solve of the right-hand side equals a direct solve of the augmented (KKT)
