@@ -64,7 +64,7 @@ impl Series {
 pub struct Figure {
     /// Title above the plot.
     pub title: String,
-    /// Description of the x axis: quantity and unit, e.g. "time t [s]".
+    /// Description of the x axis: quantity and unit, e.g. `time t [s]`.
     pub x_label: String,
     /// Description of the y axis: quantity and unit.
     pub y_label: String,
