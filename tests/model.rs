@@ -505,3 +505,42 @@ fn urdf_of_a_general_tree_rebuilds_its_tree() {
         "post sits on ground"
     );
 }
+
+/// Element sections that name coordinates of the wrong kind or twice are refused.
+#[test]
+fn seat_drive_and_steering_coordinates_are_checked() {
+    let base = seatopt::model::DEFAULT_VEHICLE_TOML;
+    let cases = [
+        (
+            "body = \"seat\"\ncoordinate = \"z3\"",
+            "body = \"seat\"\ncoordinate = \"z1\"",
+            "seat",
+            "coordinate",
+            "not a coordinate of the seat body",
+        ),
+        (
+            "wheel_coordinates = [\"theta10\", \"theta11\"]",
+            "wheel_coordinates = [\"theta10\", \"z5\"]",
+            "drive",
+            "wheel_coordinates[1]",
+            "not a wheel rotation",
+        ),
+        (
+            "coordinates = [\"psi6\", \"psi7\"]",
+            "coordinates = [\"psi6\", \"psi6\"]",
+            "steering",
+            "coordinates[1]",
+            "listed twice",
+        ),
+    ];
+    for (from, to, section, field, why) in cases {
+        assert!(base.contains(from), "{from}");
+        let text = base.replace(from, to);
+        let err = Model::from_toml_str(&text, "bad.toml")
+            .unwrap_err()
+            .to_string();
+        for part in ["bad.toml", section, field, why] {
+            assert!(err.contains(part), "'{part}' missing from: {err}");
+        }
+    }
+}

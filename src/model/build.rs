@@ -419,10 +419,22 @@ impl Builder<'_> {
                 .frame
                 .link
                 .ok_or_else(|| self.err("seat", "body", "the seat body has no coordinate"))?;
+            let coordinate = self.coordinate("seat", "coordinate", &s.coordinate)?;
+            if !model.bodies[body]
+                .joints
+                .iter()
+                .any(|&(_, c)| c == coordinate)
+            {
+                let message = format!(
+                    "'{}' is not a coordinate of the seat body '{}'",
+                    s.coordinate, s.body
+                );
+                return Err(self.err("seat", "coordinate", message));
+            }
             model.seat = Some(Seat {
                 body,
                 link,
-                coordinate: self.coordinate("seat", "coordinate", &s.coordinate)?,
+                coordinate,
                 reference_stiffness: self.finite_nonneg(
                     "seat",
                     "reference_stiffness",
@@ -440,7 +452,19 @@ impl Builder<'_> {
                 .wheel_coordinates
                 .iter()
                 .enumerate()
-                .map(|(k, w)| self.coordinate("drive", &format!("wheel_coordinates[{k}]"), w))
+                .map(|(k, w)| {
+                    let field = format!("wheel_coordinates[{k}]");
+                    let c = self.coordinate("drive", &field, w)?;
+                    let kind = model.links[model.coordinate_link[c]].kind;
+                    if !kind.is_revolute() {
+                        return Err(self.err(
+                            "drive",
+                            &field,
+                            format!("'{w}' is a {kind} joint, not a wheel rotation"),
+                        ));
+                    }
+                    Ok(c)
+                })
                 .collect::<Result<Vec<_>, _>>()?;
             if wheels.is_empty() {
                 return Err(self.err(
@@ -465,7 +489,15 @@ impl Builder<'_> {
         }
         if let Some(s) = &spec.steering {
             for (k, c) in s.coordinates.iter().enumerate() {
-                let idx = self.coordinate("steering", &format!("coordinates[{k}]"), c)?;
+                let field = format!("coordinates[{k}]");
+                let idx = self.coordinate("steering", &field, c)?;
+                if model.prescribed.contains(&idx) {
+                    return Err(self.err(
+                        "steering",
+                        &field,
+                        format!("coordinate '{c}' is listed twice"),
+                    ));
+                }
                 model.prescribed.push(idx);
             }
         }
