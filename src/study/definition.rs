@@ -55,13 +55,12 @@ pub struct Case {
 impl Case {
     /// File-name friendly id, e.g. "sharp-omega2-d3".
     pub fn id(&self) -> String {
-        let bump = match &self.bump {
-            BumpArg::Csv(p) => p
-                .file_stem()
-                .map_or("road".into(), |s| s.to_string_lossy().into_owned()),
-            b => b.name(),
-        };
-        format!("{bump}-{}-{}", self.criterion.name(), self.variables)
+        format!(
+            "{}-{}-{}",
+            self.bump.short_name(),
+            self.criterion.name(),
+            self.variables
+        )
     }
 }
 

@@ -68,6 +68,16 @@ impl BumpArg {
         }
     }
 
+    /// File-name friendly name: `smooth`, `sharp`, or a CSV file's stem.
+    pub fn short_name(&self) -> String {
+        match self {
+            Self::Csv(p) => p
+                .file_stem()
+                .map_or("road".into(), |s| s.to_string_lossy().into_owned()),
+            b => b.name(),
+        }
+    }
+
     /// The road it describes (reads the CSV file).
     pub fn road(&self) -> Result<RoadChoice> {
         Ok(match self {

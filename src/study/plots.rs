@@ -19,7 +19,7 @@ use crate::objective::CriterionKind;
 pub fn write_figures(results: &StudyResults, dir: &Path) -> Result<Vec<String>> {
     let mut names = Vec::new();
     for (bump, reference) in results.definition.bumps.iter().zip(&results.references) {
-        let b = short(bump);
+        let b = bump.short_name();
         let mut put = |name: String, figs: Vec<Figure>, columns: usize| -> Result<()> {
             write_svg_grid(&figs, columns, &dir.join(&name))?;
             names.push(name);
@@ -54,15 +54,6 @@ pub fn write_figures(results: &StudyResults, dir: &Path) -> Result<Vec<String>> 
         )?;
     }
     Ok(names)
-}
-
-fn short(bump: &BumpArg) -> String {
-    match bump {
-        BumpArg::Csv(p) => p
-            .file_stem()
-            .map_or("road".into(), |s| s.to_string_lossy().into_owned()),
-        b => b.name(),
-    }
 }
 
 fn times(n: usize, step: f64) -> impl Iterator<Item = f64> {

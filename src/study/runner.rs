@@ -134,13 +134,8 @@ pub fn run_path(out: &Path, id: &str) -> PathBuf {
 }
 
 fn reference_path(out: &Path, bump: &BumpArg) -> PathBuf {
-    let case = super::definition::Case {
-        bump: bump.clone(),
-        criterion: crate::objective::CriterionKind::Omega1,
-        variables: crate::objective::variables::VariableSet::D1,
-    };
-    let name = case.id().split('-').next().unwrap_or("road").to_string();
-    out.join("runs").join(format!("reference-{name}.json"))
+    out.join("runs")
+        .join(format!("reference-{}.json", bump.short_name()))
 }
 
 /// Reads a stored run if it exists and its key matches.
