@@ -15,6 +15,15 @@ fn flat_road() -> RoadChoice {
     RoadChoice::Profile(HeightProfile::flat(-20.0, 40.0).unwrap())
 }
 
+fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
+    Manoeuvre::new(
+        model,
+        &RoadChoice::Bump(BumpShape::sharp()),
+        &ManoeuvreSettings::default(),
+    )
+    .unwrap()
+}
+
 fn rms(a: &[f64]) -> f64 {
     (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt()
 }
@@ -98,12 +107,7 @@ fn segment_distance(p: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
 #[test]
 fn over_the_sharp_bump_front_forces_rise_when_the_geometry_says_and_rear_ones_a_wheelbase_later() {
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(
-        &model,
-        &RoadChoice::Bump(BumpShape::sharp()),
-        &ManoeuvreSettings::default(),
-    )
-    .unwrap();
+    let m = sharp_bump(&model);
     let run = m.simulate(&reference_schedule(&model)).unwrap();
     let s = &run.signals;
     let rise = |tyre: &str| {
@@ -269,12 +273,7 @@ fn a_non_finite_state_stops_with_an_error_naming_the_time_and_the_body() {
 fn steering_reactions_and_accelerations_solve_the_augmented_system_of_eq_12() {
     use nalgebra::{DMatrix, DVector};
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(
-        &model,
-        &RoadChoice::Bump(BumpShape::sharp()),
-        &ManoeuvreSettings::default(),
-    )
-    .unwrap();
+    let m = sharp_bump(&model);
     let seat = reference_schedule(&model);
     let mut y = Vec::new();
     let k = m.grid.step_at_or_before(0.45);

@@ -70,6 +70,15 @@ impl JointKind {
         e
     }
 
+    /// The plane (i, j) a rotation turns, ordered so that R = [[c, −s], [s, c]] in it.
+    fn rotation_plane(self) -> (usize, usize) {
+        match self.axis_index() {
+            0 => (1, 2),
+            1 => (2, 0),
+            _ => (0, 1),
+        }
+    }
+
     /// Rotation part of the joint at coordinate `q` (identity for translations).
     pub fn rotation(self, q: f64) -> Matrix3<f64> {
         if !self.is_revolute() {
@@ -99,11 +108,7 @@ impl JointKind {
         let mut t = Matrix4::zeros();
         if self.is_revolute() {
             let (s, c) = q.sin_cos();
-            let (i, j) = match self.axis_index() {
-                0 => (1, 2),
-                1 => (2, 0),
-                _ => (0, 1),
-            };
+            let (i, j) = self.rotation_plane();
             // R = [[c, −s], [s, c]] in the (i, j) plane: dR/dq = [[−s, −c], [c, −s]].
             t[(i, i)] = -s;
             t[(i, j)] = -c;
@@ -120,11 +125,7 @@ impl JointKind {
         let mut t = Matrix4::zeros();
         if self.is_revolute() {
             let (s, c) = q.sin_cos();
-            let (i, j) = match self.axis_index() {
-                0 => (1, 2),
-                1 => (2, 0),
-                _ => (0, 1),
-            };
+            let (i, j) = self.rotation_plane();
             t[(i, i)] = -c;
             t[(i, j)] = s;
             t[(j, i)] = -s;
