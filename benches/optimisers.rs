@@ -8,9 +8,10 @@
 use seatopt::model::Model;
 use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
+use seatopt::optimise::OptimiserKind;
 use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RoadChoice};
 use seatopt::simulation::road::BumpShape;
-use seatopt::study::optimise::{case_settings, run_case, CaseRun, OptimiserKind};
+use seatopt::study::optimise::{case_settings, run_case, CaseRun};
 
 fn main() {
     let budget: f64 = std::env::var("SEATOPT_BENCH_BUDGET")
@@ -21,9 +22,8 @@ fn main() {
     let settings = ManoeuvreSettings::default();
     let m = Manoeuvre::new(&model, &RoadChoice::Bump(BumpShape::sharp()), &settings)
         .expect("manoeuvre");
-    let runs: Vec<(OptimiserKind, CaseRun)> = OptimiserKind::ALL
-        .iter()
-        .map(|&k| {
+    let runs: Vec<(OptimiserKind, CaseRun)> = OptimiserKind::all()
+        .map(|k| {
             let s = case_settings(
                 &model,
                 CriterionKind::Omega2,

@@ -1,12 +1,39 @@
-//! Error types of the model and simulation layers.
+//! Error types shared by the layers (DESIGN §1): a refused setting, the vehicle
+//! description (model) and the simulation. Each message names its file or field once;
+//! causes are chained as sources, not repeated in the text.
+
+use std::fmt::Display;
 
 use thiserror::Error;
+
+/// A setting refused by validation: which field, the value given and what is required.
+#[derive(Clone, Debug, PartialEq, Error)]
+#[error("{field} = {value}: {reason}")]
+pub struct SettingsError {
+    /// The field, qualified by its section (e.g. `penalty.c1`, `variables.duration`).
+    pub field: String,
+    /// The refused value, as given.
+    pub value: String,
+    /// What is required.
+    pub reason: String,
+}
+
+impl SettingsError {
+    /// Field `field` = `value` refused because it must satisfy `reason`.
+    pub fn new(field: impl Into<String>, value: impl Display, reason: impl Into<String>) -> Self {
+        Self {
+            field: field.into(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+}
 
 /// A vehicle description that could not be read or is not a valid tree.
 #[derive(Debug, Error)]
 pub enum ModelError {
-    /// The file could not be read.
-    #[error("{file}: cannot read: {source}")]
+    /// The file could not be read (the I/O error is the source).
+    #[error("{file}: cannot read")]
     Io {
         /// File name.
         file: String,
@@ -51,6 +78,9 @@ pub enum SimulationError {
     /// Bad input to the simulation.
     #[error("{0}")]
     Input(String),
+    /// A refused setting (bump shape, road sampling).
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
     /// Road file problems.
     #[error("{file}: line {line}: {message}")]
     Road {

@@ -78,7 +78,10 @@ fn restarted_jacobian_matches_central_differences_and_costs_under_0_6_n() {
         let mut xm = x.clone();
         xp[j] += h;
         xm[j] -= h;
-        let (ap, am) = (obj.signal(&xp).unwrap(), obj.signal(&xm).unwrap());
+        let (ap, am) = (
+            obj.signal(&xp).unwrap().values,
+            obj.signal(&xm).unwrap().values,
+        );
         let central: Vec<f64> = ap
             .iter()
             .zip(&am)

@@ -8,12 +8,15 @@ use std::sync::{Arc, Mutex};
 
 use cpu_time::ThreadTime;
 use nalgebra::{DMatrix, DVector};
+use seatopt::error::SimulationError;
 use seatopt::objective::criteria::{dominant_extrema, trapezoid_weights};
-use seatopt::objective::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+use seatopt::objective::{
+    Cost, CriterionForm, Linearisation, Objective, ObjectiveError, PenaltySettings, SampledSignal,
+};
 use seatopt::optimise::gradient::criterion_gradient;
 use seatopt::optimise::{
-    Budget, Executor, HistoryPoint, HookeJeeves, Lbfgs, LogObserver, NelderMead, Observer,
-    OptimiseError, Optimiser, RunRecord, Scp, Termination,
+    Budget, Evaluation, Executor, HookeJeeves, Lbfgs, LogObserver, NelderMead, Observer,
+    OptimiseError, Optimiser, RunRecord, Scp, TargetObserver, Termination,
 };
 
 type Model = Box<dyn Fn(&[f64]) -> (Vec<f64>, DMatrix<f64>) + Sync>;
@@ -91,7 +94,12 @@ impl SignalProblem {
         }
         if (self.fails)(x) {
             self.charge(1.0, || ());
-            return Err(ObjectiveError::Simulation(format!("diverged at {x:?}")));
+            return Err(SimulationError::Diverged {
+                time: 0.0,
+                body: "test".into(),
+                message: format!("diverged at {x:?}"),
+            }
+            .into());
         }
         Ok(())
     }
@@ -113,28 +121,21 @@ impl Objective for SignalProblem {
     fn form(&self) -> CriterionForm {
         self.form
     }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.check(x)?;
-        Ok(self.charge(1.0, || self.criterion(&(self.model)(x).0)))
+    fn penalty_settings(&self) -> PenaltySettings {
+        PenaltySettings {
+            c1: self.c1,
+            c2: 10.0,
+        }
     }
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let v = self.value(x)?;
-        let penalty: f64 = (0..x.len())
-            .map(|j| {
-                let w = self.upper[j] - self.lower[j];
-                let g = (self.lower[j] - x[j]).max(x[j] - self.upper[j]) / w;
-                if g > 0.0 {
-                    self.c1 * (10.0 * g).exp()
-                } else {
-                    0.0
-                }
-            })
-            .sum();
-        Ok(v + penalty)
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
         self.check(x)?;
-        Ok(self.charge(1.0, || (self.model)(x).0))
+        let a = self.charge(1.0, || (self.model)(x).0);
+        Ok(SampledSignal {
+            extrema: dominant_extrema(&a, self.n_e),
+            weights: self.weights.clone(),
+            duration: self.weights.iter().sum(),
+            values: a,
+        })
     }
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
         self.check(x)?;
@@ -146,15 +147,6 @@ impl Objective for SignalProblem {
             weights: self.weights.clone(),
             extrema,
         })
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let a = self.charge(1.0, || (self.model)(x).0);
-        let d = self.weights.iter().sum();
-        Ok(CriterionForm::OmegaRef { duration: d }.evaluate(
-            &a,
-            &self.weights,
-            &dominant_extrema(&a, self.n_e),
-        ))
     }
     fn cost(&self) -> Cost {
         *self.cost.lock().unwrap()
@@ -333,8 +325,8 @@ struct Counter {
 }
 
 impl Observer for Counter {
-    fn on_evaluation(&mut self, _point: &HistoryPoint) {
-        self.evaluations += 1;
+    fn on_evaluation(&mut self, e: &Evaluation<'_>) {
+        self.evaluations += usize::from(e.history.is_some());
     }
     fn on_finish(&mut self, _record: &RunRecord) {
         self.finished += 1;
@@ -738,4 +730,79 @@ fn scp_omega2_at_realistic_size_agrees_with_lbfgs() {
     let lb = run(&Lbfgs::default(), &p, Budget::simulations(20000.0));
     assert!((scp.criterion_best - lb.criterion_best).abs() < 1e-7 * lb.criterion_best);
     assert!(scp.criterion_best < 0.7 * scp.criterion_start && scp.evaluations < 300.0);
+}
+
+/// Every event of a run, as an observer sees it.
+#[derive(Default)]
+struct EventLog {
+    events: Vec<(
+        Vec<f64>,
+        Option<f64>,
+        bool,
+        bool,
+        Option<(Vec<f64>, f64)>,
+        Cost,
+    )>,
+}
+
+impl Observer for EventLog {
+    fn on_evaluation(&mut self, e: &Evaluation<'_>) {
+        let best = e.best.map(|(x, f)| (x.to_vec(), f));
+        self.events
+            .push((e.x.to_vec(), e.value, e.feasible, e.improved, best, e.cost));
+    }
+}
+
+#[test]
+fn observers_see_x_the_best_point_and_the_cost_and_record_target_hits() {
+    let p = quadratic_with_active_bounds();
+    let mut log = EventLog::default();
+    let f_start = p.value(&p.start()).unwrap();
+    // Three targets: reached at the start, reached later, never reached.
+    let mut targets = TargetObserver::new(&[f_start, 0.5 * f_start, -1.0]);
+    let r = Executor::new(Budget::simulations(400.0))
+        .run(&HookeJeeves::default(), &p, &mut [&mut log, &mut targets])
+        .unwrap();
+    // The best point in each event is the minimum over the feasible values seen so far.
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    for (x, value, feasible, improved, seen, _) in &log.events {
+        assert_eq!(
+            *feasible,
+            p.lower
+                .iter()
+                .zip(&p.upper)
+                .zip(x)
+                .all(|((l, u), v)| l <= v && v <= u)
+        );
+        let better = *feasible && value.is_some_and(|v| best.as_ref().is_none_or(|b| v < b.1));
+        if better {
+            best = Some((x.clone(), value.unwrap()));
+        }
+        assert_eq!(*improved, better);
+        assert_eq!(seen, &best);
+    }
+    assert_eq!(best.unwrap(), (r.x_best.clone(), r.criterion_best));
+    let costs: Vec<f64> = log
+        .events
+        .iter()
+        .map(|e| e.5.simulation_equivalents)
+        .collect();
+    assert!(costs.windows(2).all(|w| w[1] >= w[0]));
+    assert!((costs.last().unwrap() - r.evaluations).abs() < 1e-9);
+    // Target hits agree with the history: the first point whose best reaches the target.
+    let hits = targets.hits();
+    assert_eq!(hits[0].unwrap().calls, 1);
+    assert!(hits[2].is_none());
+    let hit = hits[1].expect("half the start value is reached");
+    let first = r
+        .history
+        .iter()
+        .position(|h| h.best_criterion <= 0.5 * f_start)
+        .unwrap();
+    assert_eq!(
+        hit.simulation_equivalents,
+        r.history[first].simulation_equivalents
+    );
+    assert_eq!(hit.cpu_seconds, r.history[first].cpu_seconds);
+    assert!(hit.value <= 0.5 * f_start && hit.calls == first + 1);
 }

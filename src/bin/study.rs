@@ -13,14 +13,14 @@ use seatopt::model::summary::ModelSummary;
 use seatopt::model::{urdf, Model};
 use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
-use seatopt::optimise::ProgressObserver;
+use seatopt::optimise::{OptimiserKind, ProgressObserver, REGISTRY};
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::{recursive, trace, Workspace};
 use seatopt::study::compare::{self, CompareOptions};
 use seatopt::study::definition::Shard;
 use seatopt::study::evaluate::EvaluateOptions;
 use seatopt::study::inputs::{load_vehicle, BumpArg};
-use seatopt::study::optimise::{OptimiseOptions, OptimiserKind};
+use seatopt::study::optimise::OptimiseOptions;
 use seatopt::study::simulate::SimulateOptions;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -165,8 +165,8 @@ struct OptimiseArgs {
     /// Vehicle description (TOML); default: the built-in fire truck
     #[arg(long, value_name = "FILE")]
     vehicle: Option<PathBuf>,
-    /// The optimiser: hooke-jeeves, nelder-mead, lbfgs or scp
-    #[arg(long, default_value = "scp")]
+    /// The optimiser (every registered method)
+    #[arg(long, default_value = "scp", value_parser = optimiser_parser())]
     optimiser: OptimiserKind,
     /// The minimised criterion: omega1, omega2 or omega-ref
     #[arg(long, default_value = "omega2")]
@@ -226,6 +226,17 @@ struct MergeArgs {
     /// Folder for the SVG figures
     #[arg(long, value_name = "DIR", default_value = "figures")]
     figures: PathBuf,
+}
+
+/// The registered optimisers as clap's possible values, each with its help line.
+fn optimiser_parser() -> impl clap::builder::TypedValueParser<Value = OptimiserKind> {
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    PossibleValuesParser::new(
+        REGISTRY
+            .iter()
+            .map(|r| PossibleValue::new(r.name).help(r.help)),
+    )
+    .map(|name| name.parse::<OptimiserKind>().expect("a registered name"))
 }
 
 fn main() -> ExitCode {

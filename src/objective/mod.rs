@@ -9,6 +9,8 @@ pub mod problem;
 pub mod seat;
 pub mod variables;
 
-pub use metrics::Metrics;
-pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+pub use crate::error::SettingsError;
+pub use metrics::{Metrics, Scoring};
+pub use penalty::PenaltySettings;
+pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal};
 pub use seat::{CriterionKind, SeatObjective, SeatObjectiveSettings, SignalKind};

@@ -8,6 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::SettingsError;
+
 /// Weights of the exterior penalty ζ = C₁ e^{C₂ g}.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -29,17 +31,19 @@ impl PenaltySettings {
     }
 
     /// Checks C₁ finite and ≥ 0 and C₂ finite and > 0; the error names the field and value.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SettingsError> {
         if !(self.c1.is_finite() && self.c1 >= 0.0) {
-            return Err(format!(
-                "penalty setting c1 = {} must be finite and >= 0",
-                self.c1
+            return Err(SettingsError::new(
+                "penalty.c1",
+                self.c1,
+                "must be finite and >= 0",
             ));
         }
         if !(self.c2.is_finite() && self.c2 > 0.0) {
-            return Err(format!(
-                "penalty setting c2 = {} must be finite and > 0",
-                self.c2
+            return Err(SettingsError::new(
+                "penalty.c2",
+                self.c2,
+                "must be finite and > 0",
             ));
         }
         Ok(())
@@ -155,15 +159,17 @@ mod tests {
     #[test]
     fn validation_names_the_field() {
         let bad_c1 = PenaltySettings { c1: -1.0, c2: 10.0 };
-        assert!(bad_c1.validate().unwrap_err().contains("c1 = -1"));
+        let e = bad_c1.validate().unwrap_err();
+        assert_eq!((e.field.as_str(), e.value.as_str()), ("penalty.c1", "-1"));
+        assert!(e.to_string().contains("c1 = -1"), "{e}");
         let nan_c1 = PenaltySettings {
             c1: f64::NAN,
             c2: 10.0,
         };
-        assert!(nan_c1.validate().unwrap_err().contains("c1"));
+        assert_eq!(nan_c1.validate().unwrap_err().field, "penalty.c1");
         for c2 in [0.0, -2.0, f64::INFINITY, f64::NAN] {
             let e = PenaltySettings { c1: 1.0, c2 }.validate().unwrap_err();
-            assert!(e.contains("c2"), "{e}");
+            assert_eq!(e.field, "penalty.c2", "{e}");
         }
         assert!(PenaltySettings { c1: 0.0, c2: 1.0 }.validate().is_ok());
     }

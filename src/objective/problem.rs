@@ -1,5 +1,7 @@
-//! The problem every optimiser sees (paper §3, eq. 13–17): dimension, bounds, start point,
-//! criterion values, the sampled signal a(x) and its Jacobian, and cost accounting.
+//! The problem every optimiser sees (paper §3, eq. 13–17; DESIGN §7–9): a signal model —
+//! dimension, bounds, start point, the sampled signal a(x) and its Jacobian, the criterion's
+//! form, the penalty weights and cost accounting. The criterion, its penalised value (eq. 15)
+//! and the yardstick Ω_ref (eq. 22) follow from these and are provided, defined once here.
 //!
 //! This file knows nothing of vehicles: an optimiser (or a test) can implement
 //! [`Objective`] for any problem whose criterion is a [`CriterionForm`] of a sampled signal.
@@ -9,6 +11,9 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::criteria;
+use super::penalty::{penalty, PenaltySettings};
+use super::SettingsError;
+use crate::error::SimulationError;
 
 /// Errors of an objective evaluation.
 #[derive(Debug, Error)]
@@ -34,8 +39,11 @@ pub enum ObjectiveError {
         upper: f64,
     },
     /// The simulation behind the objective failed.
-    #[error("simulation failed: {0}")]
-    Simulation(String),
+    #[error("simulation failed")]
+    Simulation(#[from] SimulationError),
+    /// A setting of the objective was refused.
+    #[error("objective settings")]
+    Settings(#[from] SettingsError),
     /// Any other invalid request.
     #[error("{0}")]
     Invalid(String),
@@ -94,6 +102,32 @@ impl CriterionForm {
     }
 }
 
+/// The sampled signal a(x) with what scores it: quadrature weights, dominant extrema and
+/// the duration t_e.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampledSignal {
+    /// a(x), one value per sample.
+    pub values: Vec<f64>,
+    /// Trapezoidal quadrature weights of the samples (∫ f dt ≈ Σ w_k f_k).
+    pub weights: Vec<f64>,
+    /// Indices of the dominant extrema of `values` (one per lobe, n_e largest |a|).
+    pub extrema: Vec<usize>,
+    /// Duration t_e of the signal, s.
+    pub duration: f64,
+}
+
+impl SampledSignal {
+    /// The criterion `form` of this signal.
+    pub fn criterion(&self, form: &CriterionForm) -> f64 {
+        form.evaluate(&self.values, &self.weights, &self.extrema)
+    }
+
+    /// Ω_ref (eq. 22) of this signal.
+    pub fn omega_ref(&self) -> f64 {
+        criteria::omega_ref(&self.values, &self.weights, &self.extrema, self.duration)
+    }
+}
+
 /// The signal at x with its Jacobian and the data that freeze the criterion's structure.
 #[derive(Clone, Debug)]
 pub struct Linearisation {
@@ -118,6 +152,11 @@ pub struct Cost {
 
 /// An optimisation problem over a box: the common interface of every optimiser.
 ///
+/// An implementation is a signal model: it gives the sampled signal a(x) (with its
+/// quadrature and dominant extrema), its Jacobian, the criterion's [`CriterionForm`] and
+/// the penalty weights. The criterion, the penalised criterion (eq. 15) and Ω_ref (eq. 22)
+/// are provided from these, so every problem scores and penalises the same way.
+///
 /// Implementations count their own cost ([`Objective::cost`]) so that budgets are
 /// accounted for in one place. All methods take `&self`; implementations use interior
 /// mutability (atomics, mutexes) for their counters and must be `Sync`.
@@ -138,16 +177,42 @@ pub trait Objective: Sync {
     }
     /// The criterion's structure as a function of the signal.
     fn form(&self) -> CriterionForm;
-    /// Unpenalised criterion at x (x may lie outside the bounds).
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError>;
-    /// Criterion plus the exterior exponential penalties of eq. 15 (for methods that need them).
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError>;
-    /// Sampled signal a(x).
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError>;
+    /// Sampled signal a(x) with its weights, dominant extrema and duration (x may lie
+    /// outside the bounds).
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError>;
     /// Signal, Jacobian ∂a/∂x, quadrature weights and dominant extrema at x.
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError>;
-    /// The yardstick Ω_ref (eq. 22) at x, not counted as an optimiser evaluation's criterion.
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError>;
+    /// Weights C₁, C₂ of the exterior penalty (eq. 15).
+    fn penalty_settings(&self) -> PenaltySettings;
     /// Cost spent so far.
     fn cost(&self) -> Cost;
+
+    /// Unpenalised criterion at x: the form of the signal (x may lie outside the bounds).
+    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        Ok(self.signal(x)?.criterion(&self.form()))
+    }
+
+    /// The criterion at the projection of x onto the box plus the exterior exponential
+    /// penalty of x (eq. 15), so that no signal is computed with out-of-box (e.g. negative,
+    /// unphysical) parameters; equal to [`Objective::value`] inside the box.
+    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        if x.len() != self.dimension() {
+            return Err(ObjectiveError::Dimension {
+                expected: self.dimension(),
+                got: x.len(),
+            });
+        }
+        let (lo, hi) = (self.lower_bounds(), self.upper_bounds());
+        let clamped: Vec<f64> = x
+            .iter()
+            .enumerate()
+            .map(|(i, v)| v.clamp(lo[i], hi[i]))
+            .collect();
+        Ok(self.value(&clamped)? + penalty(x, lo, hi, &self.penalty_settings()))
+    }
+
+    /// The yardstick Ω_ref (eq. 22) at x, whatever criterion is minimised.
+    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        Ok(self.signal(x)?.omega_ref())
+    }
 }

@@ -11,11 +11,13 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::criteria::{dominant_extrema, trapezoid_weights};
-use super::metrics::Metrics;
-use super::penalty::{penalty, PenaltySettings};
-use super::problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+use super::metrics::{Metrics, Scoring, DEFAULT_C, DEFAULT_N_E};
+use super::penalty::PenaltySettings;
+use super::problem::{
+    Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal,
+};
 use super::variables::{DecisionVariables, VariableSettings};
+use crate::error::SettingsError;
 use crate::simulation::manoeuvre::{Manoeuvre, Run};
 use crate::simulation::signals::col;
 
@@ -93,10 +95,10 @@ pub struct SeatObjectiveSettings {
 }
 
 fn default_n_e() -> usize {
-    10
+    DEFAULT_N_E
 }
 fn default_c() -> f64 {
-    1.0
+    DEFAULT_C
 }
 fn default_fd_step() -> f64 {
     1e-6
@@ -128,11 +130,16 @@ struct BaseRun {
 }
 
 /// The objective over a prepared manoeuvre.
+///
+/// Build it with [`SeatObjective::new`] from a [`Manoeuvre`] (vehicle, road, initial
+/// state, time grid) and [`SeatObjectiveSettings`] (criterion, variable set; n_e, C,
+/// penalty and finite-difference step default to DESIGN §7–9). Construction simulates the
+/// reference seat once, uncounted, to set the default penalty weight C₁.
 pub struct SeatObjective<'m> {
     manoeuvre: &'m Manoeuvre<'m>,
     variables: DecisionVariables,
     settings: SeatObjectiveSettings,
-    weights: Vec<f64>,
+    scoring: Scoring,
     penalty: PenaltySettings,
     reference_metrics: Metrics,
     checkpoints: Vec<usize>,
@@ -146,25 +153,25 @@ impl<'m> SeatObjective<'m> {
         manoeuvre: &'m Manoeuvre<'m>,
         settings: SeatObjectiveSettings,
     ) -> Result<Self, ObjectiveError> {
-        let variables =
-            DecisionVariables::new(&settings.variables).map_err(ObjectiveError::Invalid)?;
-        if (settings.variables.duration - manoeuvre.grid.time(manoeuvre.grid.steps)).abs() > 1e-9 {
-            return Err(ObjectiveError::Invalid(format!(
-                "variables.duration = {} differs from the manoeuvre's {}",
+        let variables = DecisionVariables::new(&settings.variables)?;
+        let duration = manoeuvre.grid.time(manoeuvre.grid.steps);
+        if (settings.variables.duration - duration).abs() > 1e-9 {
+            return Err(SettingsError::new(
+                "variables.duration",
                 settings.variables.duration,
-                manoeuvre.grid.time(manoeuvre.grid.steps)
-            )));
+                format!("must equal the manoeuvre's duration {duration} s"),
+            )
+            .into());
         }
-        if !(settings.c.is_finite() && settings.c > 0.0)
-            || settings.n_e == 0
-            || !(settings.fd_step > 0.0 && settings.fd_step < 0.1)
-        {
-            return Err(ObjectiveError::Invalid(format!("objective settings: c = {}, n_e = {}, fd_step = {} (need c > 0, n_e ≥ 1, 0 < fd_step < 0.1)", settings.c, settings.n_e, settings.fd_step)));
+        if !(settings.fd_step > 0.0 && settings.fd_step < 0.1) {
+            return Err(
+                SettingsError::new("fd_step", settings.fd_step, "must lie in (0, 0.1)").into(),
+            );
         }
-        let times: Vec<f64> = (0..=manoeuvre.grid.steps)
-            .map(|k| manoeuvre.grid.time(k))
-            .collect();
-        let weights = trapezoid_weights(&times);
+        let scoring = Scoring::new(settings.n_e, settings.c, &manoeuvre.grid)?;
+        if let Some(p) = &settings.penalty {
+            p.validate()?;
+        }
         let mut checkpoints: Vec<usize> = (0..variables.dimension())
             .map(|j| {
                 manoeuvre
@@ -178,23 +185,20 @@ impl<'m> SeatObjective<'m> {
             manoeuvre,
             variables,
             settings,
-            weights,
+            scoring,
             penalty: PenaltySettings { c1: 0.0, c2: 10.0 },
-            reference_metrics: Metrics::of(&[0.0, 0.0], &[0.5, 0.5], 1.0, 1.0, 1, 1.0),
+            reference_metrics: Metrics::default(),
             checkpoints,
             cost: Mutex::new(Cost::default()),
             cache: Mutex::new(None),
         };
         let start = obj.variables.start();
-        let (signal, _) = obj.run_full(&start)?;
-        obj.reference_metrics = obj.metrics(&signal);
-        let reference_value = obj.criterion_of(&signal);
-        obj.penalty = match &obj.settings.penalty {
-            Some(p) => {
-                p.validate().map_err(ObjectiveError::Invalid)?;
-                *p
-            }
-            None => PenaltySettings::from_reference(reference_value),
+        let (values, _) = obj.run_full(&start)?;
+        let signal = obj.scoring.sampled(values);
+        obj.reference_metrics = obj.scoring.metrics(&signal.values);
+        obj.penalty = match obj.settings.penalty {
+            Some(p) => p,
+            None => PenaltySettings::from_reference(signal.criterion(&obj.form())),
         };
         *obj.cost.lock().expect("cost lock") = Cost::default();
         Ok(obj)
@@ -215,25 +219,14 @@ impl<'m> SeatObjective<'m> {
         &self.reference_metrics
     }
 
+    /// How signals are scored (n_e, C, duration, quadrature of the manoeuvre's grid).
+    pub fn scoring(&self) -> &Scoring {
+        &self.scoring
+    }
+
     /// Every criterion of a signal.
     pub fn metrics(&self, a: &[f64]) -> Metrics {
-        Metrics::of(
-            a,
-            &self.weights,
-            self.manoeuvre.grid.step,
-            self.duration(),
-            self.settings.n_e,
-            self.settings.c,
-        )
-    }
-
-    fn duration(&self) -> f64 {
-        self.manoeuvre.grid.time(self.manoeuvre.grid.steps)
-    }
-
-    fn criterion_of(&self, a: &[f64]) -> f64 {
-        let extrema = dominant_extrema(a, self.settings.n_e);
-        self.form().evaluate(a, &self.weights, &extrema)
+        self.scoring.metrics(a)
     }
 
     fn signal_column(&self) -> usize {
@@ -256,14 +249,11 @@ impl<'m> SeatObjective<'m> {
             .schedule(x)
             .map_err(ObjectiveError::Invalid)?;
         let mut states = Vec::with_capacity(self.checkpoints.len());
-        let run = self
-            .manoeuvre
-            .simulate_with(&schedule, |k, y| {
-                if self.checkpoints.binary_search(&k).is_ok() {
-                    states.push((k, y.to_vec()));
-                }
-            })
-            .map_err(|e| ObjectiveError::Simulation(e.to_string()))?;
+        let run = self.manoeuvre.simulate_with(&schedule, |k, y| {
+            if self.checkpoints.binary_search(&k).is_ok() {
+                states.push((k, y.to_vec()));
+            }
+        })?;
         self.add_cost(&run, 1.0);
         Ok((run.signals.column(self.signal_column()), states))
     }
@@ -328,8 +318,7 @@ impl<'m> SeatObjective<'m> {
             .1;
         let run = self
             .manoeuvre
-            .simulate_from(&schedule, start, state, |_, _| {})
-            .map_err(|e| ObjectiveError::Simulation(e.to_string()))?;
+            .simulate_from(&schedule, start, state, |_, _| {})?;
         let steps = self.manoeuvre.grid.steps;
         self.add_cost(&run, (steps - start) as f64 / steps as f64);
         let perturbed = run.signals.column(self.signal_column());
@@ -358,33 +347,13 @@ impl Objective for SeatObjective<'_> {
         self.variables.names()
     }
     fn form(&self) -> CriterionForm {
-        let duration = self.duration();
-        match self.settings.criterion {
-            CriterionKind::Omega1 => CriterionForm::Omega1 { c: self.settings.c },
-            CriterionKind::Omega2 => CriterionForm::Omega2 {
-                c: self.settings.c,
-                duration,
-            },
-            CriterionKind::OmegaRef => CriterionForm::OmegaRef { duration },
-        }
+        self.scoring.form(self.settings.criterion)
     }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        Ok(self.criterion_of(&self.base(x)?))
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
+        Ok(self.scoring.sampled(self.base(x)?))
     }
-    /// The criterion at the projection of x onto the box plus the exterior penalty of x, so
-    /// that no simulation runs with unphysical (e.g. negative) seat parameters.
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.check_dimension(x)?;
-        let (lo, hi) = (self.lower_bounds(), self.upper_bounds());
-        let clamped: Vec<f64> = x
-            .iter()
-            .enumerate()
-            .map(|(i, v)| v.clamp(lo[i], hi[i]))
-            .collect();
-        Ok(self.value(&clamped)? + penalty(x, lo, hi, &self.penalty))
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
-        self.base(x)
+    fn penalty_settings(&self) -> PenaltySettings {
+        self.penalty
     }
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
         let signal = self.base(x)?;
@@ -396,16 +365,13 @@ impl Objective for SeatObjective<'_> {
             .collect::<Result<_, _>>()?;
         drop(guard);
         let jacobian = DMatrix::from_fn(signal.len(), columns.len(), |r, c| columns[c][r]);
-        let extrema = dominant_extrema(&signal, self.settings.n_e);
+        let extrema = self.scoring.extrema(&signal);
         Ok(Linearisation {
             signal,
             jacobian,
-            weights: self.weights.clone(),
+            weights: self.scoring.weights().to_vec(),
             extrema,
         })
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        Ok(self.metrics(&self.base(x)?).omega_ref)
     }
     fn cost(&self) -> Cost {
         *self.cost.lock().expect("cost lock")

@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::SettingsError;
 use crate::simulation::seat::SeatSchedule;
 
 /// Which seat parameters are optimised (paper eq. 18–20).
@@ -132,14 +133,19 @@ impl VariableSettings {
     }
 
     /// Checks every field; the error names the field and its value.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SettingsError> {
         if self.n_d == 0 {
-            return Err("variables: n_d = 0, at least one node is needed".into());
+            return Err(SettingsError::new(
+                "variables.n_d",
+                0,
+                "at least one node is needed",
+            ));
         }
         if !(self.duration.is_finite() && self.duration > 0.0) {
-            return Err(format!(
-                "variables: duration = {} s must be finite and > 0",
-                self.duration
+            return Err(SettingsError::new(
+                "variables.duration",
+                self.duration,
+                "must be finite and > 0 (s)",
             ));
         }
         check_box("damping_bounds", self.damping_bounds)?;
@@ -158,27 +164,34 @@ impl VariableSettings {
 }
 
 /// Bounds must be finite with 0 ≤ lower < upper.
-fn check_box(field: &str, (lo, hi): (f64, f64)) -> Result<(), String> {
+fn check_box(field: &str, (lo, hi): (f64, f64)) -> Result<(), SettingsError> {
     if lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi {
         Ok(())
     } else {
-        Err(format!(
-            "variables: {field} = ({lo}, {hi}) must be finite with 0 <= lower < upper"
+        Err(SettingsError::new(
+            format!("variables.{field}"),
+            format!("({lo}, {hi})"),
+            "must be finite with 0 <= lower < upper",
         ))
     }
 }
 
 /// A reference value must be finite and > 0, and inside its bounds when it is a variable
 /// (the start point must be feasible).
-fn check_reference(field: &str, value: f64, bounds: Option<(f64, f64)>) -> Result<(), String> {
+fn check_reference(
+    field: &str,
+    value: f64,
+    bounds: Option<(f64, f64)>,
+) -> Result<(), SettingsError> {
+    let field = format!("variables.{field}");
     if !(value.is_finite() && value > 0.0) {
-        return Err(format!(
-            "variables: {field} = {value} must be finite and > 0"
-        ));
+        return Err(SettingsError::new(field, value, "must be finite and > 0"));
     }
     match bounds {
-        Some((lo, hi)) if !(lo..=hi).contains(&value) => Err(format!(
-            "variables: {field} = {value} is outside its bounds [{lo}, {hi}]"
+        Some((lo, hi)) if !(lo..=hi).contains(&value) => Err(SettingsError::new(
+            field,
+            value,
+            format!("must lie within its bounds [{lo}, {hi}]"),
         )),
         _ => Ok(()),
     }
@@ -208,7 +221,7 @@ pub struct DecisionVariables {
 
 impl DecisionVariables {
     /// Validates `settings` and builds the variables, nodes t_i = i·t_e/n_d, i = 1..n_d.
-    pub fn new(settings: &VariableSettings) -> Result<Self, String> {
+    pub fn new(settings: &VariableSettings) -> Result<Self, SettingsError> {
         settings.validate()?;
         let n = settings.n_d;
         let node_times = (1..=n)
@@ -594,7 +607,7 @@ mod tests {
         for (edit, want) in cases {
             let mut settings = VariableSettings::new(VariableSet::D3);
             edit(&mut settings);
-            let e = DecisionVariables::new(&settings).unwrap_err();
+            let e = DecisionVariables::new(&settings).unwrap_err().to_string();
             assert!(e.contains(want), "{e} does not name {want}");
         }
         // A fixed parameter need not lie within the bounds of its unused variable set.

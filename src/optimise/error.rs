@@ -23,6 +23,16 @@ pub enum OptimiseError {
         /// What is required.
         reason: &'static str,
     },
+    /// A setting name that the solver does not have.
+    #[error("{solver}: unknown setting '{field}' = {value}")]
+    UnknownSetting {
+        /// Solver asked.
+        solver: &'static str,
+        /// The unknown name.
+        field: String,
+        /// The value given.
+        value: f64,
+    },
     /// A budget field was refused.
     #[error("budget: {field} = {value} refused: must be finite and > 0")]
     InvalidBudget {

@@ -3,8 +3,8 @@
 //! observers are handled in one place.
 //!
 //! CPU seconds of a run = the objective's own CPU delta (`Objective::cost`) + the optimiser
-//! thread's CPU time spent outside objective calls (solver bookkeeping, Clarabel, L-BFGS
-//! algebra), measured with `cpu_time::ThreadTime` around each call.
+//! thread's CPU time spent outside objective calls and observers (solver bookkeeping,
+//! Clarabel, L-BFGS algebra), measured with `cpu_time::ThreadTime` around each call.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use cpu_time::ThreadTime;
 
-use super::{Budget, HistoryPoint, Observer, Scaling, Termination};
+use super::{Budget, Evaluation, HistoryPoint, Observer, Scaling, Termination};
 use crate::objective::{Cost, Linearisation, Objective, ObjectiveError};
 
 /// Why an objective call was not made or did not return a value.
@@ -92,16 +92,16 @@ impl<'a, 'o> Evaluator<'a, 'o> {
     /// Penalised criterion at `x`; when x is feasible it is also its criterion.
     pub fn penalised(&mut self, x: &[f64]) -> Result<f64, Halt> {
         let p = self.problem;
-        let v = self.call(|| p.penalised_value(x))?;
-        self.record(x, Some(v));
+        let v = self.call(x, true, || p.penalised_value(x))?;
+        self.record(x, v, true);
         Ok(v)
     }
 
     /// Unpenalised criterion at `x`.
     pub fn value(&mut self, x: &[f64]) -> Result<f64, Halt> {
         let p = self.problem;
-        let v = self.call(|| p.value(x))?;
-        self.record(x, Some(v));
+        let v = self.call(x, false, || p.value(x))?;
+        self.record(x, v, false);
         Ok(v)
     }
 
@@ -109,9 +109,9 @@ impl<'a, 'o> Evaluator<'a, 'o> {
     /// the signal with the returned weights and extrema; no second simulation).
     pub fn linearise(&mut self, x: &[f64]) -> Result<(Linearisation, f64), Halt> {
         let p = self.problem;
-        let lin = self.call(|| p.linearise(x))?;
+        let lin = self.call(x, false, || p.linearise(x))?;
         let v = p.form().evaluate(&lin.signal, &lin.weights, &lin.extrema);
-        self.record(x, Some(v));
+        self.record(x, v, false);
         Ok((lin, v))
     }
 
@@ -164,8 +164,14 @@ impl<'a, 'o> Evaluator<'a, 'o> {
         self.stop.clone()
     }
 
-    /// Makes one timed objective call unless the run must stop.
-    fn call<T>(&mut self, f: impl FnOnce() -> Result<T, ObjectiveError>) -> Result<T, Halt> {
+    /// Makes one timed objective call at `x` unless the run must stop; a failed call is
+    /// still recorded (history and observers).
+    fn call<T>(
+        &mut self,
+        x: &[f64],
+        penalised: bool,
+        f: impl FnOnce() -> Result<T, ObjectiveError>,
+    ) -> Result<T, Halt> {
         if let Some(t) = self.must_stop() {
             return Err(Halt::Stop(t));
         }
@@ -174,38 +180,53 @@ impl<'a, 'o> Evaluator<'a, 'o> {
         self.calls += 1;
         self.inside += t0.elapsed();
         out.map_err(|e| {
-            self.push_history();
+            self.notify(x, None, penalised, false);
             Halt::Objective(e)
         })
     }
 
-    /// Updates the best feasible point with criterion `value` at `x`, then the history.
-    fn record(&mut self, x: &[f64], value: Option<f64>) {
-        if let Some(v) = value.filter(|v| v.is_finite()) {
-            if self.scaling.feasible(x) {
-                self.start_criterion.get_or_insert(v);
-                if self.best.as_ref().is_none_or(|(_, b)| v < *b) {
-                    self.best = Some((x.to_vec(), v));
-                }
+    /// Updates the best feasible point with criterion `value` at `x`, then the history and
+    /// the observers.
+    fn record(&mut self, x: &[f64], value: f64, penalised: bool) {
+        let mut improved = false;
+        if value.is_finite() && self.scaling.feasible(x) {
+            self.start_criterion.get_or_insert(value);
+            if self.best.as_ref().is_none_or(|(_, b)| value < *b) {
+                self.best = Some((x.to_vec(), value));
+                improved = true;
             }
         }
-        self.push_history();
+        self.notify(x, Some(value), penalised, improved);
     }
 
-    /// Appends a history point (once a feasible point exists) and tells the observers.
-    fn push_history(&mut self) {
-        let Some((_, best)) = self.best else {
-            return;
-        };
-        let point = HistoryPoint {
+    /// Appends a history point (once a feasible point exists) and tells the observers; the
+    /// observers' CPU time is not charged to the run.
+    fn notify(&mut self, x: &[f64], value: Option<f64>, penalised: bool, improved: bool) {
+        let cost = Cost {
             simulation_equivalents: self.simulations(),
             cpu_seconds: self.cpu_seconds(),
-            best_criterion: best,
         };
-        self.history.push(point);
+        let history = self.best.as_ref().map(|(_, best)| HistoryPoint {
+            simulation_equivalents: cost.simulation_equivalents,
+            cpu_seconds: cost.cpu_seconds,
+            best_criterion: *best,
+        });
+        self.history.extend(history);
+        let event = Evaluation {
+            x,
+            value,
+            penalised,
+            feasible: self.scaling.feasible(x),
+            improved,
+            best: self.best.as_ref().map(|(x, f)| (x.as_slice(), *f)),
+            cost,
+            history,
+        };
+        let t0 = ThreadTime::now();
         for o in self.observers.iter_mut() {
-            o.on_evaluation(&point);
+            o.on_evaluation(&event);
         }
+        self.inside += t0.elapsed();
     }
 
     /// Objective calls made so far.

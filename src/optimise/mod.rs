@@ -8,7 +8,9 @@
 //!
 //! Methods: [`HookeJeeves`] (the paper's), [`NelderMead`] and [`Lbfgs`] (argmin, stepped
 //! through argmin's own `Solver` trait), and [`Scp`] (sequential convex programming with
-//! Clarabel). All of them work in variables scaled to [0, 1] by the bounds.
+//! Clarabel). All of them work in variables scaled to [0, 1] by the bounds. They are listed
+//! once, with name, help and a constructor from settings, in [`REGISTRY`]; observers see
+//! each objective call as an [`Evaluation`].
 //!
 //! ```no_run
 //! # use seatopt::objective::Objective;
@@ -31,6 +33,7 @@ mod lbfgs;
 mod nelder_mead;
 mod observers;
 mod record;
+mod registry;
 mod scaling;
 mod scp;
 mod scp_model;
@@ -41,8 +44,11 @@ pub use executor::Executor;
 pub use hooke_jeeves::HookeJeeves;
 pub use lbfgs::Lbfgs;
 pub use nelder_mead::NelderMead;
-pub use observers::{LogObserver, Observer, ProgressObserver};
+pub use observers::{
+    Evaluation, LogObserver, Observer, ProgressObserver, TargetHit, TargetObserver,
+};
 pub use record::{Budget, HistoryPoint, RunRecord, Termination};
+pub use registry::{OptimiserKind, OptimiserSettings, Registration, REGISTRY};
 pub use scaling::Scaling;
 pub use scp::Scp;
 

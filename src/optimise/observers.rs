@@ -1,20 +1,123 @@
-//! Watchers of a run (DESIGN §9): the [`Observer`] trait, an indicatif progress bar and a
-//! plain text log. Observers only watch; they cannot change a run.
+//! Watchers of a run (DESIGN §9, §11): the [`Observer`] trait and the [`Evaluation`] event
+//! it receives after every objective call, an indicatif progress bar, a plain text log and
+//! the benchmark protocol's target recorder. Observers only watch; they cannot change a
+//! run, and the CPU time they take is not charged to it.
 
 use std::io::{IsTerminal, Write};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::{Deserialize, Serialize};
 
 use super::{Budget, HistoryPoint, RunRecord};
+use crate::objective::Cost;
+
+/// What an observer is told after one objective call of a run.
+#[derive(Clone, Copy, Debug)]
+pub struct Evaluation<'a> {
+    /// The point the call evaluated (original, unscaled variables).
+    pub x: &'a [f64],
+    /// What the call returned: the criterion, or for a penalised call the criterion plus the
+    /// penalty of eq. 15; `None` when the objective failed.
+    pub value: Option<f64>,
+    /// Whether `value` came from a penalised call.
+    pub penalised: bool,
+    /// Whether x lies in the box (then `value` is its unpenalised criterion).
+    pub feasible: bool,
+    /// Whether this call improved the best feasible point.
+    pub improved: bool,
+    /// Best feasible point so far and its criterion (after this call).
+    pub best: Option<(&'a [f64], f64)>,
+    /// Cost of the run so far (simulation-equivalents, CPU seconds).
+    pub cost: Cost,
+    /// The history point this call appended (`None` before the first feasible point).
+    pub history: Option<HistoryPoint>,
+}
+
+impl Evaluation<'_> {
+    /// Best feasible criterion so far.
+    pub fn best_value(&self) -> Option<f64> {
+        self.best.map(|(_, f)| f)
+    }
+
+    /// Best feasible point so far.
+    pub fn best_x(&self) -> Option<&[f64]> {
+        self.best.map(|(x, _)| x)
+    }
+}
 
 /// Something that watches a run: told of the start, of every objective call, and of the end.
 pub trait Observer {
     /// The run of `optimiser` starts with `budget`.
     fn on_start(&mut self, _optimiser: &str, _budget: &Budget) {}
-    /// An objective call finished; `point` is the history point it produced.
-    fn on_evaluation(&mut self, point: &HistoryPoint);
+    /// An objective call finished.
+    fn on_evaluation(&mut self, event: &Evaluation<'_>);
     /// The run ended with `record`.
     fn on_finish(&mut self, _record: &RunRecord) {}
+}
+
+/// When a run first reached a target: the cost at the first feasible evaluation with
+/// criterion ≤ f_target (the benchmark protocol, DESIGN §11).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TargetHit {
+    /// The target f_target.
+    pub target: f64,
+    /// Criterion of the evaluation that reached it.
+    pub value: f64,
+    /// Simulation-equivalents spent by then.
+    pub simulation_equivalents: f64,
+    /// CPU seconds spent by then.
+    pub cpu_seconds: f64,
+    /// Objective calls made by then (1-based index of that call).
+    pub calls: usize,
+}
+
+/// Records the first [`TargetHit`] of each of several targets.
+#[derive(Clone, Debug, Default)]
+pub struct TargetObserver {
+    targets: Vec<f64>,
+    hits: Vec<Option<TargetHit>>,
+    calls: usize,
+}
+
+impl TargetObserver {
+    /// Watches for the criterion targets `targets` (any order).
+    pub fn new(targets: &[f64]) -> Self {
+        TargetObserver {
+            targets: targets.to_vec(),
+            hits: vec![None; targets.len()],
+            calls: 0,
+        }
+    }
+
+    /// One entry per target, in the given order: its first hit, or `None` if never reached.
+    pub fn hits(&self) -> &[Option<TargetHit>] {
+        &self.hits
+    }
+}
+
+impl Observer for TargetObserver {
+    fn on_start(&mut self, _optimiser: &str, _budget: &Budget) {
+        self.calls = 0;
+        self.hits.iter_mut().for_each(|h| *h = None);
+    }
+
+    fn on_evaluation(&mut self, e: &Evaluation<'_>) {
+        self.calls += 1;
+        let Some(v) = e.value.filter(|_| e.feasible) else {
+            return;
+        };
+        for (hit, &target) in self.hits.iter_mut().zip(&self.targets) {
+            if hit.is_none() && v <= target {
+                *hit = Some(TargetHit {
+                    target,
+                    value: v,
+                    simulation_equivalents: e.cost.simulation_equivalents,
+                    cpu_seconds: e.cost.cpu_seconds,
+                    calls: self.calls,
+                });
+            }
+        }
+    }
 }
 
 /// A progress bar on standard error, hidden when standard error is not a terminal.
@@ -68,7 +171,10 @@ impl Observer for ProgressObserver {
         self.bar.set_prefix(optimiser.to_string());
     }
 
-    fn on_evaluation(&mut self, point: &HistoryPoint) {
+    fn on_evaluation(&mut self, event: &Evaluation<'_>) {
+        let Some(point) = event.history else {
+            return;
+        };
         self.bar
             .set_position(point.simulation_equivalents.floor() as u64);
         self.bar
@@ -116,7 +222,10 @@ impl<W: Write> Observer for LogObserver<W> {
         let _ = writeln!(self.writer, "{optimiser}: start, budget {budget:?}");
     }
 
-    fn on_evaluation(&mut self, point: &HistoryPoint) {
+    fn on_evaluation(&mut self, event: &Evaluation<'_>) {
+        let Some(point) = event.history else {
+            return;
+        };
         self.calls += 1;
         if self.calls.is_multiple_of(self.every) {
             let _ = writeln!(

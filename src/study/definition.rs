@@ -7,9 +7,9 @@ use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::inputs::BumpArg;
-use super::optimise::OptimiserKind;
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
+use crate::optimise::OptimiserKind;
 use crate::simulation::manoeuvre::ManoeuvreSettings;
 
 /// The default study, embedded so that the bare command works anywhere.

@@ -3,75 +3,18 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::inputs::{load_vehicle, BumpArg};
 use super::io::{write_json_atomic, write_text_atomic};
-use super::tracking::TrackedObjective;
+use super::tracking::OmegaRefTracker;
 use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
-use crate::optimise::{
-    Budget, Executor, HookeJeeves, Lbfgs, NelderMead, Observer, Optimiser, RunRecord, Scp,
-};
+use crate::optimise::{Budget, Executor, Observer, OptimiserKind, RunRecord};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-
-/// The optimisers of the project, by command-line name.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum OptimiserKind {
-    /// Hooke–Jeeves pattern search (the paper's).
-    HookeJeeves,
-    /// Nelder–Mead simplex (argmin).
-    NelderMead,
-    /// L-BFGS with box constraints by reparametrisation (argmin).
-    Lbfgs,
-    /// Sequential convex programming with Clarabel.
-    Scp,
-}
-
-impl OptimiserKind {
-    /// All, in table order.
-    pub const ALL: [OptimiserKind; 4] =
-        [Self::HookeJeeves, Self::NelderMead, Self::Lbfgs, Self::Scp];
-
-    /// Command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::HookeJeeves => "hooke-jeeves",
-            Self::NelderMead => "nelder-mead",
-            Self::Lbfgs => "lbfgs",
-            Self::Scp => "scp",
-        }
-    }
-
-    /// The method with its documented default settings.
-    pub fn build(self) -> Box<dyn Optimiser> {
-        match self {
-            Self::HookeJeeves => Box::new(HookeJeeves::default()),
-            Self::NelderMead => Box::new(NelderMead::default()),
-            Self::Lbfgs => Box::new(Lbfgs::default()),
-            Self::Scp => Box::new(Scp::default()),
-        }
-    }
-}
-
-impl FromStr for OptimiserKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| {
-                format!(
-                    "unknown optimiser '{s}' (expected hooke-jeeves, nelder-mead, lbfgs or scp)"
-                )
-            })
-    }
-}
 
 /// The objective settings for a case, with the vehicle's reference seat.
 pub fn case_settings(
@@ -117,17 +60,20 @@ pub fn run_case(
     observers: &mut [&mut dyn Observer],
 ) -> Result<CaseRun> {
     let objective = SeatObjective::new(manoeuvre, settings)?;
-    let tracked = TrackedObjective::new(&objective);
+    let mut tracker = OmegaRefTracker::new(&objective);
     let mut exec = Executor::new(Budget::simulations(budget));
     if let Some(flag) = interrupt {
         exec = exec.with_interrupt(flag);
     }
     let method = kind.build();
-    let record = exec.run(method.as_ref(), &tracked, observers)?;
-    let signal_before = objective.signal(&objective.start())?;
-    let signal_after = objective.signal(&record.x_best)?;
+    let mut all: Vec<&mut dyn Observer> = vec![&mut tracker];
+    all.extend(observers.iter_mut().map(|o| &mut **o as &mut dyn Observer));
+    let record = exec.run(method.as_ref(), &objective, &mut all)?;
+    drop(all);
+    let signal_before = objective.signal(&objective.start())?.values;
+    let signal_after = objective.signal(&record.x_best)?.values;
     Ok(CaseRun {
-        omega_ref_trajectory: tracked.omega_ref_trajectory(),
+        omega_ref_trajectory: tracker.into_trajectory(),
         names: objective.variable_names(),
         metrics_before: objective.metrics(&signal_before),
         metrics_after: objective.metrics(&signal_after),

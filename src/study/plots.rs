@@ -7,7 +7,6 @@ use std::path::Path;
 use anyhow::Result;
 
 use super::inputs::BumpArg;
-use super::optimise::OptimiserKind;
 use super::report::StudyResults;
 use super::runner::{ReferenceFile, RunFile};
 use super::spectrum::{amplitude, natural_frequency};
@@ -230,21 +229,12 @@ fn convergence(results: &StudyResults, bump: &BumpArg, criterion: CriterionKind)
             for &o in &results.definition.optimisers {
                 if let Some(run) = results.run(bump, criterion, v, o) {
                     fig.series
-                        .push(Series::new(label(o), trajectory(run), SeriesStyle::Line));
+                        .push(Series::new(o.label(), trajectory(run), SeriesStyle::Line));
                 }
             }
             fig
         })
         .collect()
-}
-
-fn label(o: OptimiserKind) -> &'static str {
-    match o {
-        OptimiserKind::HookeJeeves => "Hooke–Jeeves",
-        OptimiserKind::NelderMead => "Nelder–Mead",
-        OptimiserKind::Lbfgs => "L-BFGS",
-        OptimiserKind::Scp => "SCP (Clarabel)",
-    }
 }
 
 /// (CPU s, Ω_ref at the best point) as a step curve.

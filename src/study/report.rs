@@ -11,11 +11,11 @@ use serde::Serialize;
 use super::definition::{RunSpec, StudyDefinition};
 use super::inputs::BumpArg;
 use super::io::{write_json_atomic, write_text_atomic};
-use super::optimise::OptimiserKind;
 use super::runner::{read_reference, read_run, run_path, ReferenceFile, RunFile};
 use super::spectrum::{mean_square_share_below, natural_frequency};
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
+use crate::optimise::OptimiserKind;
 
 /// The paper's values (its Tables 1–2): Ω_ref before, and (after, Δ %) for Ω1 then Ω2 × d1–d3.
 pub struct PaperTable {
@@ -113,11 +113,9 @@ impl StudyResults {
     /// The optimiser whose results fill the paper's tables: Hooke–Jeeves if run, else the first.
     pub fn paper_optimiser(&self) -> OptimiserKind {
         let o = &self.definition.optimisers;
-        if o.contains(&OptimiserKind::HookeJeeves) {
-            OptimiserKind::HookeJeeves
-        } else {
-            o[0]
-        }
+        OptimiserKind::named("hooke-jeeves")
+            .filter(|hj| o.contains(hj))
+            .unwrap_or(o[0])
     }
 
     /// CPU seconds at which a run's best criterion came within 1 % of the best any optimiser

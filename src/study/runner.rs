@@ -20,9 +20,9 @@ use super::inputs::{load_vehicle, BumpArg};
 use super::io::write_json_atomic;
 use super::optimise::{case_settings, run_case};
 use crate::model::Model;
-use crate::objective::criteria::trapezoid_weights;
-use crate::objective::Metrics;
-use crate::optimise::{HistoryPoint, Observer, RunRecord, Termination};
+use crate::objective::variables::{VariableSet, VariableSettings};
+use crate::objective::{Metrics, Scoring};
+use crate::optimise::{Evaluation, Observer, RunRecord, Termination};
 use crate::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
 use crate::simulation::signals::col;
 
@@ -159,32 +159,18 @@ fn write_reference(
     m: &Manoeuvre<'_>,
     bump: &BumpArg,
     key: &str,
-    def: &StudyDefinition,
 ) -> Result<()> {
     let path = reference_path(out, bump);
     if read_reference(out, bump).is_ok_and(|r| r.key == key) {
         return Ok(());
     }
     let run = m.simulate(&reference_schedule(model))?;
-    let (t, seat_acc, cabin_acc) = (
-        run.signals.column(col::TIME),
+    let (seat_acc, cabin_acc) = (
         run.signals.column(col::SEAT_ACC),
         run.signals.column(col::CABIN_ACC),
     );
-    let settings = case_settings(
-        model,
-        crate::objective::CriterionKind::Omega1,
-        crate::objective::variables::VariableSet::D2,
-        def.manoeuvre.duration,
-    );
-    let metrics = Metrics::of(
-        &seat_acc,
-        &trapezoid_weights(&t),
-        m.grid.step,
-        m.grid.time(m.grid.steps),
-        settings.n_e,
-        settings.c,
-    );
+    let metrics = Scoring::paper(&m.grid).metrics(&seat_acc);
+    let stiffness_bounds = VariableSettings::new(VariableSet::D2).stiffness_bounds;
     let seat = model.seat.as_ref().context("the vehicle has no seat")?;
     let file = ReferenceFile {
         bump: bump.clone(),
@@ -195,7 +181,7 @@ fn write_reference(
         metrics,
         seat_stiffness: seat.reference_stiffness,
         seat_mass: model.bodies[seat.body].inertia.mass,
-        stiffness_lower_bound: settings.variables.stiffness_bounds.0,
+        stiffness_lower_bound: stiffness_bounds.0,
     };
     write_json_atomic(&path, &file)
 }
@@ -207,7 +193,10 @@ struct RunBar {
 }
 
 impl Observer for RunBar {
-    fn on_evaluation(&mut self, p: &HistoryPoint) {
+    fn on_evaluation(&mut self, e: &Evaluation<'_>) {
+        let Some(p) = e.history else {
+            return;
+        };
         let first = *self.first.get_or_insert(p.best_criterion);
         self.bar.set_position(p.simulation_equivalents as u64);
         let gain = if first != 0.0 {
@@ -235,7 +224,7 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
     std::fs::create_dir_all(opts.out.join("runs"))
         .with_context(|| format!("creating {}", opts.out.join("runs").display()))?;
     for (bump, m) in &manoeuvres {
-        write_reference(&opts.out, &model, m, bump, &key, def)?;
+        write_reference(&opts.out, &model, m, bump, &key)?;
     }
     let all = def.runs();
     let mine: Vec<RunSpec> = all

@@ -9,8 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::inputs::{load_vehicle, BumpArg};
 use super::io::write_json_atomic;
 use crate::figures::{write_svg, Figure, Series, SeriesStyle};
-use crate::objective::criteria::trapezoid_weights;
-use crate::objective::Metrics;
+use crate::objective::{Metrics, Scoring};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 use crate::simulation::seat::SeatSchedule;
 use crate::simulation::signals::col;
@@ -88,14 +87,7 @@ pub fn simulate(opts: &SimulateOptions) -> Result<SimulationSummary> {
     let t = run.signals.column(col::TIME);
     let a = run.signals.column(col::SEAT_ACC);
     let duration = manoeuvre.grid.time(manoeuvre.grid.steps);
-    let criteria = Metrics::of(
-        &a,
-        &trapezoid_weights(&t),
-        manoeuvre.grid.step,
-        duration,
-        10,
-        1.0,
-    );
+    let criteria = Scoring::paper(&manoeuvre.grid).metrics(&a);
     let summary = SimulationSummary {
         version: env!("CARGO_PKG_VERSION").into(),
         vehicle: model.name.clone(),
