@@ -9,8 +9,8 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::model::Model;
 use seatopt::objective::variables::{VariableSet, VariableSettings};
 use seatopt::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RoadChoice};
-use seatopt::simulation::road::BumpShape;
+use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::road::Road;
 
 /// A point inside the box, different at every `k`, so no evaluation hits the cache.
 fn point(obj: &SeatObjective<'_>, k: usize) -> Vec<f64> {
@@ -23,12 +23,8 @@ fn point(obj: &SeatObjective<'_>, k: usize) -> Vec<f64> {
 
 fn objective(c: &mut Criterion) {
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(
-        &model,
-        &RoadChoice::Bump(BumpShape::sharp()),
-        &ManoeuvreSettings::default(),
-    )
-    .expect("sharp-bump manoeuvre");
+    let m = Manoeuvre::new(&model, &Road::SharpBump, &ManoeuvreSettings::default())
+        .expect("sharp-bump manoeuvre");
     let settings = SeatObjectiveSettings::new(
         CriterionKind::Omega2,
         VariableSettings::new(VariableSet::D3),

@@ -9,9 +9,9 @@ use seatopt::model::Model;
 use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
 use seatopt::optimise::OptimiserKind;
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RoadChoice};
-use seatopt::simulation::road::BumpShape;
-use seatopt::study::optimise::{case_settings, run_case, CaseRun};
+use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::road::Road;
+use seatopt::study::case::{case_settings, run_case, CaseRun};
 
 fn main() {
     let budget: f64 = std::env::var("SEATOPT_BENCH_BUDGET")
@@ -20,8 +20,7 @@ fn main() {
         .unwrap_or(200.0);
     let model = Model::default_vehicle();
     let settings = ManoeuvreSettings::default();
-    let m = Manoeuvre::new(&model, &RoadChoice::Bump(BumpShape::sharp()), &settings)
-        .expect("manoeuvre");
+    let m = Manoeuvre::new(&model, &Road::SharpBump, &settings).expect("manoeuvre");
     let runs: Vec<(OptimiserKind, CaseRun)> = OptimiserKind::all()
         .map(|k| {
             let s = case_settings(

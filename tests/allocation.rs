@@ -8,10 +8,8 @@ use std::cell::Cell;
 
 use seatopt::model::Model;
 use seatopt::simulation::integrator::{Rk4, TimeGrid};
-use seatopt::simulation::manoeuvre::{
-    reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
-};
-use seatopt::simulation::road::BumpShape;
+use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::road::Road;
 use seatopt::simulation::signals::{SignalLayout, Signals};
 use seatopt::simulation::vehicle::VehicleDynamics;
 
@@ -61,12 +59,7 @@ fn allocations_in<T>(f: impl FnOnce() -> T) -> (usize, T) {
 }
 
 fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(
-        model,
-        &RoadChoice::Bump(BumpShape::sharp()),
-        &ManoeuvreSettings::default(),
-    )
-    .unwrap()
+    Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap()
 }
 
 #[test]

@@ -4,18 +4,11 @@
 use seatopt::model::Model;
 use seatopt::objective::variables::{VariableSet, VariableSettings};
 use seatopt::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
-use seatopt::simulation::manoeuvre::{
-    reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
-};
-use seatopt::simulation::road::BumpShape;
+use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::road::Road;
 
 fn manoeuvre(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(
-        model,
-        &RoadChoice::Bump(BumpShape::sharp()),
-        &ManoeuvreSettings::default(),
-    )
-    .unwrap()
+    Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap()
 }
 
 #[test]

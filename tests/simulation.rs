@@ -4,24 +4,17 @@
 
 use seatopt::error::SimulationError;
 use seatopt::model::Model;
-use seatopt::simulation::manoeuvre::{
-    reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
-};
-use seatopt::simulation::road::{BumpShape, HeightProfile};
+use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::road::{HeightProfile, Road};
 use seatopt::simulation::signals::col;
 use seatopt::simulation::vehicle::VehicleDynamics;
 
-fn flat_road() -> RoadChoice {
-    RoadChoice::Profile(HeightProfile::flat(-20.0, 40.0).unwrap())
+fn flat_road() -> HeightProfile {
+    HeightProfile::flat(-20.0, 40.0).unwrap()
 }
 
 fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(
-        model,
-        &RoadChoice::Bump(BumpShape::sharp()),
-        &ManoeuvreSettings::default(),
-    )
-    .unwrap()
+    Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap()
 }
 
 fn rms(a: &[f64]) -> f64 {
@@ -47,7 +40,7 @@ fn standing_on_a_flat_road_the_vehicle_stays_in_equilibrium_with_the_design_tyre
         step: 2e-5,
         ..Default::default()
     };
-    let m = Manoeuvre::new(&model, &flat_road(), &settings).unwrap();
+    let m = Manoeuvre::on_profile(&model, &flat_road(), &settings).unwrap();
     assert!(m.initial.residual < 1e-6, "residual {}", m.initial.residual);
     let run = m.simulate(&reference_schedule(&model)).unwrap();
     let a = run.signals.column(col::SEAT_ACC);
@@ -78,7 +71,7 @@ fn standing_on_a_flat_road_the_vehicle_stays_in_equilibrium_with_the_design_tyre
 #[test]
 fn rolling_on_a_flat_road_holds_the_speed_and_the_seat_is_quiet() {
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
+    let m = Manoeuvre::on_profile(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
     assert!(m.initial.residual < 1e-6, "residual {}", m.initial.residual);
     let run = m.simulate(&reference_schedule(&model)).unwrap();
     let speed = run
@@ -184,7 +177,7 @@ fn a_quarter_vehicle_has_its_analytic_natural_frequencies() {
         duration: 0.1,
         ..Default::default()
     };
-    let m = Manoeuvre::new(&model, &flat_road(), &settings).unwrap();
+    let m = Manoeuvre::on_profile(&model, &flat_road(), &settings).unwrap();
     let mut d = VehicleDynamics::new(&model, &m.road, reference_schedule(&model), 0.0);
     let y0 = m.initial.y.clone();
     let mut dy = vec![0.0; y0.len()];
@@ -243,7 +236,7 @@ fn divergence(
 #[test]
 fn a_tyre_pushed_too_deep_stops_with_an_error_naming_the_time_and_the_wheel() {
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
+    let m = Manoeuvre::on_profile(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
     let mut y = m.initial.y.clone();
     y[model.coordinate_index("z1").unwrap()] -= 0.3;
     let (time, body, message) =
@@ -256,7 +249,7 @@ fn a_tyre_pushed_too_deep_stops_with_an_error_naming_the_time_and_the_wheel() {
 #[test]
 fn a_non_finite_state_stops_with_an_error_naming_the_time_and_the_body() {
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
+    let m = Manoeuvre::on_profile(&model, &flat_road(), &ManoeuvreSettings::default()).unwrap();
     let mut y = m.initial.y.clone();
     y[model.dof() + model.coordinate_index("z3").unwrap()] = f64::NAN;
     let (time, body, message) =

@@ -15,13 +15,14 @@ use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
 use seatopt::optimise::{OptimiserKind, ProgressObserver, REGISTRY};
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
+use seatopt::simulation::road::Road;
 use seatopt::simulation::{recursive, trace, Workspace};
-use seatopt::study::compare::{self, CompareOptions};
+use seatopt::study::commands::compare::{self, CompareOptions};
+use seatopt::study::commands::evaluate::EvaluateOptions;
+use seatopt::study::commands::optimise::OptimiseOptions;
+use seatopt::study::commands::simulate::SimulateOptions;
 use seatopt::study::definition::Shard;
-use seatopt::study::evaluate::EvaluateOptions;
-use seatopt::study::inputs::{load_vehicle, BumpArg};
-use seatopt::study::optimise::OptimiseOptions;
-use seatopt::study::simulate::SimulateOptions;
+use seatopt::study::inputs::load_vehicle;
 use serde::Serialize;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -107,7 +108,7 @@ struct SimulateArgs {
     vehicle: Option<PathBuf>,
     /// The road: smooth, sharp, or a CSV height profile (columns x,h in m)
     #[arg(long, default_value = "sharp", value_name = "smooth|sharp|PATH.csv")]
-    bump: BumpArg,
+    bump: Road,
     /// Constant seat damping, N·s/m (default: the vehicle's reference, 1500)
     #[arg(long, value_name = "N")]
     seat_damping: Option<f64>,
@@ -133,7 +134,7 @@ struct EvaluateArgs {
     vehicle: Option<PathBuf>,
     /// The road: smooth, sharp, or a CSV height profile
     #[arg(long, default_value = "sharp", value_name = "smooth|sharp|PATH.csv")]
-    bump: BumpArg,
+    bump: Road,
     /// The criterion reported as "value": omega1, omega2 or omega-ref
     #[arg(long, default_value = "omega2")]
     criterion: CriterionKind,
@@ -176,7 +177,7 @@ struct OptimiseArgs {
     variables: VariableSet,
     /// The road: smooth, sharp, or a CSV height profile
     #[arg(long, default_value = "sharp", value_name = "smooth|sharp|PATH.csv")]
-    bump: BumpArg,
+    bump: Road,
     /// Budget in simulation-equivalents (one full 3 s simulation = 1)
     #[arg(long, value_name = "N", default_value_t = 400.0)]
     budget: f64,
@@ -291,7 +292,7 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         },
         out: args.out.clone(),
     };
-    let s = seatopt::study::simulate::simulate(&opts)?;
+    let s = seatopt::study::commands::simulate::simulate(&opts)?;
     println!(
         "{} bump, c = {} N/m, d = {} N·s/m: peak {:.3} m/s², RMS {:.3} m/s², Ω_ref {:.3}; {} steps of {} s in {:.3} CPU s",
         s.bump, s.seat_stiffness, s.seat_damping, s.peak_seat_acc_mps2, s.rms_seat_acc_mps2, s.criteria.omega_ref, s.steps, s.step, s.cpu_seconds
@@ -320,7 +321,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
             ..Default::default()
         },
     };
-    let r = seatopt::study::evaluate::evaluate(&opts)?;
+    let r = seatopt::study::commands::evaluate::evaluate(&opts)?;
     if args.json {
         return write_stdout(&(serde_json::to_string_pretty(&r)? + "\n"));
     }
@@ -356,7 +357,7 @@ fn optimise(args: &OptimiseArgs) -> Result<()> {
         out: args.out.clone(),
     };
     let mut bar = ProgressObserver::new();
-    let r = seatopt::study::optimise::optimise(&opts, &mut [&mut bar])?;
+    let r = seatopt::study::commands::optimise::optimise(&opts, &mut [&mut bar])?;
     println!(
         "{} on {} {} {}: Ω_ref {:.3} → {:.3} (Δ = {:.2} %), {} = {:.4}; {:.1} simulations, {:.2} CPU s; {}",
         r.optimiser, r.bump, r.criterion, r.variables, r.omega_ref_before, r.omega_ref_after, r.delta_percent,

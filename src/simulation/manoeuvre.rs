@@ -8,23 +8,22 @@ use serde::{Deserialize, Serialize};
 
 use super::equilibrium::{solve_equilibrium, InitialState};
 use super::integrator::{Rk4, TimeGrid};
-use super::road::{BumpShape, HeightProfile, SpeedBump, DEFAULT_DX};
+use super::road::{BumpShape, HeightProfile, Road, SpeedBump, DEFAULT_DX};
 use super::seat::SeatSchedule;
 use super::signals::{SignalLayout, Signals};
 use super::vehicle::VehicleDynamics;
 use crate::error::SimulationError;
 use crate::model::Model;
 
-/// Default RK4 step, s, chosen by the convergence study in the README (issue 3, item 6).
+/// Default RK4 step, s, chosen by the step convergence study in the README (DESIGN §6).
 pub const DEFAULT_STEP: f64 = 1e-3;
 
-/// The road of a manoeuvre.
-#[derive(Clone, Debug, PartialEq)]
-pub enum RoadChoice {
-    /// A built-in bump shape, placed `distance` ahead of the front contact points.
+/// Where the road of a manoeuvre comes from.
+enum Placement<'r> {
+    /// A bump shape placed `bump_distance` ahead of the front contact points.
     Bump(BumpShape),
-    /// A profile given in world coordinates (e.g. read from CSV), used as it is.
-    Profile(HeightProfile),
+    /// A profile in world coordinates, used as it is.
+    Profile(&'r HeightProfile),
 }
 
 /// Settings of a manoeuvre.
@@ -78,10 +77,35 @@ pub struct Run {
 }
 
 impl<'m> Manoeuvre<'m> {
-    /// Solves the initial state on the flat road and places the road.
+    /// Solves the initial state on the flat road and places `road`: a built-in bump
+    /// `bump_distance` ahead of the front contact points, or the profile file read as it is.
     pub fn new(
         model: &'m Model,
-        road: &RoadChoice,
+        road: &Road,
+        settings: &ManoeuvreSettings,
+    ) -> Result<Self, SimulationError> {
+        let shape = match road {
+            Road::SmoothBump => BumpShape::smooth(),
+            Road::SharpBump => BumpShape::sharp(),
+            Road::ProfileFile(path) => {
+                return Self::on_profile(model, &HeightProfile::from_csv(path)?, settings)
+            }
+        };
+        Self::placed(model, Placement::Bump(shape), settings)
+    }
+
+    /// A manoeuvre on `profile`, given in world coordinates (e.g. a flat road for tests).
+    pub fn on_profile(
+        model: &'m Model,
+        profile: &HeightProfile,
+        settings: &ManoeuvreSettings,
+    ) -> Result<Self, SimulationError> {
+        Self::placed(model, Placement::Profile(profile), settings)
+    }
+
+    fn placed(
+        model: &'m Model,
+        road: Placement<'_>,
         settings: &ManoeuvreSettings,
     ) -> Result<Self, SimulationError> {
         let grid = TimeGrid::new(settings.step, settings.duration)?;
@@ -91,8 +115,8 @@ impl<'m> Manoeuvre<'m> {
         let flat = HeightProfile::flat(x_min, x_max)?;
         let initial = solve_equilibrium(model, &flat, &reference)?;
         let road = match road {
-            RoadChoice::Profile(p) => p.clone(),
-            RoadChoice::Bump(shape) => {
+            Placement::Profile(p) => p.clone(),
+            Placement::Bump(shape) => {
                 let front = front_contact_x(model, &flat, &initial)?;
                 let bump = SpeedBump {
                     leading_edge: front + settings.bump_distance,

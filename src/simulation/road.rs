@@ -1,5 +1,5 @@
-//! The road as a discretised surface: a full-width height profile h(x) and the speed-bump
-//! builders (DESIGN §4; paper §4).
+//! The road as a discretised surface: a full-width height profile h(x), the speed-bump
+//! builders and the [`Road`] a manoeuvre is given (DESIGN §4; paper §4).
 //!
 //! The profile is a polyline through samples (x_k, h_k), linearly interpolated and held flat
 //! (at the end samples' heights) outside its range. The contact search (`super::contact`)
@@ -7,12 +7,13 @@
 //! [`RoadSurface::visit_section`], which allocates nothing; a 2-D grid h(x, y) can implement
 //! the same trait later by reporting the points where the section crosses its cells.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
 
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::error::SimulationError;
+use crate::error::{SettingsError, SimulationError};
 
 /// Default sample spacing of a built profile, m (DESIGN §4).
 pub const DEFAULT_DX: f64 = 0.01;
@@ -398,9 +399,12 @@ impl BumpShape {
             if value.is_finite() && ok {
                 Ok(())
             } else {
-                Err(SimulationError::Input(format!(
-                    "bump shape: field '{name}' = {value} must be finite{rule}"
-                )))
+                Err(SettingsError::new(
+                    format!("bump shape.{name}"),
+                    value,
+                    format!("must be finite{rule}"),
+                )
+                .into())
             }
         };
         match *self {
@@ -484,6 +488,78 @@ impl SpeedBump {
     }
 }
 
+/// The road of a manoeuvre, from the command line to the contact search (DESIGN §4): a
+/// built-in speed bump, placed ahead of the vehicle's front contact points, or a CSV height
+/// profile in world coordinates. Written and read as `smooth`, `sharp` or the file's path
+/// (command line, study files and result files alike).
+#[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(try_from = "String", into = "String")]
+pub enum Road {
+    /// The smooth bump ([`BumpShape::smooth`]: 0.06 m sin², 0.5 m).
+    SmoothBump,
+    /// The sharp bump ([`BumpShape::sharp`]: 0.10 m trapezoid).
+    SharpBump,
+    /// A CSV height profile (x, h) in world coordinates ([`HeightProfile::from_csv`]).
+    ProfileFile(PathBuf),
+}
+
+impl FromStr for Road {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "smooth" => Ok(Self::SmoothBump),
+            "sharp" => Ok(Self::SharpBump),
+            p if p.ends_with(".csv") => Ok(Self::ProfileFile(PathBuf::from(p))),
+            other => Err(format!(
+                "unknown bump '{other}' (expected smooth, sharp or a .csv file)"
+            )),
+        }
+    }
+}
+
+impl TryFrom<String> for Road {
+    type Error = String;
+    fn try_from(s: String) -> Result<Self, String> {
+        s.parse()
+    }
+}
+
+impl From<Road> for String {
+    fn from(r: Road) -> String {
+        r.name()
+    }
+}
+
+impl Road {
+    /// Its name: `smooth`, `sharp` or the file's path.
+    pub fn name(&self) -> String {
+        match self {
+            Self::SmoothBump => "smooth".into(),
+            Self::SharpBump => "sharp".into(),
+            Self::ProfileFile(p) => p.display().to_string(),
+        }
+    }
+
+    /// File-name friendly name: `smooth`, `sharp`, or the CSV file's stem.
+    pub fn short_name(&self) -> String {
+        match self {
+            Self::ProfileFile(p) => p
+                .file_stem()
+                .map_or("road".into(), |s| s.to_string_lossy().into_owned()),
+            r => r.name(),
+        }
+    }
+
+    /// The bump's shape, for a built-in bump.
+    pub fn bump_shape(&self) -> Option<BumpShape> {
+        match self {
+            Self::SmoothBump => Some(BumpShape::smooth()),
+            Self::SharpBump => Some(BumpShape::sharp()),
+            Self::ProfileFile(_) => None,
+        }
+    }
+}
+
 /// Checks the sampling settings of a built profile.
 fn check_grid(leading_edge: f64, x_start: f64, x_end: f64, dx: f64) -> Result<(), SimulationError> {
     let finite = leading_edge.is_finite() && x_start.is_finite() && x_end.is_finite();
@@ -494,9 +570,12 @@ fn check_grid(leading_edge: f64, x_start: f64, x_end: f64, dx: f64) -> Result<()
         )));
     }
     if !(dx.is_finite() && dx > 0.0) || (x_end - x_start) / dx > 1e8 {
-        return Err(SimulationError::Input(format!(
-            "speed bump: sample spacing dx = {dx} must be > 0 and give at most 1e8 samples"
-        )));
+        return Err(SettingsError::new(
+            "speed bump.dx",
+            dx,
+            "the sample spacing must be > 0 and give at most 1e8 samples",
+        )
+        .into());
     }
     Ok(())
 }

@@ -6,11 +6,11 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::inputs::BumpArg;
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
 use crate::optimise::OptimiserKind;
 use crate::simulation::manoeuvre::ManoeuvreSettings;
+use crate::simulation::road::Road;
 
 /// The default study, embedded so that the bare command works anywhere.
 pub const DEFAULT_STUDY_TOML: &str = include_str!("../../studies/paper.toml");
@@ -25,7 +25,7 @@ pub struct StudyDefinition {
     #[serde(default)]
     pub vehicle: Option<PathBuf>,
     /// Roads.
-    pub bumps: Vec<BumpArg>,
+    pub bumps: Vec<Road>,
     /// Minimised criteria.
     pub criteria: Vec<CriterionKind>,
     /// Variable sets.
@@ -45,7 +45,7 @@ pub struct StudyDefinition {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Case {
     /// Road.
-    pub bump: BumpArg,
+    pub bump: Road,
     /// Criterion.
     pub criterion: CriterionKind,
     /// Variable set.

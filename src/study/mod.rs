@@ -1,16 +1,15 @@
-//! Studies and commands: simulate, evaluate, the paper's analysis and the optimiser
-//! comparison (DESIGN §10). This layer ties model, simulation, objective, optimisers and
-//! figures together; the binary only parses arguments and calls it.
+//! Studies and commands (DESIGN §10): the commands of the binary, the study definition and
+//! its runner, the cases, the tables and figures. This layer ties model, simulation,
+//! objective, optimisers and figures together; the binary only parses arguments, calls
+//! [`commands`] and prints.
 
-pub mod compare;
+pub mod case;
+pub mod commands;
 pub mod definition;
-pub mod evaluate;
 pub mod inputs;
 pub mod io;
-pub mod optimise;
 pub mod plots;
 pub mod report;
 pub mod runner;
-pub mod simulate;
 pub mod spectrum;
 pub mod tracking;

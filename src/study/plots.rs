@@ -6,13 +6,13 @@ use std::path::Path;
 
 use anyhow::Result;
 
-use super::inputs::BumpArg;
 use super::report::StudyResults;
 use super::runner::{ReferenceFile, RunFile};
 use super::spectrum::{amplitude, natural_frequency};
 use crate::figures::{write_svg_grid, Figure, Series, SeriesStyle};
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
+use crate::simulation::road::Road;
 
 /// Writes every figure of the study into `dir`; returns the file names.
 pub fn write_figures(results: &StudyResults, dir: &Path) -> Result<Vec<String>> {
@@ -85,7 +85,7 @@ fn course(run: &RunFile, prefix: &str) -> Vec<(f64, f64)> {
     pts
 }
 
-fn decision_variables(results: &StudyResults, bump: &BumpArg) -> Vec<Figure> {
+fn decision_variables(results: &StudyResults, bump: &Road) -> Vec<Figure> {
     let method = results.paper_optimiser();
     let criterion = if results.definition.criteria.contains(&CriterionKind::Omega2) {
         CriterionKind::Omega2
@@ -163,7 +163,7 @@ fn signal_panel(title: String, reference: &ReferenceFile, runs: Vec<(String, &Ru
 /// Paper Figs. 11–13: one panel per variable set, each criterion's optimum beside the reference.
 fn seat_acceleration(
     results: &StudyResults,
-    bump: &BumpArg,
+    bump: &Road,
     reference: &ReferenceFile,
 ) -> Vec<Figure> {
     let method = results.paper_optimiser();
@@ -190,7 +190,7 @@ fn seat_acceleration(
 }
 
 /// Paper Figs. 14–15: one panel per criterion, each variable set's optimum beside the reference.
-fn criteria(results: &StudyResults, bump: &BumpArg, reference: &ReferenceFile) -> Vec<Figure> {
+fn criteria(results: &StudyResults, bump: &Road, reference: &ReferenceFile) -> Vec<Figure> {
     let method = results.paper_optimiser();
     let def = &results.definition;
     def.criteria
@@ -215,7 +215,7 @@ fn criteria(results: &StudyResults, bump: &BumpArg, reference: &ReferenceFile) -
         .collect()
 }
 
-fn convergence(results: &StudyResults, bump: &BumpArg, criterion: CriterionKind) -> Vec<Figure> {
+fn convergence(results: &StudyResults, bump: &Road, criterion: CriterionKind) -> Vec<Figure> {
     results
         .definition
         .variables

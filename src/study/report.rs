@@ -9,13 +9,13 @@ use anyhow::{bail, Result};
 use serde::Serialize;
 
 use super::definition::{RunSpec, StudyDefinition};
-use super::inputs::BumpArg;
 use super::io::{write_json_atomic, write_text_atomic};
 use super::runner::{read_reference, read_run, run_path, ReferenceFile, RunFile};
 use super::spectrum::{mean_square_share_below, natural_frequency};
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
 use crate::optimise::OptimiserKind;
+use crate::simulation::road::Road;
 
 /// The paper's values (its Tables 1–2): Ω_ref before, and (after, Δ %) for Ω1 then Ω2 × d1–d3.
 pub struct PaperTable {
@@ -97,7 +97,7 @@ impl StudyResults {
     /// The run of a case and optimiser.
     pub fn run(
         &self,
-        bump: &BumpArg,
+        bump: &Road,
         criterion: CriterionKind,
         variables: VariableSet,
         optimiser: OptimiserKind,
@@ -368,7 +368,7 @@ struct ResultsJson<'a> {
 
 #[derive(Serialize)]
 struct ReferenceSummary<'a> {
-    bump: &'a BumpArg,
+    bump: &'a Road,
     metrics: &'a crate::objective::Metrics,
 }
 

@@ -15,15 +15,16 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::case::{case_settings, run_case};
 use super::definition::{RunSpec, Shard, StudyDefinition};
-use super::inputs::{load_vehicle, BumpArg};
+use super::inputs::load_vehicle;
 use super::io::write_json_atomic;
-use super::optimise::{case_settings, run_case};
 use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{Metrics, Scoring};
 use crate::optimise::{Evaluation, Observer, RunRecord, Termination};
 use crate::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use crate::simulation::road::Road;
 use crate::simulation::signals::col;
 
 /// One finished run as stored in `runs/<id>.json`.
@@ -53,7 +54,7 @@ pub struct RunFile {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ReferenceFile {
     /// Road.
-    pub bump: BumpArg,
+    pub bump: Road,
     /// Inputs key.
     pub key: String,
     /// Step, s.
@@ -133,7 +134,7 @@ pub fn run_path(out: &Path, id: &str) -> PathBuf {
     out.join("runs").join(format!("{id}.json"))
 }
 
-fn reference_path(out: &Path, bump: &BumpArg) -> PathBuf {
+fn reference_path(out: &Path, bump: &Road) -> PathBuf {
     out.join("runs")
         .join(format!("reference-{}.json", bump.short_name()))
 }
@@ -146,7 +147,7 @@ pub fn read_run(path: &Path, key: &str) -> Option<RunFile> {
 }
 
 /// Reads the reference file of a road.
-pub fn read_reference(out: &Path, bump: &BumpArg) -> Result<ReferenceFile> {
+pub fn read_reference(out: &Path, bump: &Road) -> Result<ReferenceFile> {
     let path = reference_path(out, bump);
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read {}", path.display()))?;
@@ -157,7 +158,7 @@ fn write_reference(
     out: &Path,
     model: &Model,
     m: &Manoeuvre<'_>,
-    bump: &BumpArg,
+    bump: &Road,
     key: &str,
 ) -> Result<()> {
     let path = reference_path(out, bump);
@@ -216,10 +217,10 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
     let budget = budget(opts);
     let key = inputs_key(def, budget);
     let settings: ManoeuvreSettings = def.manoeuvre.clone();
-    let manoeuvres: Vec<(BumpArg, Manoeuvre<'_>)> = def
+    let manoeuvres: Vec<(Road, Manoeuvre<'_>)> = def
         .bumps
         .iter()
-        .map(|b| Ok((b.clone(), Manoeuvre::new(&model, &b.road()?, &settings)?)))
+        .map(|b| Ok((b.clone(), Manoeuvre::new(&model, b, &settings)?)))
         .collect::<Result<_>>()?;
     std::fs::create_dir_all(opts.out.join("runs"))
         .with_context(|| format!("creating {}", opts.out.join("runs").display()))?;

@@ -7,10 +7,10 @@ use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 
-use super::definition::{Shard, StudyDefinition};
-use super::plots::write_figures;
-use super::report::{write_tables, StudyResults};
-use super::runner::{inputs_key, run_study, StudyOptions, StudyOutcome};
+use crate::study::definition::{Shard, StudyDefinition};
+use crate::study::plots::write_figures;
+use crate::study::report::{write_tables, StudyResults};
+use crate::study::runner::{inputs_key, run_study, StudyOptions, StudyOutcome};
 
 /// Options of `study compare-optimisers`.
 #[derive(Clone, Debug)]
@@ -64,7 +64,7 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
             figures: Vec::new(),
         });
     }
-    let budget = super::runner::budget(&study);
+    let budget = crate::study::runner::budget(&study);
     let key = inputs_key(&definition, budget);
     match StudyResults::load(&definition, &opts.out, &key) {
         Ok(results) => {

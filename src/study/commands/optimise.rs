@@ -1,5 +1,5 @@
-//! `study optimise`: one optimiser on one case (issue 5, item 7), writing result.json and
-//! history.csv; and the optimiser choice shared with the studies.
+//! `study optimise`: one optimiser on one case (DESIGN §9–10), writing result.json and
+//! history.csv (best criterion and best Ω_ref against cost).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -7,81 +7,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::inputs::{load_vehicle, BumpArg};
-use super::io::{write_json_atomic, write_text_atomic};
-use super::tracking::OmegaRefTracker;
-use crate::model::Model;
-use crate::objective::variables::{VariableSet, VariableSettings};
-use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
-use crate::optimise::{Budget, Executor, Observer, OptimiserKind, RunRecord};
+use crate::objective::variables::VariableSet;
+use crate::objective::CriterionKind;
+use crate::optimise::{Observer, OptimiserKind};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-
-/// The objective settings for a case, with the vehicle's reference seat.
-pub fn case_settings(
-    model: &Model,
-    criterion: CriterionKind,
-    set: VariableSet,
-    duration: f64,
-) -> SeatObjectiveSettings {
-    let mut variables = VariableSettings::new(set);
-    variables.duration = duration;
-    if let Some(seat) = &model.seat {
-        variables.reference_stiffness = seat.reference_stiffness;
-        variables.reference_damping = seat.reference_damping;
-    }
-    SeatObjectiveSettings::new(criterion, variables)
-}
-
-/// One optimisation run with its Ω_ref trajectory and the seat accelerations before/after.
-pub struct CaseRun {
-    /// The optimiser's record.
-    pub record: RunRecord,
-    /// Ω_ref at the best point after each history point.
-    pub omega_ref_trajectory: Vec<f64>,
-    /// Variable names.
-    pub names: Vec<String>,
-    /// Seat acceleration at the start point.
-    pub signal_before: Vec<f64>,
-    /// Seat acceleration at the best point.
-    pub signal_after: Vec<f64>,
-    /// Every criterion at the start point.
-    pub metrics_before: Metrics,
-    /// Every criterion at the best point.
-    pub metrics_after: Metrics,
-}
-
-/// Runs `kind` on the case; `interrupt` stops it early (Termination::Interrupted).
-pub fn run_case(
-    manoeuvre: &Manoeuvre<'_>,
-    settings: SeatObjectiveSettings,
-    kind: OptimiserKind,
-    budget: f64,
-    interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
-    observers: &mut [&mut dyn Observer],
-) -> Result<CaseRun> {
-    let objective = SeatObjective::new(manoeuvre, settings)?;
-    let mut tracker = OmegaRefTracker::new(&objective);
-    let mut exec = Executor::new(Budget::simulations(budget));
-    if let Some(flag) = interrupt {
-        exec = exec.with_interrupt(flag);
-    }
-    let method = kind.build();
-    let mut all: Vec<&mut dyn Observer> = vec![&mut tracker];
-    all.extend(observers.iter_mut().map(|o| &mut **o as &mut dyn Observer));
-    let record = exec.run(method.as_ref(), &objective, &mut all)?;
-    drop(all);
-    let signal_before = objective.signal(&objective.start())?.values;
-    let signal_after = objective.signal(&record.x_best)?.values;
-    Ok(CaseRun {
-        omega_ref_trajectory: tracker.into_trajectory(),
-        names: objective.variable_names(),
-        metrics_before: objective.metrics(&signal_before),
-        metrics_after: objective.metrics(&signal_after),
-        record,
-        signal_before,
-        signal_after,
-    })
-}
+use crate::simulation::road::Road;
+use crate::study::case::{case_settings, run_case, CaseRun};
+use crate::study::inputs::load_vehicle;
+use crate::study::io::{write_json_atomic, write_text_atomic};
 
 /// Options of `study optimise`.
 #[derive(Clone, Debug)]
@@ -89,7 +22,7 @@ pub struct OptimiseOptions {
     /// Vehicle file.
     pub vehicle: Option<PathBuf>,
     /// The road.
-    pub bump: BumpArg,
+    pub bump: Road,
     /// Minimised criterion.
     pub criterion: CriterionKind,
     /// Variable set.
@@ -143,7 +76,7 @@ pub fn optimise(
     observers: &mut [&mut dyn Observer],
 ) -> Result<OptimiseResult> {
     let model = load_vehicle(opts.vehicle.as_deref())?;
-    let manoeuvre = Manoeuvre::new(&model, &opts.bump.road()?, &opts.manoeuvre)?;
+    let manoeuvre = Manoeuvre::new(&model, &opts.bump, &opts.manoeuvre)?;
     let settings = case_settings(
         &model,
         opts.criterion,

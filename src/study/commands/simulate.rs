@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::inputs::{load_vehicle, BumpArg};
-use super::io::write_json_atomic;
 use crate::figures::{write_svg, Figure, Series, SeriesStyle};
 use crate::objective::{Metrics, Scoring};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use crate::simulation::road::Road;
 use crate::simulation::seat::SeatSchedule;
 use crate::simulation::signals::col;
+use crate::study::inputs::load_vehicle;
+use crate::study::io::write_json_atomic;
 
 /// Options of `study simulate`.
 #[derive(Clone, Debug)]
@@ -20,7 +21,7 @@ pub struct SimulateOptions {
     /// Vehicle file (None: built-in truck).
     pub vehicle: Option<PathBuf>,
     /// The road.
-    pub bump: BumpArg,
+    pub bump: Road,
     /// Seat damping, N·s/m (None: the vehicle's reference).
     pub seat_damping: Option<f64>,
     /// Seat stiffness, N/m (None: the vehicle's reference).
@@ -77,7 +78,7 @@ pub fn simulate(opts: &SimulateOptions) -> Result<SimulationSummary> {
             "{name} = {v}: must be a finite value ≥ 0"
         );
     }
-    let manoeuvre = Manoeuvre::new(&model, &opts.bump.road()?, &opts.manoeuvre)?;
+    let manoeuvre = Manoeuvre::new(&model, &opts.bump, &opts.manoeuvre)?;
     let run = manoeuvre.simulate(&SeatSchedule::constant(c, d))?;
     std::fs::create_dir_all(&opts.out)
         .with_context(|| format!("creating {}", opts.out.display()))?;

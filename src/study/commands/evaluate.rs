@@ -6,10 +6,11 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::inputs::{load_vehicle, BumpArg};
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use crate::simulation::road::Road;
+use crate::study::inputs::load_vehicle;
 
 /// Options of `study evaluate`.
 #[derive(Clone, Debug)]
@@ -17,7 +18,7 @@ pub struct EvaluateOptions {
     /// Vehicle file (None: built-in).
     pub vehicle: Option<PathBuf>,
     /// The road.
-    pub bump: BumpArg,
+    pub bump: Road,
     /// The criterion reported as `value`.
     pub criterion: CriterionKind,
     /// The decision-variable set x belongs to.
@@ -62,7 +63,7 @@ fn read_x_file(path: &PathBuf) -> Result<Vec<f64>> {
 /// Evaluates x and returns the report.
 pub fn evaluate(opts: &EvaluateOptions) -> Result<EvaluateReport> {
     let model = load_vehicle(opts.vehicle.as_deref())?;
-    let manoeuvre = Manoeuvre::new(&model, &opts.bump.road()?, &opts.manoeuvre)?;
+    let manoeuvre = Manoeuvre::new(&model, &opts.bump, &opts.manoeuvre)?;
     let mut variables = VariableSettings::new(opts.variables);
     variables.duration = opts.manoeuvre.duration;
     if let Some(seat) = &model.seat {

@@ -1,0 +1,8 @@
+//! The commands of the `study` binary (DESIGN §10), one module each: `model` (inspect a
+//! vehicle), `simulate`, `evaluate`, `optimise`, `compare-optimisers` and `merge`. Each takes
+//! its options as plain data and returns what the binary prints.
+
+pub mod compare;
+pub mod evaluate;
+pub mod optimise;
+pub mod simulate;
