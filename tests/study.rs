@@ -49,17 +49,34 @@ fn the_default_study_has_the_papers_twelve_cases_times_four_optimisers() {
 #[test]
 fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
     let dir = tempfile::tempdir().unwrap();
-    let (out, figs) = (dir.path().join("results"), dir.path().join("figures"));
-    let (o, f) = (out.to_str().unwrap(), figs.to_str().unwrap());
+    // Without --figures, a run into another folder puts its figures under it.
+    let out = dir.path().join("results");
+    let figs = out.join("figures");
     let text = ok(&study(&[
         "compare-optimisers",
         "--quick",
         "--out",
-        o,
-        "--figures",
-        f,
+        out.to_str().unwrap(),
     ]));
     assert!(text.contains("48 finished now"), "{text}");
+    // The closing summary: one best Δ per case (12), the wall time and the paths.
+    let summary = text.split("best Δ per case:").nth(1).expect("summary");
+    assert_eq!(
+        summary
+            .lines()
+            .filter(|l| l.trim_end().ends_with(')'))
+            .count(),
+        12,
+        "{text}"
+    );
+    assert!(
+        summary.contains("sharp-omega2-d3") && text.contains("wall time"),
+        "{text}"
+    );
+    assert!(
+        text.contains(&format!("figures in {}", figs.display())),
+        "{text}"
+    );
     let csv = read(&out.join("tables.csv"));
     let rows: Vec<Vec<&str>> = csv
         .lines()
@@ -129,9 +146,8 @@ fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
         "compare-optimisers",
         "--quick",
         "--out",
-        o,
-        "--figures",
-        f,
+        out.to_str().unwrap(),
+        "--resume",
     ]));
     assert!(again.contains("0 finished now, 48 already done"), "{again}");
     assert_eq!(read(&out.join("tables.csv")), csv);

@@ -1,31 +1,27 @@
-//! The `study` command line (DESIGN §10): one subcommand per job. `model` inspects a vehicle
-//! description (summary, URDF export, mass matrix and bias at a state); the others are
-//! placeholders that say so and fail until their layers exist.
+//! The `study` command line (DESIGN §10): one subcommand per job — `model` (inspect a
+//! vehicle), `simulate`, `evaluate`, `optimise`, `compare-optimisers` and `merge`. It only
+//! parses arguments, calls `seatopt::study::commands` and prints what they return.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use clap::{ArgGroup, Args, Parser, Subcommand, ValueEnum};
-use nalgebra::{DMatrix, DVector};
-use seatopt::model::summary::ModelSummary;
-use seatopt::model::{urdf, Model};
 use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
 use seatopt::optimise::{OptimiserKind, ProgressObserver, REGISTRY};
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::road::Road;
-use seatopt::simulation::{recursive, trace, Workspace};
-use seatopt::study::commands::compare::{self, CompareOptions};
-use seatopt::study::commands::evaluate::EvaluateOptions;
-use seatopt::study::commands::optimise::OptimiseOptions;
-use seatopt::study::commands::simulate::SimulateOptions;
+use seatopt::study::commands::compare::{self, CompareOptions, CompareOutcome};
+use seatopt::study::commands::evaluate::{self, EvaluateOptions};
+use seatopt::study::commands::model::{self as model_command, Formulation as Eom};
+use seatopt::study::commands::optimise::{self, OptimiseOptions};
+use seatopt::study::commands::simulate::{self, SimulateOptions};
 use seatopt::study::definition::Shard;
-use seatopt::study::inputs::load_vehicle;
-use serde::Serialize;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use seatopt::study::inputs::{load_vehicle, parse_vector};
 
 /// Ride-comfort dynamic optimisation of a driver seat on a fire-truck model.
 #[derive(Parser)]
@@ -198,16 +194,16 @@ struct CompareArgs {
     /// Small budgets: a quick end-to-end check of the whole pipeline
     #[arg(long)]
     quick: bool,
-    /// Results folder (run files, tables.md, tables.csv, timings.csv, results.json)
-    #[arg(long, value_name = "DIR", default_value = "results")]
-    out: PathBuf,
-    /// Folder for the SVG figures
-    #[arg(long, value_name = "DIR", default_value = "figures")]
-    figures: PathBuf,
+    /// Results folder (run files, tables.md, tables.csv, timings.csv, results.json) [default: results]
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Folder for the SVG figures [default: figures with the default --out, else OUT/figures]
+    #[arg(long, value_name = "DIR")]
+    figures: Option<PathBuf>,
     /// Run only the k-th of N slices of the runs (e.g. a job-array index); merge afterwards
     #[arg(long, value_name = "k/N")]
     shard: Option<Shard>,
-    /// Skip runs already finished in DIR (this is also what a plain rerun does)
+    /// Skip runs already finished in DIR (what every run does: finished runs are never redone)
     #[arg(long)]
     resume: bool,
 }
@@ -221,12 +217,12 @@ struct MergeArgs {
     /// Study definition the shards ran (default: the built-in paper study)
     #[arg(long, value_name = "FILE")]
     study: Option<PathBuf>,
-    /// Folder for the merged run files and tables
-    #[arg(long, value_name = "DIR", default_value = "results")]
-    out: PathBuf,
-    /// Folder for the SVG figures
-    #[arg(long, value_name = "DIR", default_value = "figures")]
-    figures: PathBuf,
+    /// Folder for the merged run files and tables [default: results]
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Folder for the SVG figures [default: figures with the default --out, else OUT/figures]
+    #[arg(long, value_name = "DIR")]
+    figures: Option<PathBuf>,
 }
 
 /// The registered optimisers as clap's possible values, each with its help line.
@@ -278,7 +274,6 @@ fn run(command: Command) -> Result<()> {
     }
 }
 
-/// The error of a subcommand whose layer does not exist yet.
 fn simulate(args: &SimulateArgs) -> Result<()> {
     let opts = SimulateOptions {
         vehicle: args.vehicle.clone(),
@@ -292,7 +287,7 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         },
         out: args.out.clone(),
     };
-    let s = seatopt::study::commands::simulate::simulate(&opts)?;
+    let s = simulate::simulate(&opts)?;
     println!(
         "{} bump, c = {} N/m, d = {} N·s/m: peak {:.3} m/s², RMS {:.3} m/s², Ω_ref {:.3}; {} steps of {} s in {:.3} CPU s",
         s.bump, s.seat_stiffness, s.seat_damping, s.peak_seat_acc_mps2, s.rms_seat_acc_mps2, s.criteria.omega_ref, s.steps, s.step, s.cpu_seconds
@@ -313,7 +308,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
         x: args
             .x
             .as_deref()
-            .map(|t| seatopt::study::inputs::parse_vector("--x", t))
+            .map(|t| parse_vector("--x", t))
             .transpose()?,
         x_file: args.x_file.clone(),
         manoeuvre: ManoeuvreSettings {
@@ -321,7 +316,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
             ..Default::default()
         },
     };
-    let r = seatopt::study::commands::evaluate::evaluate(&opts)?;
+    let r = evaluate::evaluate(&opts)?;
     if args.json {
         return write_stdout(&(serde_json::to_string_pretty(&r)? + "\n"));
     }
@@ -357,7 +352,7 @@ fn optimise(args: &OptimiseArgs) -> Result<()> {
         out: args.out.clone(),
     };
     let mut bar = ProgressObserver::new();
-    let r = seatopt::study::commands::optimise::optimise(&opts, &mut [&mut bar])?;
+    let r = optimise::optimise(&opts, &mut [&mut bar])?;
     println!(
         "{} on {} {} {}: Ω_ref {:.3} → {:.3} (Δ = {:.2} %), {} = {:.4}; {:.1} simulations, {:.2} CPU s; {}",
         r.optimiser, r.bump, r.criterion, r.variables, r.omega_ref_before, r.omega_ref_after, r.delta_percent,
@@ -375,73 +370,89 @@ fn compare(args: &CompareArgs) -> Result<()> {
         flag.store(true, Ordering::SeqCst);
     })
     .context("installing the Ctrl-C handler")?;
+    let (out, figures) = compare::figures_folder(args.out.as_deref(), args.figures.as_deref());
+    if args.resume {
+        eprintln!("resuming: finished runs in {}/runs are kept", out.display());
+    }
     let opts = CompareOptions {
         study: args.study.clone(),
         quick: args.quick,
-        out: args.out.clone(),
-        figures: args.figures.clone(),
+        out: out.clone(),
+        figures: figures.clone(),
         shard: args.shard,
     };
-    let _ = args.resume;
     let r = compare::compare(&opts, interrupt)?;
     let o = &r.outcome;
     println!(
-        "{} runs: {} finished now, {} already done, {} interrupted; wall time {:.1} s",
-        o.total, o.finished, o.skipped, o.interrupted, o.wall_seconds
+        "{} runs: {} finished now, {} already done, {} interrupted",
+        o.total, o.finished, o.skipped, o.interrupted
     );
     if o.interrupted > 0 {
         println!(
             "interrupted: rerun the same command to resume; finished runs are in {}/runs",
-            args.out.display()
+            out.display()
         );
         std::process::exit(130);
     }
     if r.report_written {
-        println!(
-            "wrote {}/tables.md, tables.csv, timings.csv, results.json and {} figures in {}",
-            args.out.display(),
-            r.figures.len(),
-            args.figures.display()
-        );
+        print_report(&r, &out, &figures);
     } else {
         println!("shard done; build the tables with `study merge` over every shard's folder");
     }
+    println!("wall time {:.1} s", o.wall_seconds);
     Ok(())
 }
 
 fn merge(args: &MergeArgs) -> Result<()> {
-    let figures = compare::merge(&args.dirs, args.study.as_deref(), &args.out, &args.figures)?;
+    let (out, figures) = compare::figures_folder(args.out.as_deref(), args.figures.as_deref());
+    let r = compare::merge(&args.dirs, args.study.as_deref(), &out, &figures)?;
+    print_report(&r, &out, &figures);
+    Ok(())
+}
+
+/// The summary of a written report: best Δ per case and the paths written.
+fn print_report(r: &CompareOutcome, out: &Path, figures: &Path) {
+    println!("best Δ per case:");
+    for b in &r.best {
+        println!(
+            "  {:<22} {:>7.2} %  ({})",
+            b.case, b.delta_percent, b.optimiser
+        );
+    }
     println!(
         "wrote {}/tables.md, tables.csv, timings.csv, results.json and {} figures in {}",
-        args.out.display(),
-        figures.len(),
-        args.figures.display()
+        out.display(),
+        r.figures.len(),
+        figures.display()
     );
-    Ok(())
 }
 
 /// `study model`: one of the three outputs.
 fn model(args: &ModelArgs) -> Result<()> {
     let model = load_vehicle(args.vehicle.as_deref())?;
     if args.summary {
-        let summary = ModelSummary::of(&model);
-        let text = if args.json {
-            serde_json::to_string_pretty(&summary)? + "\n"
-        } else {
-            format_summary(&summary)
-        };
-        write_stdout(&text)
+        write_stdout(&model_command::summary(&model, args.json)?)
     } else if let Some(out) = &args.urdf {
-        write_urdf(&model, out)
+        let text = model_command::urdf_text(&model);
+        if out == Path::new("-") {
+            return write_stdout(&text);
+        }
+        std::fs::write(out, text).with_context(|| format!("cannot write {}", out.display()))?;
+        eprintln!(
+            "wrote {} ({} joints, {} links)",
+            out.display(),
+            model.dof(),
+            model.links.len() + 1
+        );
+        Ok(())
     } else {
-        let q_text = args.q.as_deref().context("--dynamics needs --q")?;
-        let q = parse_vector("--q", q_text, &model.coordinates)?;
-        let qd = match &args.qd {
-            Some(t) => parse_vector("--qd", t, &model.coordinates)?,
-            None => vec![0.0; model.dof()],
+        let q = args.q.as_deref().context("--dynamics needs --q")?;
+        let formulation = match args.formulation {
+            Formulation::Trace => Eom::Trace,
+            Formulation::Recursive => Eom::Recursive,
         };
-        let (a, bias) = evaluate_dynamics(&model, &q, &qd, args.formulation);
-        write_stdout(&(dynamics_json(&model, &a, &bias)? + "\n"))
+        let text = model_command::dynamics_json(&model, q, args.qd.as_deref(), formulation)?;
+        write_stdout(&text)
     }
 }
 
@@ -450,120 +461,4 @@ fn write_stdout(text: &str) -> Result<()> {
     out.write_all(text.as_bytes())
         .and_then(|()| out.flush())
         .context("cannot write to standard output")
-}
-
-fn write_urdf(model: &Model, out: &Path) -> Result<()> {
-    let text = urdf::to_urdf(model);
-    if out == Path::new("-") {
-        return write_stdout(&text);
-    }
-    std::fs::write(out, text).with_context(|| format!("cannot write {}", out.display()))?;
-    eprintln!(
-        "wrote {} ({} joints, {} links)",
-        out.display(),
-        model.dof(),
-        model.links.len() + 1
-    );
-    Ok(())
-}
-
-/// Parses one comma-separated value per coordinate; errors name the option and the token.
-fn parse_vector(option: &str, text: &str, coordinates: &[String]) -> Result<Vec<f64>> {
-    let tokens: Vec<&str> = text.split(',').map(str::trim).collect();
-    if tokens.len() != coordinates.len() {
-        bail!(
-            "{option}: expected {} comma-separated values ({}), got {}",
-            coordinates.len(),
-            coordinates.join(","),
-            tokens.len()
-        );
-    }
-    tokens
-        .iter()
-        .zip(coordinates)
-        .enumerate()
-        .map(|(k, (tok, name))| match tok.parse::<f64>() {
-            Ok(v) if v.is_finite() => Ok(v),
-            _ => bail!(
-                "{option}: value {} ('{name}') is '{tok}', not a finite number \
-                 (expected {} comma-separated numbers)",
-                k + 1,
-                coordinates.len()
-            ),
-        })
-        .collect()
-}
-
-/// A and the bias (velocity + gravity terms) at (q, q̇) by the chosen formulation.
-fn evaluate_dynamics(
-    model: &Model,
-    q: &[f64],
-    qd: &[f64],
-    formulation: Formulation,
-) -> (DMatrix<f64>, DVector<f64>) {
-    match formulation {
-        Formulation::Trace => trace::trace_dynamics(model, q, qd),
-        Formulation::Recursive => {
-            let mut ws = Workspace::new(model);
-            recursive::dynamics(model, &mut ws, q, qd);
-            (ws.mass_matrix, ws.bias)
-        }
-    }
-}
-
-/// The output of `study model --dynamics`.
-#[derive(Serialize)]
-struct DynamicsOutput<'a> {
-    coordinates: &'a [String],
-    mass_matrix: Vec<Vec<f64>>,
-    bias: &'a [f64],
-}
-
-fn dynamics_json(model: &Model, a: &DMatrix<f64>, bias: &DVector<f64>) -> Result<String> {
-    let output = DynamicsOutput {
-        coordinates: &model.coordinates,
-        mass_matrix: a.row_iter().map(|r| r.iter().copied().collect()).collect(),
-        bias: bias.as_slice(),
-    };
-    Ok(serde_json::to_string_pretty(&output)?)
-}
-
-/// The human-readable summary.
-fn format_summary(s: &ModelSummary) -> String {
-    let mut out = format!("vehicle: {}\n\nbodies ({}):\n", s.name, s.bodies.len());
-    out += &format!(
-        "  {:<20} {:<18} {:>9}  {:<16}  {}\n",
-        "name", "parent", "mass kg", "attachment", "sprung"
-    );
-    for b in &s.bodies {
-        let attachment = if b.rigid_attachment {
-            "rigid"
-        } else {
-            "jointed"
-        };
-        let sprung = if b.sprung { "sprung" } else { "unsprung" };
-        out += &format!(
-            "  {:<20} {:<18} {:>9.1}  {attachment:<16}  {sprung}\n",
-            b.name, b.parent, b.mass
-        );
-    }
-    out += &format!("\ncoordinates ({}):\n", s.coordinates.len());
-    for (i, c) in s.coordinates.iter().enumerate() {
-        out += &format!("  {:>2}  {:<10} {}  {}\n", i + 1, c.name, c.kind, c.body);
-    }
-    let [x, y, z] = s.total_com;
-    out += &format!("\ntotal mass        {:.1} kg\n", s.total_mass);
-    out += &format!("total CoM (q = 0) ({x:.3}, {y:.3}, {z:.3}) m in the world\n");
-    match &s.sprung {
-        Some(sp) => {
-            out += &format!("sprung mass       {:.1} kg\n", sp.mass);
-            out += &format!(
-                "sprung CoM        {:.3} m behind the front axle, {:.3} m above the wheel centres\n",
-                sp.behind_front_axle, sp.above_wheel_centres
-            );
-            out += &format!("unsprung bodies   {}\n", sp.unsprung_bodies.join(", "));
-        }
-        None => out += "sprung mass       (no tyres: no sprung/unsprung split)\n",
-    }
-    out
 }

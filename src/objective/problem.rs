@@ -39,10 +39,10 @@ pub enum ObjectiveError {
         upper: f64,
     },
     /// The simulation behind the objective failed.
-    #[error("simulation failed")]
+    #[error(transparent)]
     Simulation(#[from] SimulationError),
     /// A setting of the objective was refused.
-    #[error("objective settings")]
+    #[error(transparent)]
     Settings(#[from] SettingsError),
     /// Any other invalid request.
     #[error("{0}")]

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::Result;
+use anyhow::{bail, Result};
 
 use crate::model::Model;
 
@@ -18,15 +18,40 @@ pub fn load_vehicle(path: Option<&Path>) -> Result<Model> {
 
 /// Parses a comma-separated list of numbers for option `option`, naming the bad token.
 pub fn parse_vector(option: &str, text: &str) -> Result<Vec<f64>> {
-    text.split(',')
-        .map(|t| t.trim())
+    parse_tokens(option, text, None)
+}
+
+/// Parses one comma-separated number per name in `names` (e.g. the coordinates q); errors
+/// name the option, the count expected, and the bad token with its name.
+pub fn parse_named_vector(option: &str, text: &str, names: &[String]) -> Result<Vec<f64>> {
+    parse_tokens(option, text, Some(names))
+}
+
+fn parse_tokens(option: &str, text: &str, names: Option<&[String]>) -> Result<Vec<f64>> {
+    let tokens: Vec<&str> = text.split(',').map(str::trim).collect();
+    if let Some(names) = names.filter(|n| n.len() != tokens.len()) {
+        bail!(
+            "{option}: expected {} comma-separated values ({}), got {}",
+            names.len(),
+            names.join(","),
+            tokens.len()
+        );
+    }
+    tokens
+        .iter()
         .enumerate()
         .map(|(i, t)| match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
-            _ => Err(anyhow::anyhow!(
-                "{option}: value {} '{t}' is not a finite number",
-                i + 1
-            )),
+            _ => match names {
+                Some(names) => bail!(
+                    "{option}: value {} ('{}') is '{t}', not a finite number \
+                     (expected {} comma-separated numbers)",
+                    i + 1,
+                    names[i],
+                    names.len()
+                ),
+                None => bail!("{option}: value {} '{t}' is not a finite number", i + 1),
+            },
         })
         .collect()
 }

@@ -1,5 +1,6 @@
-//! `study compare-optimisers` and `study merge` (issue 6): run (a slice of) a study, then
-//! build the tables and figures from the run files of one or more result folders.
+//! `study compare-optimisers` and `study merge` (DESIGN §10): run (a slice of) a study, then
+//! build the tables and figures from the run files of one or more result folders, and
+//! summarise the best improvement Δ (paper eq. 23) per case.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
@@ -27,7 +28,35 @@ pub struct CompareOptions {
     pub shard: Option<Shard>,
 }
 
-/// What a compare-optimisers call did.
+/// The folder the figures go to: `figures` when given, else `figures/` for the default
+/// results folder (the README's run, which refreshes the committed figures), else
+/// `OUT/figures` (so a run into another folder leaves the committed figures alone).
+pub fn figures_folder(out: Option<&Path>, figures: Option<&Path>) -> (PathBuf, PathBuf) {
+    let default_out = PathBuf::from(DEFAULT_RESULTS);
+    match (out, figures) {
+        (out, Some(f)) => (out.map_or(default_out, Path::to_path_buf), f.to_path_buf()),
+        (None, None) => (default_out, PathBuf::from(DEFAULT_FIGURES)),
+        (Some(o), None) => (o.to_path_buf(), o.join("figures")),
+    }
+}
+
+/// The default results folder.
+pub const DEFAULT_RESULTS: &str = "results";
+/// The committed figures folder, written by the default run.
+pub const DEFAULT_FIGURES: &str = "figures";
+
+/// The best run of one case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseBest {
+    /// Case id, e.g. `sharp-omega2-d3`.
+    pub case: String,
+    /// Optimiser of the best run.
+    pub optimiser: String,
+    /// Its Δ, %.
+    pub delta_percent: f64,
+}
+
+/// What a compare-optimisers (or merge) call did.
 #[derive(Clone, Debug)]
 pub struct CompareOutcome {
     /// The run counts.
@@ -36,6 +65,29 @@ pub struct CompareOutcome {
     pub report_written: bool,
     /// Figure files written.
     pub figures: Vec<String>,
+    /// The best Δ per case (empty when no report was written).
+    pub best: Vec<CaseBest>,
+}
+
+/// The run with the largest Δ of every case, in definition order.
+pub fn best_per_case(results: &StudyResults) -> Vec<CaseBest> {
+    results
+        .definition
+        .cases()
+        .iter()
+        .filter_map(|case| {
+            results
+                .runs
+                .iter()
+                .filter(|r| r.spec.case == *case)
+                .max_by(|a, b| a.record.delta_percent.total_cmp(&b.record.delta_percent))
+                .map(|r| CaseBest {
+                    case: case.id(),
+                    optimiser: r.spec.optimiser.name().to_string(),
+                    delta_percent: r.record.delta_percent,
+                })
+        })
+        .collect()
 }
 
 /// The study definition of a command.
@@ -57,12 +109,14 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
         interrupt,
     };
     let outcome = run_study(&study)?;
+    let unreported = |outcome| CompareOutcome {
+        outcome,
+        report_written: false,
+        figures: Vec::new(),
+        best: Vec::new(),
+    };
     if outcome.interrupted > 0 {
-        return Ok(CompareOutcome {
-            outcome,
-            report_written: false,
-            figures: Vec::new(),
-        });
+        return Ok(unreported(outcome));
     }
     let budget = crate::study::runner::budget(&study);
     let key = inputs_key(&definition, budget);
@@ -74,16 +128,11 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
                 outcome,
                 report_written: true,
                 figures,
+                best: best_per_case(&results),
             })
         }
-        Err(e) if opts.shard.is_some() => {
-            let _ = e;
-            Ok(CompareOutcome {
-                outcome,
-                report_written: false,
-                figures: Vec::new(),
-            })
-        }
+        // A slice alone does not hold every run: the tables wait for `merge`.
+        Err(_) if opts.shard.is_some() => Ok(unreported(outcome)),
         Err(e) => Err(e),
     }
 }
@@ -94,7 +143,7 @@ pub fn merge(
     study: Option<&Path>,
     out: &Path,
     figures_dir: &Path,
-) -> Result<Vec<String>> {
+) -> Result<CompareOutcome> {
     let definition = load_definition(study)?;
     let runs_out = out.join("runs");
     std::fs::create_dir_all(&runs_out)
@@ -121,12 +170,40 @@ pub fn merge(
         let key = inputs_key(&definition, budget);
         if let Ok(results) = StudyResults::load(&definition, out, &key) {
             write_tables(&results, out, budget, None)?;
-            return write_figures(&results, figures_dir);
+            return Ok(CompareOutcome {
+                outcome: StudyOutcome {
+                    skipped: results.runs.len(),
+                    total: results.runs.len(),
+                    ..StudyOutcome::default()
+                },
+                report_written: true,
+                figures: write_figures(&results, figures_dir)?,
+                best: best_per_case(&results),
+            });
         }
     }
     let key = inputs_key(&definition, definition.budget);
     match StudyResults::load(&definition, out, &key) {
         Err(e) => Err(e.context("merge: the folders do not hold every run of the study")),
         Ok(_) => bail!("merge: inconsistent run files"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figures_go_under_the_results_folder_unless_told_or_the_default_run() {
+        let p = |s: &str| PathBuf::from(s);
+        let folders =
+            |o: Option<&str>, f: Option<&str>| figures_folder(o.map(Path::new), f.map(Path::new));
+        assert_eq!(folders(None, None), (p("results"), p("figures")));
+        assert_eq!(
+            folders(Some("/tmp/r"), None),
+            (p("/tmp/r"), p("/tmp/r/figures"))
+        );
+        assert_eq!(folders(Some("/tmp/r"), Some("f")), (p("/tmp/r"), p("f")));
+        assert_eq!(folders(None, Some("f")), (p("results"), p("f")));
     }
 }

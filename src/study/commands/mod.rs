@@ -4,5 +4,6 @@
 
 pub mod compare;
 pub mod evaluate;
+pub mod model;
 pub mod optimise;
 pub mod simulate;
