@@ -5,12 +5,14 @@
 //!
 //! Run: `cargo bench --bench objective`.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::sharp_bump;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::model::Model;
 use seatopt::objective::variables::{VariableSet, VariableSettings};
 use seatopt::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
 
 /// A point inside the box, different at every `k`, so no evaluation hits the cache.
 fn point(obj: &SeatObjective<'_>, k: usize) -> Vec<f64> {
@@ -23,8 +25,7 @@ fn point(obj: &SeatObjective<'_>, k: usize) -> Vec<f64> {
 
 fn objective(c: &mut Criterion) {
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(&model, &Road::SharpBump, &ManoeuvreSettings::default())
-        .expect("sharp-bump manoeuvre");
+    let m = sharp_bump(&model);
     let settings = SeatObjectiveSettings::new(
         CriterionKind::Omega2,
         VariableSettings::new(VariableSet::D3),

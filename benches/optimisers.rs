@@ -1,16 +1,19 @@
-//! Convergence per CPU second of the four optimisers on one case (issue 5, item 9): the sharp
+//! Convergence per CPU second of the four optimisers on one case (DESIGN §9, §11): the sharp
 //! bump, Ω2, d3, one equal budget. A bench target (not criterion: one run per method is
 //! the measurement) that prints, per method, Ω_ref and the CPU seconds at which it reached
 //! given fractions of the best improvement any method found, and the final Δ.
 //!
 //! `cargo bench --bench optimisers` (budget 200); `SEATOPT_BENCH_BUDGET=400 cargo bench …`.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::sharp_bump;
 use seatopt::model::Model;
 use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
 use seatopt::optimise::OptimiserKind;
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::manoeuvre::ManoeuvreSettings;
 use seatopt::study::case::{case_settings, run_case, CaseRun};
 
 fn main() {
@@ -20,7 +23,7 @@ fn main() {
         .unwrap_or(200.0);
     let model = Model::default_vehicle();
     let settings = ManoeuvreSettings::default();
-    let m = Manoeuvre::new(&model, &Road::SharpBump, &settings).expect("manoeuvre");
+    let m = sharp_bump(&model);
     let runs: Vec<(OptimiserKind, CaseRun)> = OptimiserKind::all()
         .map(|k| {
             let s = case_settings(

@@ -6,19 +6,17 @@
 //!
 //! Run: `cargo bench --bench simulation`.
 
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::sharp_bump;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::model::Model;
-use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre};
 use seatopt::simulation::vehicle::VehicleDynamics;
 
 /// Time at which the front tyres are on the sharp bump's top (edge reached at ≈ 0.36 s).
 const ON_BUMP: f64 = 0.42;
-
-fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default())
-        .expect("sharp-bump manoeuvre")
-}
 
 /// The state of the reference run at `t`, from its stored states.
 fn state_at(m: &Manoeuvre<'_>, t: f64) -> Vec<f64> {

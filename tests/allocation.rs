@@ -3,64 +3,18 @@
 //! evaluations of the vehicle, allocate nothing once their buffers exist (the signal buffer
 //! is reserved before the loop).
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
 use seatopt::model::Model;
 use seatopt::simulation::integrator::{Rk4, TimeGrid};
-use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::manoeuvre::reference_schedule;
 use seatopt::simulation::signals::{SignalLayout, Signals};
 use seatopt::simulation::vehicle::VehicleDynamics;
 
-/// The system allocator, counting (per thread) the allocations made by a thread that
-/// switched counting on; per-thread counts keep the tests, which run in parallel, apart.
-struct Counting;
+mod common;
+#[path = "common/counting_allocator.rs"]
+mod counting_allocator;
 
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    if COUNTING.with(|c| c.get()) {
-        ALLOCATIONS.with(|n| n.set(n.get() + 1));
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        System.alloc(layout)
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        System.alloc_zeroed(layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        System.realloc(ptr, layout, new_size)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by this thread while `f` runs.
-fn allocations_in<T>(f: impl FnOnce() -> T) -> (usize, T) {
-    let before = ALLOCATIONS.with(|n| n.get());
-    COUNTING.with(|c| c.set(true));
-    let out = f();
-    COUNTING.with(|c| c.set(false));
-    (ALLOCATIONS.with(|n| n.get()) - before, out)
-}
-
-fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap()
-}
+use common::sharp_bump;
+use counting_allocator::allocations_in;
 
 #[test]
 fn the_counter_sees_allocations() {

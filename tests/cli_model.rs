@@ -1,26 +1,15 @@
-//! The `study` binary end to end (issue 2, item 7): `model --summary`, `--urdf`,
-//! `--dynamics` against the library, bad input reported without a panic, and the
-//! placeholders' honest failure.
+//! The `study` binary end to end (DESIGN §10): `model --summary`, `--urdf`,
+//! `--dynamics` against the library, bad input reported without a panic (exit 1, the file, field
+//! and value named once).
 
-use std::process::{Command, Output};
+mod common;
+
+use std::process::Output;
+
+use common::{stderr, stdout, study};
 
 use seatopt::model::Model;
 use seatopt::simulation::{recursive, trace, Workspace};
-
-fn study(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_study"))
-        .args(args)
-        .output()
-        .expect("the study binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).unwrap()
-}
 
 /// A failure with exit code 1, an `error:` message containing `parts`, and no panic.
 fn assert_fails_cleanly(o: &Output, parts: &[&str]) {

@@ -1,53 +1,16 @@
-//! Cross-formulation and physics tests of the multibody core (issue 2, item 5): trace vs
+//! Cross-formulation and physics tests of the multibody core (DESIGN §1): trace vs
 //! recursive, symmetry and definiteness, kinetic energy, virtual work, analytic pendulum and
 //! free body, energy conservation under gravity.
 
+mod common;
+
+use common::GENERAL_TREE;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use seatopt::model::Model;
 use seatopt::simulation::recursive::{self, add_point_force, point_acceleration};
 use seatopt::simulation::trace::{body_pose, trace_dynamics};
 use seatopt::simulation::Workspace;
-
-/// A tree with rotated placements, an attachment and products of inertia, to exercise the
-/// general case that the default vehicle (no placement rotations) does not.
-const GENERAL_TREE: &str = r#"
-name = "general"
-[[body]]
-name = "base"
-parent = "ground"
-origin = [0.3, -0.2, 0.5]
-rpy = [0.1, -0.2, 0.3]
-joints = [{ kind = "Tx", coordinate = "a" }, { kind = "Rz", coordinate = "b" }, { kind = "Ry", coordinate = "c" }]
-mass = 20.0
-com = [0.1, 0.2, -0.1]
-inertia = [2.0, 3.0, 4.0]
-products = [0.1, -0.2, 0.05]
-[[body]]
-name = "lump"
-parent = "base"
-origin = [0.5, 0.0, 0.2]
-rpy = [0.4, 0.0, -0.3]
-mass = 5.0
-com = [0.0, 0.1, 0.0]
-inertia = [0.5, 0.6, 0.7]
-[[body]]
-name = "arm"
-parent = "lump"
-origin = [0.2, 0.3, 0.0]
-rpy = [0.0, 0.5, 0.0]
-joints = [{ kind = "Rx", coordinate = "d" }, { kind = "Tz", coordinate = "e" }]
-mass = 3.0
-com = [0.3, 0.0, 0.1]
-inertia = [0.2, 0.3, 0.4]
-[[body]]
-name = "tip"
-parent = "base"
-origin = [-0.4, 0.1, 0.0]
-joints = [{ kind = "Ty", coordinate = "f" }]
-mass = 1.5
-inertia = [0.1, 0.1, 0.1]
-"#;
 
 fn random_state(rng: &mut StdRng, n: usize, scale_q: f64, scale_qd: f64) -> (Vec<f64>, Vec<f64>) {
     let q = (0..n).map(|_| rng.gen_range(-scale_q..scale_q)).collect();

@@ -1,7 +1,11 @@
 //! Vehicle-file validation, the default vehicle against DESIGN §2, and the URDF export
-//! rebuilt by an independent reader (issue 2, items 2 and 6).
+//! rebuilt by an independent reader (DESIGN §1–2).
+
+mod common;
 
 use std::collections::HashMap;
+
+use common::GENERAL_TREE;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use seatopt::model::summary::ModelSummary;
@@ -450,52 +454,9 @@ fn urdf_of_the_default_vehicle_rebuilds_its_tree() {
     assert_urdf_rebuilds(&model);
 }
 
-/// Rotated placements, products of inertia, an attachment carrying a jointed body and a
-/// body fixed to the ground: the general case the default vehicle does not exercise.
-const GENERAL: &str = r#"
-name = "general <&> tree"
-[[body]]
-name = "post"
-parent = "ground"
-origin = [1.0, 2.0, 0.0]
-rpy = [0.0, 0.0, 0.7]
-mass = 4.0
-com = [0.0, 0.1, 0.3]
-inertia = [0.3, 0.4, 0.5]
-products = [0.01, 0.02, -0.03]
-[[body]]
-name = "base"
-parent = "post"
-origin = [0.3, -0.2, 0.5]
-rpy = [0.1, -0.2, 0.3]
-joints = [{ kind = "Tx", coordinate = "a" }, { kind = "Rz", coordinate = "b" }, { kind = "Ry", coordinate = "c" }]
-mass = 20.0
-com = [0.1, 0.2, -0.1]
-inertia = [2.0, 3.0, 4.0]
-products = [0.1, -0.2, 0.05]
-[[body]]
-name = "lump"
-parent = "base"
-origin = [0.5, 0.0, 0.2]
-rpy = [0.4, 0.0, -0.3]
-mass = 5.0
-com = [0.0, 0.1, 0.0]
-inertia = [0.5, 0.6, 0.7]
-products = [0.0, 0.05, 0.0]
-[[body]]
-name = "arm"
-parent = "lump"
-origin = [0.2, 0.3, 0.0]
-rpy = [0.0, 0.5, 0.0]
-joints = [{ kind = "Rx", coordinate = "d" }, { kind = "Tz", coordinate = "e" }]
-mass = 3.0
-com = [0.3, 0.0, 0.1]
-inertia = [0.2, 0.3, 0.4]
-"#;
-
 #[test]
 fn urdf_of_a_general_tree_rebuilds_its_tree() {
-    let model = Model::from_toml_str(GENERAL, "general").unwrap();
+    let model = Model::from_toml_str(GENERAL_TREE, "general").unwrap();
     assert_urdf_rebuilds(&model);
     let robot = parse_xml(&to_urdf(&model));
     assert_eq!(robot.attr("name"), "general <&> tree");

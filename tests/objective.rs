@@ -1,20 +1,18 @@
-//! The seat objective (issue 4): restarts reproduce full runs bit for bit, the restarted
+//! The seat objective (DESIGN §9): restarts reproduce full runs bit for bit, the restarted
 //! Jacobian matches central differences of full simulations, and its cost is below 0.6 n.
 
+mod common;
+
+use common::sharp_bump;
 use seatopt::model::Model;
 use seatopt::objective::variables::{VariableSet, VariableSettings};
 use seatopt::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
-use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
-
-fn manoeuvre(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap()
-}
+use seatopt::simulation::manoeuvre::reference_schedule;
 
 #[test]
 fn a_restart_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
     let model = Model::default_vehicle();
-    let m = manoeuvre(&model);
+    let m = sharp_bump(&model);
     let seat = reference_schedule(&model);
     let start = m.grid.step_at_or_before(1.2);
     let mut stored = Vec::new();
@@ -42,7 +40,7 @@ fn a_restart_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
 #[test]
 fn restarted_jacobian_matches_central_differences_and_costs_under_0_6_n() {
     let model = Model::default_vehicle();
-    let m = manoeuvre(&model);
+    let m = sharp_bump(&model);
     let settings = SeatObjectiveSettings::new(
         CriterionKind::Omega2,
         VariableSettings::new(VariableSet::D3),

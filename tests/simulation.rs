@@ -1,20 +1,19 @@
-//! Physics tests of the vehicle simulation (issue 3, item 9 and 11): equilibrium standing and
+//! Physics tests of the vehicle simulation (DESIGN §2–6): equilibrium standing and
 //! rolling, static tyre loads, speed holding, bump timing from geometry, a quarter vehicle's
 //! analytic natural frequencies, and a clear error when a simulation fails.
 
+mod common;
+
+use common::sharp_bump;
 use seatopt::error::SimulationError;
 use seatopt::model::Model;
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::road::HeightProfile;
 use seatopt::simulation::signals::col;
 use seatopt::simulation::vehicle::VehicleDynamics;
 
 fn flat_road() -> HeightProfile {
     HeightProfile::flat(-20.0, 40.0).unwrap()
-}
-
-fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap()
 }
 
 fn rms(a: &[f64]) -> f64 {

@@ -1,26 +1,15 @@
-//! The study end to end (issue 6): the quick paper study through the CLI, its files and
+//! The study end to end (DESIGN §10, §14): the quick paper study through the CLI, its files and
 //! their contents; resuming, shards + merge and an interrupted run all give the same
 //! tables.csv as one uninterrupted run.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
+use common::{ok, study};
 use seatopt::study::definition::{Shard, StudyDefinition};
-
-fn study(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_study"))
-        .args(args)
-        .output()
-        .expect("run study")
-}
-
-fn ok(o: &Output) -> String {
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(o.status.success(), "exit {:?}: {err}", o.status.code());
-    assert!(!err.contains("panicked"), "{err}");
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))

@@ -486,25 +486,8 @@ fn tyre_axes_follow_the_contact_normal() {
 
 // ---------------------------------------------------------------- no allocation on the hot path
 
-/// Counts this thread's heap allocations (tests run on several threads).
-struct CountingAllocator;
-
-thread_local! {
-    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static ALLOCATOR: CountingAllocator = CountingAllocator;
+#[path = "common/counting_allocator.rs"]
+mod counting_allocator;
 
 #[test]
 fn contact_and_tyre_allocate_nothing() {
@@ -518,32 +501,27 @@ fn contact_and_tyre_allocate_nothing() {
         .unwrap(),
     ];
     let p = front_tyre();
-    let before = ALLOCATIONS.with(|n| n.get());
-    let mut sum = 0.0;
-    for road in &roads {
-        let road: &dyn RoadSurface = road;
-        for i in 0..1000 {
-            let centre = Vector3::new(0.5 + 1.5e-3 * i as f64, 0.3, 0.49);
-            if let Some(c) = contact_point(road, &centre, &Vector3::y(), R0) {
-                let (ex, _ey) = tyre_axes(&Vector3::y(), &c.normal).unwrap();
-                let k = TyreKinematics {
-                    penetration: c.penetration,
-                    vx: 2.7 * ex.x,
-                    ..rolling(0.0, 0.0)
-                };
-                sum += fiala(&p, &k).fz;
+    let (allocations, sum) = counting_allocator::allocations_in(|| {
+        let mut sum = 0.0;
+        for road in &roads {
+            let road: &dyn RoadSurface = road;
+            for i in 0..1000 {
+                let centre = Vector3::new(0.5 + 1.5e-3 * i as f64, 0.3, 0.49);
+                if let Some(c) = contact_point(road, &centre, &Vector3::y(), R0) {
+                    let (ex, _ey) = tyre_axes(&Vector3::y(), &c.normal).unwrap();
+                    let k = TyreKinematics {
+                        penetration: c.penetration,
+                        vx: 2.7 * ex.x,
+                        ..rolling(0.0, 0.0)
+                    };
+                    sum += fiala(&p, &k).fz;
+                }
             }
         }
-    }
-    assert_eq!(
-        ALLOCATIONS.with(|n| n.get()),
-        before,
-        "allocations on the hot path"
-    );
+        sum
+    });
+    assert_eq!(allocations, 0, "allocations on the hot path");
     assert!(sum > 0.0);
-    let probe = std::hint::black_box(vec![1u8; 8]);
-    assert!(
-        ALLOCATIONS.with(|n| n.get()) > before && probe.len() == 8,
-        "counter works"
-    );
+    let (probed, probe) = counting_allocator::allocations_in(|| std::hint::black_box(vec![1u8; 8]));
+    assert!(probed > 0 && probe.len() == 8, "counter works");
 }

@@ -9,6 +9,7 @@ pub mod linalg;
 pub mod manoeuvre;
 pub mod recursive;
 pub mod road;
+pub mod roads;
 pub mod seat;
 pub mod signals;
 pub mod spatial;

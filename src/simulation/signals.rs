@@ -1,4 +1,4 @@
-//! Signals recorded at every integration step (issue 3, item 7): time, seat acceleration,
+//! Signals recorded at every integration step (DESIGN §6, §10): time, seat acceleration,
 //! seat, cabin and frame motion, speed, tyre forces and contacts, drive torque, steering
 //! reactions. Stored flat in one preallocated buffer; written as CSV with units in the names.
 

@@ -1,4 +1,4 @@
-//! The study's figures (issue 6, item 3; paper Figs. 10–15): decision-variable courses, seat
+//! The study's figures (DESIGN §10; paper Figs. 10–15): decision-variable courses, seat
 //! acceleration before/after, Ω1 vs Ω2 summaries, best Ω_ref against CPU seconds per case,
 //! and the cabin floor's spectrum against the seat's isolation frequency.
 

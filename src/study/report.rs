@@ -1,4 +1,4 @@
-//! The study's tables (issue 6, item 3): the paper's Tables 1–2 with its values beside ours,
+//! The study's tables (DESIGN §10; paper Tables 1–2, eq. 23): the paper's Tables 1–2 with its values beside ours,
 //! the optimiser comparison, the account of which patterns hold and why, tables.csv
 //! (reproducible: no timings), timings.csv and results.json.
 

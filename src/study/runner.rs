@@ -1,4 +1,4 @@
-//! Running a study (issue 6): every (case, optimiser) run in parallel over the cores, each
+//! Running a study (DESIGN §10, §14): every (case, optimiser) run in parallel over the cores, each
 //! written atomically to its own file when it ends; a rerun into the same folder skips the
 //! finished runs; Ctrl-C stops the running ones without writing them; `--shard k/N` runs
 //! one slice for job arrays. Progress: an overall bar and one bar per running run (plain
@@ -23,7 +23,7 @@ use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{Metrics, Scoring};
 use crate::optimise::{Evaluation, Observer, RunRecord, Termination};
-use crate::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use crate::simulation::manoeuvre::{reference_schedule, Manoeuvre};
 use crate::simulation::road::Road;
 use crate::simulation::signals::col;
 
@@ -209,6 +209,84 @@ impl Observer for RunBar {
     }
 }
 
+/// The bars of a study run: one overall bar (hidden when stderr is not a terminal).
+fn progress(pending: usize, terminal: bool) -> (MultiProgress, ProgressBar) {
+    let multi = MultiProgress::with_draw_target(if terminal {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    });
+    let overall = multi.add(ProgressBar::new(pending as u64));
+    overall.set_style(
+        ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} runs, {elapsed}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    overall.set_prefix("study");
+    (multi, overall)
+}
+
+/// What every run of a study shares.
+struct StudyContext<'a, 'm> {
+    opts: &'a StudyOptions,
+    model: &'m Model,
+    manoeuvres: &'a [(Road, Manoeuvre<'m>)],
+    budget: f64,
+    key: &'a str,
+}
+
+impl StudyContext<'_, '_> {
+    /// Runs one optimisation with its own bar; `None` when it was interrupted.
+    fn run(&self, spec: &RunSpec, bar: ProgressBar) -> Result<Option<RunFile>> {
+        let m = &self
+            .manoeuvres
+            .iter()
+            .find(|(b, _)| *b == spec.case.bump)
+            .expect("manoeuvre per bump")
+            .1;
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>28} [{bar:20}] {pos}/{len} sims {msg}")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(spec.id());
+        let mut observer = RunBar {
+            bar: bar.clone(),
+            first: None,
+        };
+        let settings = case_settings(
+            self.model,
+            spec.case.criterion,
+            spec.case.variables,
+            self.opts.definition.manoeuvre.duration,
+        );
+        let run = run_case(
+            m,
+            settings,
+            spec.optimiser,
+            self.budget,
+            Some(self.opts.interrupt.clone()),
+            &mut [&mut observer],
+        )
+        .with_context(|| format!("run {}", spec.id()))?;
+        bar.finish_and_clear();
+        if run.record.termination == Termination::Interrupted {
+            return Ok(None);
+        }
+        Ok(Some(RunFile {
+            id: spec.id(),
+            spec: spec.clone(),
+            key: self.key.to_string(),
+            omega_ref_trajectory: run.omega_ref_trajectory,
+            names: run.names,
+            metrics_before: run.metrics_before,
+            metrics_after: run.metrics_after,
+            signal_after: run.signal_after,
+            record: run.record,
+        }))
+    }
+}
+
 /// Runs the (slice of the) study; finished runs are written as they end.
 pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
     let start = Instant::now();
@@ -216,19 +294,18 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
     let model = load_vehicle(def.vehicle.as_deref())?;
     let budget = budget(opts);
     let key = inputs_key(def, budget);
-    let settings: ManoeuvreSettings = def.manoeuvre.clone();
     let manoeuvres: Vec<(Road, Manoeuvre<'_>)> = def
         .bumps
         .iter()
-        .map(|b| Ok((b.clone(), Manoeuvre::new(&model, b, &settings)?)))
+        .map(|b| Ok((b.clone(), Manoeuvre::new(&model, b, &def.manoeuvre)?)))
         .collect::<Result<_>>()?;
     std::fs::create_dir_all(opts.out.join("runs"))
         .with_context(|| format!("creating {}", opts.out.join("runs").display()))?;
     for (bump, m) in &manoeuvres {
         write_reference(&opts.out, &model, m, bump, &key)?;
     }
-    let all = def.runs();
-    let mine: Vec<RunSpec> = all
+    let mine: Vec<RunSpec> = def
+        .runs()
         .into_iter()
         .enumerate()
         .filter(|(i, _)| opts.shard.is_none_or(|s| s.contains(*i)))
@@ -238,103 +315,55 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
         .iter()
         .filter(|r| read_run(&run_path(&opts.out, &r.id()), &key).is_none())
         .collect();
-    let mut outcome = StudyOutcome {
-        total: mine.len(),
-        skipped: mine.len() - pending.len(),
-        ..Default::default()
-    };
     let terminal = std::io::stderr().is_terminal();
-    let multi = MultiProgress::with_draw_target(if terminal {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    });
-    let overall = multi.add(ProgressBar::new(pending.len() as u64));
-    overall.set_style(
-        ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} runs, {elapsed}")
-            .expect("template")
-            .progress_chars("=> "),
-    );
-    overall.set_prefix("study");
+    let (multi, overall) = progress(pending.len(), terminal);
+    let context = StudyContext {
+        opts,
+        model: &model,
+        manoeuvres: &manoeuvres,
+        budget,
+        key: &key,
+    };
     let done = AtomicUsize::new(0);
     let interrupted = AtomicUsize::new(0);
     let results: Vec<Result<()>> = pending
         .par_iter()
         .map(|spec| {
-            if opts.interrupt.load(Ordering::SeqCst) {
-                interrupted.fetch_add(1, Ordering::SeqCst);
-                return Ok(());
-            }
-            let m = &manoeuvres
-                .iter()
-                .find(|(b, _)| *b == spec.case.bump)
-                .expect("manoeuvre per bump")
-                .1;
-            let bar = multi.insert_before(&overall, ProgressBar::new(budget as u64));
-            bar.set_style(
-                ProgressStyle::with_template("{prefix:>28} [{bar:20}] {pos}/{len} sims {msg}")
-                    .expect("template")
-                    .progress_chars("=> "),
-            );
-            bar.set_prefix(spec.id());
-            let mut observer = RunBar {
-                bar: bar.clone(),
-                first: None,
+            let file = if opts.interrupt.load(Ordering::SeqCst) {
+                None
+            } else {
+                let bar = multi.insert_before(&overall, ProgressBar::new(budget as u64));
+                context.run(spec, bar)?
             };
-            let settings = case_settings(
-                &model,
-                spec.case.criterion,
-                spec.case.variables,
-                def.manoeuvre.duration,
-            );
-            let run = run_case(
-                m,
-                settings,
-                spec.optimiser,
-                budget,
-                Some(opts.interrupt.clone()),
-                &mut [&mut observer],
-            )
-            .with_context(|| format!("run {}", spec.id()))?;
-            bar.finish_and_clear();
-            if run.record.termination == Termination::Interrupted {
+            let Some(file) = file else {
                 interrupted.fetch_add(1, Ordering::SeqCst);
                 return Ok(());
-            }
-            let file = RunFile {
-                id: spec.id(),
-                spec: (*spec).clone(),
-                key: key.clone(),
-                omega_ref_trajectory: run.omega_ref_trajectory,
-                names: run.names,
-                metrics_before: run.metrics_before,
-                metrics_after: run.metrics_after,
-                signal_after: run.signal_after,
-                record: run.record,
             };
             write_json_atomic(&run_path(&opts.out, &file.id), &file)?;
             let k = done.fetch_add(1, Ordering::SeqCst) + 1;
             overall.inc(1);
             if !terminal {
+                let r = &file.record;
                 eprintln!(
                     "[{k}/{}] {}: Δ = {:.2} %, {:.1} simulations, {:.1} CPU s ({})",
                     pending.len(),
                     file.id,
-                    file.record.delta_percent,
-                    file.record.evaluations,
-                    file.record.cpu_seconds,
-                    file.record.termination
+                    r.delta_percent,
+                    r.evaluations,
+                    r.cpu_seconds,
+                    r.termination
                 );
             }
             Ok(())
         })
         .collect();
     overall.finish_and_clear();
-    for r in results {
-        r?;
-    }
-    outcome.finished = done.load(Ordering::SeqCst);
-    outcome.interrupted = interrupted.load(Ordering::SeqCst);
-    outcome.wall_seconds = start.elapsed().as_secs_f64();
-    Ok(outcome)
+    results.into_iter().collect::<Result<()>>()?;
+    Ok(StudyOutcome {
+        finished: done.load(Ordering::SeqCst),
+        interrupted: interrupted.load(Ordering::SeqCst),
+        skipped: mine.len() - pending.len(),
+        total: mine.len(),
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
 }

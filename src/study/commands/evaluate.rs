@@ -1,4 +1,4 @@
-//! `study evaluate`: every criterion of one seat schedule x (issue 4, item 6); x defaults to
+//! `study evaluate`: every criterion of one seat schedule x (paper eq. 16, 17, 22; DESIGN §8); x defaults to
 //! the reference seat, or comes from a list or from an optimiser's result.json.
 
 use std::path::PathBuf;

@@ -1,5 +1,5 @@
 //! `study simulate`: one run of the paper's manoeuvre with a constant seat, written as
-//! signals.csv, summary.json and seat_acceleration.svg (issue 3, item 8).
+//! signals.csv, summary.json and seat_acceleration.svg (DESIGN §6, §10).
 
 use std::path::{Path, PathBuf};
 
