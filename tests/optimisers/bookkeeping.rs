@@ -139,17 +139,20 @@ fn failed_simulations_are_rejected_points_for_pattern_search() {
     );
 }
 
+/// One event, owned: x, value, feasible, improved, best (x, f), cost.
+type Seen = (
+    Vec<f64>,
+    Option<f64>,
+    bool,
+    bool,
+    Option<(Vec<f64>, f64)>,
+    Cost,
+);
+
 /// Every event of a run, as an observer sees it.
 #[derive(Default)]
 struct EventLog {
-    events: Vec<(
-        Vec<f64>,
-        Option<f64>,
-        bool,
-        bool,
-        Option<(Vec<f64>, f64)>,
-        Cost,
-    )>,
+    events: Vec<Seen>,
 }
 
 impl Observer for EventLog {
