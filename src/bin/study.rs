@@ -14,6 +14,7 @@ use seatopt::model::{urdf, Model};
 use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
 use seatopt::optimise::ProgressObserver;
+use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::{recursive, trace, Workspace};
 use seatopt::study::compare::{self, CompareOptions};
@@ -114,9 +115,12 @@ struct SimulateArgs {
     /// Constant seat stiffness, N/m (default: the vehicle's reference, 90000)
     #[arg(long, value_name = "N")]
     seat_stiffness: Option<f64>,
-    /// RK4 step, s
+    /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4
+    #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
+    integrator: IntegratorKind,
     /// Simulated time, s
     #[arg(long, value_name = "S", default_value_t = 3.0)]
     duration: f64,
@@ -151,9 +155,12 @@ struct EvaluateArgs {
     /// Read x from an optimiser's result.json
     #[arg(long, value_name = "result.json")]
     x_file: Option<PathBuf>,
-    /// RK4 step, s
+    /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4
+    #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
+    integrator: IntegratorKind,
     /// Print JSON
     #[arg(long)]
     json: bool,
@@ -180,9 +187,12 @@ struct OptimiseArgs {
     /// Budget in simulation-equivalents (one full 3 s simulation = 1)
     #[arg(long, value_name = "N", default_value_t = 400.0)]
     budget: f64,
-    /// RK4 step, s
+    /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4
+    #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
+    integrator: IntegratorKind,
     /// Output folder for result.json and history.csv
     #[arg(long, value_name = "DIR", default_value = "results/optimise")]
     out: PathBuf,
@@ -275,6 +285,7 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         seat_stiffness: args.seat_stiffness,
         manoeuvre: ManoeuvreSettings {
             step: args.step,
+            integrator: args.integrator,
             duration: args.duration,
             ..Default::default()
         },
@@ -306,6 +317,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
         x_file: args.x_file.clone(),
         manoeuvre: ManoeuvreSettings {
             step: args.step,
+            integrator: args.integrator,
             ..Default::default()
         },
     };
@@ -340,6 +352,7 @@ fn optimise(args: &OptimiseArgs) -> Result<()> {
         budget: args.budget,
         manoeuvre: ManoeuvreSettings {
             step: args.step,
+            integrator: args.integrator,
             ..Default::default()
         },
         out: args.out.clone(),

@@ -13,7 +13,9 @@ use super::recursive::point_position;
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
 use super::spatial::Force;
-use super::tyre::{fiala, tyre_axes, TyreForces, TyreKinematics};
+use super::tyre::{
+    fiala, longitudinal_slip_stiffness, tyre_axes, TyreForces, TyreKinematics, V_MIN,
+};
 use super::workspace::Workspace;
 use crate::error::SimulationError;
 use crate::model::Model;
@@ -27,6 +29,13 @@ pub struct TyreOutput {
     pub contact: Vector3<f64>,
     /// Penetration, m.
     pub penetration: f64,
+    /// Longitudinal tyre axis e_x (world), along which the slip velocity v_sx of the
+    /// contact point is measured; zero without contact.
+    pub slip_direction: Vector3<f64>,
+    /// Longitudinal slip damping −∂F_x/∂v_sx = (∂F_x/∂κ) / max(|V_x|, v_min), N·s/m: the
+    /// rate of the stiff wheel-spin mode, for a linearly implicit integrator; 0 without
+    /// contact.
+    pub slip_damping: f64,
 }
 
 /// Adds the spring–damper forces of the model: body-point elements to `ws.external`,
@@ -136,6 +145,8 @@ pub fn add_tyre_forces<R: RoadSurface + ?Sized>(
             forces: f,
             contact: contact.point,
             penetration: contact.penetration,
+            slip_direction: e_x,
+            slip_damping: longitudinal_slip_stiffness(&tyre.params, &f) / kin.vx.abs().max(V_MIN),
         };
     }
     Ok(())

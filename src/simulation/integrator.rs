@@ -1,11 +1,62 @@
-//! Classical fixed-step RK4 (paper §4) over the vehicle's equations, recording signals at every
-//! step and storing states at chosen steps so that a run can restart from them bit for bit.
-//! The step loop allocates nothing (buffers and signal storage are reserved up front).
+//! The time grid, the choice of integrator, and fixed-step RK4 (paper §4; DESIGN §6) over the
+//! vehicle's equations, recording signals at every step and storing states at chosen steps so
+//! that a run can restart from them bit for bit. The step loop allocates nothing (buffers and
+//! signal storage are reserved up front). The exponential alternative is
+//! [`super::exponential::Etdrk4`].
+
+use serde::{Deserialize, Serialize};
 
 use super::road::RoadSurface;
 use super::signals::{SignalLayout, Signals};
 use super::vehicle::VehicleDynamics;
 use crate::error::SimulationError;
+
+/// The fixed-step integrator of a simulation (README, "Step size").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Classical RK4, the paper's. Explicit, so its step is limited by the wheel-spin slip
+    /// mode (τ = I·V/(CSLIP·R²) ≈ 0.63 ms: stable at 1.5 ms, not at 1.75 ms at 10 km/h).
+    Rk4,
+    /// RK4 with the mass matrix A(q_k) and its factors of the step's first stage reused in
+    /// the other three (each stage still evaluates every force, the kinematics and the velocity
+    /// terms at its own state). This lags A by at most one step, a first-order change whose
+    /// measured effect on the criteria is ≈ 1e-5 relative, and saves the mass matrix and its
+    /// factorisation in three of four stages. Same stability limit as RK4.
+    #[default]
+    Rk4FrozenMass,
+    /// ETDRK4 (Cox–Matthews), the exponential RK4 with the tyres' longitudinal slip damping
+    /// as its exactly integrated linear part ([`super::exponential::Etdrk4`]): no wheel-spin
+    /// stability limit, RK4 where no tyre touches the road.
+    Etdrk4,
+}
+
+impl IntegratorKind {
+    /// Every integrator, for listings.
+    pub const ALL: [IntegratorKind; 3] = [Self::Rk4, Self::Rk4FrozenMass, Self::Etdrk4];
+
+    /// The name used in settings files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Rk4 => "rk4",
+            Self::Rk4FrozenMass => "rk4-frozen-mass",
+            Self::Etdrk4 => "etdrk4",
+        }
+    }
+}
+
+impl std::str::FromStr for IntegratorKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL
+            .into_iter()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                format!("integrator '{s}': expected one of rk4, rk4-frozen-mass, etdrk4")
+            })
+    }
+}
 
 /// Time grid of a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,6 +99,7 @@ impl TimeGrid {
 
 /// RK4 buffers.
 pub struct Rk4 {
+    frozen_mass: bool,
     k1: Vec<f64>,
     k2: Vec<f64>,
     k3: Vec<f64>,
@@ -61,12 +113,21 @@ impl Rk4 {
     pub fn new(len: usize, grid: TimeGrid) -> Self {
         let v = || vec![0.0; len];
         Self {
+            frozen_mass: false,
             k1: v(),
             k2: v(),
             k3: v(),
             k4: v(),
             tmp: v(),
             grid,
+        }
+    }
+
+    /// The same with the mass matrix frozen over each step ([`IntegratorKind::Rk4FrozenMass`]).
+    pub fn with_frozen_mass(len: usize, grid: TimeGrid) -> Self {
+        Self {
+            frozen_mass: true,
+            ..Self::new(len, grid)
         }
     }
 
@@ -92,12 +153,19 @@ impl Rk4 {
             store(k, y);
             d.rhs(t, y, &mut self.k1)?;
             layout.record(signals, t, y, d);
+            let f = |d: &mut VehicleDynamics<'_, R>, t: f64, y: &[f64], dy: &mut [f64]| {
+                if self.frozen_mass {
+                    d.rhs_frozen_mass(t, y, dy)
+                } else {
+                    d.rhs(t, y, dy)
+                }
+            };
             stage(&mut self.tmp, y, &self.k1, 0.5 * h);
-            d.rhs(t + 0.5 * h, &self.tmp, &mut self.k2)?;
+            f(d, t + 0.5 * h, &self.tmp, &mut self.k2)?;
             stage(&mut self.tmp, y, &self.k2, 0.5 * h);
-            d.rhs(t + 0.5 * h, &self.tmp, &mut self.k3)?;
+            f(d, t + 0.5 * h, &self.tmp, &mut self.k3)?;
             stage(&mut self.tmp, y, &self.k3, h);
-            d.rhs(t + h, &self.tmp, &mut self.k4)?;
+            f(d, t + h, &self.tmp, &mut self.k4)?;
             for (i, yi) in y.iter_mut().enumerate() {
                 *yi += h / 6.0 * (self.k1[i] + 2.0 * self.k2[i] + 2.0 * self.k3[i] + self.k4[i]);
             }

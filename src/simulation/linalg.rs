@@ -99,7 +99,15 @@ pub fn ltdl_solve_in_place(
             row_k[p] = lki;
         }
     }
-    // Lᵀ y = b (leaves first), z = D⁻¹ y, L x = z (roots first).
+    ltdl_solve_factored(diag, lower, tree, b);
+    true
+}
+
+/// Solves H x = b with the factors left by [`ltdl_solve_in_place`] (`diag` = 1 / D,
+/// `lower` = L), overwriting `b` with x: Lᵀ y = b (leaves first), z = D⁻¹ y, L x = z (roots
+/// first). O(Σ depth) work.
+pub fn ltdl_solve_factored(diag: &[f64], lower: &[f64], tree: &TreeSparsity, b: &mut [f64]) {
+    let n = tree.len();
     for i in (0..n).rev() {
         let yi = b[i];
         for (&j, &l) in tree.ancestors(i).iter().zip(&lower[tree.row(i)]) {
@@ -113,7 +121,6 @@ pub fn ltdl_solve_in_place(
         }
         b[i] = s;
     }
-    true
 }
 
 #[cfg(test)]

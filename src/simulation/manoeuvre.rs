@@ -7,7 +7,8 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::equilibrium::{solve_equilibrium, InitialState};
-use super::integrator::{Rk4, TimeGrid};
+use super::exponential::Etdrk4;
+use super::integrator::{IntegratorKind, Rk4, TimeGrid};
 use super::road::{BumpShape, HeightProfile, SpeedBump, DEFAULT_DX};
 use super::seat::SeatSchedule;
 use super::signals::{SignalLayout, Signals};
@@ -15,8 +16,9 @@ use super::vehicle::VehicleDynamics;
 use crate::error::SimulationError;
 use crate::model::Model;
 
-/// Default RK4 step, s, chosen by the convergence study in the README (issue 3, item 6).
-pub const DEFAULT_STEP: f64 = 1e-3;
+/// Default integration step, s, chosen by the convergence study in the README (criteria within
+/// 0.04 % of a 0.25 ms RK4 run; RK4 is stable at 1.5 ms, not at 1.75 ms).
+pub const DEFAULT_STEP: f64 = 1.5e-3;
 
 /// The road of a manoeuvre.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,7 +33,7 @@ pub enum RoadChoice {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ManoeuvreSettings {
-    /// RK4 step, s (default [`DEFAULT_STEP`]).
+    /// Integration step, s (default [`DEFAULT_STEP`]).
     pub step: f64,
     /// Simulated time t_e, s (default 3).
     pub duration: f64,
@@ -39,6 +41,8 @@ pub struct ManoeuvreSettings {
     pub bump_distance: f64,
     /// Road sample spacing, m (default 0.01).
     pub dx: f64,
+    /// The integrator (default [`IntegratorKind::Rk4FrozenMass`]).
+    pub integrator: IntegratorKind,
 }
 
 impl Default for ManoeuvreSettings {
@@ -48,6 +52,7 @@ impl Default for ManoeuvreSettings {
             duration: 3.0,
             bump_distance: 1.0,
             dx: DEFAULT_DX,
+            integrator: IntegratorKind::default(),
         }
     }
 }
@@ -62,6 +67,8 @@ pub struct Manoeuvre<'m> {
     pub initial: InitialState,
     /// The time grid.
     pub grid: TimeGrid,
+    /// The integrator.
+    pub integrator: IntegratorKind,
     layout: SignalLayout,
     names: Vec<String>,
 }
@@ -107,6 +114,7 @@ impl<'m> Manoeuvre<'m> {
             road,
             initial,
             grid,
+            integrator: settings.integrator,
             layout,
             names,
         })
@@ -147,13 +155,28 @@ impl<'m> Manoeuvre<'m> {
             seat.clone(),
             self.initial.seat_preload,
         );
-        let mut rk4 = Rk4::new(d.state_len(), self.grid);
         let mut y = y0.to_vec();
         let mut signals = Signals {
             names: self.names.clone(),
             data: Vec::new(),
         };
-        rk4.run(&mut d, start, &mut y, &self.layout, &mut signals, store)?;
+        let (layout, grid) = (&self.layout, self.grid);
+        let len = d.state_len();
+        match self.integrator {
+            IntegratorKind::Rk4 => {
+                Rk4::new(len, grid).run(&mut d, start, &mut y, layout, &mut signals, store)?
+            }
+            IntegratorKind::Rk4FrozenMass => Rk4::with_frozen_mass(len, grid).run(
+                &mut d,
+                start,
+                &mut y,
+                layout,
+                &mut signals,
+                store,
+            )?,
+            IntegratorKind::Etdrk4 => Etdrk4::new(self.model.dof(), self.model.tyres.len(), grid)
+                .run(&mut d, start, &mut y, layout, &mut signals, store)?,
+        }
         Ok(Run {
             signals,
             cpu_seconds: cpu.elapsed().as_secs_f64(),

@@ -1,8 +1,9 @@
 //! Simulation: multibody dynamics (trace and recursive formulations), road and contact,
-//! Fiala tyres, drive and steering, equilibrium, RK4 and signals (DESIGN §1, §3–6).
+//! Fiala tyres, drive and steering, equilibrium, RK4 and exponential integrators, signals (DESIGN §1, §3–6).
 
 pub mod contact;
 pub mod equilibrium;
+pub mod exponential;
 pub mod forces;
 pub mod integrator;
 pub mod linalg;

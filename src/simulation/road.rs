@@ -40,12 +40,15 @@ pub trait RoadSurface: Send + Sync {
 
 /// A full-width height profile h(x): samples (x_k, h_k) with strictly increasing x_k.
 ///
-/// The grid may be non-uniform (e.g. as read from a file); lookups bisect and allocate
-/// nothing.
+/// The grid may be non-uniform (e.g. as read from a file); lookups on a uniform grid (the
+/// built bumps') take O(1), others bisect; both allocate nothing and give the same segment.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeightProfile {
     xs: Vec<f64>,
     hs: Vec<f64>,
+    /// (x_0, 1/Δx) when the samples are uniform to 1e-9 Δx: the sample below x is then
+    /// found from ⌊(x − x_0)/Δx⌋ and a check of its neighbours.
+    uniform: Option<(f64, f64)>,
     /// x and h of the interior samples where the slope changes (the polyline's true
     /// vertices): the contact search visits only these, so long straight runs (flat road,
     /// ramps) cost nothing.
@@ -78,9 +81,11 @@ impl HeightProfile {
             }
         }
         let (kink_xs, kink_hs) = kinks(&xs, &hs);
+        let uniform = uniform_grid(&xs);
         Ok(Self {
             xs,
             hs,
+            uniform,
             kink_xs,
             kink_hs,
         })
@@ -114,7 +119,7 @@ impl HeightProfile {
     /// Height at `x`, linearly interpolated; the end samples' heights outside the range.
     pub fn height_at(&self, x: f64) -> f64 {
         let (xs, hs) = (&self.xs, &self.hs);
-        let k = xs.partition_point(|&xk| xk <= x);
+        let k = self.first_above(x);
         if k == 0 {
             return hs[0];
         }
@@ -124,6 +129,40 @@ impl HeightProfile {
         let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
         hs[k - 1] + t * (hs[k] - hs[k - 1])
     }
+}
+
+impl HeightProfile {
+    /// The index of the first sample with x_k > x (`xs.len()` if none), as
+    /// `xs.partition_point(|&xk| xk <= x)` gives it; O(1) on a uniform grid.
+    fn first_above(&self, x: f64) -> usize {
+        let xs = &self.xs;
+        let Some((x0, inv_dx)) = self.uniform else {
+            return xs.partition_point(|&xk| xk <= x);
+        };
+        let guess = ((x - x0) * inv_dx).floor();
+        if !(guess >= 0.0) {
+            return xs.partition_point(|&xk| xk <= x);
+        }
+        let mut k = (guess as usize + 1).min(xs.len());
+        while k > 0 && xs[k - 1] > x {
+            k -= 1;
+        }
+        while k < xs.len() && xs[k] <= x {
+            k += 1;
+        }
+        k
+    }
+}
+
+/// (x_0, 1/Δx) if the samples are equally spaced to 1e-9 Δx.
+fn uniform_grid(xs: &[f64]) -> Option<(f64, f64)> {
+    let n = xs.len();
+    let dx = (xs[n - 1] - xs[0]) / (n - 1) as f64;
+    let uniform = xs
+        .iter()
+        .enumerate()
+        .all(|(k, &x)| (x - (xs[0] + k as f64 * dx)).abs() <= 1e-9 * dx);
+    uniform.then(|| (xs[0], 1.0 / dx))
 }
 
 /// The samples where the slope changes (relative tolerance 1e-12); the profile is flat

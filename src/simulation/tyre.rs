@@ -99,6 +99,24 @@ pub fn fiala(p: &TyreParams, k: &TyreKinematics) -> TyreForces {
     out
 }
 
+/// ∂F_x/∂κ of the longitudinal force `f` produced (U held at its value there): CSLIP in the
+/// linear range, (U F_z)² / (4 κ² CSLIP) in the sliding range, 0 without load. With
+/// κ = −v_sx / max(|V_x|, v_min) it gives the tyre's longitudinal slip damping
+/// ∂F_x/∂v_sx = −(∂F_x/∂κ) / max(|V_x|, v_min), the stiff wheel-spin mode's rate.
+pub fn longitudinal_slip_stiffness(p: &TyreParams, f: &TyreForces) -> f64 {
+    let (kappa, tan_alpha) = (f.slip_ratio, f.slip_angle.tan());
+    let s = (kappa * kappa + tan_alpha * tan_alpha).sqrt().min(1.0);
+    let ufz = (p.u_max - (p.u_max - p.u_min) * s) * f.fz;
+    if ufz.is_nan() || ufz <= 0.0 {
+        return 0.0;
+    }
+    if kappa.abs() < ufz / (2.0 * p.cslip) {
+        p.cslip
+    } else {
+        ufz * ufz / (4.0 * kappa * kappa * p.cslip)
+    }
+}
+
 /// F_x for slip κ, with U·F_z = `ufz` > 0.
 fn longitudinal_force(cslip: f64, ufz: f64, kappa: f64) -> f64 {
     let s_star = ufz / (2.0 * cslip);

@@ -10,7 +10,7 @@
 use nalgebra::Vector3;
 
 use super::forces::{self, TyreOutput};
-use super::linalg::{ltdl_solve_in_place, TreeSparsity};
+use super::linalg::{ltdl_solve_factored, ltdl_solve_in_place, TreeSparsity};
 use super::recursive;
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
@@ -140,6 +140,70 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
             &self.out.qdd,
             &mut self.out.reactions,
         );
+        dy[..n].copy_from_slice(&y[n..2 * n]);
+        dy[n..2 * n].copy_from_slice(&self.out.qdd);
+        dy[2 * n] = match &self.model.drive {
+            Some(d) => d.ki * (d.speed - y[n + d.speed_coordinate]),
+            None => 0.0,
+        };
+        if let Some(k) = dy.iter().position(|v| !v.is_finite()) {
+            return Err(self.diverged(t, y, &format!("non-finite state derivative (entry {k})")));
+        }
+        Ok(())
+    }
+
+    /// Solves A_ff x_f = b_f in place with the factors of the last [`Self::rhs`] (the reduced
+    /// mass matrix at its state); the prescribed entries of `b` (length n) come back zero.
+    pub fn solve_mass_matrix(&mut self, b: &mut [f64]) {
+        let r = &mut self.reduced;
+        for (x, &(_, c)) in r.rhs.iter_mut().zip(&r.free) {
+            *x = b[c];
+        }
+        ltdl_solve_factored(&r.diag, &r.lower, &r.tree, &mut r.rhs);
+        b.iter_mut().for_each(|v| *v = 0.0);
+        for (&(_, c), &v) in r.free.iter().zip(&r.rhs) {
+            b[c] = v;
+        }
+    }
+
+    /// The generalized direction g = J_Cᵀ e_x of tyre `i`'s longitudinal slip at the last
+    /// evaluation (v_sx ≈ g · q̇; its force F_x e_x at C gives Q = g F_x), scaled by
+    /// `scale`, into `g` (length n; prescribed entries zero). Zero without contact. Needs
+    /// the kinematics of that evaluation in `ws`.
+    pub fn slip_direction(&self, i: usize, scale: f64, g: &mut [f64]) {
+        g.iter_mut().for_each(|v| *v = 0.0);
+        let o = &self.out.tyres[i];
+        let f = Force::at_point(&(o.slip_direction * scale), &o.contact, &Vector3::zeros());
+        let mut link = Some(self.model.tyres[i].link);
+        while let Some(k) = link {
+            let l = &self.model.links[k];
+            g[l.coordinate] = self.ws.subspace[k].dot(&f);
+            link = l.parent;
+        }
+        for &c in &self.model.prescribed {
+            g[c] = 0.0;
+        }
+    }
+
+    /// ẏ = f(t, y) like [`Self::rhs`] but with the mass matrix and its factors of the last
+    /// [`Self::rhs`] call (A frozen at that state); the steering reactions are not updated.
+    pub fn rhs_frozen_mass(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimulationError> {
+        let n = self.model.dof();
+        self.assemble(t, y)?;
+        for (r, &(_, c)) in self.reduced.free.iter().enumerate() {
+            self.reduced.rhs[r] = self.q_gen[c] - self.ws.bias[c];
+        }
+        let r = &mut self.reduced;
+        ltdl_solve_factored(&r.diag, &r.lower, &r.tree, &mut r.rhs);
+        self.out.qdd.iter_mut().for_each(|v| *v = 0.0);
+        for (&(_, c), &v) in r.free.iter().zip(&r.rhs) {
+            self.out.qdd[c] = v;
+        }
         dy[..n].copy_from_slice(&y[n..2 * n]);
         dy[n..2 * n].copy_from_slice(&self.out.qdd);
         dy[2 * n] = match &self.model.drive {

@@ -1,0 +1,348 @@
+//! The exponential integrator (DESIGN §3, §6): Cox–Matthews ETDRK4 with the tyres'
+//! longitudinal slip damping as its linear part, so the stiff wheel-spin mode
+//! (τ = I·V/(CSLIP·R²) ≈ 0.6 ms) is integrated exactly and the ride by what is, for every
+//! other component, classical RK4 (with no tyre in contact it *is* RK4).
+//!
+//! Each tyre is a damper −c g gᵀ q̇ on the generalized velocities (g = J_Cᵀ e_x the
+//! direction of its contact point's slip velocity, c = (∂F_x/∂κ) / max(|V_x|, v_min)), so
+//! the linear part, frozen at the start of each step, is L = −Ũ G̃ᵀ on the velocities with
+//! G̃ = G C^½ and Ũ = A⁻¹ G̃ (rank = number of tyres m). Its matrix functions follow from the
+//! m × m symmetric S = G̃ᵀ Ũ: L^k = (−1)^k Ũ S^(k−1) G̃ᵀ gives
+//! φ_k(τL) = I/k! − τ Ũ φ_(k+1)(−τS) G̃ᵀ, and φ_(k+1)(−τS) = V φ_(k+1)(−τΛ) Vᵀ from one
+//! Jacobi eigendecomposition S = V Λ Vᵀ per step. Each step depends on (t_k, y_k) alone, so a
+//! run restarted from a stored state reproduces the full run bit for bit. The step loop
+//! allocates nothing.
+
+use super::integrator::TimeGrid;
+use super::road::RoadSurface;
+use super::signals::{SignalLayout, Signals};
+use super::vehicle::VehicleDynamics;
+use crate::error::SimulationError;
+
+/// φ_k(x) for k = 0..=4 (φ_0 = eˣ, φ_(k+1)(x) = (φ_k(x) − 1/k!)/x), for real x ≤ 0.
+pub fn phi_functions(x: f64) -> [f64; 5] {
+    const INV_FACT: [f64; 5] = [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0];
+    if x.abs() > 1.0 {
+        let mut p = [x.exp(), 0.0, 0.0, 0.0, 0.0];
+        for k in 0..4 {
+            p[k + 1] = (p[k] - INV_FACT[k]) / x;
+        }
+        return p;
+    }
+    // φ_k(x) = Σ_j x^j / (j + k)!: Horner over 20 terms (|x| ≤ 1: error < 1e-19).
+    let mut p = [0.0; 5];
+    for (k, pk) in p.iter_mut().enumerate() {
+        let mut s = 0.0;
+        for j in (0..20).rev() {
+            // 1/(j + k)! = (1/k!) / ((k+1)…(k+j)).
+            s = 1.0 + s * x / (j + k + 1) as f64;
+        }
+        *pk = s * INV_FACT[k];
+    }
+    p
+}
+
+/// A function of the step's linear part, r ↦ c₀ r − τ Ũ Ψ G̃ᵀ r on the velocities and c₀ r
+/// on every other component.
+struct Operator {
+    c0: f64,
+    tau: f64,
+    /// Ψ (m × m, row-major).
+    psi: Vec<f64>,
+}
+
+/// The linear part of one step and its functions.
+struct SlipLinearPart {
+    n: usize,
+    m: usize,
+    /// G̃, tyre-major (m rows of length n).
+    g: Vec<f64>,
+    /// Ũ = A⁻¹ G̃, tyre-major.
+    u: Vec<f64>,
+    /// S = G̃ᵀ Ũ, then its eigenvectors V (row-major, columns are eigenvectors).
+    s: Vec<f64>,
+    v: Vec<f64>,
+    lambda: Vec<f64>,
+    /// e^(hL/2), φ1(hL/2), e^(hL) and the ETDRK4 weights f1, f2, f3 at hL.
+    ops: [Operator; 6],
+    /// Scratch: G̃ᵀ r and Ψ G̃ᵀ r.
+    z: Vec<f64>,
+    w: Vec<f64>,
+}
+
+const E_HALF: usize = 0;
+const P1_HALF: usize = 1;
+const E_FULL: usize = 2;
+const F1: usize = 3;
+const F2: usize = 4;
+const F3: usize = 5;
+
+impl SlipLinearPart {
+    fn new(n: usize, m: usize) -> Self {
+        let op = || Operator {
+            c0: 0.0,
+            tau: 0.0,
+            psi: vec![0.0; m * m],
+        };
+        Self {
+            n,
+            m,
+            g: vec![0.0; m * n],
+            u: vec![0.0; m * n],
+            s: vec![0.0; m * m],
+            v: vec![0.0; m * m],
+            lambda: vec![0.0; m],
+            ops: [op(), op(), op(), op(), op(), op()],
+            z: vec![0.0; m],
+            w: vec![0.0; m],
+        }
+    }
+
+    /// Forms L from the last evaluation of `d` and its functions for step `h`.
+    fn build<R: RoadSurface + ?Sized>(&mut self, d: &mut VehicleDynamics<'_, R>, h: f64) {
+        let (n, m) = (self.n, self.m);
+        for i in 0..m {
+            let c = d.out.tyres[i].slip_damping.max(0.0);
+            let (g, u) = (&mut self.g[i * n..][..n], &mut self.u[i * n..][..n]);
+            d.slip_direction(i, c.sqrt(), g);
+            u.copy_from_slice(g);
+            d.solve_mass_matrix(u);
+        }
+        for i in 0..m {
+            for j in 0..=i {
+                let gi = &self.g[i * n..][..n];
+                let uj = &self.u[j * n..][..n];
+                let s: f64 = gi.iter().zip(uj).map(|(a, b)| a * b).sum();
+                self.s[i * m + j] = s;
+                self.s[j * m + i] = s;
+            }
+        }
+        jacobi_eigen(&mut self.s, &mut self.v, &mut self.lambda, m);
+        // Ψ = V ψ(−τΛ) Vᵀ for each operator, ψ its φ-combination.
+        let weights = |tau: f64, f: &dyn Fn(&[f64; 5]) -> f64, lambda: &[f64], out: &mut [f64]| {
+            for (o, &l) in out.iter_mut().zip(lambda) {
+                *o = f(&phi_functions(-tau * l.max(0.0)));
+            }
+        };
+        let mut diag = [0.0; 16];
+        let specs: [(f64, f64, &dyn Fn(&[f64; 5]) -> f64); 6] = [
+            (0.5 * h, 1.0, &|p| p[1]),
+            (0.5 * h, 1.0, &|p| p[2]),
+            (h, 1.0, &|p| p[1]),
+            (h, 1.0 / 6.0, &|p| p[2] - 3.0 * p[3] + 4.0 * p[4]),
+            (h, 1.0 / 6.0, &|p| p[3] - 2.0 * p[4]),
+            (h, 1.0 / 6.0, &|p| -p[3] + 4.0 * p[4]),
+        ];
+        for (op, (tau, c0, f)) in self.ops.iter_mut().zip(specs) {
+            weights(tau, f, &self.lambda, &mut diag[..m]);
+            op.c0 = c0;
+            op.tau = tau;
+            for i in 0..m {
+                for j in 0..m {
+                    op.psi[i * m + j] = (0..m)
+                        .map(|k| self.v[i * m + k] * diag[k] * self.v[j * m + k])
+                        .sum();
+                }
+            }
+        }
+    }
+
+    /// out += scale · Op(r) for a full state vector r (velocities at `n..2n`).
+    fn add_apply(&mut self, which: usize, r: &[f64], scale: f64, out: &mut [f64]) {
+        let (n, m) = (self.n, self.m);
+        let op = &self.ops[which];
+        for (o, &x) in out.iter_mut().zip(r) {
+            *o += scale * op.c0 * x;
+        }
+        let rv = &r[n..2 * n];
+        for i in 0..m {
+            self.z[i] = self.g[i * n..][..n]
+                .iter()
+                .zip(rv)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+        for i in 0..m {
+            self.w[i] = (0..m).map(|j| op.psi[i * m + j] * self.z[j]).sum();
+        }
+        let ov = &mut out[n..2 * n];
+        for i in 0..m {
+            let c = -scale * op.tau * self.w[i];
+            for (o, &ui) in ov.iter_mut().zip(&self.u[i * n..][..n]) {
+                *o += c * ui;
+            }
+        }
+    }
+
+    /// f ← N = f − L y (the nonlinear remainder), L y = −Ũ G̃ᵀ y_v.
+    fn remainder(&mut self, y: &[f64], f: &mut [f64]) {
+        let (n, m) = (self.n, self.m);
+        let yv = &y[n..2 * n];
+        for i in 0..m {
+            self.z[i] = self.g[i * n..][..n]
+                .iter()
+                .zip(yv)
+                .map(|(a, b)| a * b)
+                .sum();
+        }
+        let fv = &mut f[n..2 * n];
+        for i in 0..m {
+            let c = self.z[i];
+            for (o, &ui) in fv.iter_mut().zip(&self.u[i * n..][..n]) {
+                *o += c * ui;
+            }
+        }
+    }
+}
+
+/// Cyclic Jacobi eigendecomposition of the symmetric m × m `a` (row-major, destroyed):
+/// eigenvalues into `lambda`, eigenvectors as the columns of `v`.
+fn jacobi_eigen(a: &mut [f64], v: &mut [f64], lambda: &mut [f64], m: usize) {
+    for i in 0..m {
+        for j in 0..m {
+            v[i * m + j] = if i == j { 1.0 } else { 0.0 };
+        }
+    }
+    let scale: f64 = (0..m).map(|i| a[i * m + i].abs()).sum::<f64>();
+    for _sweep in 0..20 {
+        let off: f64 = (0..m)
+            .flat_map(|i| (0..m).filter(move |&j| j != i).map(move |j| (i, j)))
+            .map(|(i, j)| a[i * m + j] * a[i * m + j])
+            .sum();
+        if !(off > (1e-30 * scale * scale)) {
+            break;
+        }
+        for p in 0..m {
+            for q in p + 1..m {
+                let apq = a[p * m + q];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[q * m + q] - a[p * m + p]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..m {
+                    let (akp, akq) = (a[k * m + p], a[k * m + q]);
+                    a[k * m + p] = c * akp - s * akq;
+                    a[k * m + q] = s * akp + c * akq;
+                }
+                for k in 0..m {
+                    let (apk, aqk) = (a[p * m + k], a[q * m + k]);
+                    a[p * m + k] = c * apk - s * aqk;
+                    a[q * m + k] = s * apk + c * aqk;
+                }
+                for k in 0..m {
+                    let (vkp, vkq) = (v[k * m + p], v[k * m + q]);
+                    v[k * m + p] = c * vkp - s * vkq;
+                    v[k * m + q] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+    for i in 0..m {
+        lambda[i] = a[i * m + i];
+    }
+}
+
+/// ETDRK4 buffers.
+pub struct Etdrk4 {
+    n0: Vec<f64>,
+    na: Vec<f64>,
+    nb: Vec<f64>,
+    nc: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    tmp: Vec<f64>,
+    linear: SlipLinearPart,
+    grid: TimeGrid,
+}
+
+impl Etdrk4 {
+    /// Buffers for `n` coordinates (state length 2n + 1) and `tyres` tyres on `grid`.
+    pub fn new(n: usize, tyres: usize, grid: TimeGrid) -> Self {
+        let v = || vec![0.0; 2 * n + 1];
+        Self {
+            n0: v(),
+            na: v(),
+            nb: v(),
+            nc: v(),
+            a: v(),
+            b: v(),
+            c: v(),
+            tmp: v(),
+            linear: SlipLinearPart::new(n, tyres.min(16)),
+            grid,
+        }
+    }
+
+    /// Integrates from step `start` (state `y`, overwritten) to the grid's end, recording a
+    /// signal row at every step from `start` to N inclusive; `store(k, y)` is called with the
+    /// state at every step k ≥ start before it is advanced (and at N). The same contract as
+    /// [`super::integrator::Rk4::run`].
+    pub fn run<R: RoadSurface + ?Sized>(
+        &mut self,
+        d: &mut VehicleDynamics<'_, R>,
+        start: usize,
+        y: &mut [f64],
+        layout: &SignalLayout,
+        signals: &mut Signals,
+        mut store: impl FnMut(usize, &[f64]),
+    ) -> Result<(), SimulationError> {
+        let grid = self.grid;
+        signals
+            .data
+            .reserve((grid.steps + 1 - start) * signals.names.len());
+        let h = grid.step;
+        let lp = &mut self.linear;
+        for k in start..grid.steps {
+            let t = grid.time(k);
+            store(k, y);
+            d.rhs(t, y, &mut self.n0)?;
+            layout.record(signals, t, y, d);
+            lp.build(d, h);
+            lp.remainder(y, &mut self.n0);
+            // a = e(h/2) y + h/2 φ1(h/2) N(y)
+            self.a.iter_mut().for_each(|v| *v = 0.0);
+            lp.add_apply(E_HALF, y, 1.0, &mut self.a);
+            lp.add_apply(P1_HALF, &self.n0, 0.5 * h, &mut self.a);
+            d.rhs(t + 0.5 * h, &self.a, &mut self.na)?;
+            lp.remainder(&self.a, &mut self.na);
+            // b = e(h/2) y + h/2 φ1(h/2) N(a)
+            self.b.iter_mut().for_each(|v| *v = 0.0);
+            lp.add_apply(E_HALF, y, 1.0, &mut self.b);
+            lp.add_apply(P1_HALF, &self.na, 0.5 * h, &mut self.b);
+            d.rhs(t + 0.5 * h, &self.b, &mut self.nb)?;
+            lp.remainder(&self.b, &mut self.nb);
+            // c = e(h/2) a + h/2 φ1(h/2) (2 N(b) − N(y))
+            for ((s, &nb), &n0) in self.tmp.iter_mut().zip(&self.nb).zip(&self.n0) {
+                *s = 2.0 * nb - n0;
+            }
+            self.c.iter_mut().for_each(|v| *v = 0.0);
+            lp.add_apply(E_HALF, &self.a, 1.0, &mut self.c);
+            lp.add_apply(P1_HALF, &self.tmp, 0.5 * h, &mut self.c);
+            d.rhs(t + h, &self.c, &mut self.nc)?;
+            lp.remainder(&self.c, &mut self.nc);
+            // y ← e(h) y + h (f1 N(y) + 2 f2 (N(a) + N(b)) + f3 N(c))
+            self.tmp.copy_from_slice(y);
+            y.iter_mut().for_each(|v| *v = 0.0);
+            lp.add_apply(E_FULL, &self.tmp, 1.0, y);
+            lp.add_apply(F1, &self.n0, h, y);
+            for ((s, &na), &nb) in self.tmp.iter_mut().zip(&self.na).zip(&self.nb) {
+                *s = na + nb;
+            }
+            lp.add_apply(F2, &self.tmp, 2.0 * h, y);
+            lp.add_apply(F3, &self.nc, h, y);
+            if y.iter().any(|v| !v.is_finite()) {
+                return Err(d.diverged(t + h, y, "non-finite state"));
+            }
+        }
+        let t_end = grid.time(grid.steps);
+        store(grid.steps, y);
+        d.rhs(t_end, y, &mut self.n0)?;
+        layout.record(signals, t_end, y, d);
+        Ok(())
+    }
+}

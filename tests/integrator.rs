@@ -1,0 +1,207 @@
+//! The integrators (DESIGN §6): fourth-order convergence to the analytic damped oscillator,
+//! the default integrator's criteria against a 0.25 ms RK4 run of the truck on both bumps,
+//! 30 s on a flat road with the tyre forces at their static values, and restarts that
+//! reproduce the full run bit for bit.
+
+use seatopt::model::Model;
+use seatopt::objective::criteria::trapezoid_weights;
+use seatopt::objective::metrics::Metrics;
+use seatopt::simulation::integrator::IntegratorKind;
+use seatopt::simulation::manoeuvre::{
+    reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
+};
+use seatopt::simulation::road::{BumpShape, HeightProfile};
+use seatopt::simulation::seat::SeatSchedule;
+use seatopt::simulation::signals::col;
+
+/// One mass on a spring–damper to the ground: m = 100 kg, k = 1e5 N/m, c = 632.5 N·s/m
+/// (ω = 31.6 rad/s, ζ = 0.1), no gravity.
+const OSCILLATOR: &str = r#"
+name = "damped oscillator"
+gravity = 0.0
+
+[[body]]
+name = "mass"
+parent = "ground"
+joints = [{ kind = "Tz", coordinate = "z" }]
+mass = 100.0
+inertia = [1.0, 1.0, 1.0]
+
+[[spring_damper]]
+name = "spring"
+body_a = "mass"
+point_a = [0.0, 0.0, 0.0]
+body_b = "ground"
+point_b = [0.0, 0.0, 0.0]
+direction = "z"
+stiffness = 1.0e5
+damping = 632.4555320336759
+"#;
+
+fn flat_road() -> RoadChoice {
+    RoadChoice::Profile(HeightProfile::flat(-20.0, 200.0).unwrap())
+}
+
+/// Largest |z(t) − z_exact(t)| over 1 s from z(0) = 0.01 m at rest, with step `h`.
+fn oscillator_error(integrator: IntegratorKind, h: f64) -> f64 {
+    let model = Model::from_toml_str(OSCILLATOR, "oscillator.toml").unwrap();
+    let settings = ManoeuvreSettings {
+        step: h,
+        duration: 1.0,
+        integrator,
+        ..Default::default()
+    };
+    let m = Manoeuvre::new(&model, &flat_road(), &settings).unwrap();
+    let mut y0 = m.initial.y.clone();
+    let x0 = 0.01;
+    y0[0] = x0;
+    let run = m
+        .simulate_from(&SeatSchedule::constant(0.0, 0.0), 0, &y0, |_, _| {})
+        .unwrap();
+    let (w, zeta): (f64, f64) = ((1e5f64 / 100.0).sqrt(), 0.1);
+    let wd = w * (1.0 - zeta * zeta).sqrt();
+    let exact =
+        |t: f64| (-zeta * w * t).exp() * x0 * ((wd * t).cos() + zeta * w / wd * (wd * t).sin());
+    let z = run.signals.column(run.signals.index("q_z_m").unwrap());
+    let t = run.signals.column(col::TIME);
+    t.iter()
+        .zip(&z)
+        .map(|(&t, &z)| (z - exact(t)).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn every_integrator_converges_to_the_damped_oscillator_at_fourth_order() {
+    for integrator in IntegratorKind::ALL {
+        let coarse = oscillator_error(integrator, 4e-3);
+        let fine = oscillator_error(integrator, 2e-3);
+        // (ωh)⁴ = 2.6e-4 at 4 ms: a fourth-order method is within ~1e-6 of x0 = 0.01 m.
+        assert!(
+            coarse < 1e-7,
+            "{}: error {coarse} m at 4 ms",
+            integrator.name()
+        );
+        let ratio = coarse / fine;
+        assert!(
+            (12.0..20.0).contains(&ratio),
+            "{}: halving the step divides the error by {ratio} (fourth order: 16)",
+            integrator.name()
+        );
+    }
+}
+
+/// Ω_ref, peak and RMS of the reference seat's acceleration.
+fn criteria(model: &Model, shape: &BumpShape, settings: &ManoeuvreSettings) -> [f64; 3] {
+    let m = Manoeuvre::new(model, &RoadChoice::Bump(shape.clone()), settings).unwrap();
+    let run = m.simulate(&reference_schedule(model)).unwrap();
+    let t = run.signals.column(col::TIME);
+    let a = run.signals.column(col::SEAT_ACC);
+    let c = Metrics::of(&a, &trapezoid_weights(&t), m.grid.step, 3.0, 10, 1.0);
+    [c.omega_ref, c.peak_acc, c.rms_acc]
+}
+
+#[test]
+fn the_default_and_etdrk4_give_the_criteria_of_a_quarter_millisecond_rk4_run_within_0_1_percent() {
+    let model = Model::default_vehicle();
+    let reference = ManoeuvreSettings {
+        step: 2.5e-4,
+        integrator: IntegratorKind::Rk4,
+        ..Default::default()
+    };
+    let etdrk4 = ManoeuvreSettings {
+        integrator: IntegratorKind::Etdrk4,
+        ..Default::default()
+    };
+    for shape in [BumpShape::smooth(), BumpShape::sharp()] {
+        let exact = criteria(&model, &shape, &reference);
+        for settings in [ManoeuvreSettings::default(), etdrk4.clone()] {
+            let got = criteria(&model, &shape, &settings);
+            for (name, (g, e)) in ["Ω_ref", "peak", "RMS"].iter().zip(got.iter().zip(&exact)) {
+                assert!(
+                    (g / e - 1.0).abs() < 1e-3,
+                    "{} at {} s, {shape:?}: {name} {g} vs {e} (0.25 ms RK4)",
+                    settings.integrator.name(),
+                    settings.step
+                );
+            }
+        }
+    }
+}
+
+/// Runs 30 s on a flat road and checks that every tyre keeps its initial forces and the
+/// speed its set point.
+fn flat_road_stays_steady(settings: &ManoeuvreSettings) {
+    let model = Model::default_vehicle();
+    let m = Manoeuvre::new(&model, &flat_road(), settings).unwrap();
+    let run = m.simulate(&reference_schedule(&model)).unwrap();
+    let s = &run.signals;
+    let label = format!("{} at {} s", settings.integrator.name(), settings.step);
+    for tyre in ["front_left", "front_right", "rear_left", "rear_right"] {
+        let fz = s.column(s.index(&format!("tyre_{tyre}_fz_N")).unwrap());
+        let fx = s.column(s.index(&format!("tyre_{tyre}_fx_N")).unwrap());
+        let (fz0, fx0) = (fz[0], fx[0]);
+        let dz = fz.iter().map(|v| (v - fz0).abs()).fold(0.0, f64::max);
+        let dx = fx.iter().map(|v| (v - fx0).abs()).fold(0.0, f64::max);
+        assert!(
+            dz < 1e-3 * fz0,
+            "{label}: {tyre} F_z drifts by {dz} N from {fz0} N"
+        );
+        assert!(
+            dx < 1.0,
+            "{label}: {tyre} F_x drifts by {dx} N from {fx0} N"
+        );
+    }
+    let speed = s.column(s.index("forward_speed_mps").unwrap());
+    let set = 10.0 / 3.6;
+    assert!(
+        speed.iter().all(|v| (v / set - 1.0).abs() < 1e-3),
+        "{label}: the speed leaves ±0.1 % of the set point"
+    );
+}
+
+#[test]
+fn thirty_seconds_on_a_flat_road_keep_the_static_tyre_forces_and_the_speed() {
+    flat_road_stays_steady(&ManoeuvreSettings {
+        duration: 30.0,
+        ..Default::default()
+    });
+    // ETDRK4 integrates the wheel-spin mode exactly: stable at 3 ms, where RK4 (limit
+    // between 1.5 and 1.75 ms at 10 km/h) is not.
+    flat_road_stays_steady(&ManoeuvreSettings {
+        duration: 30.0,
+        step: 3e-3,
+        integrator: IntegratorKind::Etdrk4,
+        ..Default::default()
+    });
+}
+
+#[test]
+fn a_run_restarted_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
+    let model = Model::default_vehicle();
+    for integrator in IntegratorKind::ALL {
+        let settings = ManoeuvreSettings {
+            duration: 0.6,
+            integrator,
+            ..Default::default()
+        };
+        let m = Manoeuvre::new(&model, &RoadChoice::Bump(BumpShape::sharp()), &settings).unwrap();
+        let seat = reference_schedule(&model);
+        let k = m.grid.step_at_or_before(0.4);
+        let mut stored = Vec::new();
+        let full = m
+            .simulate_with(&seat, |j, y| {
+                if j == k {
+                    stored = y.to_vec()
+                }
+            })
+            .unwrap();
+        let restarted = m.simulate_from(&seat, k, &stored, |_, _| {}).unwrap();
+        let w = full.signals.names.len();
+        assert_eq!(
+            restarted.signals.data,
+            full.signals.data[k * w..],
+            "{}: the restarted run differs",
+            integrator.name()
+        );
+    }
+}
