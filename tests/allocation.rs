@@ -1,5 +1,5 @@
 //! "No allocation inside the step loop" (DESIGN §6, the simulation's hot path): a counting
-//! global allocator checks that RK4 steps with signal recording, and right-hand-side
+//! global allocator checks that every integrator's steps with signal recording, and right-hand-side
 //! evaluations of the vehicle, allocate nothing once their buffers exist (the signal buffer
 //! is reserved before the loop).
 
@@ -7,7 +7,8 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
 use seatopt::model::Model;
-use seatopt::simulation::integrator::{Rk4, TimeGrid};
+use seatopt::simulation::exponential::Etdrk4;
+use seatopt::simulation::integrator::{IntegratorKind, Rk4, TimeGrid};
 use seatopt::simulation::manoeuvre::{
     reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
 };
@@ -75,11 +76,11 @@ fn the_counter_sees_allocations() {
     assert!(n >= 1 && v.len() == 3);
 }
 
-#[test]
-fn rk4_steps_over_the_bump_with_recording_allocate_nothing() {
+/// Steps one integrator over the bump for 0.6 s with recording (the front tyres run onto the
+/// bump at ≈ 0.36 s and over its top) and asserts that the loop allocated nothing.
+fn steps_over_the_bump_allocate_nothing(integrator: IntegratorKind) {
     let model = Model::default_vehicle();
     let m = sharp_bump(&model);
-    // 0.6 s: the front tyres run onto the bump (≈ 0.36 s) and over its top.
     let grid = TimeGrid::new(m.grid.step, 0.6).unwrap();
     let mut d = VehicleDynamics::new(
         &model,
@@ -87,7 +88,7 @@ fn rk4_steps_over_the_bump_with_recording_allocate_nothing() {
         reference_schedule(&model),
         m.initial.seat_preload,
     );
-    let mut rk4 = Rk4::new(d.state_len(), grid);
+    let (len, n_dof, tyres) = (d.state_len(), model.dof(), model.tyres.len());
     let (layout, names) = SignalLayout::new(&model);
     let width = names.len();
     let mut signals = Signals {
@@ -96,8 +97,19 @@ fn rk4_steps_over_the_bump_with_recording_allocate_nothing() {
     };
     let mut y = m.initial.y.clone();
     let mut stored = 0;
-    let (n, result) =
-        allocations_in(|| rk4.run(&mut d, 0, &mut y, &layout, &mut signals, |_, _| stored += 1));
+    let (mut rk4, mut etd) = match integrator {
+        IntegratorKind::Rk4 => (Some(Rk4::new(len, grid)), None),
+        IntegratorKind::Rk4FrozenMass => (Some(Rk4::with_frozen_mass(len, grid)), None),
+        IntegratorKind::Etdrk4 => (None, Some(Etdrk4::new(n_dof, tyres, grid))),
+    };
+    let (n, result) = allocations_in(|| {
+        let store = |_: usize, _: &[f64]| stored += 1;
+        match (&mut rk4, &mut etd) {
+            (Some(r), _) => r.run(&mut d, 0, &mut y, &layout, &mut signals, store),
+            (_, Some(e)) => e.run(&mut d, 0, &mut y, &layout, &mut signals, store),
+            _ => unreachable!(),
+        }
+    });
     result.unwrap();
     assert_eq!(stored, grid.steps + 1);
     assert_eq!(signals.rows(), grid.steps + 1);
@@ -109,7 +121,19 @@ fn rk4_steps_over_the_bump_with_recording_allocate_nothing() {
         peak > 0.09,
         "the front tyre reached {peak} m, not the bump's top"
     );
-    assert_eq!(n, 0, "{n} allocations in {} RK4 steps", grid.steps);
+    let name = integrator.name();
+    assert_eq!(n, 0, "{n} allocations in {} {name} steps", grid.steps);
+}
+
+#[test]
+fn rk4_steps_over_the_bump_with_recording_allocate_nothing() {
+    steps_over_the_bump_allocate_nothing(IntegratorKind::Rk4);
+}
+
+#[test]
+fn the_default_and_etdrk4_steps_over_the_bump_allocate_nothing() {
+    steps_over_the_bump_allocate_nothing(IntegratorKind::Rk4FrozenMass);
+    steps_over_the_bump_allocate_nothing(IntegratorKind::Etdrk4);
 }
 
 #[test]

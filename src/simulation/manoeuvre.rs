@@ -16,9 +16,10 @@ use super::vehicle::VehicleDynamics;
 use crate::error::SimulationError;
 use crate::model::Model;
 
-/// Default integration step, s, chosen by the convergence study in the README (criteria within
-/// 0.04 % of a 0.25 ms RK4 run; RK4 is stable at 1.5 ms, not at 1.75 ms).
-pub const DEFAULT_STEP: f64 = 1.5e-3;
+/// Default integration step, s, from the convergence study in the README: criteria within
+/// 0.02 % of a 0.25 ms RK4 run, h/τ ≈ 2 against RK4's limit 2.8 for the wheel-spin mode
+/// (unstable at 1.75 ms), and it divides the seat schedule's 0.2 s breakpoints.
+pub const DEFAULT_STEP: f64 = 1.25e-3;
 
 /// The road of a manoeuvre.
 #[derive(Clone, Debug, PartialEq)]

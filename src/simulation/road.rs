@@ -54,6 +54,9 @@ pub struct HeightProfile {
     /// ramps) cost nothing.
     kink_xs: Vec<f64>,
     kink_hs: Vec<f64>,
+    /// For each sample index j (and j = len), the number of kinks among samples 0..j: with
+    /// [`Self::first_above`] it counts the kinks up to any x in O(1) on a uniform grid.
+    kinks_before: Vec<usize>,
 }
 
 impl HeightProfile {
@@ -82,12 +85,20 @@ impl HeightProfile {
         }
         let (kink_xs, kink_hs) = kinks(&xs, &hs);
         let uniform = uniform_grid(&xs);
+        let mut kinks_before = Vec::with_capacity(xs.len() + 1);
+        let mut count = 0;
+        for &x in &xs {
+            kinks_before.push(count);
+            count += kink_xs.get(count).is_some_and(|&k| k == x) as usize;
+        }
+        kinks_before.push(count);
         Ok(Self {
             xs,
             hs,
             uniform,
             kink_xs,
             kink_hs,
+            kinks_before,
         })
     }
 
@@ -291,8 +302,11 @@ impl RoadSurface for HeightProfile {
         if ux.abs() > 1e-12 {
             let (xa, xb) = (x_of(s_min), x_of(s_max));
             let (lo, hi) = if xa < xb { (xa, xb) } else { (xb, xa) };
-            let k0 = self.kink_xs.partition_point(|&x| x <= lo);
-            let k1 = self.kink_xs.partition_point(|&x| x < hi);
+            // Kinks with x ≤ lo, and with x < hi (a kink at hi itself is excluded).
+            let k0 = self.kinks_before[self.first_above(lo)];
+            let j1 = self.first_above(hi);
+            let at_hi = j1 > 0 && self.xs[j1 - 1] == hi;
+            let k1 = self.kinks_before[j1 - at_hi as usize];
             let mut emit = |k: usize| {
                 let s = (self.kink_xs[k] - origin.x) / ux;
                 if s > s_min && s < s_max {
