@@ -1,13 +1,16 @@
 //! Cost of the vehicle simulation (DESIGN §6): one right-hand-side evaluation
 //! `VehicleDynamics::rhs` (kinematics, CRBA + RNEA, forces, contacts, Fiala tyres, reduced
 //! solve, steering reactions) at the sharp-bump manoeuvre's initial state and at a state with
-//! the front tyres on the bump, and one full 3 s manoeuvre at the default RK4 step with the
-//! reference seat. Targets: RHS ≤ 4 µs, manoeuvre ≤ 50 ms (medians).
+//! the front tyres on the bump, and one full 3 s manoeuvre with the reference seat: with the
+//! default integrator and step (RK4 with the mass matrix frozen over each step, 1.25 ms), and
+//! for comparison the paper's RK4 at 1 ms (the previous default) and ETDRK4 at 1.25 ms.
+//! Targets: RHS ≤ 1.5 µs, manoeuvre ≤ 10 ms (medians).
 //!
 //! Run: `cargo bench --bench simulation`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::model::Model;
+use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{
     reference_schedule, Manoeuvre, ManoeuvreSettings, RoadChoice,
 };
@@ -18,12 +21,12 @@ use seatopt::simulation::vehicle::VehicleDynamics;
 const ON_BUMP: f64 = 0.42;
 
 fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(
-        model,
-        &RoadChoice::Bump(BumpShape::sharp()),
-        &ManoeuvreSettings::default(),
-    )
-    .expect("sharp-bump manoeuvre")
+    sharp_bump_with(model, ManoeuvreSettings::default())
+}
+
+fn sharp_bump_with(model: &Model, settings: ManoeuvreSettings) -> Manoeuvre<'_> {
+    Manoeuvre::new(model, &RoadChoice::Bump(BumpShape::sharp()), &settings)
+        .expect("sharp-bump manoeuvre")
 }
 
 /// The state of the reference run at `t`, from its stored states.
@@ -67,13 +70,28 @@ fn rhs(c: &mut Criterion) {
 
 fn manoeuvre(c: &mut Criterion) {
     let model = Model::default_vehicle();
-    let m = sharp_bump(&model);
     let seat = reference_schedule(&model);
     let mut group = c.benchmark_group("manoeuvre");
     group.sample_size(20);
-    group.bench_function("sharp_bump_3s_reference_seat", |b| {
-        b.iter(|| black_box(m.simulate(black_box(&seat)).unwrap().signals.data.len()))
-    });
+    let rk4 = ManoeuvreSettings {
+        step: 1e-3,
+        integrator: IntegratorKind::Rk4,
+        ..Default::default()
+    };
+    let etdrk4 = ManoeuvreSettings {
+        integrator: IntegratorKind::Etdrk4,
+        ..Default::default()
+    };
+    for (name, settings) in [
+        ("sharp_bump_3s_reference_seat", ManoeuvreSettings::default()),
+        ("sharp_bump_3s_rk4_1ms", rk4),
+        ("sharp_bump_3s_etdrk4", etdrk4),
+    ] {
+        let m = sharp_bump_with(&model, settings);
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(m.simulate(black_box(&seat)).unwrap().signals.data.len()))
+        });
+    }
     group.finish();
 }
 

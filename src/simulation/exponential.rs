@@ -42,6 +42,9 @@ pub fn phi_functions(x: f64) -> [f64; 5] {
     p
 }
 
+/// A combination of φ_0..φ_4 at one argument.
+type PhiCombination = dyn Fn(&[f64; 5]) -> f64;
+
 /// A function of the step's linear part, r ↦ c₀ r − τ Ũ Ψ G̃ᵀ r on the velocities and c₀ r
 /// on every other component.
 struct Operator {
@@ -125,7 +128,7 @@ impl SlipLinearPart {
             }
         };
         let mut diag = [0.0; 16];
-        let specs: [(f64, f64, &dyn Fn(&[f64; 5]) -> f64); 6] = [
+        let specs: [(f64, f64, &PhiCombination); 6] = [
             (0.5 * h, 1.0, &|p| p[1]),
             (0.5 * h, 1.0, &|p| p[2]),
             (h, 1.0, &|p| p[1]),
@@ -209,7 +212,7 @@ fn jacobi_eigen(a: &mut [f64], v: &mut [f64], lambda: &mut [f64], m: usize) {
             .flat_map(|i| (0..m).filter(move |&j| j != i).map(move |j| (i, j)))
             .map(|(i, j)| a[i * m + j] * a[i * m + j])
             .sum();
-        if !(off > (1e-30 * scale * scale)) {
+        if off.is_nan() || off <= 1e-30 * scale * scale {
             break;
         }
         for p in 0..m {
@@ -344,5 +347,48 @@ impl Etdrk4 {
         d.rhs(t_end, y, &mut self.n0)?;
         layout.record(signals, t_end, y, d);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// φ_1..φ_3 in closed form.
+    fn closed_form(x: f64) -> [f64; 4] {
+        let e = x.exp();
+        [
+            e,
+            (e - 1.0) / x,
+            (e - 1.0 - x) / (x * x),
+            (e - 1.0 - x - 0.5 * x * x) / (x * x * x),
+        ]
+    }
+
+    #[test]
+    fn phi_functions_match_their_closed_forms_on_both_branches() {
+        for x in [-0.5, -0.999, -1.001, -3.0, -40.0] {
+            let p = phi_functions(x);
+            for (k, c) in closed_form(x).iter().enumerate() {
+                assert!((p[k] - c).abs() < 1e-12, "φ_{k}({x}) = {} vs {c}", p[k]);
+            }
+        }
+        assert_eq!(phi_functions(0.0), [1.0, 1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0]);
+    }
+
+    #[test]
+    fn jacobi_diagonalises_a_symmetric_matrix() {
+        let a = [4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 1.0];
+        let (mut work, mut v, mut lambda) = (a, [0.0; 9], [0.0; 3]);
+        jacobi_eigen(&mut work, &mut v, &mut lambda, 3);
+        // A v_k = λ_k v_k for every column k.
+        for k in 0..3 {
+            for i in 0..3 {
+                let av: f64 = (0..3).map(|j| a[i * 3 + j] * v[j * 3 + k]).sum();
+                assert!((av - lambda[k] * v[i * 3 + k]).abs() < 1e-12);
+            }
+        }
+        let trace: f64 = lambda.iter().sum();
+        assert!((trace - 8.0).abs() < 1e-12);
     }
 }

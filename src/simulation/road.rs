@@ -151,7 +151,7 @@ impl HeightProfile {
             return xs.partition_point(|&xk| xk <= x);
         };
         let guess = ((x - x0) * inv_dx).floor();
-        if !(guess >= 0.0) {
+        if guess.is_nan() || guess < 0.0 {
             return xs.partition_point(|&xk| xk <= x);
         }
         let mut k = (guess as usize + 1).min(xs.len());
