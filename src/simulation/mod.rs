@@ -7,6 +7,7 @@ pub mod forces;
 pub mod integrator;
 pub mod linalg;
 pub mod manoeuvre;
+pub mod random_road;
 pub mod recursive;
 pub mod road;
 pub mod seat;
