@@ -48,6 +48,8 @@ enum Command {
     CompareOptimisers(CompareArgs),
     /// Build the tables and figures from the result folders of sharded runs
     Merge(MergeArgs),
+    /// Robustness of the optimised seats across speeds, bumps, drivers and ISO 8608 roads
+    Robustness(seatopt::study::robustness::cli::RobustnessArgs),
 }
 
 /// Arguments of `study model`; exactly one of --summary, --urdf, --dynamics.
@@ -263,6 +265,7 @@ fn run(command: Command) -> Result<()> {
         Command::Optimise(args) => optimise(&args),
         Command::CompareOptimisers(args) => compare(&args),
         Command::Merge(args) => merge(&args),
+        Command::Robustness(args) => args.run(),
     }
 }
 

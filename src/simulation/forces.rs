@@ -73,9 +73,13 @@ pub fn add_spring_dampers(
     }
 }
 
-/// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it.
+/// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it. With a
+/// semi-active law, d comes from the law, fed the seat origin's vertical velocity (from the
+/// kinematics in `ws`) and ż.
+#[allow(clippy::too_many_arguments)]
 pub fn add_seat_force(
     model: &Model,
+    ws: &Workspace,
     seat: &SeatSchedule,
     preload: f64,
     t: f64,
@@ -85,7 +89,15 @@ pub fn add_seat_force(
 ) -> f64 {
     let Some(s) = &model.seat else { return 0.0 };
     let c = s.coordinate;
-    let f = -seat.stiffness(t) * q[c] - seat.damping(t) * qd[c] + preload;
+    let damping = match seat.semi_active() {
+        None => seat.damping(t),
+        Some(law) => {
+            let origin = &model.bodies[s.body].frame.offset;
+            let v = super::recursive::point_velocity(ws, Some(s.link), origin);
+            law.damping(seat.damping(t), v.z, qd[c])
+        }
+    };
+    let f = -seat.stiffness(t) * q[c] - damping * qd[c] + preload;
     q_gen[c] += f;
     f
 }

@@ -173,7 +173,7 @@ pub fn reference_schedule(model: &Model) -> SeatSchedule {
 }
 
 /// The largest x of the tyres' contact points at the initial state (the front axle's).
-fn front_contact_x(
+pub fn front_contact_x(
     model: &Model,
     flat: &HeightProfile,
     initial: &InitialState,

@@ -1,6 +1,7 @@
 //! Simulation: multibody dynamics (trace and recursive formulations), road and contact,
 //! Fiala tyres, drive and steering, equilibrium, RK4 and signals (DESIGN §1, §3–6).
 
+pub mod any_road;
 pub mod contact;
 pub mod equilibrium;
 pub mod forces;

@@ -1,4 +1,7 @@
-//! Time-varying seat stiffness c(t) and damping d(t): linear splines through nodes (paper eq. 13, DESIGN §7).
+//! Time-varying seat stiffness c(t) and damping d(t): linear splines through nodes (paper eq. 13,
+//! DESIGN §7), optionally modulated by a causal semi-active damping law (DESIGN §13).
+
+use serde::{Deserialize, Serialize};
 
 /// Seat stiffness and damping as piecewise-linear functions of time.
 ///
@@ -9,6 +12,7 @@ pub struct SeatSchedule {
     node_times: Vec<f64>,
     stiffness: Vec<f64>,
     damping: Vec<f64>,
+    semi_active: Option<SemiActiveDamping>,
 }
 
 impl SeatSchedule {
@@ -18,6 +22,7 @@ impl SeatSchedule {
             node_times: vec![0.0],
             stiffness: vec![stiffness],
             damping: vec![damping],
+            semi_active: None,
         }
     }
 
@@ -53,6 +58,7 @@ impl SeatSchedule {
             node_times,
             stiffness,
             damping,
+            semi_active: None,
         })
     }
 
@@ -66,9 +72,56 @@ impl SeatSchedule {
         interpolate(&self.node_times, &self.stiffness, t)
     }
 
-    /// Damping d(t), N·s/m.
+    /// Damping d(t), N·s/m (of the schedule, before any semi-active law).
     pub fn damping(&self, t: f64) -> f64 {
         interpolate(&self.node_times, &self.damping, t)
+    }
+
+    /// This schedule with the semi-active law `law` modulating its damping.
+    pub fn with_semi_active(mut self, law: SemiActiveDamping) -> Self {
+        self.semi_active = Some(law);
+        self
+    }
+
+    /// The semi-active law, if any.
+    pub fn semi_active(&self) -> Option<&SemiActiveDamping> {
+        self.semi_active.as_ref()
+    }
+}
+
+/// A causal semi-active damping law built on a passive seat (DESIGN §13): the damper realises,
+/// as far as its bounds allow, the force of the passive damper d₀ plus a skyhook term on the
+/// seat's absolute vertical velocity v_s and a groundhook term on the velocity of the cabin
+/// floor under it, v_b = v_s − v_r (v_r = ż, the seat's velocity relative to the cabin):
+///
+///   F* = −d₀·v_r − g_sky·v_s + g_ground·v_b,   d = clip(F* / (−v_r), d_min, d_max)
+///      = clip(d₀ + (g_sky·v_s − g_ground·v_b) / v_r, d_min, d_max)   (d = d₀ at v_r = 0).
+///
+/// Skyhook: g_ground = 0; groundhook: g_sky = 0; hybrid: both. With both gains zero the law
+/// gives d₀ exactly, i.e. the passive seat. The damper force −d·v_r stays continuous where
+/// v_r changes sign (d switches between its bounds there, multiplied by v_r → 0).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SemiActiveDamping {
+    /// Skyhook gain g_sky, N·s/m.
+    pub sky_gain: f64,
+    /// Groundhook gain g_ground, N·s/m.
+    pub ground_gain: f64,
+    /// Damping bounds (d_min, d_max), N·s/m.
+    pub bounds: (f64, f64),
+}
+
+impl SemiActiveDamping {
+    /// The damping d for the passive value `d0`, the seat's absolute vertical velocity
+    /// `seat_velocity` and its velocity relative to the cabin `relative_velocity`, m/s.
+    pub fn damping(&self, d0: f64, seat_velocity: f64, relative_velocity: f64) -> f64 {
+        if relative_velocity == 0.0 {
+            return d0;
+        }
+        let base_velocity = seat_velocity - relative_velocity;
+        let extra =
+            (self.sky_gain * seat_velocity - self.ground_gain * base_velocity) / relative_velocity;
+        (d0 + extra).clamp(self.bounds.0, self.bounds.1)
     }
 }
 
@@ -106,6 +159,34 @@ mod tests {
         assert!((s.damping(0.5) - 250.0).abs() < 1e-9);
         assert_eq!(s.damping(0.6), 200.0);
         assert_eq!(s.damping(5.0), 200.0);
+    }
+
+    #[test]
+    fn semi_active_law_by_hand() {
+        let law = SemiActiveDamping {
+            sky_gain: 2000.0,
+            ground_gain: 0.0,
+            bounds: (10.0, 4000.0),
+        };
+        // v_s = 0.1, v_r = 0.2: d = 1000 + 2000·0.1/0.2 = 2000.
+        assert_eq!(law.damping(1000.0, 0.1, 0.2), 2000.0);
+        // Opposite signs: 1000 − 2000 clipped to d_min.
+        assert_eq!(law.damping(1000.0, -0.1, 0.2), 10.0);
+        assert_eq!(law.damping(1000.0, 0.3, 0.0), 1000.0);
+        // Groundhook: v_b = 0.1 − 0.2 = −0.1; d = 1000 − 500·(−0.1)/0.2 = 1250.
+        let ground = SemiActiveDamping {
+            sky_gain: 0.0,
+            ground_gain: 500.0,
+            ..law
+        };
+        assert_eq!(ground.damping(1000.0, 0.1, 0.2), 1250.0);
+        // Zero gains: the passive value, whatever the velocities.
+        let zero = SemiActiveDamping {
+            sky_gain: 0.0,
+            ground_gain: 0.0,
+            ..law
+        };
+        assert_eq!(zero.damping(1234.5, -0.7, 1e-9), 1234.5);
     }
 
     #[test]

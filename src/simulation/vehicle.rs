@@ -110,6 +110,7 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         forces::add_spring_dampers(self.model, &mut self.ws, q, qd, &mut self.q_gen);
         self.out.seat_force = forces::add_seat_force(
             self.model,
+            &self.ws,
             &self.seat,
             self.seat_preload,
             t,

@@ -10,6 +10,7 @@ pub mod io;
 pub mod optimise;
 pub mod plots;
 pub mod report;
+pub mod robustness;
 pub mod runner;
 pub mod simulate;
 pub mod spectrum;

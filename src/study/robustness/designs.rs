@@ -1,0 +1,233 @@
+//! The designs of the robustness study (DESIGN §13), optimised on a design case (one bump at
+//! the design speed, nominal driver): the passive optimum (constant c, d by Hooke–Jeeves from
+//! the reference), the 15-node time schedule (from the passive optimum, by the study's
+//! optimiser, or the certified optimum of `studies/best-known.json` when that is better), and
+//! the gains of the skyhook, groundhook and hybrid laws (Hooke–Jeeves from zero gains, i.e.
+//! from the passive optimum). Each optimisation starts at the previous design, so on the
+//! design case time schedule ≤ passive ≤ reference holds by construction of monotone methods.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::definition::{Bump, Design, RobustnessStudy};
+use super::objectives::{GainObjective, GainSet, WarmStart};
+use super::scenario::{design_manoeuvre_settings, scenario_model};
+use crate::objective::variables::{DecisionVariables, VariableSet, VariableSettings};
+use crate::objective::{Objective, SeatObjective, SeatObjectiveSettings};
+use crate::optimise::{Budget, HookeJeeves, Optimiser};
+use crate::simulation::manoeuvre::{Manoeuvre, RoadChoice};
+use crate::simulation::road::BumpShape;
+use crate::simulation::seat::{SeatSchedule, SemiActiveDamping};
+
+/// Where a certified optimum may be found (written by the benchmark protocol, DESIGN §11).
+pub const BEST_KNOWN_FILE: &str = "studies/best-known.json";
+
+/// The optimised parameters of every design for one design case.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DesignSet {
+    /// The design case's bump.
+    pub bump: Bump,
+    /// Inputs key (study settings and budgets) for reuse.
+    pub key: String,
+    /// Reference (c, d), N/m and N·s/m.
+    pub reference: (f64, f64),
+    /// Passive optimum (c, d).
+    pub passive: (f64, f64),
+    /// Time-schedule variables (d3: 15 damping then 15 stiffness node values).
+    pub schedule: Vec<f64>,
+    /// Where the schedule came from.
+    pub schedule_source: String,
+    /// Skyhook gain g_sky, N·s/m.
+    pub skyhook: f64,
+    /// Groundhook gain g_ground, N·s/m.
+    pub groundhook: f64,
+    /// Hybrid gains (g_sky, g_ground), N·s/m.
+    pub hybrid: (f64, f64),
+    /// The criterion of each design on the design case, as its optimiser reported it.
+    pub criterion_on_design_case: Vec<(Design, f64)>,
+    /// CPU seconds of the optimisations.
+    pub cpu_seconds: f64,
+}
+
+/// Damping bounds of the semi-active laws: the decision variables' (DESIGN §7).
+pub fn damping_bounds() -> (f64, f64) {
+    schedule_variables().damping_bounds
+}
+
+/// The 15-node d3 variables of the time schedule.
+pub fn schedule_variables() -> VariableSettings {
+    VariableSettings::new(VariableSet::D3)
+}
+
+impl DesignSet {
+    /// The time schedule as optimised.
+    pub fn time_schedule(&self) -> Result<SeatSchedule> {
+        let vars = DecisionVariables::new(&schedule_variables()).map_err(anyhow::Error::msg)?;
+        vars.schedule(&self.schedule).map_err(anyhow::Error::msg)
+    }
+
+    /// A semi-active law's seat: the passive optimum with the law's gains.
+    pub fn semi_active(&self, design: Design) -> Option<SeatSchedule> {
+        let (sky_gain, ground_gain) = match design {
+            Design::Skyhook => (self.skyhook, 0.0),
+            Design::Groundhook => (0.0, self.groundhook),
+            Design::Hybrid => self.hybrid,
+            _ => return None,
+        };
+        let law = SemiActiveDamping {
+            sky_gain,
+            ground_gain,
+            bounds: damping_bounds(),
+        };
+        Some(SeatSchedule::constant(self.passive.0, self.passive.1).with_semi_active(law))
+    }
+}
+
+/// The bump shape of a design case.
+pub fn bump_shape(bump: Bump) -> BumpShape {
+    match bump {
+        Bump::Smooth => BumpShape::smooth(),
+        Bump::Sharp => BumpShape::sharp(),
+    }
+}
+
+/// The key a stored design set must carry to be reused.
+pub fn design_key(study: &RobustnessStudy, bump: Bump) -> String {
+    format!(
+        "v{} bump={} criterion={} optimiser={} speed={} budgets={:?} best-known={}",
+        env!("CARGO_PKG_VERSION"),
+        bump.name(),
+        study.criterion.name(),
+        study.schedule_optimiser.name(),
+        study.design_speed_kmh,
+        study.budgets,
+        Path::new(BEST_KNOWN_FILE).exists()
+    )
+}
+
+/// Optimises every design on the design case of `bump`.
+pub fn optimise_designs(study: &RobustnessStudy, bump: Bump) -> Result<DesignSet> {
+    let model = scenario_model(study.design_speed_kmh, study.nominal_driver_mass_kg, study)?;
+    let settings = design_manoeuvre_settings();
+    let manoeuvre = Manoeuvre::new(&model, &RoadChoice::Bump(bump_shape(bump)), &settings)
+        .context("preparing the design case")?;
+    let b = &study.budgets;
+    let hj = HookeJeeves::default();
+    let mut cpu = 0.0;
+    let mut values = Vec::new();
+
+    // Passive optimum: d3 with one node per parameter is a constant (c, d).
+    let passive_vars = VariableSettings {
+        n_d: 1,
+        ..schedule_variables()
+    };
+    let passive_obj = SeatObjective::new(
+        &manoeuvre,
+        SeatObjectiveSettings::new(study.criterion, passive_vars),
+    )?;
+    let reference_value = passive_obj.value(&passive_obj.start())?;
+    values.push((Design::Reference, reference_value));
+    let rec = hj.run(&passive_obj, &Budget::simulations(b.passive), &mut [])?;
+    cpu += rec.cpu_seconds;
+    let passive = (rec.x_best[1], rec.x_best[0]);
+    values.push((Design::Passive, rec.criterion_best));
+
+    // Time schedule from the passive optimum.
+    let schedule_obj = SeatObjective::new(
+        &manoeuvre,
+        SeatObjectiveSettings::new(study.criterion, schedule_variables()),
+    )?;
+    let n = schedule_obj.dimension() / 2;
+    let mut start = vec![passive.1; n];
+    start.extend(std::iter::repeat_n(passive.0, n));
+    let warm = WarmStart {
+        inner: &schedule_obj,
+        start,
+    };
+    let method = study.schedule_optimiser.build();
+    let rec = method.run(&warm, &Budget::simulations(b.schedule), &mut [])?;
+    cpu += rec.cpu_seconds;
+    let (mut schedule, mut schedule_value) = (rec.x_best.clone(), rec.criterion_best);
+    let mut schedule_source = format!(
+        "{} from the passive optimum, budget {}",
+        method.name(),
+        b.schedule
+    );
+    if let Some(x) = best_known(bump, study) {
+        if x.len() == schedule.len() {
+            let v = schedule_obj.value(&x)?;
+            if v < schedule_value {
+                (schedule, schedule_value) = (x, v);
+                schedule_source = BEST_KNOWN_FILE.to_string();
+            }
+        }
+    }
+    values.push((Design::TimeSchedule, schedule_value));
+    values.push((Design::DistanceSchedule, schedule_value));
+
+    // Semi-active gains from zero (the passive optimum).
+    let mut gains = Vec::new();
+    for (design, set) in [
+        (Design::Skyhook, GainSet::Sky),
+        (Design::Groundhook, GainSet::Ground),
+        (Design::Hybrid, GainSet::Both),
+    ] {
+        let obj = GainObjective::new(&manoeuvre, passive, damping_bounds(), set, study.criterion)?;
+        let rec = hj.run(&obj, &Budget::simulations(b.gains), &mut [])?;
+        cpu += rec.cpu_seconds;
+        values.push((design, rec.criterion_best));
+        gains.push(rec.x_best);
+    }
+    Ok(DesignSet {
+        bump,
+        key: design_key(study, bump),
+        reference: (
+            schedule_variables().reference_stiffness,
+            schedule_variables().reference_damping,
+        ),
+        passive,
+        schedule,
+        schedule_source,
+        skyhook: gains[0][0],
+        groundhook: gains[1][0],
+        hybrid: (gains[2][0], gains[2][1]),
+        criterion_on_design_case: values,
+        cpu_seconds: cpu,
+    })
+}
+
+/// The certified d3 optimum for this bump and criterion from [`BEST_KNOWN_FILE`], if any.
+///
+/// Read leniently, as the file's schema belongs to the benchmark protocol: any JSON object
+/// (at any depth) with string fields naming the bump ("bump" or "case" containing it), the
+/// criterion ("criterion") and the variables ("variables" = "d3"), and a number array "x".
+pub fn best_known(bump: Bump, study: &RobustnessStudy) -> Option<Vec<f64>> {
+    let text = std::fs::read_to_string(BEST_KNOWN_FILE).ok()?;
+    let value: serde_json::Value = serde_json::from_str(&text).ok()?;
+    find_entry(&value, bump.name(), study.criterion.name())
+}
+
+fn find_entry(v: &serde_json::Value, bump: &str, criterion: &str) -> Option<Vec<f64>> {
+    use serde_json::Value;
+    match v {
+        Value::Object(map) => {
+            let text = |k: &str| map.get(k).and_then(Value::as_str).unwrap_or("");
+            let matches = (text("bump").contains(bump) || text("case").contains(bump))
+                && text("criterion") == criterion
+                && (text("variables") == "d3" || text("case").contains("d3"));
+            if matches {
+                if let Some(x) = map.get("x").and_then(Value::as_array) {
+                    let xs: Option<Vec<f64>> = x.iter().map(Value::as_f64).collect();
+                    if xs.is_some() {
+                        return xs;
+                    }
+                }
+            }
+            map.values().find_map(|c| find_entry(c, bump, criterion))
+        }
+        Value::Array(items) => items.iter().find_map(|c| find_entry(c, bump, criterion)),
+        _ => None,
+    }
+}

@@ -1,0 +1,212 @@
+//! Objectives of the robustness designs (DESIGN §13, paper eq. 15–17, 22): a warm-started seat
+//! objective (the time schedule starts from the passive optimum) and the gains of a
+//! semi-active law on a passive seat, both seen by the project's optimisers.
+
+use std::sync::Mutex;
+
+use crate::objective::criteria::{dominant_extrema, trapezoid_weights};
+use crate::objective::penalty::{penalty, PenaltySettings};
+use crate::objective::{
+    Cost, CriterionForm, CriterionKind, Linearisation, Objective, ObjectiveError,
+};
+use crate::simulation::manoeuvre::Manoeuvre;
+use crate::simulation::seat::{SeatSchedule, SemiActiveDamping};
+use crate::simulation::signals::col;
+
+/// Delegates to an objective but starts from `start`.
+pub struct WarmStart<'a> {
+    /// The objective.
+    pub inner: &'a dyn Objective,
+    /// Start point (inside the bounds).
+    pub start: Vec<f64>,
+}
+
+impl Objective for WarmStart<'_> {
+    fn dimension(&self) -> usize {
+        self.inner.dimension()
+    }
+    fn lower_bounds(&self) -> &[f64] {
+        self.inner.lower_bounds()
+    }
+    fn upper_bounds(&self) -> &[f64] {
+        self.inner.upper_bounds()
+    }
+    fn start(&self) -> Vec<f64> {
+        self.start.clone()
+    }
+    fn variable_names(&self) -> Vec<String> {
+        self.inner.variable_names()
+    }
+    fn form(&self) -> CriterionForm {
+        self.inner.form()
+    }
+    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.inner.value(x)
+    }
+    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.inner.penalised_value(x)
+    }
+    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+        self.inner.signal(x)
+    }
+    fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
+        self.inner.linearise(x)
+    }
+    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        self.inner.omega_ref(x)
+    }
+    fn cost(&self) -> Cost {
+        self.inner.cost()
+    }
+}
+
+/// Which gains of [`SemiActiveDamping`] are the variables.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GainSet {
+    /// g_sky.
+    Sky,
+    /// g_ground.
+    Ground,
+    /// g_sky and g_ground.
+    Both,
+}
+
+/// Upper bound of every gain, N·s/m.
+pub const MAX_GAIN: f64 = 8000.0;
+
+/// The gains of a semi-active law on the passive seat (c, d₀), minimising `criterion` on the
+/// manoeuvre; start: zero gains (the passive seat itself).
+pub struct GainObjective<'m> {
+    manoeuvre: &'m Manoeuvre<'m>,
+    passive: (f64, f64),
+    damping_bounds: (f64, f64),
+    set: GainSet,
+    criterion: CriterionKind,
+    weights: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    penalty: PenaltySettings,
+    cost: Mutex<Cost>,
+}
+
+impl<'m> GainObjective<'m> {
+    /// The objective; `passive` = (c, d₀), the law clipped to `damping_bounds`.
+    pub fn new(
+        manoeuvre: &'m Manoeuvre<'m>,
+        passive: (f64, f64),
+        damping_bounds: (f64, f64),
+        set: GainSet,
+        criterion: CriterionKind,
+    ) -> Result<Self, ObjectiveError> {
+        let n = if set == GainSet::Both { 2 } else { 1 };
+        let times: Vec<f64> = (0..=manoeuvre.grid.steps)
+            .map(|k| manoeuvre.grid.time(k))
+            .collect();
+        let mut obj = Self {
+            manoeuvre,
+            passive,
+            damping_bounds,
+            set,
+            criterion,
+            weights: trapezoid_weights(&times),
+            lower: vec![0.0; n],
+            upper: vec![MAX_GAIN; n],
+            penalty: PenaltySettings { c1: 0.0, c2: 10.0 },
+            cost: Mutex::new(Cost::default()),
+        };
+        let start_value = obj.value(&vec![0.0; n])?;
+        obj.penalty = PenaltySettings::from_reference(start_value);
+        *obj.cost.lock().expect("cost lock") = Cost::default();
+        Ok(obj)
+    }
+
+    /// The law at gains x.
+    pub fn law(&self, x: &[f64]) -> SemiActiveDamping {
+        let (sky_gain, ground_gain) = match self.set {
+            GainSet::Sky => (x[0], 0.0),
+            GainSet::Ground => (0.0, x[0]),
+            GainSet::Both => (x[0], x[1]),
+        };
+        SemiActiveDamping {
+            sky_gain,
+            ground_gain,
+            bounds: self.damping_bounds,
+        }
+    }
+
+    fn duration(&self) -> f64 {
+        self.manoeuvre.grid.time(self.manoeuvre.grid.steps)
+    }
+}
+
+impl Objective for GainObjective<'_> {
+    fn dimension(&self) -> usize {
+        self.lower.len()
+    }
+    fn lower_bounds(&self) -> &[f64] {
+        &self.lower
+    }
+    fn upper_bounds(&self) -> &[f64] {
+        &self.upper
+    }
+    fn start(&self) -> Vec<f64> {
+        vec![0.0; self.dimension()]
+    }
+    fn form(&self) -> CriterionForm {
+        let duration = self.duration();
+        match self.criterion {
+            CriterionKind::Omega1 => CriterionForm::Omega1 { c: 1.0 },
+            CriterionKind::Omega2 => CriterionForm::Omega2 { c: 1.0, duration },
+            CriterionKind::OmegaRef => CriterionForm::OmegaRef { duration },
+        }
+    }
+    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        let a = self.signal(x)?;
+        let extrema = dominant_extrema(&a, 10);
+        Ok(self.form().evaluate(&a, &self.weights, &extrema))
+    }
+    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        let clamped: Vec<f64> = x
+            .iter()
+            .zip(self.lower.iter().zip(&self.upper))
+            .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
+            .collect();
+        Ok(self.value(&clamped)? + penalty(x, &self.lower, &self.upper, &self.penalty))
+    }
+    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+        if x.len() != self.dimension() {
+            return Err(ObjectiveError::Dimension {
+                expected: self.dimension(),
+                got: x.len(),
+            });
+        }
+        let seat =
+            SeatSchedule::constant(self.passive.0, self.passive.1).with_semi_active(self.law(x));
+        let run = self
+            .manoeuvre
+            .simulate(&seat)
+            .map_err(|e| ObjectiveError::Simulation(e.to_string()))?;
+        let mut c = self.cost.lock().expect("cost lock");
+        c.simulation_equivalents += 1.0;
+        c.cpu_seconds += run.cpu_seconds;
+        Ok(run.signals.column(col::SEAT_ACC))
+    }
+    fn linearise(&self, _x: &[f64]) -> Result<Linearisation, ObjectiveError> {
+        Err(ObjectiveError::Invalid(
+            "the semi-active gains have no Jacobian: use a derivative-free optimiser".into(),
+        ))
+    }
+    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
+        let a = self.signal(x)?;
+        let extrema = dominant_extrema(&a, 10);
+        Ok(crate::objective::criteria::omega_ref(
+            &a,
+            &self.weights,
+            &extrema,
+            self.duration(),
+        ))
+    }
+    fn cost(&self) -> Cost {
+        *self.cost.lock().expect("cost lock")
+    }
+}

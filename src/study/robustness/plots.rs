@@ -1,0 +1,181 @@
+//! Figures of the robustness study (DESIGN §13): Δa_w and ΔΩ_ref against speed per design (one
+//! panel per bump), the perturbations (arrival, height, driver) as grouped bars of ΔΩ_ref, and
+//! a_w on the random roads per class against speed.
+
+use std::path::Path;
+
+use anyhow::Result;
+
+use super::definition::{Bump, Design, RobustnessStudy};
+use super::report::{change_percent, reference_outcome};
+use super::scenario::{Group, ScenarioResult};
+use crate::figures::{write_svg_grid, Figure, Series, SeriesStyle};
+
+/// Writes the figures into `dir`; returns their paths relative to the results folder.
+pub fn write_figures(
+    study: &RobustnessStudy,
+    results: &[ScenarioResult],
+    dir: &Path,
+) -> Result<Vec<String>> {
+    let mut names = Vec::new();
+    let mut put = |name: &str, figs: Vec<Figure>, columns: usize| -> Result<()> {
+        if !figs.is_empty() {
+            write_svg_grid(&figs, columns, &dir.join(name))?;
+            names.push(format!("figures/{name}"));
+        }
+        Ok(())
+    };
+    let mut speed = Vec::new();
+    for &bump in &study.bumps {
+        speed.push(against_speed(study, results, bump, "a_w", |m| m.a_w));
+        speed.push(against_speed(study, results, bump, "Ω_ref", |m| {
+            m.omega_ref
+        }));
+    }
+    put("robustness_speed.svg", speed, 2)?;
+    let bars: Vec<Figure> = study
+        .bumps
+        .iter()
+        .map(|&b| perturbation_bars(study, results, b))
+        .collect();
+    put("robustness_perturbations.svg", bars, 1)?;
+    let roads: Vec<Figure> = study
+        .road_classes
+        .iter()
+        .map(|&c| {
+            let rows: Vec<&ScenarioResult> = results
+                .iter()
+                .filter(|r| r.scenario.road_class == Some(c))
+                .collect();
+            let series = per_design(study, &rows, |r, o| {
+                Some((r.scenario.speed_kmh, o.metrics.a_w))
+            });
+            Figure::new(
+                format!("ISO 8608 class {} road", c.name()),
+                "speed v [km/h]",
+                "a_w [m/s²]",
+            )
+            .with_all(series)
+        })
+        .collect();
+    put("robustness_random_roads.svg", roads, 3)?;
+    Ok(names)
+}
+
+trait WithAll {
+    fn with_all(self, series: Vec<Series>) -> Self;
+}
+
+impl WithAll for Figure {
+    fn with_all(self, series: Vec<Series>) -> Self {
+        series.into_iter().fold(self, Figure::with_series)
+    }
+}
+
+/// One series per design of the points `point(result, outcome)`.
+fn per_design(
+    study: &RobustnessStudy,
+    rows: &[&ScenarioResult],
+    point: impl Fn(&ScenarioResult, &super::scenario::Outcome) -> Option<(f64, f64)>,
+) -> Vec<Series> {
+    study
+        .designs
+        .iter()
+        .filter_map(|&d| {
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter_map(|r| {
+                    r.outcomes
+                        .iter()
+                        .find(|o| o.design == d)
+                        .and_then(|o| point(r, o))
+                })
+                .collect();
+            (!points.is_empty())
+                .then(|| Series::new(d.name(), points, SeriesStyle::LineWithMarkers))
+        })
+        .collect()
+}
+
+/// Δ(metric) % against the reference, per design, against speed.
+fn against_speed(
+    study: &RobustnessStudy,
+    results: &[ScenarioResult],
+    bump: Bump,
+    what: &str,
+    metric: impl Fn(&crate::objective::Metrics) -> f64,
+) -> Figure {
+    let rows: Vec<&ScenarioResult> = results
+        .iter()
+        .filter(|r| r.scenario.group == Group::Speed && r.scenario.bump == Some(bump))
+        .collect();
+    let series = per_design(study, &rows, |r, o| {
+        let reference = reference_outcome(r)?;
+        Some((
+            r.scenario.speed_kmh,
+            change_percent(metric(&o.metrics), metric(&reference.metrics)),
+        ))
+    });
+    Figure::new(
+        format!("{} bump: {what} against the reference seat", bump.name()),
+        "speed v [km/h] (design: the optimised speed)",
+        format!("Δ{what} [%]"),
+    )
+    .with_all(series)
+}
+
+/// Grouped bars of ΔΩ_ref per perturbation scenario, one bar outline per design.
+fn perturbation_bars(study: &RobustnessStudy, results: &[ScenarioResult], bump: Bump) -> Figure {
+    let rows: Vec<&ScenarioResult> = results
+        .iter()
+        .filter(|r| {
+            r.scenario.bump == Some(bump)
+                && matches!(
+                    r.scenario.group,
+                    Group::Arrival | Group::Height | Group::Driver
+                )
+        })
+        .collect();
+    let labels: Vec<String> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| {
+            format!(
+                "{}={}",
+                i + 1,
+                r.scenario
+                    .id
+                    .trim_start_matches(bump.name())
+                    .trim_start_matches('-')
+            )
+        })
+        .collect();
+    let designs: Vec<Design> = study.designs.clone();
+    let width = 0.8 / designs.len() as f64;
+    let mut fig = Figure::new(
+        format!(
+            "{} bump: perturbations ({})",
+            bump.name(),
+            labels.join(", ")
+        ),
+        "scenario",
+        "ΔΩ_ref against the reference [%]",
+    );
+    for (j, &d) in designs.iter().enumerate() {
+        let mut points = Vec::new();
+        for (i, r) in rows.iter().enumerate() {
+            let (Some(o), Some(reference)) = (
+                r.outcomes.iter().find(|o| o.design == d),
+                reference_outcome(r),
+            ) else {
+                continue;
+            };
+            let y = change_percent(o.metrics.omega_ref, reference.metrics.omega_ref);
+            let x = (i + 1) as f64 + (j as f64 - 0.5 * (designs.len() - 1) as f64) * width;
+            let (a, b) = (x - 0.45 * width, x + 0.45 * width);
+            points.extend([(a, 0.0), (a, y), (b, y), (b, 0.0)]);
+        }
+        fig = fig.with_series(Series::new(d.name(), points, SeriesStyle::Line));
+    }
+    fig
+}
