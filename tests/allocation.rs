@@ -137,3 +137,31 @@ fn right_hand_side_evaluations_allocate_nothing() {
     result.unwrap();
     assert_eq!(n, 0, "{n} allocations in 200 right-hand sides");
 }
+
+#[test]
+fn semi_active_seat_on_a_two_track_road_allocates_nothing() {
+    use seatopt::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
+    use seatopt::simulation::seat::SemiActiveDamping;
+    let model = Model::default_vehicle();
+    let m = sharp_bump(&model);
+    let road = TwoTrackRoad::iso8608(&IsoRoadSettings::new(RoadClass::C, 1, 0.0, 40.0)).unwrap();
+    let law = SemiActiveDamping {
+        sky_gain: 3000.0,
+        ground_gain: 500.0,
+        bounds: (10.0, 4000.0),
+    };
+    let seat = reference_schedule(&model).with_semi_active(law);
+    let mut d = VehicleDynamics::new(&model, &road, seat, m.initial.seat_preload);
+    let mut dy = vec![0.0; d.state_len()];
+    let mut y = m.initial.y.clone();
+    let x = model.coordinate_index("x1").unwrap();
+    let (n, result) = allocations_in(|| -> Result<(), seatopt::error::SimulationError> {
+        for k in 0..200 {
+            y[x] = m.initial.y[x] + 0.05 * k as f64;
+            d.rhs(0.0, &y, &mut dy)?;
+        }
+        Ok(())
+    });
+    result.unwrap();
+    assert_eq!(n, 0, "{n} allocations in 200 right-hand sides");
+}

@@ -416,7 +416,7 @@ fn check_lists(file: &str, l: &ScenarioLists, p: &str) -> Result<()> {
         file,
         &format!("{p}.driver_masses_kg"),
         &l.driver_masses_kg,
-        |v| v >= 30.0 && v <= 200.0,
+        |v| (30.0..=200.0).contains(&v),
         "must lie in [30, 200] kg",
     )?;
     if !(l.road_length_m.is_finite() && l.road_length_m >= 20.0 && l.road_length_m <= 5000.0) {
@@ -455,7 +455,10 @@ mod tests {
     #[test]
     fn bad_files_name_file_field_and_value() {
         let cases = [
-            (with("\"skyhook\"", "\"skyhok\""), "field 'designs[4]' = 'skyhok'"),
+            (
+                with("\"skyhook\"", "\"skyhok\""),
+                "field 'designs[4]' = 'skyhok'",
+            ),
             (
                 with("speeds_kmh = [5.0", "speeds_kmh = [-5.0"),
                 "field 'scenarios.speeds_kmh[0]' = -5",

@@ -140,25 +140,20 @@ fn perturbation_bars(study: &RobustnessStudy, results: &[ScenarioResult], bump: 
         .iter()
         .enumerate()
         .map(|(i, r)| {
-            format!(
-                "{}={}",
-                i + 1,
-                r.scenario
-                    .id
-                    .trim_start_matches(bump.name())
-                    .trim_start_matches('-')
-            )
+            let sc = &r.scenario;
+            let what = match sc.group {
+                Group::Arrival => format!("t{:+}s", sc.arrival_shift_s),
+                Group::Height => format!("h×{}", sc.height_factor),
+                _ => format!("{}kg", sc.driver_mass_kg),
+            };
+            format!("{} {what}", i + 1)
         })
         .collect();
     let designs: Vec<Design> = study.designs.clone();
     let width = 0.8 / designs.len() as f64;
     let mut fig = Figure::new(
-        format!(
-            "{} bump: perturbations ({})",
-            bump.name(),
-            labels.join(", ")
-        ),
-        "scenario",
+        format!("{} bump: perturbations off the design case", bump.name()),
+        labels.join(", "),
         "ΔΩ_ref against the reference [%]",
     );
     for (j, &d) in designs.iter().enumerate() {
