@@ -194,3 +194,47 @@ fn bad_study_files_get_a_named_error_and_exit_code_1() {
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
 }
+
+#[test]
+fn quick_dataset_is_a_csv_described_by_its_schema() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_study"))
+        .args(["dataset", "--quick", "--shard", "1/1", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let schema: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("dataset/schema.json")).unwrap(),
+    )
+    .unwrap();
+    let names: Vec<&str> = schema["columns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    let mut reader = csv::Reader::from_path(dir.path().join("dataset/shard-1-of-1.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header, names);
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for row in &rows {
+        let num = |name: &str| row[col(name)].parse::<f64>().unwrap();
+        // The smooth and sharp 6 cm, 0.5 m bumps: leading edge 1 m ahead of the front
+        // contact, so the road is flat before and at its top at s = 1.25 m.
+        assert_eq!(num("road_h_000"), 0.0);
+        assert!((num("road_h_025") - 0.06).abs() < 1e-12);
+        assert_eq!(num("road_h_120"), 0.0);
+        // Node i at t_i = (i + 1)·t_e/15 lies v·t_i − 1 m past the leading edge.
+        let v = num("speed_kmh") / 3.6;
+        let (s0, s14) = (num("node_s_00"), num("node_s_14"));
+        assert!(((s14 + 1.0) / (s0 + 1.0) - 15.0).abs() < 1e-9 && s0 + 1.0 > 0.0);
+        assert!(v > 0.0 && num("omega_ref_optimised") <= num("omega_ref_reference"));
+    }
+}

@@ -50,6 +50,8 @@ enum Command {
     Merge(MergeArgs),
     /// Robustness of the optimised seats across speeds, bumps, drivers and ISO 8608 roads
     Robustness(seatopt::study::robustness::cli::RobustnessArgs),
+    /// Training set for a real-time controller: bump shapes × speeds with optimised schedules
+    Dataset(seatopt::study::dataset::DatasetArgs),
 }
 
 /// Arguments of `study model`; exactly one of --summary, --urdf, --dynamics.
@@ -266,6 +268,7 @@ fn run(command: Command) -> Result<()> {
         Command::CompareOptimisers(args) => compare(&args),
         Command::Merge(args) => merge(&args),
         Command::Robustness(args) => args.run(),
+        Command::Dataset(args) => args.run(),
     }
 }
 

@@ -3,6 +3,7 @@
 //! figures together; the binary only parses arguments and calls it.
 
 pub mod compare;
+pub mod dataset;
 pub mod definition;
 pub mod evaluate;
 pub mod inputs;
