@@ -17,7 +17,6 @@ use serde::{Deserialize, Serialize};
 
 use super::definition::Shard;
 use super::io::{write_json_atomic, write_text_atomic};
-use super::robustness::definition::RobustnessStudy;
 use super::robustness::scenario::{design_manoeuvre_settings, scenario_model};
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
@@ -129,8 +128,8 @@ fn shape(spec: &SampleSpec) -> BumpShape {
 
 /// Optimises one sample's d3 schedule for Ω_ref by SCP from the reference seat.
 pub fn run_sample(spec: &SampleSpec, budget: f64) -> Result<Sample> {
-    let study = RobustnessStudy::default_study(true)?;
-    let model = scenario_model(spec.speed_kmh, study.nominal_driver_mass_kg, &study)?;
+    // The vehicle file's driver, at the sample's speed.
+    let model = scenario_model(spec.speed_kmh, 80.0, 80.0)?;
     let v = spec.speed_kmh / 3.6;
     let base = design_manoeuvre_settings();
     // Long enough for the rear axle (< 6 m behind) to leave the bump and the seat to settle.

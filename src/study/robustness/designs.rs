@@ -109,7 +109,11 @@ pub fn design_key(study: &RobustnessStudy, bump: Bump) -> String {
 
 /// Optimises every design on the design case of `bump`.
 pub fn optimise_designs(study: &RobustnessStudy, bump: Bump) -> Result<DesignSet> {
-    let model = scenario_model(study.design_speed_kmh, study.nominal_driver_mass_kg, study)?;
+    let model = scenario_model(
+        study.design_speed_kmh,
+        study.nominal_driver_mass_kg,
+        study.nominal_driver_mass_kg,
+    )?;
     let settings = design_manoeuvre_settings();
     let manoeuvre = Manoeuvre::new(&model, &RoadChoice::Bump(bump_shape(bump)), &settings)
         .context("preparing the design case")?;

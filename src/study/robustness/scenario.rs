@@ -118,11 +118,12 @@ pub fn scenarios(study: &RobustnessStudy) -> Vec<Scenario> {
 }
 
 /// The built-in vehicle at `speed_kmh` with a driver of `driver_mass_kg` (the seat body's mass
-/// changed by the difference to the nominal driver, its inertia scaled with the mass).
+/// changed by the difference to the `nominal_driver_kg` the vehicle file includes, its inertia
+/// scaled with the mass).
 pub fn scenario_model(
     speed_kmh: f64,
     driver_mass_kg: f64,
-    study: &RobustnessStudy,
+    nominal_driver_kg: f64,
 ) -> Result<Model> {
     let mut spec: VehicleSpec =
         toml::from_str(DEFAULT_VEHICLE_TOML).context("parsing the built-in vehicle")?;
@@ -135,7 +136,7 @@ pub fn scenario_model(
         .map(|s| s.body.clone())
         .unwrap_or_default();
     if let Some(body) = spec.bodies.iter_mut().find(|b| b.name == seat_body) {
-        let mass = body.mass + driver_mass_kg - study.nominal_driver_mass_kg;
+        let mass = body.mass + driver_mass_kg - nominal_driver_kg;
         let scale = mass / body.mass;
         body.mass = mass;
         body.inertia.iter_mut().for_each(|i| *i *= scale);
@@ -212,7 +213,11 @@ pub fn run_scenario(
     key: &str,
 ) -> Result<ScenarioResult> {
     let cpu = cpu_time::ThreadTime::now();
-    let model = scenario_model(scenario.speed_kmh, scenario.driver_mass_kg, study)?;
+    let model = scenario_model(
+        scenario.speed_kmh,
+        scenario.driver_mass_kg,
+        study.nominal_driver_mass_kg,
+    )?;
     let v = scenario.speed_kmh / 3.6;
     let v0 = study.design_speed_kmh / 3.6;
     let case = scenario.bump.unwrap_or(study.road_design_case);
