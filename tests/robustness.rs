@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use seatopt::model::Model;
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RoadChoice};
+use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 use seatopt::simulation::road::BumpShape;
 use seatopt::simulation::seat::{SeatSchedule, SemiActiveDamping};
 use seatopt::simulation::signals::col;
@@ -22,7 +22,7 @@ fn semi_active_laws_with_zero_gain_are_the_passive_seat() {
         duration: 1.2,
         ..ManoeuvreSettings::default()
     };
-    let m = Manoeuvre::new(&model, &RoadChoice::Bump(BumpShape::smooth()), &settings).unwrap();
+    let m = Manoeuvre::with_bump(&model, BumpShape::smooth(), &settings).unwrap();
     let passive = SeatSchedule::constant(62_000.0, 2_700.0);
     let base = m.simulate(&passive).unwrap().signals;
     let law = |sky_gain, ground_gain| SemiActiveDamping {

@@ -11,6 +11,7 @@ pub mod manoeuvre;
 pub mod random_road;
 pub mod recursive;
 pub mod road;
+pub mod roads;
 pub mod seat;
 pub mod signals;
 pub mod spatial;

@@ -21,7 +21,7 @@ use super::robustness::scenario::{design_manoeuvre_settings, scenario_model};
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
 use crate::optimise::{Budget, Optimiser, Scp};
-use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RoadChoice};
+use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 use crate::simulation::road::BumpShape;
 
 /// Road samples ahead of the front tyres' contact at t = 0: s = k·ROAD_DX, k = 0..ROAD_SAMPLES.
@@ -136,7 +136,7 @@ pub fn run_sample(spec: &SampleSpec, budget: f64) -> Result<Sample> {
     let duration = ((base.bump_distance + spec.length_m + 7.0) / v).max(base.duration);
     let duration = (duration * 10.0).ceil() / 10.0;
     let settings = ManoeuvreSettings { duration, ..base };
-    let m = Manoeuvre::new(&model, &RoadChoice::Bump(shape(spec)), &settings)?;
+    let m = Manoeuvre::with_bump(&model, shape(spec), &settings)?;
     let variables = VariableSettings {
         duration,
         ..VariableSettings::new(VariableSet::D3)

@@ -10,8 +10,8 @@ use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
 use crate::objective::CriterionKind;
+use crate::optimise::OptimiserKind;
 use crate::simulation::random_road::RoadClass;
-use crate::study::optimise::OptimiserKind;
 
 /// The default study, embedded so that `study robustness` works anywhere.
 pub const DEFAULT_STUDY_TOML: &str = include_str!("../../../studies/robustness.toml");

@@ -17,7 +17,7 @@ use super::scenario::{design_manoeuvre_settings, scenario_model};
 use crate::objective::variables::{DecisionVariables, VariableSet, VariableSettings};
 use crate::objective::{Objective, SeatObjective, SeatObjectiveSettings};
 use crate::optimise::{Budget, HookeJeeves, Optimiser};
-use crate::simulation::manoeuvre::{Manoeuvre, RoadChoice};
+use crate::simulation::manoeuvre::Manoeuvre;
 use crate::simulation::road::BumpShape;
 use crate::simulation::seat::{SeatSchedule, SemiActiveDamping};
 
@@ -115,7 +115,7 @@ pub fn optimise_designs(study: &RobustnessStudy, bump: Bump) -> Result<DesignSet
         study.nominal_driver_mass_kg,
     )?;
     let settings = design_manoeuvre_settings();
-    let manoeuvre = Manoeuvre::new(&model, &RoadChoice::Bump(bump_shape(bump)), &settings)
+    let manoeuvre = Manoeuvre::with_bump(&model, bump_shape(bump), &settings)
         .context("preparing the design case")?;
     let b = &study.budgets;
     let hj = HookeJeeves::default();

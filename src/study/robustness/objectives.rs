@@ -4,10 +4,10 @@
 
 use std::sync::Mutex;
 
-use crate::objective::criteria::{dominant_extrema, trapezoid_weights};
-use crate::objective::penalty::{penalty, PenaltySettings};
+use crate::objective::penalty::PenaltySettings;
 use crate::objective::{
-    Cost, CriterionForm, CriterionKind, Linearisation, Objective, ObjectiveError,
+    Cost, CriterionForm, CriterionKind, Linearisation, Objective, ObjectiveError, SampledSignal,
+    Scoring,
 };
 use crate::simulation::manoeuvre::Manoeuvre;
 use crate::simulation::seat::{SeatSchedule, SemiActiveDamping};
@@ -40,20 +40,14 @@ impl Objective for WarmStart<'_> {
     fn form(&self) -> CriterionForm {
         self.inner.form()
     }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.inner.value(x)
-    }
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.inner.penalised_value(x)
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
         self.inner.signal(x)
+    }
+    fn penalty_settings(&self) -> PenaltySettings {
+        self.inner.penalty_settings()
     }
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
         self.inner.linearise(x)
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.inner.omega_ref(x)
     }
     fn cost(&self) -> Cost {
         self.inner.cost()
@@ -82,7 +76,7 @@ pub struct GainObjective<'m> {
     damping_bounds: (f64, f64),
     set: GainSet,
     criterion: CriterionKind,
-    weights: Vec<f64>,
+    scoring: Scoring,
     lower: Vec<f64>,
     upper: Vec<f64>,
     penalty: PenaltySettings,
@@ -99,16 +93,13 @@ impl<'m> GainObjective<'m> {
         criterion: CriterionKind,
     ) -> Result<Self, ObjectiveError> {
         let n = if set == GainSet::Both { 2 } else { 1 };
-        let times: Vec<f64> = (0..=manoeuvre.grid.steps)
-            .map(|k| manoeuvre.grid.time(k))
-            .collect();
         let mut obj = Self {
             manoeuvre,
             passive,
             damping_bounds,
             set,
             criterion,
-            weights: trapezoid_weights(&times),
+            scoring: Scoring::paper(&manoeuvre.grid),
             lower: vec![0.0; n],
             upper: vec![MAX_GAIN; n],
             penalty: PenaltySettings { c1: 0.0, c2: 10.0 },
@@ -133,10 +124,6 @@ impl<'m> GainObjective<'m> {
             bounds: self.damping_bounds,
         }
     }
-
-    fn duration(&self) -> f64 {
-        self.manoeuvre.grid.time(self.manoeuvre.grid.steps)
-    }
 }
 
 impl Objective for GainObjective<'_> {
@@ -153,27 +140,9 @@ impl Objective for GainObjective<'_> {
         vec![0.0; self.dimension()]
     }
     fn form(&self) -> CriterionForm {
-        let duration = self.duration();
-        match self.criterion {
-            CriterionKind::Omega1 => CriterionForm::Omega1 { c: 1.0 },
-            CriterionKind::Omega2 => CriterionForm::Omega2 { c: 1.0, duration },
-            CriterionKind::OmegaRef => CriterionForm::OmegaRef { duration },
-        }
+        self.scoring.form(self.criterion)
     }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let a = self.signal(x)?;
-        let extrema = dominant_extrema(&a, 10);
-        Ok(self.form().evaluate(&a, &self.weights, &extrema))
-    }
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let clamped: Vec<f64> = x
-            .iter()
-            .zip(self.lower.iter().zip(&self.upper))
-            .map(|(v, (lo, hi))| v.clamp(*lo, *hi))
-            .collect();
-        Ok(self.value(&clamped)? + penalty(x, &self.lower, &self.upper, &self.penalty))
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
         if x.len() != self.dimension() {
             return Err(ObjectiveError::Dimension {
                 expected: self.dimension(),
@@ -182,28 +151,18 @@ impl Objective for GainObjective<'_> {
         }
         let seat =
             SeatSchedule::constant(self.passive.0, self.passive.1).with_semi_active(self.law(x));
-        let run = self
-            .manoeuvre
-            .simulate(&seat)
-            .map_err(|e| ObjectiveError::Simulation(e.to_string()))?;
+        let run = self.manoeuvre.simulate(&seat)?;
         let mut c = self.cost.lock().expect("cost lock");
         c.simulation_equivalents += 1.0;
         c.cpu_seconds += run.cpu_seconds;
-        Ok(run.signals.column(col::SEAT_ACC))
+        Ok(self.scoring.sampled(run.signals.column(col::SEAT_ACC)))
+    }
+    fn penalty_settings(&self) -> PenaltySettings {
+        self.penalty
     }
     fn linearise(&self, _x: &[f64]) -> Result<Linearisation, ObjectiveError> {
         Err(ObjectiveError::Invalid(
             "the semi-active gains have no Jacobian: use a derivative-free optimiser".into(),
-        ))
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let a = self.signal(x)?;
-        let extrema = dominant_extrema(&a, 10);
-        Ok(crate::objective::criteria::omega_ref(
-            &a,
-            &self.weights,
-            &extrema,
-            self.duration(),
         ))
     }
     fn cost(&self) -> Cost {

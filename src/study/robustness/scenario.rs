@@ -11,10 +11,10 @@ use super::designs::{bump_shape, DesignSet};
 use crate::model::spec::VehicleSpec;
 use crate::model::Model;
 use crate::model::{DEFAULT_VEHICLE_NAME, DEFAULT_VEHICLE_TOML};
-use crate::objective::criteria::trapezoid_weights;
-use crate::objective::Metrics;
+use crate::objective::{Metrics, Scoring};
 use crate::simulation::any_road::simulate_on_road;
-use crate::simulation::manoeuvre::{front_contact_x, Manoeuvre, ManoeuvreSettings, RoadChoice};
+use crate::simulation::integrator::TimeGrid;
+use crate::simulation::manoeuvre::{front_contact_x, Manoeuvre, ManoeuvreSettings};
 use crate::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
 use crate::simulation::road::{BumpShape, HeightProfile};
 use crate::simulation::seat::SeatSchedule;
@@ -235,7 +235,7 @@ pub fn run_scenario(
             ..base
         };
         let shape = scaled(bump_shape(bump), scenario.height_factor);
-        let m = Manoeuvre::new(&model, &RoadChoice::Bump(shape), &settings)?;
+        let m = Manoeuvre::with_bump(&model, shape, &settings)?;
         let timing = (base.bump_distance / v0, settings.bump_distance / v, v0 / v);
         window = (0.0, settings.duration);
         for &design in &study.designs {
@@ -248,7 +248,7 @@ pub fn run_scenario(
         let lead = 2.0; // m from the front tyres to the road's start
         let mut settings = design_manoeuvre_settings();
         settings.duration = (lead + study.road_length_m - 1.0) / v;
-        let m = Manoeuvre::new(&model, &RoadChoice::Profile(flat.clone()), &settings)?;
+        let m = Manoeuvre::on_profile(&model, &flat, &settings)?;
         let x0 = front_contact_x(&model, &flat, &m.initial)? + lead;
         let road_settings = IsoRoadSettings::new(class, study.road_seed, x0, study.road_length_m);
         let road = TwoTrackRoad::iso8608(&road_settings)?;
@@ -301,11 +301,13 @@ fn outcome(
     let times = s.column(col::TIME);
     let acc = s.column(col::SEAT_ACC);
     let first = times.partition_point(|&t| t < window.0 - 1e-9);
-    let (t, a) = (&times[first..], &acc[first..]);
-    let weights = trapezoid_weights(t);
-    let dt = times.get(1).map_or(1e-3, |t1| t1 - times[0]);
-    let duration = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
-    let metrics = Metrics::of(a, &weights, dt, duration, 10, 1.0);
+    let a = &acc[first..];
+    // The window's own uniform grid (the paper's n_e = 10, C = 1).
+    let grid = TimeGrid {
+        step: times.get(1).map_or(1e-3, |t1| t1 - times[0]),
+        steps: a.len().saturating_sub(1),
+    };
+    let metrics = Scoring::paper(&grid).metrics(a);
     let seat = model
         .seat
         .as_ref()
