@@ -46,6 +46,10 @@ enum Command {
     CompareOptimisers(CompareArgs),
     /// Build the tables and figures from the result folders of sharded runs
     Merge(MergeArgs),
+    /// Robustness of the optimised seats across speeds, bumps, drivers and ISO 8608 roads
+    Robustness(seatopt::study::robustness::cli::RobustnessArgs),
+    /// Training set for a real-time controller: bump shapes × speeds with optimised schedules
+    Dataset(seatopt::study::dataset::DatasetArgs),
 }
 
 /// Arguments of `study model`; exactly one of --summary, --urdf, --dynamics.
@@ -281,6 +285,8 @@ fn run(command: Command) -> Result<()> {
         Command::Optimise(args) => optimise(&args),
         Command::CompareOptimisers(args) => compare(&args),
         Command::Merge(args) => merge(&args),
+        Command::Robustness(args) => args.run(),
+        Command::Dataset(args) => args.run(),
     }
 }
 

@@ -111,6 +111,16 @@ impl<'m> Manoeuvre<'m> {
         Self::placed(model, Placement::Profile(profile), settings)
     }
 
+    /// A manoeuvre over the bump `shape`, placed `bump_distance` ahead of the front contact
+    /// points (e.g. a scaled or swept bump, DESIGN §13).
+    pub fn with_bump(
+        model: &'m Model,
+        shape: BumpShape,
+        settings: &ManoeuvreSettings,
+    ) -> Result<Self, SimulationError> {
+        Self::placed(model, Placement::Bump(shape), settings)
+    }
+
     fn placed(
         model: &'m Model,
         road: Placement<'_>,
@@ -221,7 +231,7 @@ pub fn reference_schedule(model: &Model) -> SeatSchedule {
 }
 
 /// The largest x of the tyres' contact points at the initial state (the front axle's).
-fn front_contact_x(
+pub fn front_contact_x(
     model: &Model,
     flat: &HeightProfile,
     initial: &InitialState,

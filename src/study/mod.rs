@@ -5,11 +5,13 @@
 
 pub mod case;
 pub mod commands;
+pub mod dataset;
 pub mod definition;
 pub mod inputs;
 pub mod io;
 pub mod plots;
 pub mod report;
+pub mod robustness;
 pub mod runner;
 pub mod spectrum;
 pub mod tracking;
