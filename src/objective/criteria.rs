@@ -1,5 +1,7 @@
 //! The paper's criteria on a sampled seat acceleration (eq. 16, 17, 22; DESIGN §8):
-//! dominant extrema (one per lobe), Ω1, Ω2, Ω_ref, and the trapezoidal quadrature.
+//! lobes and dominant extrema (one per lobe), Ω1, Ω2, Ω_ref, and the trapezoidal quadrature.
+
+use std::ops::Range;
 
 /// Trapezoidal quadrature weights for samples at `times`: ∫ f dt ≈ Σ w_k f_k.
 pub fn trapezoid_weights(times: &[f64]) -> Vec<f64> {
@@ -13,12 +15,11 @@ pub fn trapezoid_weights(times: &[f64]) -> Vec<f64> {
     w
 }
 
-/// One candidate per lobe: split `a` at its sign changes into half-waves and return, for
-/// each lobe, the index of its sample of largest |a|, in time order. Exact zeros belong to
-/// no lobe (they end the current one).
-pub fn lobe_extrema(a: &[f64]) -> Vec<usize> {
+/// The lobes of `a`: maximal runs of samples of one strict sign (half-waves), as sample
+/// ranges in time order. Exact zeros belong to no lobe (they end the current one).
+pub fn lobes(a: &[f64]) -> Vec<Range<usize>> {
     let mut out = Vec::new();
-    let mut best: Option<usize> = None;
+    let mut start = 0;
     let mut sign = 0.0_f64;
     for (k, &v) in a.iter().enumerate() {
         let s = if v > 0.0 {
@@ -29,22 +30,26 @@ pub fn lobe_extrema(a: &[f64]) -> Vec<usize> {
             0.0
         };
         if s != sign {
-            if let Some(b) = best.take() {
-                out.push(b);
+            if sign != 0.0 {
+                out.push(start..k);
             }
             sign = s;
-        }
-        if s != 0.0 {
-            match best {
-                Some(b) if a[b].abs() >= v.abs() => {}
-                _ => best = Some(k),
-            }
+            start = k;
         }
     }
-    if let Some(b) = best {
-        out.push(b);
+    if sign != 0.0 {
+        out.push(start..a.len());
     }
     out
+}
+
+/// One candidate per lobe ([`lobes`]): for each lobe, the index of its sample of largest
+/// |a| (the first on a flat top), in time order.
+pub fn lobe_extrema(a: &[f64]) -> Vec<usize> {
+    lobes(a)
+        .into_iter()
+        .filter_map(|r| r.reduce(|b, k| if a[k].abs() > a[b].abs() { k } else { b }))
+        .collect()
 }
 
 /// The n_e dominant extrema: of the lobe candidates, the `n_e` of largest |a|, ordered by
@@ -198,6 +203,10 @@ mod tests {
         assert_eq!(omega2(&z, &w, 1.0, 4.0), 0.0);
         assert_eq!(omega_ref(&z, &w, &ex, 4.0), 0.0);
         assert!(lobe_extrema(&[]).is_empty());
+        assert_eq!(lobes(&a), vec![2..4, 6..8, 9..10]);
+        assert_eq!(lobes(&[1.0, 0.0, 2.0]), vec![0..1, 2..3]);
+        assert_eq!(lobes(&[-1.0, -2.0]), vec![0..2]);
+        assert!(lobes(&z).is_empty());
     }
 
     #[test]

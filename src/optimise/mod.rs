@@ -30,6 +30,7 @@ mod hooke_jeeves;
 mod lbfgs;
 mod nelder_mead;
 mod observers;
+mod peak_model;
 mod record;
 mod scaling;
 mod scp;

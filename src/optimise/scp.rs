@@ -12,8 +12,10 @@
 use nalgebra::DMatrix;
 
 use super::error::{positive, unit_open};
+use super::peak_model::Peaks;
 use super::scp_model::{self, ClarabelLimits, Subproblem};
 use super::{Evaluator, Halt, OptimiseError, Optimiser, Solver, Termination};
+use crate::objective::criteria::lobes;
 use crate::objective::{CriterionForm, Linearisation};
 
 const NAME: &str = "SCP";
@@ -168,6 +170,8 @@ struct Iterate {
     lin: Linearisation,
     /// Jacobian in scaled variables.
     ju: DMatrix<f64>,
+    /// Lobes of the signal (sample ranges), for the peak model of Ω1 and Ω_ref.
+    lobes: Vec<std::ops::Range<usize>>,
 }
 
 /// The running method: settings, radius and current iterate.
@@ -189,7 +193,14 @@ impl ScpState {
         for (j, mut col) in ju.column_iter_mut().enumerate() {
             col *= widths[j];
         }
-        Ok(Iterate { u, value, lin, ju })
+        let lobes = lobes(&lin.signal);
+        Ok(Iterate {
+            u,
+            value,
+            lin,
+            ju,
+            lobes,
+        })
     }
 
     /// Solves the convex subproblem at `it` within the box and the current trust radius.
@@ -202,7 +213,10 @@ impl ScpState {
             signal: &it.lin.signal,
             jacobian: &it.ju,
             weights: &it.lin.weights,
-            extrema: &it.lin.extrema,
+            peaks: Peaks {
+                lobes: &it.lobes,
+                count: it.lin.extrema.len(),
+            },
             lower: &lower,
             upper: &upper,
             value: it.value.max(1e-12 * self.start_value),

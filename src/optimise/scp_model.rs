@@ -2,8 +2,9 @@
 //! minimise the criterion's exact convex form of the linearised signal y = a + J_u Δ over
 //! the scaled step Δ, subject to per-variable bounds (box ∩ ℓ∞ trust region).
 //!
-//! - mean square and Ω1 (extrema frozen): QPs condensed to the n step variables;
-//! - Ω_ref: the mean-square QP plus Σ|y_i| at the frozen extrema via s_i ≥ ±y_i;
+//! - mean square: a QP condensed to the n step variables;
+//! - Ω1 and Ω_ref: the sum of the k largest lobe peaks (squared for Ω1) over every sample
+//!   of each lobe, in exact LP/SOC form (see `peak_model`), plus Ω_ref's mean-square QP;
 //! - Ω2: minimise Σ w_k v_k² with v_k ≥ y_k², each written as the standard second-order cone
 //!   ‖(v_k − c, 2√c y_k)‖ ≤ v_k + c (any c > 0). At the optimum v_k = y_k², so Σ w v² =
 //!   Σ w y⁴, and Ω2 is a monotone function of it: same minimiser. (Chosen over power cones:
@@ -24,6 +25,7 @@ use clarabel::solver::{
 };
 use nalgebra::DMatrix;
 
+use super::peak_model::{self, Peaks};
 use crate::objective::CriterionForm;
 
 /// The data of one subproblem.
@@ -36,8 +38,8 @@ pub(crate) struct Subproblem<'d> {
     pub jacobian: &'d DMatrix<f64>,
     /// Quadrature weights.
     pub weights: &'d [f64],
-    /// Frozen dominant extrema.
-    pub extrema: &'d [usize],
+    /// Lobes of the signal and the number of largest peaks that count (Ω1, Ω_ref).
+    pub peaks: Peaks<'d>,
     /// Lower bounds on Δ.
     pub lower: &'d [f64],
     /// Upper bounds on Δ.
@@ -59,7 +61,7 @@ pub(crate) struct ClarabelLimits {
 pub(crate) struct Step {
     /// The step Δ, clipped to its bounds.
     pub delta: Vec<f64>,
-    /// Convex model value Ω(a + J_u Δ) with frozen extrema.
+    /// Convex model value Ω(a + J_u Δ) with the lobes of a.
     pub model: f64,
     /// Clarabel's status when not fully `Solved`.
     pub note: Option<String>,
@@ -67,17 +69,19 @@ pub(crate) struct Step {
 
 /// Problem data in Clarabel's form: ½ xᵀPx + qᵀx, Ax + s = b, s ∈ cones.
 #[derive(Default)]
-struct Conic {
+pub(crate) struct Conic {
     p: (Vec<usize>, Vec<usize>, Vec<f64>),
-    q: Vec<f64>,
+    /// Linear objective, one entry per variable.
+    pub q: Vec<f64>,
     a: (Vec<usize>, Vec<usize>, Vec<f64>),
     b: Vec<f64>,
-    cones: Vec<SupportedConeT<f64>>,
+    /// Cones of the rows, in row order.
+    pub cones: Vec<SupportedConeT<f64>>,
 }
 
 impl Conic {
     /// A row `entries`·x + s = `rhs` (its cone is added separately).
-    fn row(&mut self, entries: impl IntoIterator<Item = (usize, f64)>, rhs: f64) {
+    pub fn row(&mut self, entries: impl IntoIterator<Item = (usize, f64)>, rhs: f64) {
         let r = self.b.len();
         for (c, v) in entries {
             self.a.0.push(r);
@@ -180,16 +184,18 @@ pub(crate) fn solve(sp: &Subproblem<'_>, limits: ClarabelLimits) -> Result<Step,
     Ok(Step { delta, model, note })
 }
 
-/// Ω of the linearised signal a + J_u Δ with the frozen extrema.
+/// The convex model Ω(a + J_u Δ): for Ω1 and Ω_ref the extrema terms are the k largest
+/// peaks of the lobes of a (each peak the largest |y| over its lobe's samples).
 pub(crate) fn model_value(sp: &Subproblem<'_>, delta: &[f64]) -> f64 {
-    let step = sp.jacobian * nalgebra::DVector::from_column_slice(delta);
-    let y: Vec<f64> = sp
-        .signal
-        .iter()
-        .zip(step.iter())
-        .map(|(a, d)| a + d)
-        .collect();
-    sp.form.evaluate(&y, sp.weights, sp.extrema)
+    let y = peak_model::linearised(sp.signal, sp.jacobian, delta);
+    match sp.form {
+        CriterionForm::Omega1 { c } => c * sp.peaks.top_sum(&y, |p| p * p),
+        CriterionForm::OmegaRef { duration } => {
+            crate::objective::criteria::mean_square(&y, sp.weights, duration)
+                + sp.peaks.top_sum(&y, |p| p)
+        }
+        form => form.evaluate(&y, sp.weights, &[]),
+    }
 }
 
 /// Bounds lower ≤ Δ ≤ upper as nonnegative rows.
@@ -201,55 +207,66 @@ fn bound_rows(c: &mut Conic, sp: &Subproblem<'_>) -> usize {
     2 * sp.lower.len()
 }
 
-/// Mean square, Ω1 and Ω_ref as QPs in Δ (plus s for Ω_ref's ℓ1 term).
+/// Mean square and Ω_ref's mean-square part as a QP in Δ, Ω1's and Ω_ref's peak terms
+/// as the sum-of-largest program of `peak_model`; the objective is divided by Ω(x_k).
 fn quadratic_conic(sp: &Subproblem<'_>) -> Conic {
     let (n, j) = (sp.jacobian.ncols(), sp.jacobian);
     let scale = 1.0 / sp.value.abs().max(f64::MIN_POSITIVE);
-    let (rows, factor): (Vec<usize>, Vec<f64>) = match sp.form {
-        CriterionForm::Omega1 { c } => (sp.extrema.to_vec(), vec![2.0 * c; sp.extrema.len()]),
-        CriterionForm::MeanSquare { duration } | CriterionForm::OmegaRef { duration } => (
-            (0..sp.signal.len()).collect(),
-            sp.weights.iter().map(|w| 2.0 * w / duration).collect(),
-        ),
-        CriterionForm::Omega2 { .. } => (Vec::new(), Vec::new()),
-    };
-    let sub = j.select_rows(&rows);
-    let weighted = DMatrix::from_fn(rows.len(), n, |r, c| sub[(r, c)] * factor[r] * scale);
-    let h = sub.transpose() * &weighted;
-    let a_sub: Vec<f64> = rows.iter().map(|&r| sp.signal[r]).collect();
-    let g: Vec<f64> = (0..n)
-        .map(|c| {
-            weighted
-                .column(c)
-                .iter()
-                .zip(&a_sub)
-                .map(|(x, a)| x * a)
-                .sum()
-        })
-        .collect();
-    let l1 = matches!(sp.form, CriterionForm::OmegaRef { .. });
-    let ne = if l1 { sp.extrema.len() } else { 0 };
     let mut conic = Conic {
-        q: vec![0.0; n + ne],
+        q: vec![0.0; n],
         ..Conic::default()
     };
-    conic.quadratic(&h, &g);
-    let mut nonneg = bound_rows(&mut conic, sp);
-    for (k, &i) in sp.extrema.iter().enumerate().take(ne) {
-        conic.q[n + k] = scale;
-        let ji = || {
-            (0..n)
-                .map(move |c| (c, j[(i, c)]))
-                .filter(|(_, v)| *v != 0.0)
-        };
-        conic.row(ji().chain([(n + k, -1.0)]), -sp.signal[i]);
-        conic.row(
-            ji().map(|(c, v)| (c, -v)).chain([(n + k, -1.0)]),
-            sp.signal[i],
-        );
-        nonneg += 2;
+    let duration = match sp.form {
+        CriterionForm::MeanSquare { duration } | CriterionForm::OmegaRef { duration } => {
+            Some(duration)
+        }
+        _ => None,
+    };
+    if let Some(duration) = duration {
+        let factor: Vec<f64> = sp.weights.iter().map(|w| 2.0 * w / duration).collect();
+        let weighted = DMatrix::from_fn(j.nrows(), n, |r, c| j[(r, c)] * factor[r] * scale);
+        let h = j.transpose() * &weighted;
+        let g: Vec<f64> = (0..n)
+            .map(|c| {
+                weighted
+                    .column(c)
+                    .iter()
+                    .zip(sp.signal)
+                    .map(|(x, a)| x * a)
+                    .sum()
+            })
+            .collect();
+        conic.quadratic(&h, &g);
     }
+    let mut nonneg = bound_rows(&mut conic, sp);
+    let sigma = sp.signal.iter().fold(0.0_f64, |s, a| s.max(a.abs()));
+    let sigma = if sigma > 0.0 { sigma } else { 1.0 };
+    let cones = match sp.form {
+        CriterionForm::Omega1 { c } => {
+            let w = c * sigma * sigma * scale;
+            peak_model::add_top_sum(
+                &mut conic,
+                &mut nonneg,
+                &sp.peaks,
+                (sp.signal, j, sigma),
+                (sp.lower, sp.upper),
+                true,
+                w,
+            )
+        }
+        CriterionForm::OmegaRef { .. } => peak_model::add_top_sum(
+            &mut conic,
+            &mut nonneg,
+            &sp.peaks,
+            (sp.signal, j, sigma),
+            (sp.lower, sp.upper),
+            false,
+            sigma * scale,
+        ),
+        _ => Vec::new(),
+    };
     conic.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
+    conic.cones.extend(cones);
     conic
 }
 
@@ -300,7 +317,7 @@ fn omega2_conic(sp: &Subproblem<'_>) -> Conic {
 mod tests {
     use super::*;
 
-    /// Minimum of the frozen-extrema model over the bounds by a grid refined three times.
+    /// Minimum of the model over the bounds by a grid refined three times.
     fn grid(sp: &Subproblem<'_>) -> f64 {
         let (mut lo, mut hi) = (sp.lower.to_vec(), sp.upper.to_vec());
         let mut best = (vec![0.0; 2], f64::INFINITY);
@@ -326,7 +343,7 @@ mod tests {
     }
 
     /// Each form's conic model is minimised exactly: Clarabel's step matches a grid search
-    /// of Ω(a + JΔ) with the extrema frozen, and respects the bounds.
+    /// of the model of Ω(a + JΔ), and respects the bounds.
     #[test]
     fn every_form_matches_a_grid_of_its_model() {
         let m = 60;
@@ -339,7 +356,7 @@ mod tests {
             }
         });
         let weights = vec![0.05; m];
-        let extrema = vec![8, 23, 39];
+        let lobes = crate::objective::criteria::lobes(&signal);
         let (lower, upper) = (vec![-0.2, -1.0], vec![1.0, 0.5]);
         let forms = [
             CriterionForm::MeanSquare { duration: 3.0 },
@@ -356,7 +373,10 @@ mod tests {
                 signal: &signal,
                 jacobian: &jac,
                 weights: &weights,
-                extrema: &extrema,
+                peaks: Peaks {
+                    lobes: &lobes,
+                    count: 3,
+                },
                 lower: &lower,
                 upper: &upper,
                 value: 1.0,
@@ -408,7 +428,10 @@ mod tests {
             signal: &signal,
             jacobian: &jac,
             weights: &weights,
-            extrema: &[],
+            peaks: Peaks {
+                lobes: &[],
+                count: 0,
+            },
             lower: &lower,
             upper: &upper,
             value: 1.0,
