@@ -9,6 +9,7 @@ pub mod inputs;
 pub mod io;
 pub mod optimise;
 pub mod plots;
+pub mod protocol;
 pub mod report;
 pub mod runner;
 pub mod simulate;
