@@ -22,6 +22,7 @@
 //! ```
 
 mod argmin_bridge;
+pub mod certificate;
 mod error;
 mod evaluator;
 mod executor;
