@@ -159,7 +159,7 @@ fn certificate_passes_at_the_optimum_and_fails_at_the_start() {
         assert!(c.passed, "{form:?}: {c:?}");
         assert_eq!(c.f, f);
         assert_eq!(c.starts.value, 3.0);
-        assert_eq!(c.projected_gradient.is_some(), form.uses_extrema() == false);
+        assert_eq!(c.projected_gradient.is_some(), !form.uses_extrema());
         // Two starts within 0.5 %: the start check alone fails.
         let c = certify(&p, &r.x_best, &starts[1..], &settings).unwrap();
         assert!(!c.passed && !c.starts.passed && c.model_decrease.passed);
