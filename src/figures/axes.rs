@@ -25,9 +25,9 @@ pub(crate) fn from_axis(u: f64, log: bool) -> f64 {
     }
 }
 
-/// Whether a point can be drawn on this figure's axes (finite; x > 0 on a log axis).
+/// Whether a point can be drawn on this figure's axes (finite; > 0 on a log axis).
 pub(crate) fn plottable(fig: &Figure, p: (f64, f64)) -> bool {
-    to_axis(p.0, fig.log_x).is_some() && p.1.is_finite()
+    to_axis(p.0, fig.log_x).is_some() && to_axis(p.1, fig.log_y).is_some()
 }
 
 /// The x and y ranges of a figure: the given ones, else the plottable points' extent with a
@@ -44,9 +44,11 @@ pub(crate) fn ranges(fig: &Figure) -> ((f64, f64), (f64, f64)) {
         let (lo, hi) = padded(extent(us).unwrap_or((0.0, 1.0)));
         (from_axis(lo, fig.log_x), from_axis(hi, fig.log_x))
     });
-    let y = fig
-        .y_range
-        .unwrap_or_else(|| padded(extent(points().map(|p| p.1)).unwrap_or((0.0, 1.0))));
+    let y = fig.y_range.unwrap_or_else(|| {
+        let vs = points().filter_map(|p| to_axis(p.1, fig.log_y));
+        let (lo, hi) = padded(extent(vs).unwrap_or((0.0, 1.0)));
+        (from_axis(lo, fig.log_y), from_axis(hi, fig.log_y))
+    });
     (x, y)
 }
 
@@ -75,29 +77,25 @@ pub(crate) fn check_range(r: (f64, f64), log: bool) -> bool {
 }
 
 /// Splits the plottable points of a polyline into runs clipped to the box `x × y` (clipping is
-/// done in axis space, so it is exact on a log axis too). Non-plottable points are skipped.
+/// done in axis space, so it is exact on log axes too). Non-plottable points are skipped.
 pub(crate) fn clip_polyline(
     points: &[(f64, f64)],
     x: (f64, f64),
     y: (f64, f64),
-    log_x: bool,
+    (log_x, log_y): (bool, bool),
 ) -> Vec<Vec<(f64, f64)>> {
-    let to_u = |p: (f64, f64)| to_axis(p.0, log_x).map(|u| (u, p.1));
-    let (ux, uy) = (
+    let to_u = |p: (f64, f64)| Some((to_axis(p.0, log_x)?, to_axis(p.1, log_y)?));
+    let span = |r: (f64, f64), log| {
         (
-            to_axis(x.0, log_x).unwrap_or(f64::NAN),
-            to_axis(x.1, log_x).unwrap_or(f64::NAN),
-        ),
-        y,
-    );
-    let valid: Vec<(f64, f64)> = points
-        .iter()
-        .filter(|p| p.1.is_finite())
-        .filter_map(|&p| to_u(p))
-        .collect();
+            to_axis(r.0, log).unwrap_or(f64::NAN),
+            to_axis(r.1, log).unwrap_or(f64::NAN),
+        )
+    };
+    let (ux, uy) = (span(x, log_x), span(y, log_y));
+    let valid: Vec<(f64, f64)> = points.iter().filter_map(|&p| to_u(p)).collect();
     let mut runs: Vec<Vec<(f64, f64)>> = Vec::new();
     let mut current: Vec<(f64, f64)> = Vec::new();
-    let back = |(u, v): (f64, f64)| (from_axis(u, log_x), v);
+    let back = |(u, v): (f64, f64)| (from_axis(u, log_x), from_axis(v, log_y));
     if valid.len() == 1 && inside(valid[0], ux, uy) {
         return vec![vec![back(valid[0])]];
     }
@@ -219,19 +217,40 @@ mod tests {
     #[test]
     fn clipping_splits_runs_at_the_box() {
         let pts = [(0.0, 0.0), (1.0, 2.0), (2.0, 0.0), (3.0, 0.5)];
-        let runs = clip_polyline(&pts, (0.0, 3.0), (-1.0, 1.0), false);
+        let runs = clip_polyline(&pts, (0.0, 3.0), (-1.0, 1.0), (false, false));
         assert_eq!(runs.len(), 2);
         assert_eq!(runs[0], vec![(0.0, 0.0), (0.5, 1.0)]);
         assert_eq!(runs[1], vec![(1.5, 1.0), (2.0, 0.0), (3.0, 0.5)]);
         let skip = [(0.0, 0.0), (0.5, f64::NAN), (1.0, 1.0)];
-        assert_eq!(clip_polyline(&skip, (0.0, 1.0), (0.0, 1.0), false).len(), 1);
+        assert_eq!(
+            clip_polyline(&skip, (0.0, 1.0), (0.0, 1.0), (false, false)).len(),
+            1
+        );
         let log = clip_polyline(
             &[(0.1, 0.0), (0.0, 1.0), (100.0, 1.0)],
             (1.0, 10.0),
             (0.0, 1.0),
-            true,
+            (true, false),
         );
         assert_eq!(log.len(), 1);
         assert!((log[0][0].0 - 1.0).abs() < 1e-12 && (log[0][1].0 - 10.0).abs() < 1e-12);
+        // Log y: a segment from 1e-3 to 10 clipped at 1e-2 and 1 in log space: the clipped
+        // ends lie at 1/4 and 3/4 of the segment's log-x length.
+        let both = clip_polyline(
+            &[(1.0, 1e-3), (1e4, 10.0)],
+            (1.0, 1e4),
+            (1e-2, 1.0),
+            (true, true),
+        );
+        assert_eq!(both.len(), 1);
+        let (a, b) = (both[0][0], both[0][1]);
+        assert!(
+            (a.0 - 10.0).abs() < 1e-9 && (a.1 - 1e-2).abs() < 1e-14,
+            "{a:?}"
+        );
+        assert!(
+            (b.0 - 1e3).abs() < 1e-9 && (b.1 - 1.0).abs() < 1e-12,
+            "{b:?}"
+        );
     }
 }

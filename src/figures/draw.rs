@@ -49,7 +49,7 @@ pub(crate) fn validate(fig: &Figure, path: &Path) -> Result<(), FigureError> {
             "{axis}_range = ({}, {}) must be finite and increasing{}",
             r.0,
             r.1,
-            if axis == "x" && fig.log_x {
+            if (axis == "x" && fig.log_x) || (axis == "y" && fig.log_y) {
                 ", > 0 on a log axis"
             } else {
                 ""
@@ -59,7 +59,7 @@ pub(crate) fn validate(fig: &Figure, path: &Path) -> Result<(), FigureError> {
     if let Some(r) = fig.x_range.filter(|&r| !check_range(r, fig.log_x)) {
         return Err(bad("x", r));
     }
-    if let Some(r) = fig.y_range.filter(|&r| !check_range(r, false)) {
+    if let Some(r) = fig.y_range.filter(|&r| !check_range(r, fig.log_y)) {
         return Err(bad("y", r));
     }
     Ok(())
@@ -93,37 +93,50 @@ pub(crate) fn render(
 /// Draws one figure into `area`.
 fn draw_figure(area: &Area, fig: &Figure) -> Result<(), String> {
     let (x, y) = ranges(fig);
-    if fig.log_x {
-        draw_chart(area, fig, (x.0..x.1).log_scale(), (x, y))
-    } else {
-        draw_chart(area, fig, x.0..x.1, (x, y))
+    let r = (x, y);
+    match (fig.log_x, fig.log_y) {
+        (false, false) => draw_chart(area, fig, (x.0..x.1, y.0..y.1), r),
+        (true, false) => draw_chart(area, fig, ((x.0..x.1).log_scale(), y.0..y.1), r),
+        (false, true) => draw_chart(area, fig, (x.0..x.1, (y.0..y.1).log_scale()), r),
+        (true, true) => draw_chart(
+            area,
+            fig,
+            ((x.0..x.1).log_scale(), (y.0..y.1).log_scale()),
+            r,
+        ),
     }
 }
 
-/// Draws the chart with the x coordinate `x_spec` (linear or log) over the ranges `(xr, yr)`.
-fn draw_chart<X>(
+/// Draws the chart with the coordinates `(x_spec, y_spec)` (linear or log) over the ranges
+/// `(xr, yr)`.
+fn draw_chart<X, Y>(
     area: &Area,
     fig: &Figure,
-    x_spec: X,
+    (x_spec, y_spec): (X, Y),
     (xr, yr): ((f64, f64), (f64, f64)),
 ) -> Result<(), String>
 where
     X: AsRangedCoord<Value = f64>,
     X::CoordDescType: ValueFormatter<f64>,
+    Y: AsRangedCoord<Value = f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
 {
     let mut chart = ChartBuilder::on(area)
         .caption(&fig.title, (FONT, 22))
         .margin(14)
         .x_label_area_size(52)
         .y_label_area_size(76)
-        .build_cartesian_2d(x_spec, yr.0..yr.1)
+        .build_cartesian_2d(x_spec, y_spec)
         .map_err(|e| e.to_string())?;
     let x_span = xr.1 - xr.0;
     let x_format = |v: &f64| match fig.log_x {
         true => tick_label(*v, 1e-6 * v.abs()),
         false => tick_label(*v, 1e-6 * x_span),
     };
-    let y_format = |v: &f64| tick_label(*v, 1e-6 * (yr.1 - yr.0));
+    let y_format = |v: &f64| match fig.log_y {
+        true => tick_label(*v, 1e-6 * v.abs()),
+        false => tick_label(*v, 1e-6 * (yr.1 - yr.0)),
+    };
     chart
         .configure_mesh()
         .x_label_formatter(&x_format)
@@ -171,12 +184,11 @@ fn note_no_data(plot: &Area) -> Result<(), String> {
         .map_err(|e| e.to_string())
 }
 
-type Chart<'a, 'b, X> =
-    ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>;
+type Chart<'a, 'b, X, Y> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<X, Y>>;
 
 /// Draws one series (clipped to the plotted box) and registers its legend entry.
-fn draw_series<'a, 'b: 'a, X>(
-    chart: &mut Chart<'a, 'b, X>,
+fn draw_series<'a, 'b: 'a, X, Y>(
+    chart: &mut Chart<'a, 'b, X, Y>,
     fig: &Figure,
     series: &Series,
     colour: RGBColor,
@@ -184,13 +196,14 @@ fn draw_series<'a, 'b: 'a, X>(
 ) -> Result<(), String>
 where
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
     let line = colour.stroke_width(LINE_WIDTH);
     let with_line = series.style != SeriesStyle::Markers;
     let with_markers = series.style != SeriesStyle::Line;
     let mut labelled = false;
     if with_line {
-        for run in clip_polyline(&series.points, xr, yr, fig.log_x) {
+        for run in clip_polyline(&series.points, xr, yr, (fig.log_x, fig.log_y)) {
             let anno = chart
                 .draw_series(LineSeries::new(run, line))
                 .map_err(|e| e.to_string())?;

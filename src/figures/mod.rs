@@ -5,13 +5,14 @@
 //! [`write_svg_grid`] several side by side. Series get distinct colours from a fixed
 //! 10-colour palette (repeating after 10), a legend box lists every labelled series, axes are
 //! described by the figure's labels, ranges are automatic (5 % margins) unless given, and
-//! non-finite points (and x ≤ 0 on a log axis) are skipped. A figure without plottable points
+//! non-finite points (and values ≤ 0 on a log axis) are skipped. A figure without plottable points
 //! is drawn as an empty but valid plot with a "no data" note, so that a study never fails at
 //! its last step. Files are written atomically: to a temporary file in the target's folder,
 //! then renamed over it.
 
 mod axes;
 mod draw;
+pub mod profiles;
 #[cfg(test)]
 mod tests;
 
@@ -76,6 +77,8 @@ pub struct Figure {
     pub y_range: Option<(f64, f64)>,
     /// Logarithmic x axis (points with x ≤ 0 are skipped).
     pub log_x: bool,
+    /// Logarithmic y axis (points with y ≤ 0 are skipped).
+    pub log_y: bool,
 }
 
 impl Figure {
