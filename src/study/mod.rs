@@ -2,6 +2,7 @@
 //! comparison (DESIGN §10). This layer ties model, simulation, objective, optimisers and
 //! figures together; the binary only parses arguments and calls it.
 
+pub mod certify;
 pub mod compare;
 pub mod definition;
 pub mod evaluate;
@@ -14,4 +15,5 @@ pub mod report;
 pub mod runner;
 pub mod simulate;
 pub mod spectrum;
+pub mod starts;
 pub mod tracking;

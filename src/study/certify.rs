@@ -1,0 +1,468 @@
+//! `study certify` (DESIGN §11): per case, the best-known optimum f* from several starts
+//! (the reference, seeded Latin-hypercube points, and for d3 the embedded d1 and d2 optima
+//! and the best constant seat), each optimiser run to its own stopping rule under a generous
+//! budget, the best point polished (SCP, then Hooke–Jeeves down to the certificate's step),
+//! and its certificate. Each case is written atomically to `<out>/cases/<case>.json` (a rerun
+//! skips it); when every case of the study is there, `best-known.json` is assembled.
+//! `--shard k/N` takes every N-th (bump, criterion) group, whose d1 and d2 are certified
+//! before its d3.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::definition::{Case, Shard, StudyDefinition};
+use super::inputs::load_vehicle;
+use super::io::write_json_atomic;
+use super::optimise::{case_settings, OptimiserKind};
+use super::protocol::latin_hypercube;
+use super::runner::inputs_key;
+use super::starts::{embed_in_d3, ConstantSeat, StartedAt};
+use crate::objective::variables::VariableSet;
+use crate::objective::{Objective, SeatObjective};
+use crate::optimise::certificate::{certify, Certificate, CertificateSettings};
+use crate::optimise::{Budget, Executor, HookeJeeves, Optimiser, RunRecord, Scp, Termination};
+use crate::simulation::manoeuvre::Manoeuvre;
+
+mod file;
+pub use file::{assemble, BestKnown, BestKnownFile, Nesting, StartResult};
+
+/// How hard the certification tries.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CertifySettings {
+    /// Latin-hypercube starts per case besides the reference (and the d3 embeddings).
+    pub lhs_starts: usize,
+    /// Optimisers run from every start, each to its own stopping rule.
+    pub optimisers: Vec<OptimiserKind>,
+    /// Budget per run, simulation-equivalents (generous: a safety net, not the rule).
+    pub budget: f64,
+    /// Budget of each polishing run.
+    pub polish_budget: f64,
+    /// Polishing rounds at most (SCP, then Hooke–Jeeves), repeated while the certificate's
+    /// local checks fail.
+    pub polish_rounds: usize,
+    /// Seed of the Latin hypercube (mixed with the case id).
+    pub seed: u64,
+    /// The certificate's thresholds.
+    pub certificate: CertificateSettings,
+}
+
+impl CertifySettings {
+    /// The full certification: 4 Latin-hypercube starts, SCP and L-BFGS from each, 3000
+    /// simulations per run, up to 3 polishing rounds of 600.
+    pub fn full() -> Self {
+        CertifySettings {
+            lhs_starts: 4,
+            optimisers: vec![OptimiserKind::Scp, OptimiserKind::Lbfgs],
+            budget: 3000.0,
+            polish_budget: 600.0,
+            polish_rounds: 3,
+            seed: 2026,
+            certificate: CertificateSettings::default(),
+        }
+    }
+
+    /// A smoke test of the pipeline: 1 Latin-hypercube start, SCP only, `budget` per run,
+    /// one polishing round (its certificates will mostly fail: not a certification).
+    pub fn quick(budget: f64) -> Self {
+        CertifySettings {
+            lhs_starts: 1,
+            optimisers: vec![OptimiserKind::Scp],
+            budget,
+            polish_budget: budget,
+            polish_rounds: 1,
+            ..Self::full()
+        }
+    }
+}
+
+/// Options of `study certify`.
+#[derive(Clone, Debug)]
+pub struct CertifyOptions {
+    /// The study whose cases are certified.
+    pub definition: StudyDefinition,
+    /// Only this case id (e.g. "smooth-omega1-d3").
+    pub case: Option<String>,
+    /// Settings.
+    pub settings: CertifySettings,
+    /// Folder of the case files.
+    pub out: PathBuf,
+    /// Where best-known.json is assembled once every case is certified.
+    pub best_known: PathBuf,
+    /// Only this slice of the (bump, criterion) groups.
+    pub shard: Option<Shard>,
+    /// The command line, recorded in the file.
+    pub command: String,
+    /// Raised by Ctrl-C.
+    pub interrupt: Arc<AtomicBool>,
+}
+
+/// What a certify run did.
+#[derive(Clone, Debug, Default)]
+pub struct CertifyOutcome {
+    /// Cases certified now.
+    pub certified: Vec<String>,
+    /// Cases skipped because their file existed.
+    pub skipped: usize,
+    /// Whether the run was interrupted.
+    pub interrupted: bool,
+    /// Whether best-known.json was written.
+    pub assembled: bool,
+    /// Wall seconds.
+    pub wall_seconds: f64,
+}
+
+/// The key a stored case must carry to be reused.
+fn case_key(def: &StudyDefinition, settings: &CertifySettings) -> String {
+    let s = serde_json::to_string(settings).unwrap_or_default();
+    format!("{} certify={s}", inputs_key(def, settings.budget))
+}
+
+/// Path of a case file.
+pub fn case_path(out: &Path, id: &str) -> PathBuf {
+    out.join("cases").join(format!("{id}.json"))
+}
+
+/// Reads a stored case if its key matches.
+pub fn read_case(out: &Path, id: &str, key: &str) -> Option<BestKnown> {
+    let text = std::fs::read_to_string(case_path(out, id)).ok()?;
+    let case: BestKnown = serde_json::from_str(&text).ok()?;
+    (case.key == key).then_some(case)
+}
+
+/// The current commit (`git rev-parse --short HEAD`, "+dirty" with uncommitted changes).
+pub fn commit() -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+    };
+    match git(&["rev-parse", "--short", "HEAD"]) {
+        Some(c)
+            if git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty()) =>
+        {
+            format!("{c}+dirty")
+        }
+        Some(c) => c,
+        None => "unknown".into(),
+    }
+}
+
+/// Runs the certification of the (selected) cases.
+pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
+    let start = Instant::now();
+    let def = &opts.definition;
+    let model = load_vehicle(def.vehicle.as_deref())?;
+    let key = case_key(def, &opts.settings);
+    let cases = def.cases();
+    if let Some(id) = &opts.case {
+        if !cases.iter().any(|c| c.id() == *id) {
+            let ids: Vec<String> = cases.iter().map(Case::id).collect();
+            bail!(
+                "--case {id}: not a case of study '{}' ({})",
+                def.name,
+                ids.join(", ")
+            );
+        }
+    }
+    let mut groups: Vec<Vec<Case>> = Vec::new();
+    for c in cases {
+        match groups.last_mut() {
+            Some(g) if g[0].bump == c.bump && g[0].criterion == c.criterion => g.push(c),
+            _ => groups.push(vec![c]),
+        }
+    }
+    let mut outcome = CertifyOutcome::default();
+    let commit = commit();
+    for (gi, group) in groups.iter().enumerate() {
+        if opts.shard.is_some_and(|s| !s.contains(gi)) {
+            continue;
+        }
+        let manoeuvre = Manoeuvre::new(&model, &group[0].bump.road()?, &def.manoeuvre)?;
+        let mut done: Vec<BestKnown> = Vec::new();
+        for case in group {
+            let id = case.id();
+            if let Some(stored) = read_case(&opts.out, &id, &key) {
+                outcome.skipped += 1;
+                done.push(stored);
+                continue;
+            }
+            if opts.case.as_ref().is_some_and(|c| *c != id) {
+                continue;
+            }
+            let t0 = Instant::now();
+            let ctx = CaseContext {
+                manoeuvre: &manoeuvre,
+                model: &model,
+                def,
+                settings: &opts.settings,
+                interrupt: &opts.interrupt,
+            };
+            let Some(mut best) =
+                certify_case(&ctx, case, &done).with_context(|| format!("certifying {id}"))?
+            else {
+                outcome.interrupted = true;
+                break;
+            };
+            best.key = key.clone();
+            best.command = opts.command.clone();
+            best.commit = commit.clone();
+            best.wall_seconds = t0.elapsed().as_secs_f64();
+            write_json_atomic(&case_path(&opts.out, &id), &best)?;
+            eprintln!(
+                "{id}: f* = {:.6} ({} from {}), certificate {} ({:.0} s)",
+                best.f_star,
+                best.found_by,
+                best.start,
+                if best.certificate.passed {
+                    "passed"
+                } else {
+                    "FAILED"
+                },
+                best.wall_seconds
+            );
+            outcome.certified.push(id);
+            done.push(best);
+        }
+        if outcome.interrupted {
+            break;
+        }
+    }
+    let stored: Vec<Option<BestKnown>> = def
+        .cases()
+        .iter()
+        .map(|c| read_case(&opts.out, &c.id(), &key))
+        .collect();
+    if stored.iter().all(Option::is_some) && !outcome.interrupted {
+        let cases: Vec<BestKnown> = stored.into_iter().flatten().collect();
+        write_json_atomic(&opts.best_known, &assemble(cases, &opts.command, &commit))?;
+        outcome.assembled = true;
+    }
+    outcome.wall_seconds = start.elapsed().as_secs_f64();
+    Ok(outcome)
+}
+
+/// What every case of a group shares.
+struct CaseContext<'c, 'm> {
+    manoeuvre: &'c Manoeuvre<'m>,
+    model: &'c crate::model::Model,
+    def: &'c StudyDefinition,
+    settings: &'c CertifySettings,
+    interrupt: &'c Arc<AtomicBool>,
+}
+
+/// A stable 64-bit hash (FNV-1a) of a case id, for its Latin-hypercube seed.
+fn id_seed(id: &str, seed: u64) -> u64 {
+    id.bytes().fold(0xcbf2_9ce4_8422_2325 ^ seed, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// One run of `method` on `problem` from `start`; `None` when interrupted.
+fn run_from(
+    ctx: &CaseContext<'_, '_>,
+    problem: &dyn Objective,
+    start: Vec<f64>,
+    method: &dyn Optimiser,
+    budget: f64,
+) -> Result<Option<RunRecord>> {
+    let started = StartedAt::new(problem, start)?;
+    let exec = Executor::new(Budget::simulations(budget)).with_interrupt(ctx.interrupt.clone());
+    let record = exec.run(method, &started, &mut [])?;
+    Ok((record.termination != Termination::Interrupted).then_some(record))
+}
+
+/// A fresh objective of `case` (each run counts its own cost).
+fn objective<'c>(ctx: &CaseContext<'c, '_>, case: &Case) -> Result<SeatObjective<'c>> {
+    let s = case_settings(
+        ctx.model,
+        case.criterion,
+        case.variables,
+        ctx.def.manoeuvre.duration,
+    );
+    Ok(SeatObjective::new(ctx.manoeuvre, s)?)
+}
+
+/// The labelled starts of `case`: reference, Latin hypercube, and for d3 the embedded d1
+/// and d2 optima of `done` and the best constant seat.
+fn starts(
+    ctx: &CaseContext<'_, '_>,
+    case: &Case,
+    done: &[BestKnown],
+) -> Result<Option<Vec<(String, Vec<f64>)>>> {
+    let obj = objective(ctx, case)?;
+    let (lo, hi) = (obj.lower_bounds().to_vec(), obj.upper_bounds().to_vec());
+    let mut out = vec![("reference".to_string(), obj.start())];
+    let seed = id_seed(&case.id(), ctx.settings.seed);
+    for (k, x) in latin_hypercube(&lo, &hi, ctx.settings.lhs_starts, seed)
+        .into_iter()
+        .enumerate()
+    {
+        out.push((format!("lhs-{}", k + 1), x));
+    }
+    if case.variables == VariableSet::D3 {
+        let r = obj.start();
+        let n = r.len() / 2;
+        for prior in done {
+            if let Some(x) = embed_in_d3(prior.variables, &prior.x_star, (r[0], r[n])) {
+                out.push((format!("{}-optimum", prior.variables), x));
+            }
+        }
+        let constant = ConstantSeat::new(&obj)?;
+        let hj = HookeJeeves::default();
+        let Some(rec) = run_from(ctx, &constant, constant.start(), &hj, ctx.settings.budget)?
+        else {
+            return Ok(None);
+        };
+        out.push(("constant-seat".to_string(), constant.embed(&rec.x_best)));
+    }
+    Ok(Some(out))
+}
+
+/// Certifies one case; `None` when interrupted.
+fn certify_case(
+    ctx: &CaseContext<'_, '_>,
+    case: &Case,
+    done: &[BestKnown],
+) -> Result<Option<BestKnown>> {
+    let Some(starts) = starts(ctx, case, done)? else {
+        return Ok(None);
+    };
+    let jobs: Vec<(&(String, Vec<f64>), OptimiserKind)> = starts
+        .iter()
+        .flat_map(|s| ctx.settings.optimisers.iter().map(move |&k| (s, k)))
+        .collect();
+    let results: Vec<Result<Option<(StartResult, Vec<f64>)>>> = jobs
+        .par_iter()
+        .map(|((label, x0), kind)| {
+            let obj = objective(ctx, case)?;
+            let method = kind.build();
+            let rec = run_from(ctx, &obj, x0.clone(), method.as_ref(), ctx.settings.budget)?;
+            Ok(rec.map(|r| (StartResult::of(label, *kind, &r), r.x_best)))
+        })
+        .collect();
+    let mut runs = Vec::new();
+    for r in results {
+        match r? {
+            Some(run) => runs.push(run),
+            None => return Ok(None),
+        }
+    }
+    let Some((best_run, x_best)) = runs
+        .iter()
+        .min_by(|a, b| a.0.best.total_cmp(&b.0.best))
+        .cloned()
+    else {
+        bail!("no runs");
+    };
+    let Some((x_star, certificate)) = polish(ctx, case, x_best, &runs)? else {
+        return Ok(None);
+    };
+    let obj = objective(ctx, case)?;
+    let omega_ref = obj.omega_ref(&x_star)?;
+    let omega_ref_reference = obj.omega_ref(&obj.start())?;
+    Ok(Some(BestKnown::new(
+        case,
+        obj.variable_names(),
+        (x_star, certificate),
+        (omega_ref, omega_ref_reference),
+        &best_run,
+        runs.into_iter().map(|r| r.0).collect(),
+    )))
+}
+
+/// Polishes `x` (SCP with a small trust radius, then Hooke–Jeeves from 16·h down to the
+/// certificate's step h) and certifies it, repeated while the local checks fail.
+fn polish(
+    ctx: &CaseContext<'_, '_>,
+    case: &Case,
+    mut x: Vec<f64>,
+    runs: &[(StartResult, Vec<f64>)],
+) -> Result<Option<(Vec<f64>, Certificate)>> {
+    let cs = &ctx.settings.certificate;
+    let scp = Scp::default().with_initial_radius(0.05)?;
+    let h = cs.coordinate_step;
+    let hj = HookeJeeves::default()
+        .with_initial_step(16.0 * h)?
+        .with_min_step(h)?;
+    let mut certificate = None;
+    for _ in 0..ctx.settings.polish_rounds.max(1) {
+        for method in [&scp as &dyn Optimiser, &hj] {
+            let obj = objective(ctx, case)?;
+            let Some(r) = run_from(ctx, &obj, x.clone(), method, ctx.settings.polish_budget)?
+            else {
+                return Ok(None);
+            };
+            x = r.x_best;
+        }
+        let obj = objective(ctx, case)?;
+        let c = certify(&obj, &x, &group_by_start(runs), cs)?;
+        let local = c.coordinate_moves.passed && c.model_decrease.passed;
+        certificate = Some(c);
+        if local || ctx.interrupt.load(Ordering::SeqCst) {
+            break;
+        }
+    }
+    Ok(certificate.map(|c| (x, c)))
+}
+
+/// The best criterion per start (over its optimisers), in start order.
+fn group_by_start(runs: &[(StartResult, Vec<f64>)]) -> Vec<f64> {
+    let mut labels: Vec<&str> = Vec::new();
+    let mut bests: Vec<f64> = Vec::new();
+    for (r, _) in runs {
+        match labels.iter().position(|l| *l == r.start) {
+            Some(i) => bests[i] = bests[i].min(r.best),
+            None => {
+                labels.push(&r.start);
+                bests.push(r.best);
+            }
+        }
+    }
+    bests
+}
+
+/// Copies the case files of shard folders `dirs` into `out` and assembles best-known.json;
+/// errors naming the missing cases when the folders do not hold them all.
+pub fn merge(opts: &CertifyOptions, dirs: &[PathBuf]) -> Result<BestKnownFile> {
+    let def = &opts.definition;
+    let key = case_key(def, &opts.settings);
+    let mut cases = Vec::new();
+    let mut missing = Vec::new();
+    for case in def.cases() {
+        let id = case.id();
+        let found = std::iter::once(opts.out.as_path())
+            .chain(dirs.iter().map(PathBuf::as_path))
+            .find_map(|d| read_case(d, &id, &key));
+        match found {
+            Some(c) => {
+                write_json_atomic(&case_path(&opts.out, &id), &c)?;
+                cases.push(c);
+            }
+            None => missing.push(id),
+        }
+    }
+    if !missing.is_empty() {
+        bail!(
+            "certify --merge: no case file with matching inputs for {} (looked in {} and {})",
+            missing.join(", "),
+            opts.out.display(),
+            dirs.iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let file = assemble(cases, &opts.command, &commit());
+    write_json_atomic(&opts.best_known, &file)?;
+    Ok(file)
+}
