@@ -1,0 +1,121 @@
+//! `study certify --quick` end to end on a small study (DESIGN §11): case files and
+//! best-known.json with their fields, f* no worse than any run, the nesting of d3 over d1,
+//! resuming, and a bad case id refused by name.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use seatopt::study::certify::BestKnownFile;
+
+const SMALL: &str = r#"
+name = "small"
+bumps = ["smooth"]
+criteria = ["omega2"]
+variables = ["d1", "d3"]
+optimisers = ["scp"]
+budget = 40
+quick_budget = 6
+
+[manoeuvre]
+duration = 1.5
+"#;
+
+fn study(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_study"))
+        .args(args)
+        .output()
+        .expect("run study")
+}
+
+fn ok(o: &Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "exit {:?}: {err}", o.status.code());
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn certify(file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "certify",
+        "--quick",
+        "--study",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    study(&args)
+}
+
+#[test]
+fn quick_certify_writes_best_known_with_nesting_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("small.toml");
+    std::fs::write(&file, SMALL).unwrap();
+    let out = dir.path().join("certify");
+    let text = ok(&certify(&file, &out, &[]));
+    assert!(text.contains("2 cases certified now"), "{text}");
+    let bk: BestKnownFile =
+        serde_json::from_str(&std::fs::read_to_string(out.join("best-known.json")).unwrap())
+            .unwrap();
+    assert_eq!(bk.cases.len(), 2);
+    let (d1, d3) = (
+        bk.case("smooth-omega2-d1").unwrap(),
+        bk.case("smooth-omega2-d3").unwrap(),
+    );
+    assert_eq!((d1.x_star.len(), d3.x_star.len()), (15, 30));
+    assert_eq!(d3.names.len(), 30);
+    for c in [d1, d3] {
+        assert_eq!(c.f_star, c.certificate.f);
+        // Polishing only improves: f* is no worse than any run of the case.
+        assert!(c.runs.iter().all(|r| c.f_star <= r.best), "{c:?}");
+        let want = (c.omega_ref_reference - c.omega_ref) / c.omega_ref_reference * 100.0;
+        assert!((c.delta_percent - want).abs() < 1e-12);
+        assert!(c.runs.iter().any(|r| r.start == c.start));
+        assert!(!c.commit.is_empty() && c.command.contains("certify"));
+    }
+    // d3 starts from the embedded d1 optimum and the best constant seat, and nests.
+    let labels: Vec<&str> = d3.runs.iter().map(|r| r.start.as_str()).collect();
+    assert_eq!(
+        labels,
+        ["reference", "lhs-1", "d1-optimum", "constant-seat"]
+    );
+    let embedded = d3.runs.iter().find(|r| r.start == "d1-optimum").unwrap();
+    assert!((embedded.start_value - d1.f_star).abs() <= 1e-12 * d1.f_star);
+    assert_eq!(bk.nesting.len(), 1);
+    assert!(bk.nesting[0].holds && bk.nesting[0].bound <= d1.f_star);
+
+    // A rerun skips both cases and writes the same optimum.
+    let again = ok(&certify(&file, &out, &[]));
+    assert!(
+        again.contains("0 cases certified now, 2 already done"),
+        "{again}"
+    );
+    let bk2: BestKnownFile =
+        serde_json::from_str(&std::fs::read_to_string(out.join("best-known.json")).unwrap())
+            .unwrap();
+    assert_eq!(bk2.cases, bk.cases);
+
+    // Merge from the folder into another gives the same cases.
+    let merged = dir.path().join("merged");
+    let m = merged.join("best-known.json");
+    ok(&certify(
+        &file,
+        &merged,
+        &[
+            "--merge",
+            out.to_str().unwrap(),
+            "--best-known",
+            m.to_str().unwrap(),
+        ],
+    ));
+    let bk3: BestKnownFile = serde_json::from_str(&std::fs::read_to_string(&m).unwrap()).unwrap();
+    assert_eq!(bk3.cases, bk.cases);
+
+    let bad = certify(&file, &out, &["--case", "smooth-omega9-d3"]);
+    assert_eq!(bad.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("smooth-omega9-d3") && err.contains("smooth-omega2-d1"),
+        "{err}"
+    );
+}
