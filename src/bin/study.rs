@@ -212,6 +212,9 @@ struct CompareArgs {
     /// Skip runs already finished in DIR (this is also what a plain rerun does)
     #[arg(long)]
     resume: bool,
+    /// Certified optima for the benchmark protocol (benchmark.md/csv, data profiles, gaps)
+    #[arg(long, value_name = "FILE", default_value = "studies/best-known.json")]
+    best_known: PathBuf,
 }
 
 /// Arguments of `study merge`.
@@ -400,6 +403,7 @@ fn compare(args: &CompareArgs) -> Result<()> {
         out: args.out.clone(),
         figures: args.figures.clone(),
         shard: args.shard,
+        best_known: Some(args.best_known.clone()),
     };
     let _ = args.resume;
     let r = compare::compare(&opts, interrupt)?;

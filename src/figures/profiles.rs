@@ -60,6 +60,8 @@ pub fn data_profile(title: &str, cost_label: &str, profiles: &[Profile]) -> Figu
 pub struct GapRun {
     /// Legend text (e.g. optimiser and start).
     pub label: String,
+    /// f(x₀) of the run's start.
+    pub f_start: f64,
     /// (cost, best criterion so far), in increasing cost.
     pub history: Vec<(f64, f64)>,
 }
@@ -84,12 +86,12 @@ pub fn gap_points(
     out
 }
 
-/// A gap figure for one case: one curve per run, log gap against log cost. Gaps below
-/// `floor` are drawn at the floor, which the y label says.
+/// A gap figure for one case: one curve per run (normalised by its own start), log gap
+/// against log cost. Gaps below `floor` are drawn at the floor, which the y label says.
 pub fn gap_figure(
     title: &str,
     cost_label: &str,
-    (f_star, f_start): (f64, f64),
+    f_star: f64,
     runs: &[GapRun],
     floor: f64,
 ) -> Figure {
@@ -98,7 +100,7 @@ pub fn gap_figure(
     fig.log_x = true;
     fig.log_y = true;
     for r in runs {
-        let points = gap_points(&r.history, f_star, f_start, floor);
+        let points = gap_points(&r.history, f_star, r.f_start, floor);
         fig.series
             .push(Series::new(r.label.clone(), points, SeriesStyle::Line));
     }
@@ -157,9 +159,10 @@ mod tests {
         }
         let runs = [GapRun {
             label: "lbfgs, start 1".into(),
+            f_start: 10.0,
             history: vec![(0.1, 10.0), (1.0, 3.0), (10.0, 2.001)],
         }];
-        let fig = gap_figure("smooth Ω1 d3", "CPU time [s]", (2.0, 10.0), &runs, 1e-6);
+        let fig = gap_figure("smooth Ω1 d3", "CPU time [s]", 2.0, &runs, 1e-6);
         assert!(fig.log_y);
         let svg = render_svg(&fig, Path::new("gap.svg")).unwrap();
         assert!(svg.contains("lbfgs, start 1") && svg.contains("gap (f − f*)"));

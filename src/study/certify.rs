@@ -251,6 +251,12 @@ pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
     Ok(outcome)
 }
 
+/// A labelled start point.
+type Start = (String, Vec<f64>);
+
+/// One finished run: its summary and best point.
+type Finished = (StartResult, Vec<f64>);
+
 /// What every case of a group shares.
 struct CaseContext<'c, 'm> {
     manoeuvre: &'c Manoeuvre<'m>,
@@ -298,7 +304,7 @@ fn starts(
     ctx: &CaseContext<'_, '_>,
     case: &Case,
     done: &[BestKnown],
-) -> Result<Option<Vec<(String, Vec<f64>)>>> {
+) -> Result<Option<Vec<Start>>> {
     let obj = objective(ctx, case)?;
     let (lo, hi) = (obj.lower_bounds().to_vec(), obj.upper_bounds().to_vec());
     let mut out = vec![("reference".to_string(), obj.start())];
@@ -337,11 +343,11 @@ fn certify_case(
     let Some(starts) = starts(ctx, case, done)? else {
         return Ok(None);
     };
-    let jobs: Vec<(&(String, Vec<f64>), OptimiserKind)> = starts
+    let jobs: Vec<(&Start, OptimiserKind)> = starts
         .iter()
         .flat_map(|s| ctx.settings.optimisers.iter().map(move |&k| (s, k)))
         .collect();
-    let results: Vec<Result<Option<(StartResult, Vec<f64>)>>> = jobs
+    let results: Vec<Result<Option<Finished>>> = jobs
         .par_iter()
         .map(|((label, x0), kind)| {
             let obj = objective(ctx, case)?;
@@ -386,7 +392,7 @@ fn polish(
     ctx: &CaseContext<'_, '_>,
     case: &Case,
     mut x: Vec<f64>,
-    runs: &[(StartResult, Vec<f64>)],
+    runs: &[Finished],
 ) -> Result<Option<(Vec<f64>, Certificate)>> {
     let cs = &ctx.settings.certificate;
     let scp = Scp::default().with_initial_radius(0.05)?;
@@ -416,7 +422,7 @@ fn polish(
 }
 
 /// The best criterion per start (over its optimisers), in start order.
-fn group_by_start(runs: &[(StartResult, Vec<f64>)]) -> Vec<f64> {
+fn group_by_start(runs: &[Finished]) -> Vec<f64> {
     let mut labels: Vec<&str> = Vec::new();
     let mut bests: Vec<f64> = Vec::new();
     for (r, _) in runs {

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 
+use super::benchmark::write_benchmark;
 use super::definition::{Shard, StudyDefinition};
 use super::plots::write_figures;
 use super::report::{write_tables, StudyResults};
@@ -25,6 +26,8 @@ pub struct CompareOptions {
     pub figures: PathBuf,
     /// Only one slice of the runs.
     pub shard: Option<Shard>,
+    /// best-known.json for the benchmark protocol (DESIGN §11); skipped when absent.
+    pub best_known: Option<PathBuf>,
 }
 
 /// What a compare-optimisers call did.
@@ -69,7 +72,18 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
     match StudyResults::load(&definition, &opts.out, &key) {
         Ok(results) => {
             write_tables(&results, &opts.out, budget, Some(outcome.wall_seconds))?;
-            let figures = write_figures(&results, &opts.figures)?;
+            let mut figures = write_figures(&results, &opts.figures)?;
+            if let Some(path) = opts.best_known.as_ref().filter(|p| p.exists()) {
+                let (names, stale) =
+                    write_benchmark(&results.runs, path, &opts.out, &opts.figures)?;
+                figures.extend(names);
+                for (case, s) in stale {
+                    eprintln!(
+                        "f* for {case} is stale: {} found by {} (stored {}); rerun `study certify`",
+                        s.value, s.found_by, s.f_star
+                    );
+                }
+            }
             Ok(CompareOutcome {
                 outcome,
                 report_written: true,

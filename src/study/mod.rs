@@ -2,6 +2,7 @@
 //! comparison (DESIGN §10). This layer ties model, simulation, objective, optimisers and
 //! figures together; the binary only parses arguments and calls it.
 
+pub mod benchmark;
 pub mod certify;
 pub mod compare;
 pub mod definition;

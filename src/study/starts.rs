@@ -93,7 +93,7 @@ impl<'a> ConstantSeat<'a> {
     /// The constant seat of `d3` (2·n_d variables: damping nodes, then stiffness nodes).
     pub fn new(d3: &'a dyn Objective) -> Result<Self, ObjectiveError> {
         let n = d3.dimension();
-        if n < 2 || n % 2 != 0 {
+        if n < 2 || !n.is_multiple_of(2) {
             return Err(ObjectiveError::Invalid(format!(
                 "constant seat: {n} variables is not a d3 layout (2·n_d)"
             )));

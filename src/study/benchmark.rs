@@ -1,0 +1,459 @@
+//! The benchmark protocol over a study's runs (DESIGN §11): targets f_τ relative to the
+//! certified f* of `best-known.json`, each run's runtime to every target, aRT with bootstrap
+//! intervals per optimiser and τ (`benchmark.md`, `benchmark.csv`), data profiles against
+//! CPU s and simulation-equivalents/(n + 1), gap curves per bump × criterion, and the
+//! stale-optimum report when a run beats f*.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::certify::BestKnownFile;
+use super::io::{write_json_atomic, write_text_atomic};
+use super::protocol::{
+    data_profile, runtime_to_target, stale, target, Attempt, Merit, Progress, Spent, Stale, TAUS,
+};
+use super::runner::RunFile;
+use crate::figures::profiles::{self, GapRun, Profile};
+use crate::figures::{write_svg_grid, Figure};
+use crate::optimise::HistoryPoint;
+
+/// Stale optima: (case id, what beat its f*).
+pub type StaleOptima = Vec<(String, Stale)>;
+
+/// Bootstrap resamples and seed of the intervals.
+const RESAMPLES: usize = 2000;
+const SEED: u64 = 11;
+
+/// One run as the protocol sees it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BenchRun {
+    /// Case id.
+    pub case: String,
+    /// Road short name and criterion name (for the gap figures).
+    pub group: (String, String),
+    /// Optimiser name.
+    pub optimiser: String,
+    /// Start label.
+    pub start: String,
+    /// Number of variables n.
+    pub dimension: usize,
+    /// Criterion at the start point.
+    pub f_start: f64,
+    /// Best criterion reached.
+    pub f_best: f64,
+    /// History (cost, best so far).
+    pub history: Vec<(f64, f64, f64)>,
+    /// Everything the run spent.
+    pub total: Spent,
+    /// Why it stopped.
+    pub termination: String,
+}
+
+impl BenchRun {
+    /// The protocol's view of a study run (started at the reference design).
+    pub fn of(run: &RunFile) -> Self {
+        let r = &run.record;
+        BenchRun {
+            case: run.spec.case.id(),
+            group: (
+                run.spec.case.bump.short_name(),
+                run.spec.case.criterion.name().to_string(),
+            ),
+            optimiser: run.spec.optimiser.name().to_string(),
+            start: "reference".into(),
+            dimension: r.x_best.len(),
+            f_start: r.criterion_start,
+            f_best: r.criterion_best,
+            history: Self::history_of(&r.history),
+            total: Spent {
+                cpu_seconds: r.cpu_seconds,
+                simulation_equivalents: r.evaluations,
+            },
+            termination: r.termination.to_string(),
+        }
+    }
+
+    /// The history points of a run record.
+    pub fn history_of(points: &[HistoryPoint]) -> Vec<(f64, f64, f64)> {
+        points
+            .iter()
+            .map(|p| (p.cpu_seconds, p.simulation_equivalents, p.best_criterion))
+            .collect()
+    }
+
+    fn progress(&self) -> Vec<Progress> {
+        self.history
+            .iter()
+            .map(|&(c, s, b)| Progress {
+                cpu_seconds: c,
+                simulation_equivalents: s,
+                best: b,
+            })
+            .collect()
+    }
+}
+
+/// One run's runtime to each target τ.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TargetHits {
+    /// f* used (the stored one, or the better value when stale).
+    pub f_star: f64,
+    /// Per τ: (τ, f_τ, runtime to f_τ or None).
+    pub hits: Vec<(f64, f64, Option<Spent>)>,
+}
+
+/// The protocol's results over all runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Benchmark {
+    /// Per run (same order as the input), its target hits.
+    pub hits: Vec<TargetHits>,
+    /// Per optimiser and τ, the figures of merit.
+    pub merits: Vec<(String, f64, Merit)>,
+    /// Stale optima: (case, what beat it).
+    pub stale: StaleOptima,
+}
+
+/// f* of `case` from `stored` (case id → f*), or the better value a run found (then
+/// stale); without a stored value, the best of the runs.
+fn f_star_of(
+    case: &str,
+    runs: &[BenchRun],
+    stored: &BTreeMap<String, f64>,
+) -> (f64, Option<Stale>) {
+    let found: Vec<(String, f64)> = runs
+        .iter()
+        .filter(|r| r.case == case)
+        .map(|r| (r.optimiser.clone(), r.f_best))
+        .collect();
+    match stored.get(case) {
+        Some(&f) => match stale(f, &found, 1e-9) {
+            Some(s) => (s.value, Some(s)),
+            None => (f, None),
+        },
+        None => {
+            let v = found.iter().map(|f| f.1).fold(f64::INFINITY, f64::min);
+            (v, None)
+        }
+    }
+}
+
+/// Case id → f* of a best-known file.
+pub fn stored_optima(best: &BestKnownFile) -> BTreeMap<String, f64> {
+    best.cases
+        .iter()
+        .map(|c| (c.case.clone(), c.f_star))
+        .collect()
+}
+
+/// Evaluates the protocol on `runs` against the stored optima (case id → f*).
+pub fn evaluate(runs: &[BenchRun], stored: &BTreeMap<String, f64>) -> Benchmark {
+    let mut stale_cases = Vec::new();
+    let mut stars = BTreeMap::new();
+    for r in runs {
+        if !stars.contains_key(&r.case) {
+            let (f, s) = f_star_of(&r.case, runs, stored);
+            if let Some(s) = s {
+                stale_cases.push((r.case.clone(), s));
+            }
+            stars.insert(r.case.clone(), f);
+        }
+    }
+    let hits: Vec<TargetHits> = runs
+        .iter()
+        .map(|r| {
+            let f_star = stars[&r.case];
+            let h = r.progress();
+            let hits = TAUS
+                .iter()
+                .map(|&tau| {
+                    let ft = target(f_star, r.f_start, tau);
+                    (tau, ft, runtime_to_target(&h, ft))
+                })
+                .collect();
+            TargetHits { f_star, hits }
+        })
+        .collect();
+    let mut optimisers: Vec<String> = runs.iter().map(|r| r.optimiser.clone()).collect();
+    optimisers.dedup();
+    optimisers.sort();
+    optimisers.dedup();
+    let mut merits = Vec::new();
+    for o in &optimisers {
+        for (t, &tau) in TAUS.iter().enumerate() {
+            let attempts: Vec<Attempt> = runs
+                .iter()
+                .zip(&hits)
+                .filter(|(r, _)| r.optimiser == *o)
+                .map(|(r, h)| Attempt {
+                    hit: h.hits[t].2,
+                    total: r.total,
+                })
+                .collect();
+            if let Some(m) = Merit::of(&attempts, RESAMPLES, SEED) {
+                merits.push((o.clone(), tau, m));
+            }
+        }
+    }
+    Benchmark {
+        hits,
+        merits,
+        stale: stale_cases,
+    }
+}
+
+/// A number for the tables: "∞" for infinity, else 3 significant digits.
+fn num(v: f64) -> String {
+    if v.is_infinite() {
+        "∞".into()
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+/// benchmark.md and benchmark.csv in `out`.
+pub fn write_tables(runs: &[BenchRun], b: &Benchmark, out: &Path) -> Result<()> {
+    let mut md = String::from("# Benchmark (DESIGN §11)\n\n");
+    for (case, s) in &b.stale {
+        let _ = writeln!(
+            md,
+            "**f\\* for {case} is stale: {:.6} found by {} (stored {:.6}); rerun `study certify` \
+             and commit studies/best-known.json.**\n",
+            s.value, s.found_by, s.f_star
+        );
+    }
+    md.push_str(
+        "Targets f_τ = f\\* + τ·(f(x₀) − f\\*). aRT: all cost spent (runtime to target for \
+         the successes, everything for the failures) over the number of successes; \
+         [95 % bootstrap interval].\n\n",
+    );
+    md.push_str("| optimiser | τ | runs | reached | aRT CPU s | aRT simulations |\n|---|---|---|---|---|---|\n");
+    let mut csv = String::from(
+        "optimiser,tau,runs,successes,success_fraction,art_cpu_s,art_cpu_s_lo,art_cpu_s_hi,\
+         art_simulations,art_simulations_lo,art_simulations_hi\n",
+    );
+    for (o, tau, m) in &b.merits {
+        let (cl, ch) = m.art_cpu_interval;
+        let (sl, sh) = m.art_simulations_interval;
+        let _ = writeln!(
+            md,
+            "| {o} | {tau:e} | {} | {}/{} | {} [{}, {}] | {} [{}, {}] |",
+            m.runs,
+            m.successes,
+            m.runs,
+            num(m.art_cpu_seconds),
+            num(cl),
+            num(ch),
+            num(m.art_simulations),
+            num(sl),
+            num(sh)
+        );
+        let _ = writeln!(
+            csv,
+            "{o},{tau:e},{},{},{},{},{cl},{ch},{},{sl},{sh}",
+            m.runs,
+            m.successes,
+            m.success_fraction(),
+            m.art_cpu_seconds,
+            m.art_simulations
+        );
+    }
+    md.push_str("\n| case | optimiser | start | f(x₀) | f best | f\\* | gap | reached τ | termination |\n|---|---|---|---|---|---|---|---|---|\n");
+    for (r, h) in runs.iter().zip(&b.hits) {
+        let gap = (r.f_best - h.f_star) / (r.f_start - h.f_star);
+        let reached: Vec<String> = h
+            .hits
+            .iter()
+            .filter(|x| x.2.is_some())
+            .map(|x| format!("{:e}", x.0))
+            .collect();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.4} | {:.4} | {:.4} | {:.2e} | {} | {} |",
+            r.case,
+            r.optimiser,
+            r.start,
+            r.f_start,
+            r.f_best,
+            h.f_star,
+            gap,
+            if reached.is_empty() {
+                "—".to_string()
+            } else {
+                reached.join(", ")
+            },
+            r.termination
+        );
+    }
+    write_text_atomic(&out.join("benchmark.md"), &md)?;
+    write_text_atomic(&out.join("benchmark.csv"), &csv)
+}
+
+/// The data profiles (one panel per τ) and the gap curves (one file per bump × criterion,
+/// one panel per case); returns the file names written.
+pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec<String>> {
+    let mut written = Vec::new();
+    let mut optimisers: Vec<&str> = runs.iter().map(|r| r.optimiser.as_str()).collect();
+    optimisers.sort();
+    optimisers.dedup();
+    for (file, label, per_n) in [
+        ("data_profile_cpu.svg", "CPU time [s]", false),
+        (
+            "data_profile_evaluations.svg",
+            "simulation-equivalents / (n + 1) [-]",
+            true,
+        ),
+    ] {
+        let panels: Vec<Figure> = TAUS
+            .iter()
+            .enumerate()
+            .map(|(t, tau)| {
+                let curves: Vec<Profile> = optimisers
+                    .iter()
+                    .map(|o| {
+                        let costs: Vec<Option<f64>> = runs
+                            .iter()
+                            .zip(&b.hits)
+                            .filter(|(r, _)| r.optimiser == *o)
+                            .map(|(r, h)| {
+                                h.hits[t].2.map(|s| match per_n {
+                                    true => s.simulation_equivalents / (r.dimension + 1) as f64,
+                                    false => s.cpu_seconds,
+                                })
+                            })
+                            .collect();
+                        Profile {
+                            label: o.to_string(),
+                            corners: data_profile(&costs),
+                        }
+                    })
+                    .collect();
+                profiles::data_profile(&format!("data profile, τ = {tau:e}"), label, &curves)
+            })
+            .collect();
+        write_svg_grid(&panels, 3, &dir.join(file)).with_context(|| format!("writing {file}"))?;
+        written.push(file.to_string());
+    }
+    let mut groups: Vec<&(String, String)> = runs.iter().map(|r| &r.group).collect();
+    groups.dedup();
+    for g in groups {
+        let mut cases: Vec<&str> = runs
+            .iter()
+            .filter(|r| r.group == *g)
+            .map(|r| r.case.as_str())
+            .collect();
+        cases.dedup();
+        let panels: Vec<Figure> = cases
+            .iter()
+            .map(|case| {
+                let mut f_star = f64::NAN;
+                let gap_runs: Vec<GapRun> = runs
+                    .iter()
+                    .zip(&b.hits)
+                    .filter(|(r, _)| r.case == *case)
+                    .map(|(r, h)| {
+                        f_star = h.f_star;
+                        GapRun {
+                            label: format!("{} ({})", r.optimiser, r.start),
+                            f_start: r.f_start,
+                            history: r.history.iter().map(|p| (p.0, p.2)).collect(),
+                        }
+                    })
+                    .collect();
+                profiles::gap_figure(case, "CPU time [s]", f_star, &gap_runs, 1e-6)
+            })
+            .collect();
+        let file = format!("gap_{}_{}.svg", g.0, g.1);
+        write_svg_grid(&panels, 3, &dir.join(&file)).with_context(|| format!("writing {file}"))?;
+        written.push(file);
+    }
+    Ok(written)
+}
+
+/// Runs the protocol on a study's runs against `best_known` (a `best-known.json`): writes
+/// benchmark.md, benchmark.csv and benchmark.json (every run's target hits) into `out` and
+/// the figures into `figures`; returns the figure names and the stale optima.
+pub fn write_benchmark(
+    runs: &[RunFile],
+    best_known: &Path,
+    out: &Path,
+    figures: &Path,
+) -> Result<(Vec<String>, StaleOptima)> {
+    let text = std::fs::read_to_string(best_known)
+        .with_context(|| format!("cannot read {}", best_known.display()))?;
+    let best: BestKnownFile = serde_json::from_str(&text)
+        .with_context(|| format!("{}: not a best-known file", best_known.display()))?;
+    let bench: Vec<BenchRun> = runs.iter().map(BenchRun::of).collect();
+    let b = evaluate(&bench, &stored_optima(&best));
+    write_tables(&bench, &b, out)?;
+    write_json_atomic(&out.join("benchmark.json"), &b)?;
+    let names = write_figures(&bench, &b, figures)?;
+    Ok((names, b.stale))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run of case "c" (n = 2) from f(x₀) = 10 with history (cpu, sims, best).
+    fn run(optimiser: &str, history: &[(f64, f64, f64)]) -> BenchRun {
+        let last = history[history.len() - 1];
+        BenchRun {
+            case: "c".into(),
+            group: ("smooth".into(), "omega1".into()),
+            optimiser: optimiser.into(),
+            start: "reference".into(),
+            dimension: 2,
+            f_start: 10.0,
+            f_best: last.2,
+            history: history.to_vec(),
+            total: Spent {
+                cpu_seconds: last.0,
+                simulation_equivalents: last.1,
+            },
+            termination: "converged".into(),
+        }
+    }
+
+    #[test]
+    fn targets_from_f_star_hits_and_merits_by_hand() {
+        // f* = 2, f0 = 10: f_0.1 = 2.8, f_0.01 = 2.08, f_0.001 = 2.008.
+        let runs = [
+            run("a", &[(1.0, 1.0, 10.0), (2.0, 5.0, 2.5), (4.0, 9.0, 2.05)]),
+            run("b", &[(1.0, 1.0, 10.0), (3.0, 6.0, 3.0)]),
+        ];
+        let stored = BTreeMap::from([("c".to_string(), 2.0)]);
+        let b = evaluate(&runs, &stored);
+        assert!(b.stale.is_empty());
+        let hit = |r: usize, t: usize| b.hits[r].hits[t].2.map(|s| s.cpu_seconds);
+        assert_eq!(
+            (hit(0, 0), hit(0, 1), hit(0, 2)),
+            (Some(2.0), Some(4.0), None)
+        );
+        assert_eq!((hit(1, 0), hit(1, 1)), (None, None));
+        // Optimiser a at τ = 1e-1: one run, hit at 2 CPU s / 5 simulations.
+        let (_, _, m) = &b.merits[0];
+        assert_eq!((m.art_cpu_seconds, m.art_simulations), (2.0, 5.0));
+        // Optimiser b never succeeds: aRT ∞.
+        let (o, _, m) = &b.merits[3];
+        assert_eq!((o.as_str(), m.art_cpu_seconds), ("b", f64::INFINITY));
+    }
+
+    #[test]
+    fn a_run_below_f_star_makes_it_stale_and_becomes_f_star() {
+        let runs = [run("a", &[(1.0, 1.0, 10.0), (2.0, 4.0, 1.0)])];
+        let stored = BTreeMap::from([("c".to_string(), 2.0)]);
+        let b = evaluate(&runs, &stored);
+        assert_eq!(b.stale.len(), 1);
+        assert_eq!(
+            (b.stale[0].1.value, b.stale[0].1.found_by.as_str()),
+            (1.0, "a")
+        );
+        assert_eq!(b.hits[0].f_star, 1.0);
+        // With f* = 1 the run reaches every target at its last point.
+        assert!(b.hits[0].hits.iter().all(|h| h.2.is_some()));
+    }
+}
