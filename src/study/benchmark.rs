@@ -17,6 +17,7 @@ use super::protocol::{
     data_profile, runtime_to_target, stale, target, Attempt, Merit, Progress, Spent, Stale, TAUS,
 };
 use super::runner::RunFile;
+use super::starts::StartPoint;
 use crate::figures::profiles::{self, GapRun, Profile};
 use crate::figures::{write_svg_grid, Figure};
 use crate::optimise::HistoryPoint;
@@ -54,7 +55,7 @@ pub struct BenchRun {
 }
 
 impl BenchRun {
-    /// The protocol's view of a study run (started at the reference design).
+    /// The protocol's view of a study run.
     pub fn of(run: &RunFile) -> Self {
         let r = &run.record;
         BenchRun {
@@ -64,7 +65,7 @@ impl BenchRun {
                 run.spec.case.criterion.name().to_string(),
             ),
             optimiser: run.spec.optimiser.name().to_string(),
-            start: "reference".into(),
+            start: StartPoint::of(&run.spec.case.id(), run.spec.start, 2).label(),
             dimension: r.x_best.len(),
             f_start: r.criterion_start,
             f_best: r.criterion_best,

@@ -22,7 +22,7 @@ use super::io::write_json_atomic;
 use super::optimise::{case_settings, OptimiserKind};
 use super::protocol::latin_hypercube;
 use super::runner::inputs_key;
-use super::starts::{embed_in_d3, ConstantSeat, StartedAt};
+use super::starts::{case_seed, embed_in_d3, ConstantSeat, StartedAt, START_SEED};
 use crate::objective::variables::VariableSet;
 use crate::objective::{Objective, SeatObjective};
 use crate::optimise::certificate::{certify, Certificate, CertificateSettings};
@@ -62,7 +62,7 @@ impl CertifySettings {
             budget: 3000.0,
             polish_budget: 600.0,
             polish_rounds: 3,
-            seed: 2026,
+            seed: START_SEED,
             certificate: CertificateSettings::default(),
         }
     }
@@ -266,13 +266,6 @@ struct CaseContext<'c, 'm> {
     interrupt: &'c Arc<AtomicBool>,
 }
 
-/// A stable 64-bit hash (FNV-1a) of a case id, for its Latin-hypercube seed.
-fn id_seed(id: &str, seed: u64) -> u64 {
-    id.bytes().fold(0xcbf2_9ce4_8422_2325 ^ seed, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
-}
-
 /// One run of `method` on `problem` from `start`; `None` when interrupted.
 fn run_from(
     ctx: &CaseContext<'_, '_>,
@@ -308,7 +301,7 @@ fn starts(
     let obj = objective(ctx, case)?;
     let (lo, hi) = (obj.lower_bounds().to_vec(), obj.upper_bounds().to_vec());
     let mut out = vec![("reference".to_string(), obj.start())];
-    let seed = id_seed(&case.id(), ctx.settings.seed);
+    let seed = case_seed(&case.id(), ctx.settings.seed);
     for (k, x) in latin_hypercube(&lo, &hi, ctx.settings.lhs_starts, seed)
         .into_iter()
         .enumerate()

@@ -75,7 +75,7 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
             let mut figures = write_figures(&results, &opts.figures)?;
             if let Some(path) = opts.best_known.as_ref().filter(|p| p.exists()) {
                 let (names, stale) =
-                    write_benchmark(&results.runs, path, &opts.out, &opts.figures)?;
+                    write_benchmark(&results.all_runs, path, &opts.out, &opts.figures)?;
                 figures.extend(names);
                 for (case, s) in stale {
                     eprintln!(

@@ -36,9 +36,17 @@ pub struct StudyDefinition {
     pub budget: f64,
     /// Budget per run with --quick.
     pub quick_budget: f64,
+    /// Starts per case and optimiser (DESIGN §11): the reference design and `starts − 1`
+    /// seeded Latin-hypercube points, the same for every optimiser. Default 1.
+    #[serde(default = "default_starts")]
+    pub starts: usize,
     /// Manoeuvre settings.
     #[serde(default)]
     pub manoeuvre: ManoeuvreSettings,
+}
+
+fn default_starts() -> usize {
+    1
 }
 
 /// One case: a road, a criterion and a variable set.
@@ -71,12 +79,19 @@ pub struct RunSpec {
     pub case: Case,
     /// The optimiser.
     pub optimiser: OptimiserKind,
+    /// The start: 0 the reference design, k ≥ 1 the k-th Latin-hypercube point.
+    #[serde(default)]
+    pub start: usize,
 }
 
 impl RunSpec {
-    /// File-name friendly id, e.g. "sharp-omega2-d3-scp".
+    /// File-name friendly id, e.g. "sharp-omega2-d3-scp" (reference start) or
+    /// "sharp-omega2-d3-scp-lhs2".
     pub fn id(&self) -> String {
-        format!("{}-{}", self.case.id(), self.optimiser.name())
+        match self.start {
+            0 => format!("{}-{}", self.case.id(), self.optimiser.name()),
+            k => format!("{}-{}-lhs{k}", self.case.id(), self.optimiser.name()),
+        }
     }
 }
 
@@ -118,6 +133,9 @@ impl StudyDefinition {
                 bail!("{file}: field '{field}' is empty");
             }
         }
+        if self.starts == 0 {
+            bail!("{file}: field 'starts' = 0: must be ≥ 1 (the reference design)");
+        }
         for (field, v) in [("budget", self.budget), ("quick_budget", self.quick_budget)] {
             if !(v.is_finite() && v >= 1.0) {
                 bail!("{file}: field '{field}' = {v}: must be a finite number ≥ 1");
@@ -143,17 +161,21 @@ impl StudyDefinition {
         out
     }
 
-    /// Every run, in table order (case, then optimiser).
+    /// Every run, in table order (case, then optimiser, then start).
     pub fn runs(&self) -> Vec<RunSpec> {
-        self.cases()
-            .into_iter()
-            .flat_map(|case| {
-                self.optimisers.iter().map(move |&optimiser| RunSpec {
-                    case: case.clone(),
-                    optimiser,
-                })
-            })
-            .collect()
+        let mut out = Vec::new();
+        for case in self.cases() {
+            for &optimiser in &self.optimisers {
+                for start in 0..self.starts {
+                    out.push(RunSpec {
+                        case: case.clone(),
+                        optimiser,
+                        start,
+                    });
+                }
+            }
+        }
+        out
     }
 }
 

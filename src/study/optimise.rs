@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::inputs::{load_vehicle, BumpArg};
 use super::io::{write_json_atomic, write_text_atomic};
+use super::starts::{StartPoint, StartedAt};
 use super::tracking::TrackedObjective;
 use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
@@ -107,7 +108,8 @@ pub struct CaseRun {
     pub metrics_after: Metrics,
 }
 
-/// Runs `kind` on the case; `interrupt` stops it early (Termination::Interrupted).
+/// Runs `kind` on the case from the reference design; `interrupt` stops it early
+/// (Termination::Interrupted).
 pub fn run_case(
     manoeuvre: &Manoeuvre<'_>,
     settings: SeatObjectiveSettings,
@@ -116,15 +118,36 @@ pub fn run_case(
     interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     observers: &mut [&mut dyn Observer],
 ) -> Result<CaseRun> {
+    let from = StartPoint::Reference;
+    run_case_from(
+        manoeuvre,
+        settings,
+        (kind, &from),
+        budget,
+        interrupt,
+        observers,
+    )
+}
+
+/// Runs `kind` on the case from `start`.
+pub fn run_case_from(
+    manoeuvre: &Manoeuvre<'_>,
+    settings: SeatObjectiveSettings,
+    (kind, start): (OptimiserKind, &StartPoint),
+    budget: f64,
+    interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    observers: &mut [&mut dyn Observer],
+) -> Result<CaseRun> {
     let objective = SeatObjective::new(manoeuvre, settings)?;
-    let tracked = TrackedObjective::new(&objective);
+    let started = StartedAt::new(&objective, start.point(&objective))?;
+    let tracked = TrackedObjective::new(&started);
     let mut exec = Executor::new(Budget::simulations(budget));
     if let Some(flag) = interrupt {
         exec = exec.with_interrupt(flag);
     }
     let method = kind.build();
     let record = exec.run(method.as_ref(), &tracked, observers)?;
-    let signal_before = objective.signal(&objective.start())?;
+    let signal_before = objective.signal(&started.start())?;
     let signal_after = objective.signal(&record.x_best)?;
     Ok(CaseRun {
         omega_ref_trajectory: tracked.omega_ref_trajectory(),

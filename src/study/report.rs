@@ -55,8 +55,10 @@ pub const PAPER: [PaperTable; 2] = [
 pub struct StudyResults {
     /// The definition.
     pub definition: StudyDefinition,
-    /// Runs in definition order.
+    /// Runs from the reference design, in definition order (the paper's tables).
     pub runs: Vec<RunFile>,
+    /// Every run, every start included (the benchmark protocol).
+    pub all_runs: Vec<RunFile>,
     /// One reference per road, in definition order.
     pub references: Vec<ReferenceFile>,
 }
@@ -89,7 +91,8 @@ impl StudyResults {
             .collect::<Result<_>>()?;
         Ok(Self {
             definition: def.clone(),
-            runs,
+            runs: runs.iter().filter(|r| r.spec.start == 0).cloned().collect(),
+            all_runs: runs,
             references,
         })
     }

@@ -18,7 +18,8 @@ use serde::{Deserialize, Serialize};
 use super::definition::{RunSpec, Shard, StudyDefinition};
 use super::inputs::{load_vehicle, BumpArg};
 use super::io::write_json_atomic;
-use super::optimise::{case_settings, run_case};
+use super::optimise::{case_settings, run_case_from};
+use super::starts::StartPoint;
 use crate::model::Model;
 use crate::objective::criteria::trapezoid_weights;
 use crate::objective::Metrics;
@@ -297,10 +298,11 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
                 spec.case.variables,
                 def.manoeuvre.duration,
             );
-            let run = run_case(
+            let from = StartPoint::of(&spec.case.id(), spec.start, def.starts);
+            let run = run_case_from(
                 m,
                 settings,
-                spec.optimiser,
+                (spec.optimiser, &from),
                 budget,
                 Some(opts.interrupt.clone()),
                 &mut [&mut observer],

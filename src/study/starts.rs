@@ -3,8 +3,76 @@
 //! reference), and the constant seat (one damping, one stiffness) as a 2-variable problem
 //! whose optimum, embedded, starts d3 (d3 contains d1, d2 and every constant seat).
 
+use serde::{Deserialize, Serialize};
+
+use super::protocol::latin_hypercube;
 use crate::objective::variables::VariableSet;
 use crate::objective::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+
+/// The seed of the Latin-hypercube starts of every study and certification.
+pub const START_SEED: u64 = 2026;
+
+/// A stable 64-bit seed (FNV-1a) from a case id and a base seed.
+pub fn case_seed(case_id: &str, seed: u64) -> u64 {
+    case_id.bytes().fold(0xcbf2_9ce4_8422_2325 ^ seed, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+/// Which start a run of a case uses (DESIGN §11, instances).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StartPoint {
+    /// The reference design.
+    Reference,
+    /// Point `index` (1-based) of the `count`-point Latin hypercube of case `case_id`.
+    Lhs {
+        /// Case id (seeds the hypercube).
+        case_id: String,
+        /// Which point, 1..=count.
+        index: usize,
+        /// Points in the hypercube.
+        count: usize,
+    },
+}
+
+impl StartPoint {
+    /// Start `k` of `starts` for case `case_id` (0: the reference, k ≥ 1: hypercube point k
+    /// of starts − 1).
+    pub fn of(case_id: &str, k: usize, starts: usize) -> Self {
+        match k {
+            0 => StartPoint::Reference,
+            index => StartPoint::Lhs {
+                case_id: case_id.to_string(),
+                index,
+                count: starts.saturating_sub(1).max(index),
+            },
+        }
+    }
+
+    /// "reference" or "lhs-k".
+    pub fn label(&self) -> String {
+        match self {
+            StartPoint::Reference => "reference".into(),
+            StartPoint::Lhs { index, .. } => format!("lhs-{index}"),
+        }
+    }
+
+    /// The point in the box of `problem`.
+    pub fn point(&self, problem: &dyn Objective) -> Vec<f64> {
+        match self {
+            StartPoint::Reference => problem.start(),
+            StartPoint::Lhs {
+                case_id,
+                index,
+                count,
+            } => {
+                let (lo, hi) = (problem.lower_bounds(), problem.upper_bounds());
+                let seed = case_seed(case_id, START_SEED);
+                latin_hypercube(lo, hi, *count, seed).swap_remove(index - 1)
+            }
+        }
+    }
+}
 
 /// Delegates to `inner` but starts at `start`.
 pub struct StartedAt<'a> {
@@ -191,5 +259,23 @@ mod tests {
             Some(vec![1500.0, 1500.0, 5.0, 6.0])
         );
         assert_eq!(embed_in_d3(VariableSet::D3, &[1.0], r), None);
+    }
+
+    #[test]
+    fn start_points_are_labelled_and_seeded_by_case() {
+        assert_eq!(StartPoint::of("c", 0, 3), StartPoint::Reference);
+        let s = StartPoint::of("c", 2, 3);
+        assert_eq!(s.label(), "lhs-2");
+        let want = latin_hypercube(&[0.0], &[1.0], 2, case_seed("c", START_SEED))[1].clone();
+        assert_eq!(
+            s,
+            StartPoint::Lhs {
+                case_id: "c".into(),
+                index: 2,
+                count: 2
+            }
+        );
+        assert_ne!(case_seed("a", 1), case_seed("b", 1));
+        assert_eq!(want.len(), 1);
     }
 }

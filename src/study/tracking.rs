@@ -5,9 +5,7 @@
 
 use std::sync::Mutex;
 
-use crate::objective::{
-    Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SeatObjective,
-};
+use crate::objective::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
 
 /// After each objective call: Ω_ref at the best feasible point so far (None before one).
 #[derive(Default)]
@@ -16,15 +14,15 @@ struct Track {
     trajectory: Vec<Option<f64>>,
 }
 
-/// Delegates to a [`SeatObjective`] and records the Ω_ref trajectory.
-pub struct TrackedObjective<'a, 'm> {
-    inner: &'a SeatObjective<'m>,
+/// Delegates to an objective and records the Ω_ref trajectory.
+pub struct TrackedObjective<'a> {
+    inner: &'a dyn Objective,
     track: Mutex<Track>,
 }
 
-impl<'a, 'm> TrackedObjective<'a, 'm> {
+impl<'a> TrackedObjective<'a> {
     /// Wraps `inner`.
-    pub fn new(inner: &'a SeatObjective<'m>) -> Self {
+    pub fn new(inner: &'a dyn Objective) -> Self {
         Self {
             inner,
             track: Mutex::new(Track::default()),
@@ -65,7 +63,7 @@ impl<'a, 'm> TrackedObjective<'a, 'm> {
     }
 }
 
-impl Objective for TrackedObjective<'_, '_> {
+impl Objective for TrackedObjective<'_> {
     fn dimension(&self) -> usize {
         self.inner.dimension()
     }
