@@ -1,0 +1,125 @@
+//! The benchmark protocol in `compare-optimisers` (DESIGN §11) on a small study with two
+//! starts per case: the Latin-hypercube run files, benchmark.md/csv/json, the data profiles
+//! and gap figures, and a stale f* reported and replaced by the better value.
+
+use std::path::Path;
+use std::process::Command;
+
+use seatopt::optimise::certificate::{Certificate, Check};
+use seatopt::study::certify::{assemble, BestKnown};
+use seatopt::study::runner::RunFile;
+
+const SMALL: &str = r#"
+name = "small"
+bumps = ["smooth"]
+criteria = ["omega2"]
+variables = ["d1"]
+optimisers = ["scp"]
+starts = 2
+budget = 40
+quick_budget = 6
+
+[manoeuvre]
+duration = 1.5
+"#;
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// A best-known file whose only case has f* = `f_star` (no certificate: it is not used).
+fn best_known(path: &Path, f_star: f64) {
+    let check = Check {
+        value: 0.0,
+        limit: 0.0,
+        passed: true,
+    };
+    let certificate = Certificate {
+        f: f_star,
+        coordinate_moves: check.clone(),
+        model_decrease: check.clone(),
+        projected_gradient: None,
+        starts: check,
+        passed: true,
+    };
+    let case = BestKnown {
+        case: "smooth-omega2-d1".into(),
+        bump: "smooth".into(),
+        criterion: "omega2".into(),
+        variables: seatopt::objective::variables::VariableSet::D1,
+        names: Vec::new(),
+        f_star,
+        x_star: Vec::new(),
+        omega_ref: 0.0,
+        omega_ref_reference: 0.0,
+        delta_percent: 0.0,
+        certificate,
+        found_by: "test".into(),
+        start: "reference".into(),
+        runs: Vec::new(),
+        command: String::new(),
+        commit: String::new(),
+        wall_seconds: 0.0,
+        key: String::new(),
+    };
+    let file = assemble(vec![case], "test", "test");
+    std::fs::write(path, serde_json::to_string(&file).unwrap()).unwrap();
+}
+
+#[test]
+fn compare_writes_the_benchmark_and_reports_a_stale_optimum() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("small.toml");
+    std::fs::write(&study, SMALL).unwrap();
+    let bk = dir.path().join("best-known.json");
+    // Far above anything a run reaches: every run beats it, so it is stale.
+    best_known(&bk, 1e3);
+    let out = dir.path().join("results");
+    let o = Command::new(env!("CARGO_BIN_EXE_study"))
+        .args(["compare-optimisers", "--quick", "--study"])
+        .arg(&study)
+        .arg("--out")
+        .arg(&out)
+        .arg("--figures")
+        .arg(out.join("figures"))
+        .arg("--best-known")
+        .arg(&bk)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("f* for smooth-omega2-d1 is stale"), "{err}");
+
+    let run = |id: &str| -> RunFile {
+        serde_json::from_str(&read(&out.join("runs").join(format!("{id}.json")))).unwrap()
+    };
+    let (r0, r1) = (
+        run("smooth-omega2-d1-scp"),
+        run("smooth-omega2-d1-scp-lhs1"),
+    );
+    assert_eq!((r0.spec.start, r1.spec.start), (0, 1));
+    assert_ne!(r0.record.criterion_start, r1.record.criterion_start);
+
+    let md = read(&out.join("benchmark.md"));
+    assert!(md.contains("is stale") && md.contains("lhs-1"), "{md}");
+    let csv = read(&out.join("benchmark.csv"));
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 3, "{csv}");
+    for (row, tau) in rows.iter().zip(["1e-1", "1e-2", "1e-3"]) {
+        let f: Vec<&str> = row.split(',').collect();
+        assert_eq!((f[0], f[1], f[2]), ("scp", tau, "2"), "{row}");
+    }
+    // f* became the best run's value: that run reached every target.
+    assert!(
+        rows.iter().all(|r| r.split(',').nth(3).unwrap() != "0"),
+        "{csv}"
+    );
+    for fig in [
+        "data_profile_cpu.svg",
+        "data_profile_evaluations.svg",
+        "gap_smooth_omega2.svg",
+    ] {
+        let svg = read(&out.join("figures").join(fig));
+        assert!(svg.contains("scp"), "{fig}");
+    }
+}
