@@ -6,6 +6,7 @@ use std::path::Path;
 use std::process::Command;
 
 use seatopt::optimise::certificate::{Certificate, Check};
+use seatopt::study::certified::verdicts;
 use seatopt::study::certify::{assemble, BestKnown};
 use seatopt::study::runner::RunFile;
 
@@ -27,8 +28,8 @@ fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
-/// A best-known file whose only case has f* = `f_star` (no certificate: it is not used).
-fn best_known(path: &Path, f_star: f64) {
+/// A case record with f* = `f_star` and Δ = `delta` (the certificate is not used).
+fn case(id: &str, f_star: f64, delta: f64) -> BestKnown {
     let check = Check {
         value: 0.0,
         limit: 0.0,
@@ -42,17 +43,18 @@ fn best_known(path: &Path, f_star: f64) {
         starts: check,
         passed: true,
     };
-    let case = BestKnown {
-        case: "smooth-omega2-d1".into(),
-        bump: "smooth".into(),
-        criterion: "omega2".into(),
-        variables: seatopt::objective::variables::VariableSet::D1,
+    let parts: Vec<&str> = id.split('-').collect();
+    BestKnown {
+        case: id.into(),
+        bump: parts[0].into(),
+        criterion: parts[1].into(),
+        variables: parts[2].parse().unwrap(),
         names: Vec::new(),
         f_star,
         x_star: Vec::new(),
         omega_ref: 0.0,
         omega_ref_reference: 0.0,
-        delta_percent: 0.0,
+        delta_percent: delta,
         certificate,
         found_by: "test".into(),
         start: "reference".into(),
@@ -61,9 +63,54 @@ fn best_known(path: &Path, f_star: f64) {
         commit: String::new(),
         wall_seconds: 0.0,
         key: String::new(),
-    };
-    let file = assemble(vec![case], "test", "test");
+    }
+}
+
+/// A best-known file whose only case is smooth-omega2-d1 with f* = `f_star`.
+fn best_known(path: &Path, f_star: f64) {
+    let file = assemble(vec![case("smooth-omega2-d1", f_star, 0.0)], "test", "test");
     std::fs::write(path, serde_json::to_string(&file).unwrap()).unwrap();
+}
+
+#[test]
+fn pattern_verdicts_come_from_the_certified_deltas() {
+    // smooth: Ω1 Δ = 10, 20, 30 (d3 best), Ω2 Δ = 40, 50, 45 (d2 best); sharp all 5.
+    let mut cases = Vec::new();
+    for (bump, d) in [
+        ("smooth", [[10.0, 20.0, 30.0], [40.0, 50.0, 45.0]]),
+        ("sharp", [[5.0; 3]; 2]),
+    ] {
+        for (ci, criterion) in ["omega1", "omega2"].iter().enumerate() {
+            for (vi, v) in ["d1", "d2", "d3"].iter().enumerate() {
+                cases.push(case(&format!("{bump}-{criterion}-{v}"), 1.0, d[ci][vi]));
+            }
+        }
+    }
+    let text = verdicts(&assemble(cases, "t", "t"));
+    assert!(
+        text.contains(
+            "smooth bump, omega1: Δ(d1, d2, d3) = 10.0, 20.0, 30.0 % — d3 best: **holds**"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "smooth bump, omega2: Δ(d1, d2, d3) = 40.0, 50.0, 45.0 % — d3 best: **does not hold**"
+        ),
+        "{text}"
+    );
+    // Means 20 and 45: Ω2 better on the smooth bump; equal (5, 5) on the sharp: not better.
+    assert!(
+        text.contains("smooth bump: mean Δ Ω1 20.0 %, Ω2 45.0 % — Ω2 better than Ω1: **holds**"),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "sharp bump: mean Δ Ω1 5.0 %, Ω2 5.0 % — Ω2 better than Ω1: **does not hold**"
+        ),
+        "{text}"
+    );
+    assert!(text.contains("Mean Δ smooth 32.5 %, sharp 5.0 % — larger improvement on the sharp bump: **does not hold**"), "{text}");
 }
 
 #[test]

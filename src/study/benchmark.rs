@@ -375,8 +375,9 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
 }
 
 /// Runs the protocol on a study's runs against `best_known` (a `best-known.json`): writes
-/// benchmark.md, benchmark.csv and benchmark.json (every run's target hits) into `out` and
-/// the figures into `figures`; returns the figure names and the stale optima.
+/// benchmark.md, benchmark.csv and benchmark.json (every run's target hits) into `out`,
+/// appends Tables 1–2 and the verdicts at f* to `out/tables.md`, and writes the figures into
+/// `figures`; returns the figure names and the stale optima.
 pub fn write_benchmark(
     runs: &[RunFile],
     best_known: &Path,
@@ -392,6 +393,11 @@ pub fn write_benchmark(
     write_tables(&bench, &b, out)?;
     write_json_atomic(&out.join("benchmark.json"), &b)?;
     let names = write_figures(&bench, &b, figures)?;
+    let tables = out.join("tables.md");
+    if let Ok(md) = std::fs::read_to_string(&tables) {
+        let section = super::certified::certified_tables(&best, runs);
+        write_text_atomic(&tables, &format!("{md}\n{section}"))?;
+    }
     Ok((names, b.stale))
 }
 

@@ -3,6 +3,7 @@
 //! figures together; the binary only parses arguments and calls it.
 
 pub mod benchmark;
+pub mod certified;
 pub mod certify;
 pub mod compare;
 pub mod definition;
