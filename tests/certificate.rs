@@ -6,7 +6,9 @@ use std::sync::Mutex;
 
 use nalgebra::{DMatrix, DVector};
 use seatopt::objective::criteria::{dominant_extrema, trapezoid_weights};
-use seatopt::objective::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+use seatopt::objective::{
+    Cost, CriterionForm, Linearisation, Objective, ObjectiveError, PenaltySettings, SampledSignal,
+};
 use seatopt::optimise::certificate::{certify, CertificateSettings};
 use seatopt::optimise::{Budget, Optimiser, Scp};
 
@@ -70,17 +72,18 @@ impl Objective for LinearSignal {
     fn form(&self) -> CriterionForm {
         self.form
     }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let a = self.a(x);
-        Ok(self
-            .form
-            .evaluate(&a, &self.weights, &dominant_extrema(&a, 3)))
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
+        let values = self.a(x);
+        let extrema = dominant_extrema(&values, 3);
+        Ok(SampledSignal {
+            values,
+            weights: self.weights.clone(),
+            extrema,
+            duration: 3.0,
+        })
     }
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        self.value(x)
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
-        Ok(self.a(x))
+    fn penalty_settings(&self) -> PenaltySettings {
+        PenaltySettings::from_reference(10.0)
     }
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
         let signal = self.a(x);
@@ -91,14 +94,6 @@ impl Objective for LinearSignal {
             weights: self.weights.clone(),
             extrema,
         })
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let a = self.a(x);
-        Ok(CriterionForm::OmegaRef { duration: 3.0 }.evaluate(
-            &a,
-            &self.weights,
-            &dominant_extrema(&a, 3),
-        ))
     }
     fn cost(&self) -> Cost {
         *self.cost.lock().unwrap()

@@ -16,17 +16,19 @@ use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::case::case_settings;
 use super::definition::{Case, Shard, StudyDefinition};
 use super::inputs::load_vehicle;
 use super::io::write_json_atomic;
-use super::optimise::{case_settings, OptimiserKind};
 use super::protocol::latin_hypercube;
 use super::runner::inputs_key;
 use super::starts::{case_seed, embed_in_d3, ConstantSeat, StartedAt, START_SEED};
 use crate::objective::variables::VariableSet;
 use crate::objective::{Objective, SeatObjective};
 use crate::optimise::certificate::{certify, Certificate, CertificateSettings};
-use crate::optimise::{Budget, Executor, HookeJeeves, Optimiser, RunRecord, Scp, Termination};
+use crate::optimise::{
+    Budget, Executor, HookeJeeves, Optimiser, OptimiserKind, RunRecord, Scp, Termination,
+};
 use crate::simulation::manoeuvre::Manoeuvre;
 
 mod file;
@@ -58,7 +60,10 @@ impl CertifySettings {
     pub fn full() -> Self {
         CertifySettings {
             lhs_starts: 4,
-            optimisers: vec![OptimiserKind::Scp, OptimiserKind::Lbfgs],
+            optimisers: ["scp", "lbfgs"]
+                .iter()
+                .filter_map(|n| OptimiserKind::named(n))
+                .collect(),
             budget: 3000.0,
             polish_budget: 600.0,
             polish_rounds: 3,
@@ -72,7 +77,7 @@ impl CertifySettings {
     pub fn quick(budget: f64) -> Self {
         CertifySettings {
             lhs_starts: 1,
-            optimisers: vec![OptimiserKind::Scp],
+            optimisers: OptimiserKind::named("scp").into_iter().collect(),
             budget,
             polish_budget: budget,
             polish_rounds: 1,
@@ -187,7 +192,7 @@ pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
         if opts.shard.is_some_and(|s| !s.contains(gi)) {
             continue;
         }
-        let manoeuvre = Manoeuvre::new(&model, &group[0].bump.road()?, &def.manoeuvre)?;
+        let manoeuvre = Manoeuvre::new(&model, &group[0].bump, &def.manoeuvre)?;
         let mut done: Vec<BestKnown> = Vec::new();
         for case in group {
             let id = case.id();

@@ -1,4 +1,4 @@
-//! Running a study (issue 6): every (case, optimiser) run in parallel over the cores, each
+//! Running a study (DESIGN §10, §14): every (case, optimiser) run in parallel over the cores, each
 //! written atomically to its own file when it ends; a rerun into the same folder skips the
 //! finished runs; Ctrl-C stops the running ones without writing them; `--shard k/N` runs
 //! one slice for job arrays. Progress: an overall bar and one bar per running run (plain
@@ -15,16 +15,17 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::case::{case_settings, run_case_from};
 use super::definition::{RunSpec, Shard, StudyDefinition};
-use super::inputs::{load_vehicle, BumpArg};
+use super::inputs::load_vehicle;
 use super::io::write_json_atomic;
-use super::optimise::{case_settings, run_case_from};
 use super::starts::StartPoint;
 use crate::model::Model;
-use crate::objective::criteria::trapezoid_weights;
-use crate::objective::Metrics;
-use crate::optimise::{HistoryPoint, Observer, RunRecord, Termination};
-use crate::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use crate::objective::variables::{VariableSet, VariableSettings};
+use crate::objective::{Metrics, Scoring};
+use crate::optimise::{Evaluation, Observer, RunRecord, Termination};
+use crate::simulation::manoeuvre::{reference_schedule, Manoeuvre};
+use crate::simulation::road::Road;
 use crate::simulation::signals::col;
 
 /// One finished run as stored in `runs/<id>.json`.
@@ -54,7 +55,7 @@ pub struct RunFile {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ReferenceFile {
     /// Road.
-    pub bump: BumpArg,
+    pub bump: Road,
     /// Inputs key.
     pub key: String,
     /// Step, s.
@@ -134,7 +135,7 @@ pub fn run_path(out: &Path, id: &str) -> PathBuf {
     out.join("runs").join(format!("{id}.json"))
 }
 
-fn reference_path(out: &Path, bump: &BumpArg) -> PathBuf {
+fn reference_path(out: &Path, bump: &Road) -> PathBuf {
     out.join("runs")
         .join(format!("reference-{}.json", bump.short_name()))
 }
@@ -147,7 +148,7 @@ pub fn read_run(path: &Path, key: &str) -> Option<RunFile> {
 }
 
 /// Reads the reference file of a road.
-pub fn read_reference(out: &Path, bump: &BumpArg) -> Result<ReferenceFile> {
+pub fn read_reference(out: &Path, bump: &Road) -> Result<ReferenceFile> {
     let path = reference_path(out, bump);
     let text = std::fs::read_to_string(&path)
         .with_context(|| format!("cannot read {}", path.display()))?;
@@ -158,34 +159,20 @@ fn write_reference(
     out: &Path,
     model: &Model,
     m: &Manoeuvre<'_>,
-    bump: &BumpArg,
+    bump: &Road,
     key: &str,
-    def: &StudyDefinition,
 ) -> Result<()> {
     let path = reference_path(out, bump);
     if read_reference(out, bump).is_ok_and(|r| r.key == key) {
         return Ok(());
     }
     let run = m.simulate(&reference_schedule(model))?;
-    let (t, seat_acc, cabin_acc) = (
-        run.signals.column(col::TIME),
+    let (seat_acc, cabin_acc) = (
         run.signals.column(col::SEAT_ACC),
         run.signals.column(col::CABIN_ACC),
     );
-    let settings = case_settings(
-        model,
-        crate::objective::CriterionKind::Omega1,
-        crate::objective::variables::VariableSet::D2,
-        def.manoeuvre.duration,
-    );
-    let metrics = Metrics::of(
-        &seat_acc,
-        &trapezoid_weights(&t),
-        m.grid.step,
-        m.grid.time(m.grid.steps),
-        settings.n_e,
-        settings.c,
-    );
+    let metrics = Scoring::paper(&m.grid).metrics(&seat_acc);
+    let stiffness_bounds = VariableSettings::new(VariableSet::D2).stiffness_bounds;
     let seat = model.seat.as_ref().context("the vehicle has no seat")?;
     let file = ReferenceFile {
         bump: bump.clone(),
@@ -196,7 +183,7 @@ fn write_reference(
         metrics,
         seat_stiffness: seat.reference_stiffness,
         seat_mass: model.bodies[seat.body].inertia.mass,
-        stiffness_lower_bound: settings.variables.stiffness_bounds.0,
+        stiffness_lower_bound: stiffness_bounds.0,
     };
     write_json_atomic(&path, &file)
 }
@@ -208,7 +195,10 @@ struct RunBar {
 }
 
 impl Observer for RunBar {
-    fn on_evaluation(&mut self, p: &HistoryPoint) {
+    fn on_evaluation(&mut self, e: &Evaluation<'_>) {
+        let Some(p) = e.history else {
+            return;
+        };
         let first = *self.first.get_or_insert(p.best_criterion);
         self.bar.set_position(p.simulation_equivalents as u64);
         let gain = if first != 0.0 {
@@ -220,6 +210,85 @@ impl Observer for RunBar {
     }
 }
 
+/// The bars of a study run: one overall bar (hidden when stderr is not a terminal).
+fn progress(pending: usize, terminal: bool) -> (MultiProgress, ProgressBar) {
+    let multi = MultiProgress::with_draw_target(if terminal {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    });
+    let overall = multi.add(ProgressBar::new(pending as u64));
+    overall.set_style(
+        ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} runs, {elapsed}")
+            .expect("template")
+            .progress_chars("=> "),
+    );
+    overall.set_prefix("study");
+    (multi, overall)
+}
+
+/// What every run of a study shares.
+struct StudyContext<'a, 'm> {
+    opts: &'a StudyOptions,
+    model: &'m Model,
+    manoeuvres: &'a [(Road, Manoeuvre<'m>)],
+    budget: f64,
+    key: &'a str,
+}
+
+impl StudyContext<'_, '_> {
+    /// Runs one optimisation with its own bar; `None` when it was interrupted.
+    fn run(&self, spec: &RunSpec, bar: ProgressBar) -> Result<Option<RunFile>> {
+        let m = &self
+            .manoeuvres
+            .iter()
+            .find(|(b, _)| *b == spec.case.bump)
+            .expect("manoeuvre per bump")
+            .1;
+        bar.set_style(
+            ProgressStyle::with_template("{prefix:>28} [{bar:20}] {pos}/{len} sims {msg}")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        bar.set_prefix(spec.id());
+        let mut observer = RunBar {
+            bar: bar.clone(),
+            first: None,
+        };
+        let settings = case_settings(
+            self.model,
+            spec.case.criterion,
+            spec.case.variables,
+            self.opts.definition.manoeuvre.duration,
+        );
+        let from = StartPoint::of(&spec.case.id(), spec.start, self.opts.definition.starts);
+        let run = run_case_from(
+            m,
+            settings,
+            (spec.optimiser, &from),
+            self.budget,
+            Some(self.opts.interrupt.clone()),
+            &mut [&mut observer],
+        )
+        .with_context(|| format!("run {}", spec.id()))?;
+        bar.finish_and_clear();
+        if run.record.termination == Termination::Interrupted {
+            return Ok(None);
+        }
+        Ok(Some(RunFile {
+            id: spec.id(),
+            spec: spec.clone(),
+            key: self.key.to_string(),
+            omega_ref_trajectory: run.omega_ref_trajectory,
+            names: run.names,
+            metrics_before: run.metrics_before,
+            metrics_after: run.metrics_after,
+            signal_after: run.signal_after,
+            record: run.record,
+        }))
+    }
+}
+
 /// Runs the (slice of the) study; finished runs are written as they end.
 pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
     let start = Instant::now();
@@ -227,19 +296,18 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
     let model = load_vehicle(def.vehicle.as_deref())?;
     let budget = budget(opts);
     let key = inputs_key(def, budget);
-    let settings: ManoeuvreSettings = def.manoeuvre.clone();
-    let manoeuvres: Vec<(BumpArg, Manoeuvre<'_>)> = def
+    let manoeuvres: Vec<(Road, Manoeuvre<'_>)> = def
         .bumps
         .iter()
-        .map(|b| Ok((b.clone(), Manoeuvre::new(&model, &b.road()?, &settings)?)))
+        .map(|b| Ok((b.clone(), Manoeuvre::new(&model, b, &def.manoeuvre)?)))
         .collect::<Result<_>>()?;
     std::fs::create_dir_all(opts.out.join("runs"))
         .with_context(|| format!("creating {}", opts.out.join("runs").display()))?;
     for (bump, m) in &manoeuvres {
-        write_reference(&opts.out, &model, m, bump, &key, def)?;
+        write_reference(&opts.out, &model, m, bump, &key)?;
     }
-    let all = def.runs();
-    let mine: Vec<RunSpec> = all
+    let mine: Vec<RunSpec> = def
+        .runs()
         .into_iter()
         .enumerate()
         .filter(|(i, _)| opts.shard.is_none_or(|s| s.contains(*i)))
@@ -249,104 +317,55 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
         .iter()
         .filter(|r| read_run(&run_path(&opts.out, &r.id()), &key).is_none())
         .collect();
-    let mut outcome = StudyOutcome {
-        total: mine.len(),
-        skipped: mine.len() - pending.len(),
-        ..Default::default()
-    };
     let terminal = std::io::stderr().is_terminal();
-    let multi = MultiProgress::with_draw_target(if terminal {
-        ProgressDrawTarget::stderr()
-    } else {
-        ProgressDrawTarget::hidden()
-    });
-    let overall = multi.add(ProgressBar::new(pending.len() as u64));
-    overall.set_style(
-        ProgressStyle::with_template("{prefix:>12} [{bar:30}] {pos}/{len} runs, {elapsed}")
-            .expect("template")
-            .progress_chars("=> "),
-    );
-    overall.set_prefix("study");
+    let (multi, overall) = progress(pending.len(), terminal);
+    let context = StudyContext {
+        opts,
+        model: &model,
+        manoeuvres: &manoeuvres,
+        budget,
+        key: &key,
+    };
     let done = AtomicUsize::new(0);
     let interrupted = AtomicUsize::new(0);
     let results: Vec<Result<()>> = pending
         .par_iter()
         .map(|spec| {
-            if opts.interrupt.load(Ordering::SeqCst) {
-                interrupted.fetch_add(1, Ordering::SeqCst);
-                return Ok(());
-            }
-            let m = &manoeuvres
-                .iter()
-                .find(|(b, _)| *b == spec.case.bump)
-                .expect("manoeuvre per bump")
-                .1;
-            let bar = multi.insert_before(&overall, ProgressBar::new(budget as u64));
-            bar.set_style(
-                ProgressStyle::with_template("{prefix:>28} [{bar:20}] {pos}/{len} sims {msg}")
-                    .expect("template")
-                    .progress_chars("=> "),
-            );
-            bar.set_prefix(spec.id());
-            let mut observer = RunBar {
-                bar: bar.clone(),
-                first: None,
+            let file = if opts.interrupt.load(Ordering::SeqCst) {
+                None
+            } else {
+                let bar = multi.insert_before(&overall, ProgressBar::new(budget as u64));
+                context.run(spec, bar)?
             };
-            let settings = case_settings(
-                &model,
-                spec.case.criterion,
-                spec.case.variables,
-                def.manoeuvre.duration,
-            );
-            let from = StartPoint::of(&spec.case.id(), spec.start, def.starts);
-            let run = run_case_from(
-                m,
-                settings,
-                (spec.optimiser, &from),
-                budget,
-                Some(opts.interrupt.clone()),
-                &mut [&mut observer],
-            )
-            .with_context(|| format!("run {}", spec.id()))?;
-            bar.finish_and_clear();
-            if run.record.termination == Termination::Interrupted {
+            let Some(file) = file else {
                 interrupted.fetch_add(1, Ordering::SeqCst);
                 return Ok(());
-            }
-            let file = RunFile {
-                id: spec.id(),
-                spec: (*spec).clone(),
-                key: key.clone(),
-                omega_ref_trajectory: run.omega_ref_trajectory,
-                names: run.names,
-                metrics_before: run.metrics_before,
-                metrics_after: run.metrics_after,
-                signal_after: run.signal_after,
-                record: run.record,
             };
             write_json_atomic(&run_path(&opts.out, &file.id), &file)?;
             let k = done.fetch_add(1, Ordering::SeqCst) + 1;
             overall.inc(1);
             if !terminal {
+                let r = &file.record;
                 eprintln!(
                     "[{k}/{}] {}: Δ = {:.2} %, {:.1} simulations, {:.1} CPU s ({})",
                     pending.len(),
                     file.id,
-                    file.record.delta_percent,
-                    file.record.evaluations,
-                    file.record.cpu_seconds,
-                    file.record.termination
+                    r.delta_percent,
+                    r.evaluations,
+                    r.cpu_seconds,
+                    r.termination
                 );
             }
             Ok(())
         })
         .collect();
     overall.finish_and_clear();
-    for r in results {
-        r?;
-    }
-    outcome.finished = done.load(Ordering::SeqCst);
-    outcome.interrupted = interrupted.load(Ordering::SeqCst);
-    outcome.wall_seconds = start.elapsed().as_secs_f64();
-    Ok(outcome)
+    results.into_iter().collect::<Result<()>>()?;
+    Ok(StudyOutcome {
+        finished: done.load(Ordering::SeqCst),
+        interrupted: interrupted.load(Ordering::SeqCst),
+        skipped: mine.len() - pending.len(),
+        total: mine.len(),
+        wall_seconds: start.elapsed().as_secs_f64(),
+    })
 }

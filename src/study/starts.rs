@@ -6,8 +6,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::protocol::latin_hypercube;
+use crate::objective::penalty::PenaltySettings;
 use crate::objective::variables::VariableSet;
-use crate::objective::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+use crate::objective::{
+    Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal,
+};
 
 /// The seed of the Latin-hypercube starts of every study and certification.
 pub const START_SEED: u64 = 2026;
@@ -118,11 +121,14 @@ impl Objective for StartedAt<'_> {
     fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
         self.inner.penalised_value(x)
     }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
         self.inner.signal(x)
     }
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
         self.inner.linearise(x)
+    }
+    fn penalty_settings(&self) -> PenaltySettings {
+        self.inner.penalty_settings()
     }
     fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
         self.inner.omega_ref(x)
@@ -222,8 +228,11 @@ impl Objective for ConstantSeat<'_> {
     fn penalised_value(&self, y: &[f64]) -> Result<f64, ObjectiveError> {
         self.inner.penalised_value(&self.check(y)?)
     }
-    fn signal(&self, y: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+    fn signal(&self, y: &[f64]) -> Result<SampledSignal, ObjectiveError> {
         self.inner.signal(&self.check(y)?)
+    }
+    fn penalty_settings(&self) -> PenaltySettings {
+        self.inner.penalty_settings()
     }
     /// The d3 linearisation with each parameter's node columns summed (chain rule).
     fn linearise(&self, y: &[f64]) -> Result<Linearisation, ObjectiveError> {

@@ -5,10 +5,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::super::definition::Case;
-use super::super::optimise::OptimiserKind;
 use crate::objective::variables::VariableSet;
 use crate::optimise::certificate::Certificate;
-use crate::optimise::RunRecord;
+use crate::optimise::{OptimiserKind, RunRecord};
 
 /// One run of the certification: its start, optimiser and result.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
