@@ -193,51 +193,14 @@ pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
             continue;
         }
         let manoeuvre = Manoeuvre::new(&model, &group[0].bump, &def.manoeuvre)?;
-        let mut done: Vec<BestKnown> = Vec::new();
-        for case in group {
-            let id = case.id();
-            if let Some(stored) = read_case(&opts.out, &id, &key) {
-                outcome.skipped += 1;
-                done.push(stored);
-                continue;
-            }
-            if opts.case.as_ref().is_some_and(|c| *c != id) {
-                continue;
-            }
-            let t0 = Instant::now();
-            let ctx = CaseContext {
-                manoeuvre: &manoeuvre,
-                model: &model,
-                def,
-                settings: &opts.settings,
-                interrupt: &opts.interrupt,
-            };
-            let Some(mut best) =
-                certify_case(&ctx, case, &done).with_context(|| format!("certifying {id}"))?
-            else {
-                outcome.interrupted = true;
-                break;
-            };
-            best.key = key.clone();
-            best.command = opts.command.clone();
-            best.commit = commit.clone();
-            best.wall_seconds = t0.elapsed().as_secs_f64();
-            write_json_atomic(&case_path(&opts.out, &id), &best)?;
-            eprintln!(
-                "{id}: f* = {:.6} ({} from {}), certificate {} ({:.0} s)",
-                best.f_star,
-                best.found_by,
-                best.start,
-                if best.certificate.passed {
-                    "passed"
-                } else {
-                    "FAILED"
-                },
-                best.wall_seconds
-            );
-            outcome.certified.push(id);
-            done.push(best);
-        }
+        let ctx = CaseContext {
+            manoeuvre: &manoeuvre,
+            model: &model,
+            def,
+            settings: &opts.settings,
+            interrupt: &opts.interrupt,
+        };
+        certify_group(&ctx, opts, group, (&key, &commit), &mut outcome)?;
         if outcome.interrupted {
             break;
         }
@@ -254,6 +217,53 @@ pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
     }
     outcome.wall_seconds = start.elapsed().as_secs_f64();
     Ok(outcome)
+}
+
+/// Certifies the cases of one (bump, criterion) group in order (d1 and d2 before d3),
+/// skipping stored ones; sets `outcome.interrupted` on an interrupt.
+fn certify_group(
+    ctx: &CaseContext<'_, '_>,
+    opts: &CertifyOptions,
+    group: &[Case],
+    (key, commit): (&str, &str),
+    outcome: &mut CertifyOutcome,
+) -> Result<()> {
+    let mut done: Vec<BestKnown> = Vec::new();
+    for case in group {
+        let id = case.id();
+        if let Some(stored) = read_case(&opts.out, &id, key) {
+            outcome.skipped += 1;
+            done.push(stored);
+            continue;
+        }
+        if opts.case.as_ref().is_some_and(|c| *c != id) {
+            continue;
+        }
+        let t0 = Instant::now();
+        let Some(mut best) =
+            certify_case(ctx, case, &done).with_context(|| format!("certifying {id}"))?
+        else {
+            outcome.interrupted = true;
+            return Ok(());
+        };
+        best.key = key.to_string();
+        best.command = opts.command.clone();
+        best.commit = commit.to_string();
+        best.wall_seconds = t0.elapsed().as_secs_f64();
+        write_json_atomic(&case_path(&opts.out, &id), &best)?;
+        let verdict = if best.certificate.passed {
+            "passed"
+        } else {
+            "FAILED"
+        };
+        eprintln!(
+            "{id}: f* = {:.6} ({} from {}), certificate {verdict} ({:.0} s)",
+            best.f_star, best.found_by, best.start, best.wall_seconds
+        );
+        outcome.certified.push(id);
+        done.push(best);
+    }
+    Ok(())
 }
 
 /// A labelled start point.
