@@ -24,6 +24,7 @@
 //! ```
 
 mod argmin_bridge;
+pub mod certificate;
 mod error;
 mod evaluator;
 mod executor;
@@ -32,6 +33,7 @@ mod hooke_jeeves;
 mod lbfgs;
 mod nelder_mead;
 mod observers;
+mod peak_model;
 mod record;
 mod registry;
 mod scaling;

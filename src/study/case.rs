@@ -4,6 +4,7 @@
 
 use anyhow::Result;
 
+use super::starts::{StartPoint, StartedAt};
 use super::tracking::OmegaRefTracker;
 use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
@@ -45,7 +46,8 @@ pub struct CaseRun {
     pub metrics_after: Metrics,
 }
 
-/// Runs `kind` on the case; `interrupt` stops it early (Termination::Interrupted).
+/// Runs `kind` on the case from the reference design; `interrupt` stops it early
+/// (Termination::Interrupted).
 pub fn run_case(
     manoeuvre: &Manoeuvre<'_>,
     settings: SeatObjectiveSettings,
@@ -54,7 +56,28 @@ pub fn run_case(
     interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     observers: &mut [&mut dyn Observer],
 ) -> Result<CaseRun> {
-    let objective = SeatObjective::new(manoeuvre, settings)?;
+    let from = StartPoint::Reference;
+    run_case_from(
+        manoeuvre,
+        settings,
+        (kind, &from),
+        budget,
+        interrupt,
+        observers,
+    )
+}
+
+/// Runs `kind` on the case from `start` (DESIGN §11, instances).
+pub fn run_case_from(
+    manoeuvre: &Manoeuvre<'_>,
+    settings: SeatObjectiveSettings,
+    (kind, start): (OptimiserKind, &StartPoint),
+    budget: f64,
+    interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+    observers: &mut [&mut dyn Observer],
+) -> Result<CaseRun> {
+    let seat = SeatObjective::new(manoeuvre, settings)?;
+    let objective = StartedAt::new(&seat, start.point(&seat))?;
     let mut tracker = OmegaRefTracker::new(&objective);
     let mut exec = Executor::new(Budget::simulations(budget));
     if let Some(flag) = interrupt {
@@ -70,8 +93,8 @@ pub fn run_case(
     Ok(CaseRun {
         omega_ref_trajectory: tracker.into_trajectory(),
         names: objective.variable_names(),
-        metrics_before: objective.metrics(&signal_before),
-        metrics_after: objective.metrics(&signal_after),
+        metrics_before: seat.metrics(&signal_before),
+        metrics_after: seat.metrics(&signal_after),
         record,
         signal_before,
         signal_after,

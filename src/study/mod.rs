@@ -3,15 +3,20 @@
 //! objective, optimisers and figures together; the binary only parses arguments, calls
 //! [`commands`] and prints.
 
+pub mod benchmark;
 pub mod case;
+pub mod certified;
+pub mod certify;
 pub mod commands;
 pub mod dataset;
 pub mod definition;
 pub mod inputs;
 pub mod io;
 pub mod plots;
+pub mod protocol;
 pub mod report;
 pub mod robustness;
 pub mod runner;
 pub mod spectrum;
+pub mod starts;
 pub mod tracking;

@@ -15,10 +15,11 @@ use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::case::{case_settings, run_case};
+use super::case::{case_settings, run_case_from};
 use super::definition::{RunSpec, Shard, StudyDefinition};
 use super::inputs::load_vehicle;
 use super::io::write_json_atomic;
+use super::starts::StartPoint;
 use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{Metrics, Scoring};
@@ -260,10 +261,11 @@ impl StudyContext<'_, '_> {
             spec.case.variables,
             self.opts.definition.manoeuvre.duration,
         );
-        let run = run_case(
+        let from = StartPoint::of(&spec.case.id(), spec.start, self.opts.definition.starts);
+        let run = run_case_from(
             m,
             settings,
-            spec.optimiser,
+            (spec.optimiser, &from),
             self.budget,
             Some(self.opts.interrupt.clone()),
             &mut [&mut observer],

@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 
+use crate::study::benchmark::write_benchmark;
 use crate::study::definition::{Shard, StudyDefinition};
 use crate::study::plots::write_figures;
 use crate::study::report::{write_tables, StudyResults};
@@ -26,6 +27,8 @@ pub struct CompareOptions {
     pub figures: PathBuf,
     /// Only one slice of the runs.
     pub shard: Option<Shard>,
+    /// best-known.json for the benchmark protocol (DESIGN §11); skipped when absent.
+    pub best_known: Option<PathBuf>,
 }
 
 /// The folder the figures go to: `figures` when given, else `figures/` for the default
@@ -123,7 +126,18 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
     match StudyResults::load(&definition, &opts.out, &key) {
         Ok(results) => {
             write_tables(&results, &opts.out, budget, Some(outcome.wall_seconds))?;
-            let figures = write_figures(&results, &opts.figures)?;
+            let mut figures = write_figures(&results, &opts.figures)?;
+            if let Some(path) = opts.best_known.as_ref().filter(|p| p.exists()) {
+                let (names, stale) =
+                    write_benchmark(&results.all_runs, path, &opts.out, &opts.figures)?;
+                figures.extend(names);
+                for (case, s) in stale {
+                    eprintln!(
+                        "f* for {case} is stale: {} found by {} (stored {}); rerun `study certify`",
+                        s.value, s.found_by, s.f_star
+                    );
+                }
+            }
             Ok(CompareOutcome {
                 outcome,
                 report_written: true,
