@@ -165,7 +165,7 @@ struct OptimiseArgs {
     /// Vehicle description (TOML); default: the built-in fire truck
     #[arg(long, value_name = "FILE")]
     vehicle: Option<PathBuf>,
-    /// The optimiser: hooke-jeeves, nelder-mead, lbfgs or scp
+    /// The optimiser: hooke-jeeves, nelder-mead, lbfgs, scp or multi-fidelity
     #[arg(long, default_value = "scp")]
     optimiser: OptimiserKind,
     /// The minimised criterion: omega1, omega2 or omega-ref

@@ -2,6 +2,7 @@
 //! penalties, and the [`Objective`] trait every optimiser sees (paper §3–4, DESIGN §7–9).
 
 pub mod criteria;
+pub mod decoupled;
 pub mod iso2631;
 pub mod metrics;
 pub mod penalty;
@@ -9,6 +10,7 @@ pub mod problem;
 pub mod seat;
 pub mod variables;
 
+pub use decoupled::{DecoupledObjective, LOW_FIDELITY_COST};
 pub use metrics::Metrics;
 pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
 pub use seat::{CriterionKind, SeatObjective, SeatObjectiveSettings, SignalKind};

@@ -150,4 +150,14 @@ pub trait Objective: Sync {
     fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError>;
     /// Cost spent so far.
     fn cost(&self) -> Cost;
+    /// A cheap model of the same problem (same variables, bounds and form) whose signal
+    /// equals this one's at `anchor`, for multi-fidelity methods (DESIGN §12); its cost is
+    /// also counted in this problem's [`Objective::cost`]. `None` (the default): none exists.
+    fn low_fidelity(
+        &self,
+        anchor: &[f64],
+    ) -> Option<Result<Box<dyn Objective + '_>, ObjectiveError>> {
+        let _ = anchor;
+        None
+    }
 }

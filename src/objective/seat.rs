@@ -12,10 +12,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::criteria::{dominant_extrema, trapezoid_weights};
+use super::decoupled::DecoupledObjective;
 use super::metrics::Metrics;
 use super::penalty::{penalty, PenaltySettings};
 use super::problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
 use super::variables::{DecisionVariables, VariableSettings};
+use crate::simulation::decoupled_seat::{DecoupledSeat, SeatOutput, Slider};
 use crate::simulation::manoeuvre::{Manoeuvre, Run};
 use crate::simulation::signals::col;
 
@@ -125,6 +127,7 @@ struct BaseRun {
     x: Vec<f64>,
     signal: Vec<f64>,
     states: Checkpoints,
+    floor: Option<DecoupledSeat>,
 }
 
 /// The objective over a prepared manoeuvre.
@@ -186,7 +189,7 @@ impl<'m> SeatObjective<'m> {
             cache: Mutex::new(None),
         };
         let start = obj.variables.start();
-        let (signal, _) = obj.run_full(&start)?;
+        let (signal, _, _) = obj.run_recorded(&start)?;
         obj.reference_metrics = obj.metrics(&signal);
         let reference_value = obj.criterion_of(&signal);
         obj.penalty = match &obj.settings.penalty {
@@ -231,7 +234,7 @@ impl<'m> SeatObjective<'m> {
         self.manoeuvre.grid.time(self.manoeuvre.grid.steps)
     }
 
-    fn criterion_of(&self, a: &[f64]) -> f64 {
+    pub(super) fn criterion_of(&self, a: &[f64]) -> f64 {
         let extrema = dominant_extrema(a, self.settings.n_e);
         self.form().evaluate(a, &self.weights, &extrema)
     }
@@ -243,14 +246,62 @@ impl<'m> SeatObjective<'m> {
         }
     }
 
-    fn add_cost(&self, run: &Run, fraction: f64) {
-        let mut c = self.cost.lock().expect("cost lock");
-        c.simulation_equivalents += fraction;
-        c.cpu_seconds += run.cpu_seconds;
+    fn add_run_cost(&self, run: &Run, fraction: f64) {
+        self.add_cost(run.cpu_seconds, fraction);
     }
 
-    /// A full run at x with the checkpoint states stored; counted as one simulation.
-    fn run_full(&self, x: &[f64]) -> Result<(Vec<f64>, Checkpoints), ObjectiveError> {
+    /// Adds `cpu_seconds` and `fraction` simulation-equivalents to the cost.
+    pub(super) fn add_cost(&self, cpu_seconds: f64, fraction: f64) {
+        let mut c = self.cost.lock().expect("cost lock");
+        c.simulation_equivalents += fraction;
+        c.cpu_seconds += cpu_seconds;
+    }
+
+    /// Quadrature weights of the samples.
+    pub(super) fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Penalty weights of eq. 15.
+    pub(super) fn penalty_settings(&self) -> &PenaltySettings {
+        &self.penalty
+    }
+
+    /// The seat signal the decoupled model must return.
+    pub(super) fn seat_output(&self) -> SeatOutput {
+        match self.settings.signal {
+            SignalKind::Absolute => SeatOutput::Absolute,
+            SignalKind::Relative => SeatOutput::Relative,
+        }
+    }
+
+    /// The signal at x and the floor motion its full run recorded (`None` when the seat
+    /// cannot be decoupled); from the cache when x was the last point simulated.
+    pub(super) fn floor_at(
+        &self,
+        x: &[f64],
+    ) -> Result<(Vec<f64>, Option<DecoupledSeat>), ObjectiveError> {
+        let signal = self.base(x)?;
+        let guard = self.cache.lock().expect("cache lock");
+        Ok((signal, guard.as_ref().and_then(|b| b.floor.clone())))
+    }
+
+    /// The decoupled model of a full run's signals.
+    fn decoupled(&self, run: &Run) -> Option<DecoupledSeat> {
+        let m = self.manoeuvre;
+        let slider = Slider::of(m.model)?;
+        let (y, n) = (&m.initial.y, m.model.dof());
+        let initial = [y[slider.coordinate], y[n + slider.coordinate]];
+        let preload = m.initial.seat_preload;
+        DecoupledSeat::from_signals(&run.signals, m.grid, &slider, preload, initial)
+    }
+
+    /// A full run at x with the checkpoint states and the floor motion stored; counted as
+    /// one simulation.
+    fn run_recorded(
+        &self,
+        x: &[f64],
+    ) -> Result<(Vec<f64>, Checkpoints, Option<DecoupledSeat>), ObjectiveError> {
         let schedule = self
             .variables
             .schedule(x)
@@ -264,8 +315,9 @@ impl<'m> SeatObjective<'m> {
                 }
             })
             .map_err(|e| ObjectiveError::Simulation(e.to_string()))?;
-        self.add_cost(&run, 1.0);
-        Ok((run.signals.column(self.signal_column()), states))
+        self.add_run_cost(&run, 1.0);
+        let floor = self.decoupled(&run);
+        Ok((run.signals.column(self.signal_column()), states, floor))
     }
 
     /// The signal at x, from the cache when x was the last point simulated.
@@ -276,11 +328,12 @@ impl<'m> SeatObjective<'m> {
                 return Ok(b.signal.clone());
             }
         }
-        let (signal, states) = self.run_full(x)?;
+        let (signal, states, floor) = self.run_recorded(x)?;
         *self.cache.lock().expect("cache lock") = Some(BaseRun {
             x: x.to_vec(),
             signal: signal.clone(),
             states,
+            floor,
         });
         Ok(signal)
     }
@@ -331,7 +384,7 @@ impl<'m> SeatObjective<'m> {
             .simulate_from(&schedule, start, state, |_, _| {})
             .map_err(|e| ObjectiveError::Simulation(e.to_string()))?;
         let steps = self.manoeuvre.grid.steps;
-        self.add_cost(&run, (steps - start) as f64 / steps as f64);
+        self.add_run_cost(&run, (steps - start) as f64 / steps as f64);
         let perturbed = run.signals.column(self.signal_column());
         let mut column = vec![0.0; base.signal.len()];
         for (k, p) in perturbed.iter().enumerate() {
@@ -409,5 +462,13 @@ impl Objective for SeatObjective<'_> {
     }
     fn cost(&self) -> Cost {
         *self.cost.lock().expect("cost lock")
+    }
+    /// The seat-decoupled model at `anchor` ([`DecoupledObjective`], DESIGN §12).
+    fn low_fidelity(
+        &self,
+        anchor: &[f64],
+    ) -> Option<Result<Box<dyn Objective + '_>, ObjectiveError>> {
+        let model = DecoupledObjective::at(self, anchor)?;
+        Some(model.map(|m| Box::new(m) as Box<dyn Objective + '_>))
     }
 }

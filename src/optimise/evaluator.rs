@@ -80,7 +80,7 @@ impl<'a, 'o> Evaluator<'a, 'o> {
     }
 
     /// The problem (for its dimension, bounds, start point and criterion form).
-    pub fn problem(&self) -> &dyn Objective {
+    pub fn problem(&self) -> &'a dyn Objective {
         self.problem
     }
 
@@ -113,6 +113,27 @@ impl<'a, 'o> Evaluator<'a, 'o> {
         let v = p.form().evaluate(&lin.signal, &lin.weights, &lin.extrema);
         self.record(x, Some(v));
         Ok((lin, v))
+    }
+
+    /// Runs `work` on the problem's side (e.g. building or optimising a low-fidelity model
+    /// whose cost the problem counts, [`Objective::low_fidelity`]) as one call: refused once
+    /// the run must stop; of its thread time, what the problem counted as its own CPU cost is
+    /// not counted again as the method's.
+    pub fn counted<T>(
+        &mut self,
+        work: impl FnOnce() -> Result<T, ObjectiveError>,
+    ) -> Result<T, Halt> {
+        if let Some(t) = self.must_stop() {
+            return Err(Halt::Stop(t));
+        }
+        let before = self.problem.cost().cpu_seconds;
+        let t0 = ThreadTime::now();
+        let out = work();
+        let elapsed = t0.elapsed();
+        let counted = (self.problem.cost().cpu_seconds - before).max(0.0);
+        self.inside += elapsed.min(Duration::from_secs_f64(counted));
+        self.calls += 1;
+        out.map_err(Halt::Objective)
     }
 
     /// Best feasible point and its criterion so far.

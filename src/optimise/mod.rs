@@ -7,8 +7,9 @@
 //! [`RunRecord`]. Methods never print or time themselves; [`Observer`]s watch.
 //!
 //! Methods: [`HookeJeeves`] (the paper's), [`NelderMead`] and [`Lbfgs`] (argmin, stepped
-//! through argmin's own `Solver` trait), and [`Scp`] (sequential convex programming with
-//! Clarabel). All of them work in variables scaled to [0, 1] by the bounds.
+//! through argmin's own `Solver` trait), [`Scp`] (sequential convex programming with
+//! Clarabel), and [`MultiFidelity`] (a trust region on the problem's low-fidelity model).
+//! All of them work in variables scaled to [0, 1] by the bounds.
 //!
 //! ```no_run
 //! # use seatopt::objective::Objective;
@@ -22,12 +23,15 @@
 //! ```
 
 mod argmin_bridge;
+mod corrected_model;
 mod error;
 mod evaluator;
 mod executor;
 pub mod gradient;
 mod hooke_jeeves;
+mod inner_newton;
 mod lbfgs;
+mod multi_fidelity;
 mod nelder_mead;
 mod observers;
 mod record;
@@ -40,6 +44,7 @@ pub use evaluator::{Evaluator, Halt};
 pub use executor::Executor;
 pub use hooke_jeeves::HookeJeeves;
 pub use lbfgs::Lbfgs;
+pub use multi_fidelity::MultiFidelity;
 pub use nelder_mead::NelderMead;
 pub use observers::{LogObserver, Observer, ProgressObserver};
 pub use record::{Budget, HistoryPoint, RunRecord, Termination};

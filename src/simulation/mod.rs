@@ -2,6 +2,7 @@
 //! Fiala tyres, drive and steering, equilibrium, RK4 and signals (DESIGN §1, §3–6).
 
 pub mod contact;
+pub mod decoupled_seat;
 pub mod equilibrium;
 pub mod forces;
 pub mod integrator;

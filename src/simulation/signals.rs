@@ -1,10 +1,12 @@
 //! Signals recorded at every integration step (issue 3, item 7): time, seat acceleration,
 //! seat, cabin and frame motion, speed, tyre forces and contacts, drive torque, steering
-//! reactions. Stored flat in one preallocated buffer; written as CSV with units in the names.
+//! reactions, and the floor motion under the seat for the decoupled model (DESIGN §12).
+//! Stored flat in one preallocated buffer; written as CSV with units in the names.
 
 use std::io::Write;
 use std::path::Path;
 
+use super::decoupled_seat::{floor_sample, FLOOR_COLUMNS};
 use super::road::RoadSurface;
 use super::vehicle::{Outputs, VehicleDynamics};
 use crate::model::{JointKind, Model};
@@ -77,6 +79,7 @@ impl SignalLayout {
         for &c in &model.prescribed {
             names.push(format!("reaction_{}_Nm", model.coordinates[c]));
         }
+        names.extend(FLOOR_COLUMNS.iter().map(|s| s.to_string()));
         (Self { coords, speed }, names)
     }
 
@@ -108,6 +111,8 @@ impl SignalLayout {
             ]);
         }
         signals.data.extend_from_slice(&out.reactions);
+        let floor = floor_sample(d.model, &d.ws, &y[..n]);
+        signals.data.extend_from_slice(&floor);
     }
 }
 

@@ -15,7 +15,8 @@ use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
 use crate::optimise::{
-    Budget, Executor, HookeJeeves, Lbfgs, NelderMead, Observer, Optimiser, RunRecord, Scp,
+    Budget, Executor, HookeJeeves, Lbfgs, MultiFidelity, NelderMead, Observer, Optimiser,
+    RunRecord, Scp,
 };
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 
@@ -31,12 +32,19 @@ pub enum OptimiserKind {
     Lbfgs,
     /// Sequential convex programming with Clarabel.
     Scp,
+    /// Multi-fidelity trust region on the seat-decoupled model (DESIGN §12).
+    MultiFidelity,
 }
 
 impl OptimiserKind {
     /// All, in table order.
-    pub const ALL: [OptimiserKind; 4] =
-        [Self::HookeJeeves, Self::NelderMead, Self::Lbfgs, Self::Scp];
+    pub const ALL: [OptimiserKind; 5] = [
+        Self::HookeJeeves,
+        Self::NelderMead,
+        Self::Lbfgs,
+        Self::Scp,
+        Self::MultiFidelity,
+    ];
 
     /// Command-line name.
     pub fn name(self) -> &'static str {
@@ -45,6 +53,7 @@ impl OptimiserKind {
             Self::NelderMead => "nelder-mead",
             Self::Lbfgs => "lbfgs",
             Self::Scp => "scp",
+            Self::MultiFidelity => "multi-fidelity",
         }
     }
 
@@ -55,6 +64,7 @@ impl OptimiserKind {
             Self::NelderMead => Box::new(NelderMead::default()),
             Self::Lbfgs => Box::new(Lbfgs::default()),
             Self::Scp => Box::new(Scp::default()),
+            Self::MultiFidelity => Box::new(MultiFidelity::default()),
         }
     }
 }
@@ -67,7 +77,7 @@ impl FromStr for OptimiserKind {
             .find(|k| k.name() == s)
             .ok_or_else(|| {
                 format!(
-                    "unknown optimiser '{s}' (expected hooke-jeeves, nelder-mead, lbfgs or scp)"
+                    "unknown optimiser '{s}' (expected hooke-jeeves, nelder-mead, lbfgs, scp or multi-fidelity)"
                 )
             })
     }

@@ -244,6 +244,7 @@ fn label(o: OptimiserKind) -> &'static str {
         OptimiserKind::NelderMead => "Nelder–Mead",
         OptimiserKind::Lbfgs => "L-BFGS",
         OptimiserKind::Scp => "SCP (Clarabel)",
+        OptimiserKind::MultiFidelity => "multi-fidelity",
     }
 }
 

@@ -111,4 +111,10 @@ impl Objective for TrackedObjective<'_, '_> {
     fn cost(&self) -> Cost {
         self.inner.cost()
     }
+    fn low_fidelity(
+        &self,
+        anchor: &[f64],
+    ) -> Option<Result<Box<dyn Objective + '_>, ObjectiveError>> {
+        self.inner.low_fidelity(anchor)
+    }
 }
