@@ -19,10 +19,10 @@ use super::seat::SeatObjective;
 use crate::simulation::decoupled_seat::{DecoupledRun, DecoupledSeat, SeatOutput};
 use crate::simulation::seat::SeatSchedule;
 
-/// Simulation-equivalents charged for one decoupled 3 s run: a fixed, conservative multiple of
-/// the measured CPU ratio (a decoupled run took 44 µs against 37.5 ms for a full one on the
-/// 2-core development machine, 1.2e-3; see README), fixed so that budgets stay deterministic.
-pub const LOW_FIDELITY_COST: f64 = 2e-3;
+/// Simulation-equivalents charged for one decoupled 3 s run: fixed, so that budgets stay
+/// deterministic, and above the measured CPU ratio (227 µs against 81.6 ms for a full run in
+/// the same process on the loaded 2-core development machine, 2.8e-3; see README).
+pub const LOW_FIDELITY_COST: f64 = 5e-3;
 
 /// The decoupled seat objective at one anchor (see the module docs).
 pub struct DecoupledObjective<'p> {

@@ -189,8 +189,9 @@ impl DecoupledSeat {
 
     /// z̈ for seat parameters cd = [c, d], floor terms u, κ and state (z, ż).
     fn acceleration(&self, cd: [f64; 2], u: f64, kappa: f64, s: [f64; 2]) -> f64 {
-        let force = -cd[0] * s[0] - cd[1] * s[1] + self.preload;
-        force / self.mass + u - kappa * s[0]
+        // 1/m is taken once per run: a division per stage would lengthen the serial chain.
+        let inv_mass = 1.0 / self.mass;
+        (self.preload - cd[0] * s[0] - cd[1] * s[1]) * inv_mass + u - kappa * s[0]
     }
 
     /// The seat signal at step k for state `s` with z̈ = `zdd`.
