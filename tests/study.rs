@@ -27,13 +27,13 @@ fn read(p: &Path) -> String {
 }
 
 #[test]
-fn the_default_study_has_the_papers_twelve_cases_times_four_optimisers() {
+fn the_default_study_has_the_papers_twelve_cases_times_five_optimisers() {
     let def = StudyDefinition::default_study();
     let runs = def.runs();
     assert_eq!(def.cases().len(), 12);
-    assert_eq!(runs.len(), 48);
+    assert_eq!(runs.len(), 60);
     assert_eq!(runs[0].id(), "smooth-omega1-d1-hooke-jeeves");
-    assert_eq!(runs[47].id(), "sharp-omega2-d3-scp");
+    assert_eq!(runs[59].id(), "sharp-omega2-d3-multi-fidelity");
     // Shards partition the runs: every run in exactly one of 5 slices.
     let shards: Vec<Shard> = (1..=5).map(|k| format!("{k}/5").parse().unwrap()).collect();
     for i in 0..runs.len() {
@@ -59,14 +59,14 @@ fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
         "--figures",
         f,
     ]));
-    assert!(text.contains("48 finished now"), "{text}");
+    assert!(text.contains("60 finished now"), "{text}");
     let csv = read(&out.join("tables.csv"));
     let rows: Vec<Vec<&str>> = csv
         .lines()
         .skip(1)
         .map(|l| l.split(',').collect())
         .collect();
-    assert_eq!(rows.len(), 48);
+    assert_eq!(rows.len(), 60);
     for r in &rows {
         let (before, after, delta): (f64, f64, f64) = (
             r[4].parse().unwrap(),
@@ -107,7 +107,7 @@ fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
     }
     let results: serde_json::Value =
         serde_json::from_str(&read(&out.join("results.json"))).unwrap();
-    assert_eq!(results["runs"].as_array().unwrap().len(), 48);
+    assert_eq!(results["runs"].as_array().unwrap().len(), 60);
     assert_eq!(results["version"], env!("CARGO_PKG_VERSION"));
     for name in [
         "decision_variables_sharp.svg",
@@ -133,7 +133,7 @@ fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
         "--figures",
         f,
     ]));
-    assert!(again.contains("0 finished now, 48 already done"), "{again}");
+    assert!(again.contains("0 finished now, 60 already done"), "{again}");
     assert_eq!(read(&out.join("tables.csv")), csv);
 }
 
