@@ -4,6 +4,8 @@
 //! biased; and a quick run on the truck improves the reference seat, every reported value a
 //! full simulation's.
 
+mod common;
+
 use std::sync::Mutex;
 
 use nalgebra::DMatrix;
@@ -12,21 +14,18 @@ use seatopt::objective::criteria::dominant_extrema;
 use seatopt::objective::variables::{VariableSet, VariableSettings};
 use seatopt::objective::{
     Cost, CriterionForm, CriterionKind, DecoupledObjective, Linearisation, Objective,
-    ObjectiveError, SeatObjective, SeatObjectiveSettings, LOW_FIDELITY_COST,
+    ObjectiveError, PenaltySettings, SampledSignal, SeatObjective, SeatObjectiveSettings,
+    LOW_FIDELITY_COST,
 };
 use seatopt::optimise::gradient::criterion_gradient;
 use seatopt::optimise::{Budget, MultiFidelity, Optimiser, Termination};
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RoadChoice};
-use seatopt::simulation::road::BumpShape;
+use seatopt::simulation::manoeuvre::Manoeuvre;
 
 fn rms(a: &[f64]) -> f64 {
     (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt()
 }
 
-fn sharp(model: &Model) -> Manoeuvre<'_> {
-    let road = RoadChoice::Bump(BumpShape::sharp());
-    Manoeuvre::new(model, &road, &ManoeuvreSettings::default()).unwrap()
-}
+use common::sharp_bump as sharp;
 
 fn seat_objective<'m>(m: &'m Manoeuvre<'m>, set: VariableSet) -> SeatObjective<'m> {
     let settings = SeatObjectiveSettings::new(CriterionKind::Omega2, VariableSettings::new(set));
@@ -54,7 +53,7 @@ fn decoupled_seat_reproduces_the_coupled_signal_at_its_floor_motion() {
         })
         .collect();
     for (name, x) in [("reference", &reference), ("soft", &soft)] {
-        let full = obj.signal(x).unwrap();
+        let full = obj.signal(x).unwrap().values;
         let low = DecoupledObjective::at(&obj, x).unwrap().unwrap();
         let error = rms(low.correction()) / rms(&full);
         assert!(error < 1e-3, "{name}: relative RMS error {error:.3e}");
@@ -63,7 +62,7 @@ fn decoupled_seat_reproduces_the_coupled_signal_at_its_floor_motion() {
             "{name}: the decoupled run is an independent integration"
         );
         // The corrected model equals the full signal at its anchor.
-        let corrected = low.signal(x).unwrap();
+        let corrected = low.signal(x).unwrap().values;
         assert!(corrected
             .iter()
             .zip(&full)
@@ -72,13 +71,13 @@ fn decoupled_seat_reproduces_the_coupled_signal_at_its_floor_motion() {
     // Away from the anchor the seat's reaction on the cabin is missing: a clear difference.
     let low = DecoupledObjective::at(&obj, &reference).unwrap().unwrap();
     let before = obj.cost().simulation_equivalents;
-    let off = low.signal(&soft).unwrap();
+    let off = low.signal(&soft).unwrap().values;
     let charged = obj.cost().simulation_equivalents - before;
     assert!(
         (charged - LOW_FIDELITY_COST).abs() < 1e-12,
         "charged {charged}"
     );
-    let full = obj.signal(&soft).unwrap();
+    let full = obj.signal(&soft).unwrap().values;
     let diff: Vec<f64> = off.iter().zip(&full).map(|(a, b)| a - b).collect();
     assert!(
         rms(&diff) / rms(&full) > 1e-2,
@@ -167,11 +166,6 @@ impl<'p> LeastSquares<'p> {
             .for_each(|(a, c)| *a += c);
         (a, j)
     }
-
-    fn criterion(&self, a: &[f64]) -> f64 {
-        self.form
-            .evaluate(a, &self.weights, &dominant_extrema(a, 3))
-    }
 }
 
 impl Objective for LeastSquares<'_> {
@@ -190,16 +184,17 @@ impl Objective for LeastSquares<'_> {
     fn form(&self) -> CriterionForm {
         self.form
     }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        Ok(self.criterion(&self.evaluate(x, 1.0).0))
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
+        let values = self.evaluate(x, 1.0).0;
+        Ok(SampledSignal {
+            extrema: dominant_extrema(&values, 3),
+            values,
+            weights: self.weights.clone(),
+            duration: 1.0,
+        })
     }
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let clamped: Vec<f64> = x.iter().map(|v| v.clamp(0.0, 1.0)).collect();
-        let violation: f64 = x.iter().map(|v| (v - v.clamp(0.0, 1.0)).abs()).sum();
-        Ok(self.value(&clamped)? + 1e3 * violation)
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
-        Ok(self.evaluate(x, 1.0).0)
+    fn penalty_settings(&self) -> PenaltySettings {
+        PenaltySettings::from_reference(1.0)
     }
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
         let (signal, jacobian) = self.evaluate(x, 4.0);
@@ -210,14 +205,6 @@ impl Objective for LeastSquares<'_> {
             weights: self.weights.clone(),
             extrema,
         })
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let a = self.evaluate(x, 1.0).0;
-        Ok(CriterionForm::OmegaRef { duration: 1.0 }.evaluate(
-            &a,
-            &self.weights,
-            &dominant_extrema(&a, 3),
-        ))
     }
     fn cost(&self) -> Cost {
         *self.cost.lock().unwrap()

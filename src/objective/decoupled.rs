@@ -12,9 +12,10 @@ use std::sync::Mutex;
 
 use nalgebra::DMatrix;
 
-use super::criteria::dominant_extrema;
-use super::penalty::penalty;
-use super::problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+use super::penalty::PenaltySettings;
+use super::problem::{
+    Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal,
+};
 use super::seat::SeatObjective;
 use crate::simulation::decoupled_seat::{DecoupledRun, DecoupledSeat, SeatOutput};
 use crate::simulation::seat::SeatSchedule;
@@ -114,6 +115,15 @@ impl<'p> DecoupledObjective<'p> {
         Ok(signal)
     }
 
+    /// The corrected decoupled signal at x.
+    fn corrected(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+        let mut a = self.uncorrected(x)?;
+        a.iter_mut()
+            .zip(&self.correction)
+            .for_each(|(a, c)| *a += c);
+        Ok(a)
+    }
+
     /// The Jacobian column of variable j by a forward difference restarted at t_{i−1}.
     fn column(&self, x: &[f64], j: usize, base: &DecoupledRun) -> Result<Vec<f64>, ObjectiveError> {
         let (lo, hi) = (self.lower_bounds()[j], self.upper_bounds()[j]);
@@ -157,28 +167,14 @@ impl Objective for DecoupledObjective<'_> {
     fn form(&self) -> CriterionForm {
         self.parent.form()
     }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        Ok(self.parent.criterion_of(&self.signal(x)?))
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
+        Ok(self.parent.scoring().sampled(self.corrected(x)?))
     }
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let (lo, hi) = (self.lower_bounds(), self.upper_bounds());
-        let clamped: Vec<f64> = x
-            .iter()
-            .enumerate()
-            .map(|(i, v)| v.clamp(lo[i], hi[i]))
-            .collect();
-        let extra = penalty(x, lo, hi, self.parent.penalty_settings());
-        Ok(self.value(&clamped)? + extra)
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
-        let mut a = self.uncorrected(x)?;
-        a.iter_mut()
-            .zip(&self.correction)
-            .for_each(|(a, c)| *a += c);
-        Ok(a)
+    fn penalty_settings(&self) -> PenaltySettings {
+        self.parent.penalty_settings()
     }
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
-        let signal = self.signal(x)?;
+        let signal = self.corrected(x)?;
         let base = match self.cache.lock().expect("cache lock").as_ref() {
             Some((_, run)) => run.clone(),
             None => return Err(ObjectiveError::Invalid("no base run cached".into())),
@@ -187,16 +183,13 @@ impl Objective for DecoupledObjective<'_> {
             .map(|j| self.column(x, j, &base))
             .collect::<Result<_, _>>()?;
         let jacobian = DMatrix::from_fn(signal.len(), columns.len(), |r, c| columns[c][r]);
-        let extrema = dominant_extrema(&signal, self.parent.settings().n_e);
+        let scoring = self.parent.scoring();
         Ok(Linearisation {
+            extrema: scoring.extrema(&signal),
             signal,
             jacobian,
-            weights: self.parent.weights().to_vec(),
-            extrema,
+            weights: scoring.weights().to_vec(),
         })
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        Ok(self.parent.metrics(&self.signal(x)?).omega_ref)
     }
     /// This model's own cost (also counted in the parent's).
     fn cost(&self) -> Cost {

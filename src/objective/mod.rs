@@ -10,7 +10,9 @@ pub mod problem;
 pub mod seat;
 pub mod variables;
 
+pub use crate::error::SettingsError;
 pub use decoupled::{DecoupledObjective, LOW_FIDELITY_COST};
-pub use metrics::Metrics;
-pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+pub use metrics::{Metrics, Scoring};
+pub use penalty::PenaltySettings;
+pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal};
 pub use seat::{CriterionKind, SeatObjective, SeatObjectiveSettings, SignalKind};

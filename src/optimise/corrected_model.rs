@@ -10,16 +10,15 @@
 use nalgebra::DMatrix;
 
 use crate::objective::criteria::dominant_extrema;
-use crate::objective::penalty::{penalty, PenaltySettings};
-use crate::objective::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError};
+use crate::objective::{
+    Cost, CriterionForm, Linearisation, Objective, ObjectiveError, PenaltySettings, SampledSignal,
+};
 
 /// The first-order correction at the anchor and the data to score the shifted signal.
 #[derive(Clone, Debug)]
 pub(crate) struct Shift {
     /// J_full(x_k) − J_low(x_k).
     pub matrix: DMatrix<f64>,
-    /// Quadrature weights of the samples.
-    pub weights: Vec<f64>,
     /// Number of dominant extrema n_e.
     pub n_e: usize,
 }
@@ -73,11 +72,6 @@ impl<'c> CorrectedModel<'c> {
             }
         }
     }
-
-    fn score(&self, shift: &Shift, a: &[f64]) -> f64 {
-        let extrema = dominant_extrema(a, shift.n_e);
-        self.form().evaluate(a, &shift.weights, &extrema)
-    }
 }
 
 impl Objective for CorrectedModel<'_> {
@@ -99,27 +93,16 @@ impl Objective for CorrectedModel<'_> {
     fn form(&self) -> CriterionForm {
         self.cheap.form()
     }
-    fn value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        match self.shift {
-            None => self.cheap.value(x),
-            Some(s) => Ok(self.score(s, &self.signal(x)?)),
-        }
-    }
-    fn penalised_value(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        let clamped: Vec<f64> = x
-            .iter()
-            .enumerate()
-            .map(|(j, v)| v.clamp(self.lower[j], self.upper[j]))
-            .collect();
-        let extra = penalty(x, &self.lower, &self.upper, &self.penalty);
-        Ok(self.value(&clamped)? + extra)
-    }
-    fn signal(&self, x: &[f64]) -> Result<Vec<f64>, ObjectiveError> {
+    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
         let mut a = self.cheap.signal(x)?;
         if let Some(s) = self.shift {
-            self.shifted(s, x, &mut a);
+            self.shifted(s, x, &mut a.values);
+            a.extrema = dominant_extrema(&a.values, s.n_e);
         }
         Ok(a)
+    }
+    fn penalty_settings(&self) -> PenaltySettings {
+        self.penalty
     }
     fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
         let mut lin = self.cheap.linearise(x)?;
@@ -129,17 +112,6 @@ impl Objective for CorrectedModel<'_> {
             lin.extrema = dominant_extrema(&lin.signal, s.n_e);
         }
         Ok(lin)
-    }
-    fn omega_ref(&self, x: &[f64]) -> Result<f64, ObjectiveError> {
-        match self.shift {
-            None => self.cheap.omega_ref(x),
-            Some(s) => {
-                let a = self.signal(x)?;
-                let duration = s.weights.iter().sum();
-                let extrema = dominant_extrema(&a, s.n_e);
-                Ok(CriterionForm::OmegaRef { duration }.evaluate(&a, &s.weights, &extrema))
-            }
-        }
     }
     fn cost(&self) -> Cost {
         self.cheap.cost()

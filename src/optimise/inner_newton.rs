@@ -144,7 +144,7 @@ pub(crate) fn minimise(
             .map(|j| (x[j] + delta[j] * widths[j]).clamp(lo[j], hi[j]))
             .collect();
         let a = model.signal(&trial)?;
-        let s_trial = smooth_terms(&form, &a, &lin.weights).map_or(f64::INFINITY, |t| t.0);
+        let s_trial = smooth_terms(&form, &a.values, &lin.weights).map_or(f64::INFINITY, |t| t.0);
         let rho = (1.0 - s_trial / s) / predicted;
         if rho > 0.1 {
             x = trial;

@@ -8,8 +8,10 @@
 //!
 //! Methods: [`HookeJeeves`] (the paper's), [`NelderMead`] and [`Lbfgs`] (argmin, stepped
 //! through argmin's own `Solver` trait), [`Scp`] (sequential convex programming with
-//! Clarabel), and [`MultiFidelity`] (a trust region on the problem's low-fidelity model).
-//! All of them work in variables scaled to [0, 1] by the bounds.
+//! Clarabel) and [`MultiFidelity`] (a trust region on the problem's low-fidelity model).
+//! All of them work in variables scaled to [0, 1] by the bounds. They are listed
+//! once, with name, help and a constructor from settings, in [`REGISTRY`]; observers see
+//! each objective call as an [`Evaluation`].
 //!
 //! ```no_run
 //! # use seatopt::objective::Objective;
@@ -35,6 +37,7 @@ mod multi_fidelity;
 mod nelder_mead;
 mod observers;
 mod record;
+mod registry;
 mod scaling;
 mod scp;
 mod scp_model;
@@ -46,8 +49,11 @@ pub use hooke_jeeves::HookeJeeves;
 pub use lbfgs::Lbfgs;
 pub use multi_fidelity::MultiFidelity;
 pub use nelder_mead::NelderMead;
-pub use observers::{LogObserver, Observer, ProgressObserver};
+pub use observers::{
+    Evaluation, LogObserver, Observer, ProgressObserver, TargetHit, TargetObserver,
+};
 pub use record::{Budget, HistoryPoint, RunRecord, Termination};
+pub use registry::{OptimiserKind, OptimiserSettings, Registration, REGISTRY};
 pub use scaling::Scaling;
 pub use scp::Scp;
 

@@ -191,7 +191,6 @@ impl MultiFidelityState {
         Ok(Shift {
             matrix: full.jacobian - low.jacobian,
             n_e: full.extrema.len(),
-            weights: full.weights,
         })
     }
 

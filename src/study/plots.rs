@@ -1,4 +1,4 @@
-//! The study's figures (issue 6, item 3; paper Figs. 10–15): decision-variable courses, seat
+//! The study's figures (DESIGN §10; paper Figs. 10–15): decision-variable courses, seat
 //! acceleration before/after, Ω1 vs Ω2 summaries, best Ω_ref against CPU seconds per case,
 //! and the cabin floor's spectrum against the seat's isolation frequency.
 
@@ -6,14 +6,13 @@ use std::path::Path;
 
 use anyhow::Result;
 
-use super::inputs::BumpArg;
-use super::optimise::OptimiserKind;
 use super::report::StudyResults;
 use super::runner::{ReferenceFile, RunFile};
 use super::spectrum::{amplitude, natural_frequency};
 use crate::figures::{write_svg_grid, Figure, Series, SeriesStyle};
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
+use crate::simulation::road::Road;
 
 /// Writes every figure of the study into `dir`; returns the file names.
 pub fn write_figures(results: &StudyResults, dir: &Path) -> Result<Vec<String>> {
@@ -86,7 +85,7 @@ fn course(run: &RunFile, prefix: &str) -> Vec<(f64, f64)> {
     pts
 }
 
-fn decision_variables(results: &StudyResults, bump: &BumpArg) -> Vec<Figure> {
+fn decision_variables(results: &StudyResults, bump: &Road) -> Vec<Figure> {
     let method = results.paper_optimiser();
     let criterion = if results.definition.criteria.contains(&CriterionKind::Omega2) {
         CriterionKind::Omega2
@@ -164,7 +163,7 @@ fn signal_panel(title: String, reference: &ReferenceFile, runs: Vec<(String, &Ru
 /// Paper Figs. 11–13: one panel per variable set, each criterion's optimum beside the reference.
 fn seat_acceleration(
     results: &StudyResults,
-    bump: &BumpArg,
+    bump: &Road,
     reference: &ReferenceFile,
 ) -> Vec<Figure> {
     let method = results.paper_optimiser();
@@ -191,7 +190,7 @@ fn seat_acceleration(
 }
 
 /// Paper Figs. 14–15: one panel per criterion, each variable set's optimum beside the reference.
-fn criteria(results: &StudyResults, bump: &BumpArg, reference: &ReferenceFile) -> Vec<Figure> {
+fn criteria(results: &StudyResults, bump: &Road, reference: &ReferenceFile) -> Vec<Figure> {
     let method = results.paper_optimiser();
     let def = &results.definition;
     def.criteria
@@ -216,7 +215,7 @@ fn criteria(results: &StudyResults, bump: &BumpArg, reference: &ReferenceFile) -
         .collect()
 }
 
-fn convergence(results: &StudyResults, bump: &BumpArg, criterion: CriterionKind) -> Vec<Figure> {
+fn convergence(results: &StudyResults, bump: &Road, criterion: CriterionKind) -> Vec<Figure> {
     results
         .definition
         .variables
@@ -230,22 +229,12 @@ fn convergence(results: &StudyResults, bump: &BumpArg, criterion: CriterionKind)
             for &o in &results.definition.optimisers {
                 if let Some(run) = results.run(bump, criterion, v, o) {
                     fig.series
-                        .push(Series::new(label(o), trajectory(run), SeriesStyle::Line));
+                        .push(Series::new(o.label(), trajectory(run), SeriesStyle::Line));
                 }
             }
             fig
         })
         .collect()
-}
-
-fn label(o: OptimiserKind) -> &'static str {
-    match o {
-        OptimiserKind::HookeJeeves => "Hooke–Jeeves",
-        OptimiserKind::NelderMead => "Nelder–Mead",
-        OptimiserKind::Lbfgs => "L-BFGS",
-        OptimiserKind::Scp => "SCP (Clarabel)",
-        OptimiserKind::MultiFidelity => "multi-fidelity",
-    }
 }
 
 /// (CPU s, Ω_ref at the best point) as a step curve.
