@@ -14,8 +14,8 @@ use seatopt::objective::{
     CriterionKind, DecoupledObjective, Objective, SeatObjective, SeatObjectiveSettings,
 };
 use seatopt::simulation::decoupled_seat::SeatOutput;
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RoadChoice};
-use seatopt::simulation::road::BumpShape;
+use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::road::Road;
 
 fn rms(a: &[f64]) -> f64 {
     (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt()
@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         PathBuf::from,
     );
     let model = Model::default_vehicle();
-    let road = RoadChoice::Bump(BumpShape::sharp());
+    let road = Road::SharpBump;
     let m = Manoeuvre::new(&model, &road, &ManoeuvreSettings::default())?;
     let settings = SeatObjectiveSettings::new(
         CriterionKind::Omega2,
@@ -60,7 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut figs = Vec::new();
     for (name, x) in [("reference seat", &reference), ("soft schedule", &soft)] {
-        let full = obj.signal(x)?;
+        let full = obj.signal(x)?.values;
         let low = decoupled(x, x)?;
         let error: Vec<f64> = low
             .iter()
