@@ -2,6 +2,7 @@
 //! penalties, and the [`Objective`] trait every optimiser sees (paper §3–4, DESIGN §7–9).
 
 pub mod criteria;
+pub mod decoupled;
 pub mod iso2631;
 pub mod metrics;
 pub mod penalty;
@@ -10,6 +11,7 @@ pub mod seat;
 pub mod variables;
 
 pub use crate::error::SettingsError;
+pub use decoupled::{DecoupledObjective, LOW_FIDELITY_COST};
 pub use metrics::{Metrics, Scoring};
 pub use penalty::PenaltySettings;
 pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal};

@@ -11,6 +11,7 @@ use nalgebra::DMatrix;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::decoupled::DecoupledObjective;
 use super::metrics::{Metrics, Scoring, DEFAULT_C, DEFAULT_N_E};
 use super::penalty::PenaltySettings;
 use super::problem::{
@@ -18,6 +19,7 @@ use super::problem::{
 };
 use super::variables::{DecisionVariables, VariableSettings};
 use crate::error::SettingsError;
+use crate::simulation::decoupled_seat::{DecoupledSeat, SeatOutput, Slider};
 use crate::simulation::manoeuvre::{Manoeuvre, Run};
 use crate::simulation::signals::col;
 
@@ -127,6 +129,7 @@ struct BaseRun {
     x: Vec<f64>,
     signal: Vec<f64>,
     states: Checkpoints,
+    floor: Option<DecoupledSeat>,
 }
 
 /// The objective over a prepared manoeuvre.
@@ -193,7 +196,7 @@ impl<'m> SeatObjective<'m> {
             cache: Mutex::new(None),
         };
         let start = obj.variables.start();
-        let (values, _) = obj.run_full(&start)?;
+        let (values, _, _) = obj.run_recorded(&start)?;
         let signal = obj.scoring.sampled(values);
         obj.reference_metrics = obj.scoring.metrics(&signal.values);
         obj.penalty = match obj.settings.penalty {
@@ -236,14 +239,52 @@ impl<'m> SeatObjective<'m> {
         }
     }
 
-    fn add_cost(&self, run: &Run, fraction: f64) {
-        let mut c = self.cost.lock().expect("cost lock");
-        c.simulation_equivalents += fraction;
-        c.cpu_seconds += run.cpu_seconds;
+    fn add_run_cost(&self, run: &Run, fraction: f64) {
+        self.add_cost(run.cpu_seconds, fraction);
     }
 
-    /// A full run at x with the checkpoint states stored; counted as one simulation.
-    fn run_full(&self, x: &[f64]) -> Result<(Vec<f64>, Checkpoints), ObjectiveError> {
+    /// Adds `cpu_seconds` and `fraction` simulation-equivalents to the cost.
+    pub(super) fn add_cost(&self, cpu_seconds: f64, fraction: f64) {
+        let mut c = self.cost.lock().expect("cost lock");
+        c.simulation_equivalents += fraction;
+        c.cpu_seconds += cpu_seconds;
+    }
+
+    /// The seat signal the decoupled model must return.
+    pub(super) fn seat_output(&self) -> SeatOutput {
+        match self.settings.signal {
+            SignalKind::Absolute => SeatOutput::Absolute,
+            SignalKind::Relative => SeatOutput::Relative,
+        }
+    }
+
+    /// The signal at x and the floor motion its full run recorded (`None` when the seat
+    /// cannot be decoupled); from the cache when x was the last point simulated.
+    pub(super) fn floor_at(
+        &self,
+        x: &[f64],
+    ) -> Result<(Vec<f64>, Option<DecoupledSeat>), ObjectiveError> {
+        let signal = self.base(x)?;
+        let guard = self.cache.lock().expect("cache lock");
+        Ok((signal, guard.as_ref().and_then(|b| b.floor.clone())))
+    }
+
+    /// The decoupled model of a full run's signals.
+    fn decoupled(&self, run: &Run) -> Option<DecoupledSeat> {
+        let m = self.manoeuvre;
+        let slider = Slider::of(m.model)?;
+        let (y, n) = (&m.initial.y, m.model.dof());
+        let initial = [y[slider.coordinate], y[n + slider.coordinate]];
+        let preload = m.initial.seat_preload;
+        DecoupledSeat::from_signals(&run.signals, m.grid, &slider, preload, initial)
+    }
+
+    /// A full run at x with the checkpoint states and the floor motion stored; counted as
+    /// one simulation.
+    fn run_recorded(
+        &self,
+        x: &[f64],
+    ) -> Result<(Vec<f64>, Checkpoints, Option<DecoupledSeat>), ObjectiveError> {
         let schedule = self
             .variables
             .schedule(x)
@@ -254,8 +295,9 @@ impl<'m> SeatObjective<'m> {
                 states.push((k, y.to_vec()));
             }
         })?;
-        self.add_cost(&run, 1.0);
-        Ok((run.signals.column(self.signal_column()), states))
+        self.add_run_cost(&run, 1.0);
+        let floor = self.decoupled(&run);
+        Ok((run.signals.column(self.signal_column()), states, floor))
     }
 
     /// The signal at x, from the cache when x was the last point simulated.
@@ -266,11 +308,12 @@ impl<'m> SeatObjective<'m> {
                 return Ok(b.signal.clone());
             }
         }
-        let (signal, states) = self.run_full(x)?;
+        let (signal, states, floor) = self.run_recorded(x)?;
         *self.cache.lock().expect("cache lock") = Some(BaseRun {
             x: x.to_vec(),
             signal: signal.clone(),
             states,
+            floor,
         });
         Ok(signal)
     }
@@ -320,7 +363,7 @@ impl<'m> SeatObjective<'m> {
             .manoeuvre
             .simulate_from(&schedule, start, state, |_, _| {})?;
         let steps = self.manoeuvre.grid.steps;
-        self.add_cost(&run, (steps - start) as f64 / steps as f64);
+        self.add_run_cost(&run, (steps - start) as f64 / steps as f64);
         let perturbed = run.signals.column(self.signal_column());
         let mut column = vec![0.0; base.signal.len()];
         for (k, p) in perturbed.iter().enumerate() {
@@ -375,5 +418,13 @@ impl Objective for SeatObjective<'_> {
     }
     fn cost(&self) -> Cost {
         *self.cost.lock().expect("cost lock")
+    }
+    /// The seat-decoupled model at `anchor` ([`DecoupledObjective`], DESIGN §12).
+    fn low_fidelity(
+        &self,
+        anchor: &[f64],
+    ) -> Option<Result<Box<dyn Objective + '_>, ObjectiveError>> {
+        let model = DecoupledObjective::at(self, anchor)?;
+        Some(model.map(|m| Box::new(m) as Box<dyn Objective + '_>))
     }
 }

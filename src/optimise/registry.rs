@@ -9,7 +9,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use super::{HookeJeeves, Lbfgs, NelderMead, OptimiseError, Optimiser, Scp};
+use super::{HookeJeeves, Lbfgs, MultiFidelity, NelderMead, OptimiseError, Optimiser, Scp};
 
 /// Settings of one method by name, e.g. `{"min_step": 1e-4}`; missing ones take the
 /// method's documented defaults.
@@ -95,6 +95,24 @@ pub static REGISTRY: &[Registration] = &[
                     "accept_ratio" => m.with_accept_ratio(v)?,
                     "relative_decrease_tolerance" => m.with_relative_decrease_tolerance(v)?,
                     _ => return Err(unknown("scp", key, v)),
+                };
+            }
+            Ok(Box::new(m))
+        },
+    },
+    Registration {
+        name: "multi-fidelity",
+        label: "multi-fidelity",
+        help:
+            "trust region on the seat-decoupled cheap model, corrected at each full run (DESIGN 12)",
+        build: |s| {
+            let mut m = MultiFidelity::default();
+            for (key, &v) in s {
+                m = match key.as_str() {
+                    "initial_radius" => m.with_initial_radius(v)?,
+                    "stall_tolerance" => m.with_stall_tolerance(v)?,
+                    "relative_decrease_tolerance" => m.with_relative_decrease_tolerance(v)?,
+                    _ => return Err(unknown("multi-fidelity", key, v)),
                 };
             }
             Ok(Box::new(m))
@@ -232,7 +250,16 @@ mod tests {
             assert!(built.solver().is_ok(), "{}", k.name());
         }
         let names: Vec<_> = OptimiserKind::all().map(|k| k.name()).collect();
-        assert_eq!(names, ["hooke-jeeves", "nelder-mead", "lbfgs", "scp"]);
+        assert_eq!(
+            names,
+            [
+                "hooke-jeeves",
+                "nelder-mead",
+                "lbfgs",
+                "scp",
+                "multi-fidelity"
+            ]
+        );
         assert!(OptimiserKind::all().is_sorted());
     }
 
@@ -256,6 +283,9 @@ mod tests {
             .to_string()
             .contains("whole"));
         let e = "bfgs".parse::<OptimiserKind>().unwrap_err();
-        assert!(e.contains("hooke-jeeves, nelder-mead, lbfgs, scp"), "{e}");
+        assert!(
+            e.contains("hooke-jeeves, nelder-mead, lbfgs, scp, multi-fidelity"),
+            "{e}"
+        );
     }
 }

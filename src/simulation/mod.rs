@@ -3,6 +3,7 @@
 
 pub mod any_road;
 pub mod contact;
+pub mod decoupled_seat;
 pub mod equilibrium;
 pub mod exponential;
 pub mod forces;
