@@ -1,0 +1,11 @@
+"""seatopt: the driver-seat optimisation of a 12-body fire truck (DESIGN §14).
+
+``simulate`` runs the paper's bump manoeuvre with a constant seat and returns the signals
+of ``study simulate``'s signals.csv as numpy arrays; ``Case`` is one case of the study
+(road, criterion, variable set) as an objective for any Python optimiser. Errors raise
+``SeatoptError`` (a ``ValueError``) with the message the ``study`` CLI prints.
+"""
+
+from ._seatopt import Case, SeatoptError, __version__, check_run_record, simulate
+
+__all__ = ["Case", "SeatoptError", "__version__", "check_run_record", "simulate"]

@@ -1,0 +1,320 @@
+//! The one file that knows the seatopt library's API (DESIGN §14): it builds the vehicle,
+//! the manoeuvre and the seat objective of a case exactly as `study evaluate` does, runs a
+//! constant-seat simulation as `study simulate` does, and words errors as the CLI prints
+//! them. The Python classes in `case.rs` and `lib.rs` see only what this file exposes, so a
+//! change of the library's API is absorbed here.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use seatopt::model::Model;
+use seatopt::objective::criteria::trapezoid_weights;
+use seatopt::objective::variables::VariableSet;
+use seatopt::objective::{CriterionKind, Metrics, Objective, SeatObjective};
+use seatopt::optimise::gradient::criterion_gradient;
+use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::seat::SeatSchedule;
+use seatopt::simulation::signals::col;
+use seatopt::study::inputs::{load_vehicle, BumpArg};
+use seatopt::study::optimise::case_settings;
+use self_cell::self_cell;
+
+/// The error and its causes joined by ": ", as the `study` binary prints them after "error: "
+/// (a cause that the text already ends with is not repeated).
+pub fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let s = cause.to_string();
+        if !text.ends_with(&s) {
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&s);
+        }
+    }
+    text
+}
+
+/// Parses a road name as the CLI's `--bump` does.
+pub fn parse_bump(bump: &str) -> Result<BumpArg> {
+    bump.parse::<BumpArg>().map_err(anyhow::Error::msg)
+}
+
+/// Manoeuvre settings: the CLI's defaults where a value is not given.
+pub fn manoeuvre_settings(step: Option<f64>, duration: Option<f64>) -> ManoeuvreSettings {
+    let defaults = ManoeuvreSettings::default();
+    ManoeuvreSettings {
+        step: step.unwrap_or(defaults.step),
+        duration: duration.unwrap_or(defaults.duration),
+        ..defaults
+    }
+}
+
+/// One constant-seat simulation: the signal columns (names as in signals.csv) and the criteria.
+pub struct Simulation {
+    /// Column names with units, as in signals.csv.
+    pub names: Vec<String>,
+    /// One vector per column.
+    pub columns: Vec<Vec<f64>>,
+    /// The criteria of the seat acceleration, by name (as in summary.json's "criteria").
+    pub criteria: Vec<(String, f64)>,
+    /// CPU seconds of the simulation.
+    pub cpu_seconds: f64,
+}
+
+/// Runs `study simulate`'s simulation without writing files.
+pub fn simulate(
+    vehicle: Option<PathBuf>,
+    bump: &str,
+    damping: Option<f64>,
+    stiffness: Option<f64>,
+    settings: &ManoeuvreSettings,
+) -> Result<Simulation> {
+    let bump = parse_bump(bump)?;
+    let model = load_vehicle(vehicle.as_deref())?;
+    let seat = model
+        .seat
+        .as_ref()
+        .context("the vehicle has no [seat] section")?;
+    let c = stiffness.unwrap_or(seat.reference_stiffness);
+    let d = damping.unwrap_or(seat.reference_damping);
+    for (name, v) in [("stiffness", c), ("damping", d)] {
+        anyhow::ensure!(
+            v.is_finite() && v >= 0.0,
+            "{name} = {v}: must be a finite value ≥ 0"
+        );
+    }
+    let manoeuvre = Manoeuvre::new(&model, &bump.road()?, settings)?;
+    let run = manoeuvre.simulate(&SeatSchedule::constant(c, d))?;
+    let signals = &run.signals;
+    let columns: Vec<Vec<f64>> = (0..signals.names.len())
+        .map(|k| signals.column(k))
+        .collect();
+    let duration = manoeuvre.grid.time(manoeuvre.grid.steps);
+    let metrics = Metrics::of(
+        &columns[col::SEAT_ACC],
+        &trapezoid_weights(&columns[col::TIME]),
+        manoeuvre.grid.step,
+        duration,
+        10,
+        1.0,
+    );
+    Ok(Simulation {
+        names: signals.names.clone(),
+        columns,
+        criteria: metrics_pairs(&metrics)?,
+        cpu_seconds: run.cpu_seconds,
+    })
+}
+
+/// The criteria as (name, value) pairs, named as in the JSON files.
+pub fn metrics_pairs(m: &Metrics) -> Result<Vec<(String, f64)>> {
+    let value = serde_json::to_value(m).context("serialising the criteria")?;
+    let map = value.as_object().context("criteria are not a JSON object")?;
+    Ok(map
+        .iter()
+        .filter_map(|(k, v)| v.as_f64().map(|f| (k.clone(), f)))
+        .collect())
+}
+
+self_cell!(
+    /// A vehicle with its prepared manoeuvre (the manoeuvre borrows the vehicle).
+    struct PreparedManoeuvre {
+        owner: Model,
+        #[covariant]
+        dependent: Manoeuvre,
+    }
+);
+
+self_cell!(
+    /// A prepared manoeuvre with the seat objective of one case (which borrows it).
+    struct PreparedCase {
+        owner: PreparedManoeuvre,
+        #[covariant]
+        dependent: SeatObjective,
+    }
+);
+
+/// What a case was built from.
+#[derive(Clone, Debug)]
+pub struct CaseSpec {
+    /// Road name as given.
+    pub bump: String,
+    /// Criterion name.
+    pub criterion: CriterionKind,
+    /// Variable set.
+    pub variables: VariableSet,
+}
+
+/// One case of the study (road, criterion, variable set) as an owned objective.
+pub struct SeatCase {
+    spec: CaseSpec,
+    prepared: PreparedCase,
+}
+
+/// A one-shot view of the objective's work spent so far.
+#[derive(Clone, Copy, Debug)]
+pub struct Spent {
+    /// Simulation-equivalents.
+    pub simulation_equivalents: f64,
+    /// CPU seconds of every thread the objective used.
+    pub cpu_seconds: f64,
+}
+
+impl SeatCase {
+    /// Builds the case as `study evaluate` does (simulates the reference seat once).
+    pub fn new(
+        vehicle: Option<PathBuf>,
+        bump: &str,
+        criterion: &str,
+        variables: &str,
+        settings: &ManoeuvreSettings,
+    ) -> Result<Self> {
+        let road = parse_bump(bump)?;
+        let criterion: CriterionKind = criterion.parse().map_err(anyhow::Error::msg)?;
+        let set: VariableSet = variables.parse().map_err(anyhow::Error::msg)?;
+        let model = load_vehicle(vehicle.as_deref())?;
+        let road_choice = road.road()?;
+        let manoeuvre =
+            PreparedManoeuvre::try_new(model, |m| Manoeuvre::new(m, &road_choice, settings))?;
+        let duration = settings.duration;
+        let prepared = PreparedCase::try_new(manoeuvre, |pm| -> Result<_> {
+            let model = pm.borrow_owner();
+            let objective_settings = case_settings(model, criterion, set, duration);
+            Ok(SeatObjective::new(pm.borrow_dependent(), objective_settings)?)
+        })?;
+        Ok(Self {
+            spec: CaseSpec {
+                bump: road.name(),
+                criterion,
+                variables: set,
+            },
+            prepared,
+        })
+    }
+
+    fn objective(&self) -> &SeatObjective<'_> {
+        self.prepared.borrow_dependent()
+    }
+
+    /// What the case was built from.
+    pub fn spec(&self) -> &CaseSpec {
+        &self.spec
+    }
+
+    /// Number of variables.
+    pub fn dimension(&self) -> usize {
+        self.objective().dimension()
+    }
+
+    /// Lower and upper bounds.
+    pub fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        let o = self.objective();
+        (o.lower_bounds().to_vec(), o.upper_bounds().to_vec())
+    }
+
+    /// The reference seat's x.
+    pub fn start(&self) -> Vec<f64> {
+        self.objective().start()
+    }
+
+    /// Variable names.
+    pub fn names(&self) -> Vec<String> {
+        self.objective().variable_names()
+    }
+
+    /// Sample times of the signal, s.
+    pub fn times(&self) -> Vec<f64> {
+        let grid = &self.prepared.borrow_owner().borrow_dependent().grid;
+        (0..=grid.steps).map(|k| grid.time(k)).collect()
+    }
+
+    /// The length check of `study evaluate`, with its message.
+    pub fn check_length(&self, x: &[f64]) -> Result<()> {
+        let o = self.objective();
+        if x.len() != o.dimension() {
+            bail!(
+                "x has {} values; variables {} need {} ({}, …)",
+                x.len(),
+                self.spec.variables,
+                o.dimension(),
+                o.variable_names()[0]
+            );
+        }
+        Ok(())
+    }
+
+    /// The length and bounds checks of `study evaluate`, with their messages.
+    pub fn check_feasible(&self, x: &[f64]) -> Result<()> {
+        self.check_length(x)?;
+        self.objective()
+            .variables()
+            .check_bounds(x)
+            .map_err(anyhow::Error::msg)
+    }
+
+    /// Unpenalised criterion at a feasible x.
+    pub fn value(&self, x: &[f64]) -> Result<f64> {
+        self.check_feasible(x)?;
+        Ok(self.objective().value(x)?)
+    }
+
+    /// Criterion at the projection of x onto the box plus the exterior penalty (eq. 15).
+    pub fn penalised_value(&self, x: &[f64]) -> Result<f64> {
+        self.check_length(x)?;
+        if let Some((k, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            bail!("x value {} ({}) is {v}, not a finite number", k + 1, self.names()[k]);
+        }
+        Ok(self.objective().penalised_value(x)?)
+    }
+
+    /// The sampled seat acceleration at a feasible x.
+    pub fn signal(&self, x: &[f64]) -> Result<Vec<f64>> {
+        self.check_feasible(x)?;
+        Ok(self.objective().signal(x)?)
+    }
+
+    /// ∂a/∂x at a feasible x: (samples, variables, column-major values).
+    pub fn jacobian(&self, x: &[f64]) -> Result<(usize, usize, Vec<f64>)> {
+        self.check_feasible(x)?;
+        let lin = self.objective().linearise(x)?;
+        let j = lin.jacobian;
+        Ok((j.nrows(), j.ncols(), j.as_slice().to_vec()))
+    }
+
+    /// ∇_x of the criterion by the chain rule Jᵀ ∇_a Ω (extrema frozen), at a feasible x.
+    pub fn gradient(&self, x: &[f64]) -> Result<Vec<f64>> {
+        self.check_feasible(x)?;
+        let o = self.objective();
+        let lin = o.linearise(x)?;
+        Ok(criterion_gradient(&o.form(), &lin))
+    }
+
+    /// Ω_ref at a feasible x.
+    pub fn omega_ref(&self, x: &[f64]) -> Result<f64> {
+        self.check_feasible(x)?;
+        Ok(self.objective().omega_ref(x)?)
+    }
+
+    /// Every criterion at a feasible x.
+    pub fn metrics(&self, x: &[f64]) -> Result<Vec<(String, f64)>> {
+        self.check_feasible(x)?;
+        metrics_pairs(&self.objective().evaluate_metrics(x)?)
+    }
+
+    /// Work spent so far (the reference run at construction is not counted).
+    pub fn cost(&self) -> Spent {
+        let c = self.objective().cost();
+        Spent {
+            simulation_equivalents: c.simulation_equivalents,
+            cpu_seconds: c.cpu_seconds,
+        }
+    }
+}
+
+/// Parses `text` as the run record of a run file (`RunRecord`), naming the first mismatch.
+pub fn check_run_record(text: &str) -> Result<()> {
+    let _: seatopt::optimise::RunRecord =
+        serde_json::from_str(text).context("not a run record")?;
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! The native part of the Python package `seatopt` (DESIGN §14): `simulate` and `Case`, with
+//! numpy arrays in and out, library errors raised as `seatopt.SeatoptError` carrying the
+//! CLI's messages, and the GIL released while a simulation runs.
+
+mod case;
+mod layer;
+
+use std::path::PathBuf;
+
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+pyo3::create_exception!(
+    seatopt,
+    SeatoptError,
+    pyo3::exceptions::PyValueError,
+    "Bad input or a failed simulation; the message is the one the `study` CLI prints."
+);
+
+/// Converts a library error into `SeatoptError` with the CLI's wording.
+pub(crate) fn to_py(e: anyhow::Error) -> PyErr {
+    SeatoptError::new_err(layer::error_text(&e))
+}
+
+/// One run of the paper's manoeuvre with a constant seat, as `study simulate` (without files).
+///
+/// Returns a dict with one numpy array per column of signals.csv (names with units, e.g.
+/// "t_s", "seat_acc_mps2") and "criteria", a dict of the seat acceleration's criteria
+/// (omega1, omega2, omega_ref, a_w, vdv, peak_acc, rms_acc), and "cpu_seconds".
+#[pyfunction]
+#[pyo3(signature = (bump="sharp", damping=None, stiffness=None, step=None, duration=None, vehicle=None))]
+fn simulate<'py>(
+    py: Python<'py>,
+    bump: &str,
+    damping: Option<f64>,
+    stiffness: Option<f64>,
+    step: Option<f64>,
+    duration: Option<f64>,
+    vehicle: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let settings = layer::manoeuvre_settings(step, duration);
+    let bump = bump.to_owned();
+    let sim = py
+        .detach(|| layer::simulate(vehicle, &bump, damping, stiffness, &settings))
+        .map_err(to_py)?;
+    let out = PyDict::new(py);
+    for (name, column) in sim.names.into_iter().zip(sim.columns) {
+        out.set_item(name, PyArray1::from_vec(py, column))?;
+    }
+    let criteria = PyDict::new(py);
+    for (name, v) in sim.criteria {
+        criteria.set_item(name, v)?;
+    }
+    out.set_item("criteria", criteria)?;
+    out.set_item("cpu_seconds", sim.cpu_seconds)?;
+    Ok(out)
+}
+
+/// Checks that `text` is a run record (the "record" of a run file) that `study merge` reads;
+/// raises SeatoptError naming what does not match.
+#[pyfunction]
+fn check_run_record(text: &str) -> PyResult<()> {
+    layer::check_run_record(text).map_err(to_py)
+}
+
+/// The module `seatopt._seatopt`.
+#[pymodule]
+fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("SeatoptError", m.py().get_type::<SeatoptError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(check_run_record, m)?)?;
+    m.add_class::<case::Case>()?;
+    Ok(())
+}
