@@ -13,7 +13,7 @@ use pyo3::types::PyDict;
 use crate::layer::{self, SeatCase};
 use crate::to_py;
 
-/// One case: `Case(bump, criterion, variables, vehicle=None, step=None)`, built as
+/// One case: `Case(bump, criterion, variables, vehicle=None, step=None, duration=None)`, built as
 /// `study evaluate` builds it (the reference seat is simulated once, not counted as cost).
 ///
 /// bump: "smooth", "sharp" or a CSV road profile; criterion: "omega1", "omega2" or
@@ -28,7 +28,7 @@ pub struct Case {
 #[pymethods]
 impl Case {
     #[new]
-    #[pyo3(signature = (bump, criterion, variables, vehicle=None, step=None))]
+    #[pyo3(signature = (bump, criterion, variables, vehicle=None, step=None, duration=None))]
     fn new(
         py: Python<'_>,
         bump: &str,
@@ -36,8 +36,9 @@ impl Case {
         variables: &str,
         vehicle: Option<PathBuf>,
         step: Option<f64>,
+        duration: Option<f64>,
     ) -> PyResult<Self> {
-        let settings = layer::manoeuvre_settings(step, None);
+        let settings = layer::manoeuvre_settings(step, duration);
         let inner = py
             .detach(|| SeatCase::new(vehicle, bump, criterion, variables, &settings))
             .map_err(to_py)?;

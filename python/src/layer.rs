@@ -318,3 +318,13 @@ pub fn check_run_record(text: &str) -> Result<()> {
         serde_json::from_str(text).context("not a run record")?;
     Ok(())
 }
+
+/// The study definition (the built-in paper study when `path` is None) as JSON, with the
+/// run-file key its runs carry at the full and at the quick budget.
+pub fn study_definition(path: Option<PathBuf>) -> Result<(String, String, String)> {
+    let def = seatopt::study::compare::load_definition(path.as_deref())?;
+    let json = serde_json::to_string(&def).context("serialising the study definition")?;
+    let key = seatopt::study::runner::inputs_key(&def, def.budget);
+    let quick_key = seatopt::study::runner::inputs_key(&def, def.quick_budget);
+    Ok((json, key, quick_key))
+}

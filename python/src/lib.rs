@@ -64,6 +64,14 @@ fn check_run_record(text: &str) -> PyResult<()> {
     layer::check_run_record(text).map_err(to_py)
 }
 
+/// The study definition (built-in paper study when `study` is None) as a JSON text, with the
+/// key that its run files carry at the full and at the quick budget: (json, key, quick_key).
+#[pyfunction]
+#[pyo3(signature = (study=None))]
+fn study_definition(study: Option<PathBuf>) -> PyResult<(String, String, String)> {
+    layer::study_definition(study).map_err(to_py)
+}
+
 /// The module `seatopt._seatopt`.
 #[pymodule]
 fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -71,6 +79,7 @@ fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(check_run_record, m)?)?;
+    m.add_function(wrap_pyfunction!(study_definition, m)?)?;
     m.add_class::<case::Case>()?;
     Ok(())
 }
