@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# The merge after a sharded study (DESIGN §14): submitted with --dependency=afterok on the
+# array, it runs `study merge` over every $SEATOPT_RESULTS/shard-* folder into
+# $SEATOPT_RESULTS/merged (tables.md, tables.csv, timings.csv, results.json, figures/).
+#   sbatch --dependency=afterok:ARRAY_JOB deploy/slurm/merge.sbatch [--study F]
+#SBATCH --job-name=seatopt-merge
+#SBATCH --cpus-per-task=1
+#SBATCH --output=slurm-%j.out
+set -euo pipefail
+study="${SEATOPT_STUDY_BIN:-target/release/study}"
+results="${SEATOPT_RESULTS:-results}"
+shopt -s nullglob
+shards=("$results"/shard-*)
+if [ ${#shards[@]} -eq 0 ]; then
+    echo "error: no $results/shard-* folders to merge" >&2
+    exit 1
+fi
+exec "$study" merge "${shards[@]}" "$@" --out "$results/merged" --figures "$results/merged/figures"

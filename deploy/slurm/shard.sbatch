@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# One slice of a sharded study command (DESIGN §14), as one task of a Slurm job array:
+#   sbatch --array=1-N deploy/slurm/shard.sbatch compare-optimisers [--quick] [--study F]
+# Task k of N runs `study SUBCOMMAND ARGS --shard k/N --out $SEATOPT_RESULTS/shard-k`; the
+# study's --shard is 1-based, so the array must be 1-N. Every command that takes --shard and
+# --out works (compare-optimisers today). The merge job (merge.sbatch) builds the tables.
+#SBATCH --job-name=seatopt-shard
+#SBATCH --cpus-per-task=2
+#SBATCH --output=slurm-%A_%a.out
+set -euo pipefail
+: "${SLURM_ARRAY_TASK_ID:?submit as a job array: sbatch --array=1-N}"
+: "${SLURM_ARRAY_TASK_COUNT:?submit as a job array: sbatch --array=1-N}"
+if [ "${SLURM_ARRAY_TASK_MIN:-1}" != 1 ] || [ "${SLURM_ARRAY_TASK_MAX:-$SLURM_ARRAY_TASK_COUNT}" != "$SLURM_ARRAY_TASK_COUNT" ]; then
+    echo "error: the array must be 1-N (got ${SLURM_ARRAY_TASK_MIN}-${SLURM_ARRAY_TASK_MAX}): --shard k/N is 1-based" >&2
+    exit 2
+fi
+study="${SEATOPT_STUDY_BIN:-target/release/study}"
+results="${SEATOPT_RESULTS:-results}"
+out="$results/shard-$SLURM_ARRAY_TASK_ID"
+# rayon uses the CPUs Slurm gave this task
+export RAYON_NUM_THREADS="${SLURM_CPUS_PER_TASK:-1}"
+exec "$study" "$@" --shard "$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT" \
+    --out "$out" --figures "$out/figures"
