@@ -110,7 +110,9 @@ pub fn simulate(
 /// The criteria as (name, value) pairs, named as in the JSON files.
 pub fn metrics_pairs(m: &Metrics) -> Result<Vec<(String, f64)>> {
     let value = serde_json::to_value(m).context("serialising the criteria")?;
-    let map = value.as_object().context("criteria are not a JSON object")?;
+    let map = value
+        .as_object()
+        .context("criteria are not a JSON object")?;
     Ok(map
         .iter()
         .filter_map(|(k, v)| v.as_f64().map(|f| (k.clone(), f)))
@@ -181,7 +183,10 @@ impl SeatCase {
         let prepared = PreparedCase::try_new(manoeuvre, |pm| -> Result<_> {
             let model = pm.borrow_owner();
             let objective_settings = case_settings(model, criterion, set, duration);
-            Ok(SeatObjective::new(pm.borrow_dependent(), objective_settings)?)
+            Ok(SeatObjective::new(
+                pm.borrow_dependent(),
+                objective_settings,
+            )?)
         })?;
         Ok(Self {
             spec: CaseSpec {
@@ -263,7 +268,11 @@ impl SeatCase {
     pub fn penalised_value(&self, x: &[f64]) -> Result<f64> {
         self.check_length(x)?;
         if let Some((k, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            bail!("x value {} ({}) is {v}, not a finite number", k + 1, self.names()[k]);
+            bail!(
+                "x value {} ({}) is {v}, not a finite number",
+                k + 1,
+                self.names()[k]
+            );
         }
         Ok(self.objective().penalised_value(x)?)
     }
@@ -314,17 +323,21 @@ impl SeatCase {
 
 /// Parses `text` as the run record of a run file (`RunRecord`), naming the first mismatch.
 pub fn check_run_record(text: &str) -> Result<()> {
-    let _: seatopt::optimise::RunRecord =
-        serde_json::from_str(text).context("not a run record")?;
+    let _: seatopt::optimise::RunRecord = serde_json::from_str(text).context("not a run record")?;
     Ok(())
 }
 
-/// The study definition (the built-in paper study when `path` is None) as JSON, with the
-/// run-file key its runs carry at the full and at the quick budget.
-pub fn study_definition(path: Option<PathBuf>) -> Result<(String, String, String)> {
+/// The study definition (the built-in paper study when `path` is None) as JSON.
+pub fn study_definition(path: Option<PathBuf>) -> Result<String> {
     let def = seatopt::study::compare::load_definition(path.as_deref())?;
-    let json = serde_json::to_string(&def).context("serialising the study definition")?;
-    let key = seatopt::study::runner::inputs_key(&def, def.budget);
-    let quick_key = seatopt::study::runner::inputs_key(&def, def.quick_budget);
-    Ok((json, key, quick_key))
+    serde_json::to_string(&def).context("serialising the study definition")
+}
+
+/// The key that the study's run files carry at `budget` (None: the study's budget).
+pub fn run_key(path: Option<PathBuf>, budget: Option<f64>) -> Result<String> {
+    let def = seatopt::study::compare::load_definition(path.as_deref())?;
+    Ok(seatopt::study::runner::inputs_key(
+        &def,
+        budget.unwrap_or(def.budget),
+    ))
 }

@@ -64,12 +64,19 @@ fn check_run_record(text: &str) -> PyResult<()> {
     layer::check_run_record(text).map_err(to_py)
 }
 
-/// The study definition (built-in paper study when `study` is None) as a JSON text, with the
-/// key that its run files carry at the full and at the quick budget: (json, key, quick_key).
+/// The study definition (the built-in paper study when `study` is None) as a JSON text.
 #[pyfunction]
 #[pyo3(signature = (study=None))]
-fn study_definition(study: Option<PathBuf>) -> PyResult<(String, String, String)> {
+fn study_definition(study: Option<PathBuf>) -> PyResult<String> {
     layer::study_definition(study).map_err(to_py)
+}
+
+/// The key that the study's run files carry at `budget` (None: the study's budget); a run
+/// file is merged only with the runs of the same key.
+#[pyfunction]
+#[pyo3(signature = (study=None, budget=None))]
+fn run_key(study: Option<PathBuf>, budget: Option<f64>) -> PyResult<String> {
+    layer::run_key(study, budget).map_err(to_py)
 }
 
 /// The module `seatopt._seatopt`.
@@ -80,6 +87,7 @@ fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(check_run_record, m)?)?;
     m.add_function(wrap_pyfunction!(study_definition, m)?)?;
+    m.add_function(wrap_pyfunction!(run_key, m)?)?;
     m.add_class::<case::Case>()?;
     Ok(())
 }

@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from . import Case, SeatoptError, study_definition
+from . import Case, SeatoptError, run_key, study_definition
 
 METHODS = ("scipy-lbfgsb", "scipy-powell", "scipy-cobyla", "scipy-slsqp", "nevergrad-ngopt")
 
@@ -234,13 +234,9 @@ def parse_args(argv):
 
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    definition, key, quick_key = study_definition(args.study)
-    definition = json.loads(definition)
+    definition = json.loads(study_definition(args.study))
     budget = args.budget or (definition["quick_budget"] if args.quick else definition["budget"])
-    if args.budget is None:
-        key = quick_key if args.quick else key
-    else:
-        key = f"{key} (external budget={budget})"
+    key = run_key(args.study, budget)
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     for m in methods:
         if m not in METHODS:
