@@ -341,3 +341,17 @@ pub fn run_key(path: Option<PathBuf>, budget: Option<f64>) -> Result<String> {
         budget.unwrap_or(def.budget),
     ))
 }
+
+/// Parses `text` as a run file (`RunFile`) of `compare-optimisers`, the optimiser's name
+/// aside (the study layer's type lists only the Rust methods), naming the first mismatch.
+pub fn check_run_file(text: &str) -> Result<()> {
+    let mut value: serde_json::Value = serde_json::from_str(text).context("not JSON")?;
+    let spec = value
+        .get_mut("spec")
+        .and_then(|s| s.as_object_mut())
+        .context("not a run file: no object 'spec'")?;
+    spec.insert("optimiser".into(), "hooke-jeeves".into());
+    let _: seatopt::study::runner::RunFile =
+        serde_json::from_value(value).context("not a run file")?;
+    Ok(())
+}

@@ -64,6 +64,13 @@ fn check_run_record(text: &str) -> PyResult<()> {
     layer::check_run_record(text).map_err(to_py)
 }
 
+/// Checks that `text` is a run file of `compare-optimisers` (its optimiser's name aside: the
+/// study layer lists only the Rust methods); raises SeatoptError naming what does not match.
+#[pyfunction]
+fn check_run_file(text: &str) -> PyResult<()> {
+    layer::check_run_file(text).map_err(to_py)
+}
+
 /// The study definition (the built-in paper study when `study` is None) as a JSON text.
 #[pyfunction]
 #[pyo3(signature = (study=None))]
@@ -88,6 +95,7 @@ fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_run_record, m)?)?;
     m.add_function(wrap_pyfunction!(study_definition, m)?)?;
     m.add_function(wrap_pyfunction!(run_key, m)?)?;
+    m.add_function(wrap_pyfunction!(check_run_file, m)?)?;
     m.add_class::<case::Case>()?;
     Ok(())
 }

@@ -203,3 +203,29 @@ def test_scipy_lbfgsb_improves_the_reference_seat(sharp_d1):
     seatopt.check_run_record(json.dumps(record))
     with pytest.raises(seatopt.SeatoptError, match="not a run record"):
         seatopt.check_run_record(json.dumps({**record, "termination": "Finished"}))
+
+
+def test_external_writes_run_files_of_the_study(tmp_path, capsys):
+    args = ["--budget", "2", "--cases", "smooth-omega2-d1", "--methods", "scipy-powell",
+            "--out", str(tmp_path)]
+    external.main(args)
+    path = tmp_path / "runs" / "smooth-omega2-d1-scipy-powell.json"
+    text = path.read_text()
+    seatopt.check_run_file(text)
+    run = json.loads(text)
+    assert run["id"] == "smooth-omega2-d1-scipy-powell"
+    assert run["spec"] == {"case": {"bump": "smooth", "criterion": "omega2", "variables": "d1"},
+                           "optimiser": "scipy-powell"}
+    assert run["key"] == seatopt.run_key(None, 2.0) and "budget=2 " in run["key"]
+    case = seatopt.Case("smooth", "omega2", "d1")
+    x = np.asarray(run["record"]["x_best"])
+    assert run["record"]["criterion_best"] == case.value(x)
+    assert run["metrics_after"]["omega_ref"] == case.omega_ref(x) == run["record"]["omega_ref_after"]
+    assert run["signal_after"] == list(case.signal(x))
+    assert len(run["omega_ref_trajectory"]) == len(run["record"]["history"])
+    with pytest.raises(seatopt.SeatoptError, match="not a run file"):
+        seatopt.check_run_file(text.replace('"metrics_after"', '"metrics_later"'))
+    capsys.readouterr()
+    external.main(args)  # a rerun skips the finished run
+    assert capsys.readouterr().out == ""
+    assert path.read_text() == text

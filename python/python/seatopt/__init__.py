@@ -6,6 +6,6 @@ of ``study simulate``'s signals.csv as numpy arrays; ``Case`` is one case of the
 ``SeatoptError`` (a ``ValueError``) with the message the ``study`` CLI prints.
 """
 
-from ._seatopt import Case, SeatoptError, __version__, check_run_record, run_key, simulate, study_definition
+from ._seatopt import Case, SeatoptError, __version__, check_run_file, check_run_record, run_key, simulate, study_definition
 
-__all__ = ["Case", "SeatoptError", "__version__", "check_run_record", "run_key", "simulate", "study_definition"]
+__all__ = ["Case", "SeatoptError", "__version__", "check_run_file", "check_run_record", "run_key", "simulate", "study_definition"]

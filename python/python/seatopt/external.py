@@ -168,7 +168,7 @@ def run_method(case, method, budget):
     cpu = run.cpu_seconds()
     evaluations = run.spent()
     start = case.start
-    criterion_start = run.history[0]["best_criterion"] if run.history else case.value(start)
+    criterion_start = case.value(start)  # not counted: NGOpt's first point need not be the start
     before = case.omega_ref(start)
     after = case.omega_ref(run.x_best)
     record = {
@@ -220,6 +220,34 @@ def run_file(spec, key, case, record, trajectory):
     }
 
 
+def comparison_table(out):
+    """The optimiser comparison of every case in OUT/runs (Rust and external run files alike),
+    as Markdown with the columns of tables.md: CPU s to 1 % of the best any run of the case
+    found."""
+    runs = []
+    for name in sorted(os.listdir(os.path.join(out, "runs"))):
+        if name.endswith(".json") and not name.startswith("reference-"):
+            with open(os.path.join(out, "runs", name)) as f:
+                runs.append(json.load(f))
+    lines = ["| case | optimiser | final Ω_ref | Δ % | criterion | simulations | CPU s "
+             "| CPU s to 1 % of best | termination |", "|---|---|---|---|---|---|---|---|---|"]
+    keys = {r["key"] for r in runs}
+    if len(keys) > 1:
+        print(f"warning: the run files come from {len(keys)} different inputs: {sorted(keys)}", file=sys.stderr)
+    for cid in sorted({case_id(r["spec"]["case"]) for r in runs}):
+        mine = [r for r in runs if case_id(r["spec"]["case"]) == cid]
+        best = min(r["record"]["criterion_best"] for r in mine)
+        target = best + 0.01 * abs(best)
+        for r in sorted(mine, key=lambda r: r["record"]["criterion_best"]):
+            rec = r["record"]
+            hit = next((h["cpu_seconds"] for h in rec["history"] if h["best_criterion"] <= target), None)
+            term = rec["termination"] if isinstance(rec["termination"], str) else next(iter(rec["termination"]))
+            lines.append(f"| {cid} | {r['spec']['optimiser']} | {rec['omega_ref_after']:.2f} | {rec['delta_percent']:.2f} "
+                         f"| {rec['criterion_best']:.4f} | {rec['evaluations']:.0f} | {rec['cpu_seconds']:.1f} "
+                         f"| {'—' if hit is None else f'{hit:.1f}'} | {term} |")
+    return "\n".join(lines)
+
+
 def parse_args(argv):
     p = argparse.ArgumentParser(prog="python -m seatopt.external", description=__doc__.split("\n\n")[0])
     p.add_argument("--study", help="study definition (TOML); default: the built-in paper study")
@@ -229,11 +257,16 @@ def parse_args(argv):
     p.add_argument("--methods", default=",".join(METHODS[:4]),
                    help=f"comma-separated, of {', '.join(METHODS)}")
     p.add_argument("--cases", help="comma-separated case ids (default: every case of the study)")
+    p.add_argument("--table", action="store_true",
+                   help="only print the comparison of every run file in OUT/runs (Rust and external)")
     return p.parse_args(argv)
 
 
 def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.table:
+        print(comparison_table(args.out))
+        return
     definition = json.loads(study_definition(args.study))
     budget = args.budget or (definition["quick_budget"] if args.quick else definition["budget"])
     key = run_key(args.study, budget)
