@@ -20,7 +20,7 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null \
     apt-get update -qq
     apt-get install -y -qq --no-install-recommends slurm-wlm munge >/dev/null
 fi
-say "$(slurmctld -V), munge $(munged -V 2>&1 | awk '{print $2}')"
+say "$(slurmctld -V), $(munged -V 2>&1 | awk '{print $1}')"
 
 study="$repo/target/release/study"
 if [ ! -x "$study" ]; then
@@ -113,8 +113,9 @@ for _ in $(seq 600); do
     [ -z "$(squeue -h -j "$array,$merge" 2>/dev/null)" ] && break
     sleep 1
 done
-for job in "$array" "$merge"; do
-    scontrol show job "$job" | grep -o 'JobId=[0-9]* ArrayJobId=[0-9]* ArrayTaskId=[0-9]*\|JobId=[0-9]* JobName=[^ ]*\|JobState=[A-Z_]*' | paste -sd' ' | sed 's/^/  /'
+for job in "$array" "$merge"; do scontrol -o show job "$job"; done | sort -t= -k2 -n | while read -r line; do
+    field() { grep -o " $1=[^ ]*" <<<" $line" | head -1 | cut -d= -f2; }
+    echo "  job $(field JobId) $(field JobName) task $(field ArrayTaskId) $(field JobState) $(field RunTime)" | sed 's/ task  / /'
 done
 if ! scontrol show job "$merge" | grep -q 'JobState=COMPLETED'; then
     echo "error: the merge job did not complete" >&2
