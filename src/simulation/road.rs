@@ -1,5 +1,5 @@
-//! The road as a discretised surface: a full-width height profile h(x) and the speed-bump
-//! builders (DESIGN §4; paper §4).
+//! The road as a discretised surface: a full-width height profile h(x), the speed-bump
+//! builders and the [`Road`] a manoeuvre is given (DESIGN §4; paper §4).
 //!
 //! The profile is a polyline through samples (x_k, h_k), linearly interpolated and held flat
 //! (at the end samples' heights) outside its range. The contact search (`super::contact`)
@@ -12,7 +12,8 @@ use std::path::Path;
 use nalgebra::Vector2;
 use serde::{Deserialize, Serialize};
 
-use crate::error::SimulationError;
+pub use super::roads::Road;
+use crate::error::{SettingsError, SimulationError};
 
 /// Default sample spacing of a built profile, m (DESIGN §4).
 pub const DEFAULT_DX: f64 = 0.01;
@@ -398,9 +399,12 @@ impl BumpShape {
             if value.is_finite() && ok {
                 Ok(())
             } else {
-                Err(SimulationError::Input(format!(
-                    "bump shape: field '{name}' = {value} must be finite{rule}"
-                )))
+                Err(SettingsError::new(
+                    format!("bump shape.{name}"),
+                    value,
+                    format!("must be finite{rule}"),
+                )
+                .into())
             }
         };
         match *self {
@@ -494,9 +498,12 @@ fn check_grid(leading_edge: f64, x_start: f64, x_end: f64, dx: f64) -> Result<()
         )));
     }
     if !(dx.is_finite() && dx > 0.0) || (x_end - x_start) / dx > 1e8 {
-        return Err(SimulationError::Input(format!(
-            "speed bump: sample spacing dx = {dx} must be > 0 and give at most 1e8 samples"
-        )));
+        return Err(SettingsError::new(
+            "speed bump.dx",
+            dx,
+            "the sample spacing must be > 0 and give at most 1e8 samples",
+        )
+        .into());
     }
     Ok(())
 }

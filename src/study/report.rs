@@ -1,4 +1,4 @@
-//! The study's tables (issue 6, item 3): the paper's Tables 1–2 with its values beside ours,
+//! The study's tables (DESIGN §10; paper Tables 1–2, eq. 23): the paper's Tables 1–2 with its values beside ours,
 //! the optimiser comparison, the account of which patterns hold and why, tables.csv
 //! (reproducible: no timings), timings.csv and results.json.
 
@@ -9,13 +9,13 @@ use anyhow::{bail, Result};
 use serde::Serialize;
 
 use super::definition::{RunSpec, StudyDefinition};
-use super::inputs::BumpArg;
 use super::io::{write_json_atomic, write_text_atomic};
-use super::optimise::OptimiserKind;
 use super::runner::{read_reference, read_run, run_path, ReferenceFile, RunFile};
 use super::spectrum::{mean_square_share_below, natural_frequency};
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
+use crate::optimise::OptimiserKind;
+use crate::simulation::road::Road;
 
 /// The paper's values (its Tables 1–2): Ω_ref before, and (after, Δ %) for Ω1 then Ω2 × d1–d3.
 pub struct PaperTable {
@@ -97,7 +97,7 @@ impl StudyResults {
     /// The run of a case and optimiser.
     pub fn run(
         &self,
-        bump: &BumpArg,
+        bump: &Road,
         criterion: CriterionKind,
         variables: VariableSet,
         optimiser: OptimiserKind,
@@ -113,11 +113,9 @@ impl StudyResults {
     /// The optimiser whose results fill the paper's tables: Hooke–Jeeves if run, else the first.
     pub fn paper_optimiser(&self) -> OptimiserKind {
         let o = &self.definition.optimisers;
-        if o.contains(&OptimiserKind::HookeJeeves) {
-            OptimiserKind::HookeJeeves
-        } else {
-            o[0]
-        }
+        OptimiserKind::named("hooke-jeeves")
+            .filter(|hj| o.contains(hj))
+            .unwrap_or(o[0])
     }
 
     /// CPU seconds at which a run's best criterion came within 1 % of the best any optimiser
@@ -370,7 +368,7 @@ struct ResultsJson<'a> {
 
 #[derive(Serialize)]
 struct ReferenceSummary<'a> {
-    bump: &'a BumpArg,
+    bump: &'a Road,
     metrics: &'a crate::objective::Metrics,
 }
 
