@@ -8,15 +8,16 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use seatopt::model::Model;
-use seatopt::objective::criteria::trapezoid_weights;
 use seatopt::objective::variables::VariableSet;
-use seatopt::objective::{CriterionKind, Metrics, Objective, SeatObjective};
+use seatopt::objective::{CriterionKind, Metrics, Objective, Scoring, SeatObjective};
 use seatopt::optimise::gradient::criterion_gradient;
 use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::road::Road;
 use seatopt::simulation::seat::SeatSchedule;
 use seatopt::simulation::signals::col;
-use seatopt::study::inputs::{load_vehicle, BumpArg};
-use seatopt::study::optimise::case_settings;
+use seatopt::study::case::case_settings;
+use seatopt::study::commands::compare::load_definition;
+use seatopt::study::inputs::load_vehicle;
 use self_cell::self_cell;
 
 /// The error and its causes joined by ": ", as the `study` binary prints them after "error: "
@@ -36,8 +37,8 @@ pub fn error_text(e: &anyhow::Error) -> String {
 }
 
 /// Parses a road name as the CLI's `--bump` does.
-pub fn parse_bump(bump: &str) -> Result<BumpArg> {
-    bump.parse::<BumpArg>().map_err(anyhow::Error::msg)
+pub fn parse_bump(bump: &str) -> Result<Road> {
+    bump.parse::<Road>().map_err(anyhow::Error::msg)
 }
 
 /// Manoeuvre settings: the CLI's defaults where a value is not given.
@@ -84,21 +85,13 @@ pub fn simulate(
             "{name} = {v}: must be a finite value ≥ 0"
         );
     }
-    let manoeuvre = Manoeuvre::new(&model, &bump.road()?, settings)?;
+    let manoeuvre = Manoeuvre::new(&model, &bump, settings)?;
     let run = manoeuvre.simulate(&SeatSchedule::constant(c, d))?;
     let signals = &run.signals;
     let columns: Vec<Vec<f64>> = (0..signals.names.len())
         .map(|k| signals.column(k))
         .collect();
-    let duration = manoeuvre.grid.time(manoeuvre.grid.steps);
-    let metrics = Metrics::of(
-        &columns[col::SEAT_ACC],
-        &trapezoid_weights(&columns[col::TIME]),
-        manoeuvre.grid.step,
-        duration,
-        10,
-        1.0,
-    );
+    let metrics = Scoring::paper(&manoeuvre.grid).metrics(&columns[col::SEAT_ACC]);
     Ok(Simulation {
         names: signals.names.clone(),
         columns,
@@ -176,9 +169,7 @@ impl SeatCase {
         let criterion: CriterionKind = criterion.parse().map_err(anyhow::Error::msg)?;
         let set: VariableSet = variables.parse().map_err(anyhow::Error::msg)?;
         let model = load_vehicle(vehicle.as_deref())?;
-        let road_choice = road.road()?;
-        let manoeuvre =
-            PreparedManoeuvre::try_new(model, |m| Manoeuvre::new(m, &road_choice, settings))?;
+        let manoeuvre = PreparedManoeuvre::try_new(model, |m| Manoeuvre::new(m, &road, settings))?;
         let duration = settings.duration;
         let prepared = PreparedCase::try_new(manoeuvre, |pm| -> Result<_> {
             let model = pm.borrow_owner();
@@ -280,7 +271,7 @@ impl SeatCase {
     /// The sampled seat acceleration at a feasible x.
     pub fn signal(&self, x: &[f64]) -> Result<Vec<f64>> {
         self.check_feasible(x)?;
-        Ok(self.objective().signal(x)?)
+        Ok(self.objective().signal(x)?.values)
     }
 
     /// ∂a/∂x at a feasible x: (samples, variables, column-major values).
@@ -329,13 +320,13 @@ pub fn check_run_record(text: &str) -> Result<()> {
 
 /// The study definition (the built-in paper study when `path` is None) as JSON.
 pub fn study_definition(path: Option<PathBuf>) -> Result<String> {
-    let def = seatopt::study::compare::load_definition(path.as_deref())?;
+    let def = load_definition(path.as_deref())?;
     serde_json::to_string(&def).context("serialising the study definition")
 }
 
 /// The key that the study's run files carry at `budget` (None: the study's budget).
 pub fn run_key(path: Option<PathBuf>, budget: Option<f64>) -> Result<String> {
-    let def = seatopt::study::compare::load_definition(path.as_deref())?;
+    let def = load_definition(path.as_deref())?;
     Ok(seatopt::study::runner::inputs_key(
         &def,
         budget.unwrap_or(def.budget),
