@@ -13,7 +13,9 @@ use super::recursive::point_position;
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
 use super::spatial::Force;
-use super::tyre::{fiala, tyre_axes, TyreForces, TyreKinematics};
+use super::tyre::{
+    fiala, longitudinal_slip_stiffness, tyre_axes, TyreForces, TyreKinematics, V_MIN,
+};
 use super::workspace::Workspace;
 use crate::error::SimulationError;
 use crate::model::Model;
@@ -27,6 +29,13 @@ pub struct TyreOutput {
     pub contact: Vector3<f64>,
     /// Penetration, m.
     pub penetration: f64,
+    /// Longitudinal tyre axis e_x (world), along which the slip velocity v_sx of the
+    /// contact point is measured; zero without contact.
+    pub slip_direction: Vector3<f64>,
+    /// Longitudinal slip damping −∂F_x/∂v_sx = (∂F_x/∂κ) / max(|V_x|, v_min), N·s/m: the
+    /// rate of the stiff wheel-spin mode, for a linearly implicit integrator; 0 without
+    /// contact.
+    pub slip_damping: f64,
 }
 
 /// Adds the spring–damper forces of the model: body-point elements to `ws.external`,
@@ -73,9 +82,13 @@ pub fn add_spring_dampers(
     }
 }
 
-/// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it.
+/// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it. With a
+/// semi-active law, d comes from the law, fed the seat origin's vertical velocity (from the
+/// kinematics in `ws`) and ż.
+#[allow(clippy::too_many_arguments)]
 pub fn add_seat_force(
     model: &Model,
+    ws: &Workspace,
     seat: &SeatSchedule,
     preload: f64,
     t: f64,
@@ -85,7 +98,15 @@ pub fn add_seat_force(
 ) -> f64 {
     let Some(s) = &model.seat else { return 0.0 };
     let c = s.coordinate;
-    let f = -seat.stiffness(t) * q[c] - seat.damping(t) * qd[c] + preload;
+    let damping = match seat.semi_active() {
+        None => seat.damping(t),
+        Some(law) => {
+            let origin = &model.bodies[s.body].frame.offset;
+            let v = super::recursive::point_velocity(ws, Some(s.link), origin);
+            law.damping(seat.damping(t), v.z, qd[c])
+        }
+    };
+    let f = -seat.stiffness(t) * q[c] - damping * qd[c] + preload;
     q_gen[c] += f;
     f
 }
@@ -136,6 +157,8 @@ pub fn add_tyre_forces<R: RoadSurface + ?Sized>(
             forces: f,
             contact: contact.point,
             penetration: contact.penetration,
+            slip_direction: e_x,
+            slip_damping: longitudinal_slip_stiffness(&tyre.params, &f) / kin.vx.abs().max(V_MIN),
         };
     }
     Ok(())

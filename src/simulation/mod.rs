@@ -1,12 +1,15 @@
 //! Simulation: multibody dynamics (trace and recursive formulations), road and contact,
-//! Fiala tyres, drive and steering, equilibrium, RK4 and signals (DESIGN §1, §3–6).
+//! Fiala tyres, drive and steering, equilibrium, RK4 and exponential integrators, signals (DESIGN §1, §3–6).
 
+pub mod any_road;
 pub mod contact;
 pub mod equilibrium;
+pub mod exponential;
 pub mod forces;
 pub mod integrator;
 pub mod linalg;
 pub mod manoeuvre;
+pub mod random_road;
 pub mod recursive;
 pub mod road;
 pub mod roads;
