@@ -6,9 +6,15 @@
 #SBATCH --job-name=seatopt-merge
 #SBATCH --cpus-per-task=1
 #SBATCH --output=slurm-%j.out
+#   sbatch --dependency=afterok:ARRAY_JOB deploy/slurm/merge.sbatch robustness [ARGS]
+# (robustness: the unsharded rerun into the shared folder writes the tables, skipping the
+# scenarios the slices finished)
 set -euo pipefail
 study="${SEATOPT_STUDY_BIN:-target/release/study}"
 results="${SEATOPT_RESULTS:-results}"
+if [ "${1:-}" = robustness ]; then
+    exec "$study" "$@" --out "$results"
+fi
 shopt -s nullglob
 shards=("$results"/shard-*)
 if [ ${#shards[@]} -eq 0 ]; then

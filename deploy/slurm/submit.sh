@@ -18,7 +18,8 @@ while getopts "n:r:p:" opt; do
 done
 shift $((OPTIND - 1))
 [ $# -gt 0 ] || set -- compare-optimisers
-# the merge job gets the study file, if any, of the sharded command
+# the merge job: `study merge` with the study file, if any, of compare-optimisers; the
+# unsharded rerun for robustness; none for dataset (its slices are its result)
 merge_args=()
 for ((i = 1; i <= $#; i++)); do
     if [ "${!i}" = --study ]; then
@@ -26,6 +27,7 @@ for ((i = 1; i <= $#; i++)); do
         merge_args=(--study "${!j}")
     fi
 done
+[ "$1" = robustness ] && merge_args=("$@")
 here="$(cd "$(dirname "$0")" && pwd)"
 mkdir -p "$results/logs"
 export SEATOPT_RESULTS="$results"
@@ -33,6 +35,10 @@ export SEATOPT_STUDY_BIN="${SEATOPT_STUDY_BIN:-$PWD/target/release/study}"
 array=$(sbatch --parsable "${partition[@]}" --array="1-$shards" --chdir="$PWD" \
     --output="$results/logs/shard-%a.out" --export=ALL "$here/shard.sbatch" "$@")
 array=${array%%;*}
+if [ "$1" = dataset ]; then
+    echo "$array none"
+    exit 0
+fi
 merge=$(sbatch --parsable "${partition[@]}" --dependency="afterok:$array" --kill-on-invalid-dep=yes \
     --chdir="$PWD" --output="$results/logs/merge.out" --export=ALL "$here/merge.sbatch" "${merge_args[@]}")
 echo "$array ${merge%%;*}"
