@@ -20,6 +20,7 @@ use seatopt::objective::{
 use seatopt::optimise::gradient::criterion_gradient;
 use seatopt::optimise::{Budget, MultiFidelity, Optimiser, Termination};
 use seatopt::simulation::manoeuvre::Manoeuvre;
+use seatopt::study::starts::StartedAt;
 
 fn rms(a: &[f64]) -> f64 {
     (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt()
@@ -326,4 +327,22 @@ fn a_quick_truck_run_improves_the_reference_with_full_values() {
         record.criterion_best
     );
     assert!(record.omega_ref_after < record.omega_ref_before);
+}
+
+/// A wrapped problem keeps its cheap model: the protocol's Latin-hypercube starts
+/// (`study::starts::StartedAt`, DESIGN §11) run `multi-fidelity` like the reference start.
+#[test]
+fn multi_fidelity_runs_from_a_shifted_start() {
+    let model = Model::default_vehicle();
+    let m = sharp(&model);
+    let obj = seat_objective(&m, VariableSet::D1);
+    let start = vec![800.0; obj.dimension()];
+    let started = StartedAt::new(&obj, start.clone()).unwrap();
+    assert!(started.low_fidelity(&start).is_some());
+    let record = MultiFidelity::default()
+        .run(&started, &Budget::simulations(2.0), &mut [])
+        .unwrap();
+    let at_start = seat_objective(&m, VariableSet::D1).value(&start).unwrap();
+    assert!((record.criterion_start - at_start).abs() <= 1e-12 * at_start);
+    assert!(record.criterion_best <= record.criterion_start);
 }

@@ -16,7 +16,6 @@ use seatopt::optimise::{OptimiserKind, ProgressObserver, REGISTRY};
 use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::road::Road;
-use seatopt::study::certify::{self, CertifyOptions, CertifySettings};
 use seatopt::study::commands::compare::{self, CompareOptions, CompareOutcome};
 use seatopt::study::commands::evaluate::{self, EvaluateOptions};
 use seatopt::study::commands::model::{self as model_command, Formulation as Eom};
@@ -52,7 +51,7 @@ enum Command {
     /// Training set for a real-time controller: bump shapes × speeds with optimised schedules
     Dataset(seatopt::study::dataset::DatasetArgs),
     /// Find and certify the best-known optimum f* of every case (studies/best-known.json)
-    Certify(CertifyArgs),
+    Certify(seatopt::study::certify::cli::CertifyArgs),
 }
 
 /// Arguments of `study model`; exactly one of --summary, --urdf, --dynamics.
@@ -256,33 +255,6 @@ fn optimiser_parser() -> impl clap::builder::TypedValueParser<Value = OptimiserK
     .map(|name| name.parse::<OptimiserKind>().expect("a registered name"))
 }
 
-/// Arguments of `study certify`.
-#[derive(Args)]
-struct CertifyArgs {
-    /// Study definition (TOML); default: the built-in paper study
-    #[arg(long, value_name = "FILE")]
-    study: Option<PathBuf>,
-    /// Only this case, e.g. smooth-omega1-d3 (a d3 case uses the d1/d2 files already there)
-    #[arg(long, value_name = "ID")]
-    case: Option<String>,
-    /// Small budgets, one start and one optimiser: a smoke test, not a certification
-    #[arg(long)]
-    quick: bool,
-    /// Folder of the case files (cases/<case>.json)
-    #[arg(long, value_name = "DIR", default_value = "results/certify")]
-    out: PathBuf,
-    /// Where best-known.json is assembled (default: studies/best-known.json; with --quick
-    /// <out>/best-known.json)
-    #[arg(long, value_name = "FILE")]
-    best_known: Option<PathBuf>,
-    /// Only the k-th of N slices of the (bump, criterion) groups
-    #[arg(long, value_name = "k/N")]
-    shard: Option<Shard>,
-    /// Assemble best-known.json from the case files of these shard folders (no new runs)
-    #[arg(long, value_name = "DIR", num_args = 1..)]
-    merge: Vec<PathBuf>,
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli.command) {
@@ -320,7 +292,7 @@ fn run(command: Command) -> Result<()> {
         Command::Merge(args) => merge(&args),
         Command::Robustness(args) => args.run(),
         Command::Dataset(args) => args.run(),
-        Command::Certify(args) => certify_cmd(&args),
+        Command::Certify(args) => args.run(),
     }
 }
 
@@ -412,62 +384,6 @@ fn optimise(args: &OptimiseArgs) -> Result<()> {
         r.criterion, r.criterion_value, r.evaluations, r.cpu_seconds, r.termination
     );
     println!("wrote {}/result.json, history.csv", args.out.display());
-    Ok(())
-}
-
-/// `study certify`: certify, or merge shard folders.
-fn certify_cmd(args: &CertifyArgs) -> Result<()> {
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = interrupt.clone();
-    ctrlc::set_handler(move || {
-        eprintln!("interrupt: stopping; certified cases are kept");
-        flag.store(true, Ordering::SeqCst);
-    })
-    .context("installing the Ctrl-C handler")?;
-    let definition = compare::load_definition(args.study.as_deref())?;
-    let settings = match args.quick {
-        true => CertifySettings::quick(definition.quick_budget),
-        false => CertifySettings::full(),
-    };
-    let best_known = args.best_known.clone().unwrap_or_else(|| match args.quick {
-        true => args.out.join("best-known.json"),
-        false => PathBuf::from("studies/best-known.json"),
-    });
-    let opts = CertifyOptions {
-        definition,
-        case: args.case.clone(),
-        settings,
-        out: args.out.clone(),
-        best_known,
-        shard: args.shard,
-        command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
-        interrupt,
-    };
-    if !args.merge.is_empty() {
-        let file = certify::merge(&opts, &args.merge)?;
-        println!(
-            "wrote {} ({} cases, every certificate passed: {})",
-            opts.best_known.display(),
-            file.cases.len(),
-            file.all_passed
-        );
-        return Ok(());
-    }
-    let o = certify::run_certify(&opts)?;
-    println!(
-        "{} cases certified now, {} already done; wall time {:.1} s",
-        o.certified.len(),
-        o.skipped,
-        o.wall_seconds
-    );
-    if o.interrupted {
-        println!("interrupted: rerun the same command to resume");
-        std::process::exit(130);
-    }
-    match o.assembled {
-        true => println!("wrote {}", opts.best_known.display()),
-        false => println!("not every case is certified yet; merge shards with --merge DIR…"),
-    }
     Ok(())
 }
 

@@ -2,6 +2,7 @@
 //! Fiala tyres, drive and steering, equilibrium, RK4 and exponential integrators, signals (DESIGN §1, §3–6).
 
 pub mod any_road;
+mod bump;
 pub mod contact;
 pub mod decoupled_seat;
 pub mod equilibrium;

@@ -31,6 +31,7 @@ use crate::optimise::{
 };
 use crate::simulation::manoeuvre::Manoeuvre;
 
+pub mod cli;
 mod file;
 pub use file::{assemble, BestKnown, BestKnownFile, Nesting, StartResult};
 

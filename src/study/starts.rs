@@ -136,6 +136,12 @@ impl Objective for StartedAt<'_> {
     fn cost(&self) -> Cost {
         self.inner.cost()
     }
+    fn low_fidelity(
+        &self,
+        anchor: &[f64],
+    ) -> Option<Result<Box<dyn Objective + '_>, ObjectiveError>> {
+        self.inner.low_fidelity(anchor)
+    }
 }
 
 /// The d3 point of a d1 or d2 point `x`: d3 = (damping nodes, stiffness nodes), the

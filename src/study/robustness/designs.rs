@@ -12,7 +12,7 @@ use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::definition::{Bump, Design, RobustnessStudy};
-use super::objectives::{GainObjective, GainSet, WarmStart};
+use super::objectives::{GainObjective, GainSet};
 use super::scenario::{design_manoeuvre_settings, scenario_model};
 use crate::objective::variables::{DecisionVariables, VariableSet, VariableSettings};
 use crate::objective::{Objective, SeatObjective, SeatObjectiveSettings};
@@ -20,6 +20,7 @@ use crate::optimise::{Budget, HookeJeeves, Optimiser};
 use crate::simulation::manoeuvre::Manoeuvre;
 use crate::simulation::road::BumpShape;
 use crate::simulation::seat::{SeatSchedule, SemiActiveDamping};
+use crate::study::starts::StartedAt;
 
 /// Where a certified optimum may be found (written by the benchmark protocol, DESIGN §11).
 pub const BEST_KNOWN_FILE: &str = "studies/best-known.json";
@@ -146,10 +147,7 @@ pub fn optimise_designs(study: &RobustnessStudy, bump: Bump) -> Result<DesignSet
     let n = schedule_obj.dimension() / 2;
     let mut start = vec![passive.1; n];
     start.extend(std::iter::repeat_n(passive.0, n));
-    let warm = WarmStart {
-        inner: &schedule_obj,
-        start,
-    };
+    let warm = StartedAt::new(&schedule_obj, start)?;
     let method = study.schedule_optimiser.build();
     let rec = method.run(&warm, &Budget::simulations(b.schedule), &mut [])?;
     cpu += rec.cpu_seconds;

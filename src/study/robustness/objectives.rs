@@ -1,6 +1,6 @@
-//! Objectives of the robustness designs (DESIGN §13, paper eq. 15–17, 22): a warm-started seat
-//! objective (the time schedule starts from the passive optimum) and the gains of a
-//! semi-active law on a passive seat, both seen by the project's optimisers.
+//! Objectives of the robustness designs (DESIGN §13, paper eq. 15–17, 22): the gains of a
+//! semi-active law on a passive seat, seen by the project's optimisers (the time schedule's
+//! warm start from the passive optimum is `study::starts::StartedAt`).
 
 use std::sync::Mutex;
 
@@ -12,47 +12,6 @@ use crate::objective::{
 use crate::simulation::manoeuvre::Manoeuvre;
 use crate::simulation::seat::{SeatSchedule, SemiActiveDamping};
 use crate::simulation::signals::col;
-
-/// Delegates to an objective but starts from `start`.
-pub struct WarmStart<'a> {
-    /// The objective.
-    pub inner: &'a dyn Objective,
-    /// Start point (inside the bounds).
-    pub start: Vec<f64>,
-}
-
-impl Objective for WarmStart<'_> {
-    fn dimension(&self) -> usize {
-        self.inner.dimension()
-    }
-    fn lower_bounds(&self) -> &[f64] {
-        self.inner.lower_bounds()
-    }
-    fn upper_bounds(&self) -> &[f64] {
-        self.inner.upper_bounds()
-    }
-    fn start(&self) -> Vec<f64> {
-        self.start.clone()
-    }
-    fn variable_names(&self) -> Vec<String> {
-        self.inner.variable_names()
-    }
-    fn form(&self) -> CriterionForm {
-        self.inner.form()
-    }
-    fn signal(&self, x: &[f64]) -> Result<SampledSignal, ObjectiveError> {
-        self.inner.signal(x)
-    }
-    fn penalty_settings(&self) -> PenaltySettings {
-        self.inner.penalty_settings()
-    }
-    fn linearise(&self, x: &[f64]) -> Result<Linearisation, ObjectiveError> {
-        self.inner.linearise(x)
-    }
-    fn cost(&self) -> Cost {
-        self.inner.cost()
-    }
-}
 
 /// Which gains of [`SemiActiveDamping`] are the variables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

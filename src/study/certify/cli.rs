@@ -1,0 +1,99 @@
+//! The `study certify` command line (DESIGN §11): its arguments and what it prints; the
+//! binary only dispatches here.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use anyhow::{Context, Result};
+use clap::Args;
+
+use super::{merge, run_certify, CertifyOptions, CertifySettings};
+use crate::study::commands::compare;
+use crate::study::definition::Shard;
+
+/// Arguments of `study certify`.
+#[derive(Args, Debug)]
+pub struct CertifyArgs {
+    /// Study definition (TOML); default: the built-in paper study
+    #[arg(long, value_name = "FILE")]
+    pub study: Option<PathBuf>,
+    /// Only this case, e.g. smooth-omega1-d3 (a d3 case uses the d1/d2 files already there)
+    #[arg(long, value_name = "ID")]
+    pub case: Option<String>,
+    /// Small budgets, one start and one optimiser: a smoke test, not a certification
+    #[arg(long)]
+    pub quick: bool,
+    /// Folder of the case files (cases/<case>.json)
+    #[arg(long, value_name = "DIR", default_value = "results/certify")]
+    pub out: PathBuf,
+    /// Where best-known.json is assembled (default: studies/best-known.json; with --quick
+    /// <out>/best-known.json)
+    #[arg(long, value_name = "FILE")]
+    pub best_known: Option<PathBuf>,
+    /// Only the k-th of N slices of the (bump, criterion) groups
+    #[arg(long, value_name = "k/N")]
+    pub shard: Option<Shard>,
+    /// Assemble best-known.json from the case files of these shard folders (no new runs)
+    #[arg(long, value_name = "DIR", num_args = 1..)]
+    pub merge: Vec<PathBuf>,
+}
+
+impl CertifyArgs {
+    /// `study certify`: certify, or merge shard folders.
+    pub fn run(&self) -> Result<()> {
+        let args = self;
+        let interrupt = Arc::new(AtomicBool::new(false));
+        let flag = interrupt.clone();
+        ctrlc::set_handler(move || {
+            eprintln!("interrupt: stopping; certified cases are kept");
+            flag.store(true, Ordering::SeqCst);
+        })
+        .context("installing the Ctrl-C handler")?;
+        let definition = compare::load_definition(args.study.as_deref())?;
+        let settings = match args.quick {
+            true => CertifySettings::quick(definition.quick_budget),
+            false => CertifySettings::full(),
+        };
+        let best_known = args.best_known.clone().unwrap_or_else(|| match args.quick {
+            true => args.out.join("best-known.json"),
+            false => PathBuf::from("studies/best-known.json"),
+        });
+        let opts = CertifyOptions {
+            definition,
+            case: args.case.clone(),
+            settings,
+            out: args.out.clone(),
+            best_known,
+            shard: args.shard,
+            command: std::env::args().skip(1).collect::<Vec<_>>().join(" "),
+            interrupt,
+        };
+        if !args.merge.is_empty() {
+            let file = merge(&opts, &args.merge)?;
+            println!(
+                "wrote {} ({} cases, every certificate passed: {})",
+                opts.best_known.display(),
+                file.cases.len(),
+                file.all_passed
+            );
+            return Ok(());
+        }
+        let o = run_certify(&opts)?;
+        println!(
+            "{} cases certified now, {} already done; wall time {:.1} s",
+            o.certified.len(),
+            o.skipped,
+            o.wall_seconds
+        );
+        if o.interrupted {
+            println!("interrupted: rerun the same command to resume");
+            std::process::exit(130);
+        }
+        match o.assembled {
+            true => println!("wrote {}", opts.best_known.display()),
+            false => println!("not every case is certified yet; merge shards with --merge DIR…"),
+        }
+        Ok(())
+    }
+}
