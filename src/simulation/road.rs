@@ -10,11 +10,10 @@
 use std::path::Path;
 
 use nalgebra::Vector2;
-use serde::{Deserialize, Serialize};
 
 pub use super::bump::{BumpShape, SpeedBump};
 pub use super::roads::Road;
-use crate::error::{SettingsError, SimulationError};
+use crate::error::SimulationError;
 
 /// Default sample spacing of a built profile, m (DESIGN §4).
 pub const DEFAULT_DX: f64 = 0.01;
