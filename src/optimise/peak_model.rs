@@ -284,27 +284,7 @@ mod tests {
 
     /// Minimum of the model over the box by a grid refined four times.
     fn grid(sp: &Subproblem<'_>) -> f64 {
-        let (mut lo, mut hi) = (sp.lower.to_vec(), sp.upper.to_vec());
-        let mut best = (vec![0.0; 2], f64::INFINITY);
-        for _ in 0..4 {
-            let h: Vec<f64> = (0..2).map(|j| (hi[j] - lo[j]) / 150.0).collect();
-            for i in 0..=150 {
-                for k in 0..=150 {
-                    let d = vec![lo[0] + i as f64 * h[0], lo[1] + k as f64 * h[1]];
-                    let f = model_value(sp, &d);
-                    if f < best.1 {
-                        best = (d, f);
-                    }
-                }
-            }
-            lo = (0..2)
-                .map(|j| (best.0[j] - 2.0 * h[j]).max(sp.lower[j]))
-                .collect();
-            hi = (0..2)
-                .map(|j| (best.0[j] + 2.0 * h[j]).min(sp.upper[j]))
-                .collect();
-        }
-        best.1
+        crate::optimise::scp_model::grid_minimum(sp, 150)
     }
 
     /// Over a box, Clarabel's step minimises the peak model: it matches a refined grid, and

@@ -313,33 +313,40 @@ fn omega2_conic(sp: &Subproblem<'_>) -> Conic {
     conic
 }
 
+/// Minimum of the convex model of a two-variable subproblem over its box, by a grid of
+/// n × n cells refined four times about the best point (a brute-force reference for tests).
+#[cfg(test)]
+pub(crate) fn grid_minimum(sp: &Subproblem<'_>, n: usize) -> f64 {
+    let (mut lo, mut hi) = (sp.lower.to_vec(), sp.upper.to_vec());
+    let mut best = (vec![0.0; 2], f64::INFINITY);
+    for _ in 0..4 {
+        let h: Vec<f64> = (0..2).map(|j| (hi[j] - lo[j]) / n as f64).collect();
+        for i in 0..=n {
+            for k in 0..=n {
+                let d = vec![lo[0] + i as f64 * h[0], lo[1] + k as f64 * h[1]];
+                let f = model_value(sp, &d);
+                if f < best.1 {
+                    best = (d, f);
+                }
+            }
+        }
+        lo = (0..2)
+            .map(|j| (best.0[j] - 2.0 * h[j]).max(sp.lower[j]))
+            .collect();
+        hi = (0..2)
+            .map(|j| (best.0[j] + 2.0 * h[j]).min(sp.upper[j]))
+            .collect();
+    }
+    best.1
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     /// Minimum of the model over the bounds by a grid refined three times.
     fn grid(sp: &Subproblem<'_>) -> f64 {
-        let (mut lo, mut hi) = (sp.lower.to_vec(), sp.upper.to_vec());
-        let mut best = (vec![0.0; 2], f64::INFINITY);
-        for _ in 0..4 {
-            let h: Vec<f64> = (0..2).map(|j| (hi[j] - lo[j]) / 200.0).collect();
-            for i in 0..=200 {
-                for k in 0..=200 {
-                    let d = vec![lo[0] + i as f64 * h[0], lo[1] + k as f64 * h[1]];
-                    let f = model_value(sp, &d);
-                    if f < best.1 {
-                        best = (d, f);
-                    }
-                }
-            }
-            lo = (0..2)
-                .map(|j| (best.0[j] - 2.0 * h[j]).max(sp.lower[j]))
-                .collect();
-            hi = (0..2)
-                .map(|j| (best.0[j] + 2.0 * h[j]).min(sp.upper[j]))
-                .collect();
-        }
-        best.1
+        grid_minimum(sp, 200)
     }
 
     /// Each form's conic model is minimised exactly: Clarabel's step matches a grid search
