@@ -17,6 +17,7 @@ criteria = ["omega2"]
 variables = ["d1"]
 optimisers = ["scp"]
 starts = 2
+quick_starts = 2
 budget = 40
 quick_budget = 6
 
@@ -169,4 +170,51 @@ fn compare_writes_the_benchmark_and_reports_a_stale_optimum() {
         let svg = read(&out.join("figures").join(fig));
         assert!(svg.contains("scp"), "{fig}");
     }
+
+    // An external optimiser's run files (the run-file format with a name the registry does
+    // not know, as `python -m seatopt.external` writes them) join the benchmark on a rerun;
+    // one with another study's key does not.
+    let runs = out.join("runs");
+    let mut ext: serde_json::Value =
+        serde_json::from_str(&read(&runs.join("smooth-omega2-d1-scp-lhs1.json"))).unwrap();
+    for (name, key) in [("scipy-test", None), ("scipy-other", Some("another study"))] {
+        ext["id"] = format!("smooth-omega2-d1-{name}-lhs1").into();
+        ext["spec"]["optimiser"] = name.into();
+        ext["record"]["optimiser"] = name.into();
+        if let Some(k) = key {
+            ext["key"] = k.into();
+        }
+        std::fs::write(
+            runs.join(format!("smooth-omega2-d1-{name}-lhs1.json")),
+            ext.to_string(),
+        )
+        .unwrap();
+    }
+    let again = Command::new(env!("CARGO_BIN_EXE_study"))
+        .args(["compare-optimisers", "--quick", "--study"])
+        .arg(&study)
+        .arg("--out")
+        .arg(&out)
+        .arg("--figures")
+        .arg(out.join("figures"))
+        .arg("--best-known")
+        .arg(&bk)
+        .output()
+        .unwrap();
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let csv = read(&out.join("benchmark.csv"));
+    let external: Vec<Vec<&str>> = csv
+        .lines()
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|f| f[0] == "scipy-test")
+        .collect();
+    assert_eq!(external.len(), 3, "{csv}");
+    // One run (the copy of scp's lhs-1 run), and it reached every target as that run did.
+    assert!(external.iter().all(|f| f[2] == "1" && f[3] != "0"), "{csv}");
+    assert!(!csv.contains("scipy-other"), "{csv}");
+    assert!(read(&out.join("benchmark.md")).contains("scipy-test"));
 }

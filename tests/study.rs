@@ -16,13 +16,18 @@ fn read(p: &Path) -> String {
 }
 
 #[test]
-fn the_default_study_has_the_papers_twelve_cases_times_five_optimisers() {
+fn the_default_study_has_the_papers_twelve_cases_times_five_optimisers_times_three_starts() {
     let def = StudyDefinition::default_study();
     let runs = def.runs();
     assert_eq!(def.cases().len(), 12);
-    assert_eq!(runs.len(), 60);
+    assert_eq!(runs.len(), 180);
     assert_eq!(runs[0].id(), "smooth-omega1-d1-hooke-jeeves");
-    assert_eq!(runs[59].id(), "sharp-omega2-d3-multi-fidelity");
+    assert_eq!(runs[1].id(), "smooth-omega1-d1-hooke-jeeves-lhs1");
+    assert_eq!(runs[179].id(), "sharp-omega2-d3-multi-fidelity-lhs2");
+    // --quick runs from the reference only: one run per case and optimiser.
+    let quick = def.for_quick(true).runs();
+    assert_eq!(quick.len(), 60);
+    assert!(quick.iter().all(|r| r.start == 0));
     // Shards partition the runs: every run in exactly one of 5 slices.
     let shards: Vec<Shard> = (1..=5).map(|k| format!("{k}/5").parse().unwrap()).collect();
     for i in 0..runs.len() {

@@ -67,6 +67,24 @@ impl Case {
         PyArray1::from_vec(py, self.inner.start())
     }
 
+    /// The study's case id, e.g. "sharp-omega2-d3".
+    #[getter]
+    fn id(&self) -> String {
+        self.inner.id().to_string()
+    }
+
+    /// Start `k` of a study with `starts` starts per case (DESIGN §11), as
+    /// `compare-optimisers` starts its runs: 0 the reference seat, k ≥ 1 point k of the
+    /// case's seeded Latin hypercube of `starts − 1` points.
+    fn start_point<'py>(
+        &self,
+        py: Python<'py>,
+        k: usize,
+        starts: usize,
+    ) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.start_point(k, starts))
+    }
+
     /// Variable names (e.g. "d_0.20").
     #[getter]
     fn names(&self) -> Vec<String> {

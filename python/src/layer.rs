@@ -18,6 +18,7 @@ use seatopt::simulation::signals::col;
 use seatopt::study::case::case_settings;
 use seatopt::study::commands::compare::load_definition;
 use seatopt::study::inputs::load_vehicle;
+use seatopt::study::starts::StartPoint;
 use self_cell::self_cell;
 
 /// The error and its causes joined by ": ", as the `study` binary prints them after "error: "
@@ -143,6 +144,7 @@ pub struct CaseSpec {
 
 /// One case of the study (road, criterion, variable set) as an owned objective.
 pub struct SeatCase {
+    id: String,
     spec: CaseSpec,
     prepared: PreparedCase,
 }
@@ -180,6 +182,7 @@ impl SeatCase {
             )?)
         })?;
         Ok(Self {
+            id: format!("{}-{}-{set}", road.short_name(), criterion.name()),
             spec: CaseSpec {
                 bump: road.name(),
                 criterion,
@@ -196,6 +199,18 @@ impl SeatCase {
     /// What the case was built from.
     pub fn spec(&self) -> &CaseSpec {
         &self.spec
+    }
+
+    /// The study's case id, e.g. "sharp-omega2-d3".
+    pub fn id(&self) -> &str {
+        &self.id
+    }
+
+    /// Start `k` of a study with `starts` starts per case (DESIGN §11), as
+    /// `compare-optimisers` starts its runs: 0 the reference seat, k ≥ 1 point k of the
+    /// case's seeded Latin hypercube of `starts − 1` points.
+    pub fn start_point(&self, k: usize, starts: usize) -> Vec<f64> {
+        StartPoint::of(&self.id, k, starts).point(self.objective())
     }
 
     /// Number of variables.

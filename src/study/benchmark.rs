@@ -12,6 +12,7 @@ use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::certify::BestKnownFile;
+use super::definition::{Case, StudyDefinition};
 use super::io::{write_json_atomic, write_text_atomic};
 use super::protocol::{
     data_profile, runtime_to_target, stale, target, Attempt, Merit, Progress, Spent, Stale, TAUS,
@@ -21,6 +22,7 @@ use super::starts::StartPoint;
 use crate::figures::profiles::{self, GapRun, Profile};
 use crate::figures::{write_svg_grid, Figure};
 use crate::optimise::HistoryPoint;
+use crate::optimise::{OptimiserKind, RunRecord};
 
 /// Stale optima: (case id, what beat its f*).
 pub type StaleOptima = Vec<(String, Stale)>;
@@ -57,15 +59,21 @@ pub struct BenchRun {
 impl BenchRun {
     /// The protocol's view of a study run.
     pub fn of(run: &RunFile) -> Self {
-        let r = &run.record;
+        Self::from_record(
+            &run.spec.case,
+            run.spec.optimiser.name(),
+            run.spec.start,
+            &run.record,
+        )
+    }
+
+    /// The protocol's view of the run of `optimiser` on `case` from start `start`.
+    pub fn from_record(case: &Case, optimiser: &str, start: usize, r: &RunRecord) -> Self {
         BenchRun {
-            case: run.spec.case.id(),
-            group: (
-                run.spec.case.bump.short_name(),
-                run.spec.case.criterion.name().to_string(),
-            ),
-            optimiser: run.spec.optimiser.name().to_string(),
-            start: StartPoint::of(&run.spec.case.id(), run.spec.start, 2).label(),
+            case: case.id(),
+            group: (case.bump.short_name(), case.criterion.name().to_string()),
+            optimiser: optimiser.to_string(),
+            start: StartPoint::of(&case.id(), start, 2).label(),
             dimension: r.x_best.len(),
             f_start: r.criterion_start,
             f_best: r.criterion_best,
@@ -96,6 +104,69 @@ impl BenchRun {
             })
             .collect()
     }
+}
+
+/// A run file of an optimiser outside the registry (e.g. scipy's, written by
+/// `python -m seatopt.external`): the fields of [`RunFile`] the protocol reads, with the
+/// optimiser's name as a plain string.
+#[derive(Deserialize)]
+struct ExternalRunFile {
+    spec: ExternalSpec,
+    key: String,
+    record: RunRecord,
+}
+
+#[derive(Deserialize)]
+struct ExternalSpec {
+    case: Case,
+    optimiser: String,
+    #[serde(default)]
+    start: usize,
+}
+
+/// The external optimisers' runs in `runs_dir` that belong to `definition`'s study: run
+/// files with the study's `key`, one of its cases and starts, and an optimiser name the
+/// registry does not know (the registered methods' files are read by the study itself).
+/// In file-name order; a file that is not a run file is an error naming it.
+pub fn external_runs(
+    runs_dir: &Path,
+    key: &str,
+    definition: &StudyDefinition,
+) -> Result<Vec<BenchRun>> {
+    let cases: Vec<String> = definition.cases().iter().map(|c| c.id()).collect();
+    let mut paths: Vec<_> = match std::fs::read_dir(runs_dir) {
+        Ok(entries) => entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .collect(),
+        Err(_) => return Ok(Vec::new()),
+    };
+    paths.sort();
+    let mut runs = Vec::new();
+    for path in paths {
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let value: serde_json::Value =
+            serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+        let optimiser = value["spec"]["optimiser"].as_str().unwrap_or_default();
+        if optimiser.is_empty() || OptimiserKind::named(optimiser).is_some() {
+            continue; // a reference file, or a registered method's run
+        }
+        let run: ExternalRunFile = serde_json::from_value(value)
+            .with_context(|| format!("{}: not a run file", path.display()))?;
+        if run.key == key
+            && run.spec.start < definition.starts
+            && cases.contains(&run.spec.case.id())
+        {
+            runs.push(BenchRun::from_record(
+                &run.spec.case,
+                &run.spec.optimiser,
+                run.spec.start,
+                &run.record,
+            ));
+        }
+    }
+    Ok(runs)
 }
 
 /// One run's runtime to each target τ.
@@ -374,12 +445,14 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
     Ok(written)
 }
 
-/// Runs the protocol on a study's runs against `best_known` (a `best-known.json`): writes
+/// Runs the protocol on a study's runs and the `external` optimisers' runs (see
+/// [`external_runs`]) against `best_known` (a `best-known.json`): writes
 /// benchmark.md, benchmark.csv and benchmark.json (every run's target hits) into `out`,
 /// appends Tables 1–2 and the verdicts at f* to `out/tables.md`, and writes the figures into
 /// `figures`; returns the figure names and the stale optima.
 pub fn write_benchmark(
     runs: &[RunFile],
+    external: &[BenchRun],
     best_known: &Path,
     out: &Path,
     figures: &Path,
@@ -388,7 +461,11 @@ pub fn write_benchmark(
         .with_context(|| format!("cannot read {}", best_known.display()))?;
     let best: BestKnownFile = serde_json::from_str(&text)
         .with_context(|| format!("{}: not a best-known file", best_known.display()))?;
-    let bench: Vec<BenchRun> = runs.iter().map(BenchRun::of).collect();
+    let bench: Vec<BenchRun> = runs
+        .iter()
+        .map(BenchRun::of)
+        .chain(external.iter().cloned())
+        .collect();
     let b = evaluate(&bench, &stored_optima(&best));
     write_tables(&bench, &b, out)?;
     write_json_atomic(&out.join("benchmark.json"), &b)?;

@@ -56,8 +56,10 @@ pub struct CertifySettings {
 }
 
 impl CertifySettings {
-    /// The full certification: 4 Latin-hypercube starts, SCP and L-BFGS from each, 3000
-    /// simulations per run, up to 3 polishing rounds of 600.
+    /// The full certification: 4 Latin-hypercube starts, SCP and L-BFGS from each, 800
+    /// simulations per run (SCP stops on its own rule well before: ≤ 450 on every case
+    /// measured; L-BFGS, whose relative cost tolerance 1e-12 is rarely met, is a second,
+    /// independent search and spends it), up to 3 polishing rounds of 600.
     pub fn full() -> Self {
         CertifySettings {
             lhs_starts: 4,
@@ -65,7 +67,7 @@ impl CertifySettings {
                 .iter()
                 .filter_map(|n| OptimiserKind::named(n))
                 .collect(),
-            budget: 3000.0,
+            budget: 800.0,
             polish_budget: 600.0,
             polish_rounds: 3,
             seed: START_SEED,

@@ -40,6 +40,9 @@ pub struct StudyDefinition {
     /// seeded Latin-hypercube points, the same for every optimiser. Default 1.
     #[serde(default = "default_starts")]
     pub starts: usize,
+    /// Starts per case and optimiser with --quick (a smoke test of the pipeline). Default 1.
+    #[serde(default = "default_starts")]
+    pub quick_starts: usize,
     /// Manoeuvre settings.
     #[serde(default)]
     pub manoeuvre: ManoeuvreSettings,
@@ -133,8 +136,10 @@ impl StudyDefinition {
                 bail!("{file}: field '{field}' is empty");
             }
         }
-        if self.starts == 0 {
-            bail!("{file}: field 'starts' = 0: must be ≥ 1 (the reference design)");
+        for (field, v) in [("starts", self.starts), ("quick_starts", self.quick_starts)] {
+            if v == 0 {
+                bail!("{file}: field '{field}' = 0: must be ≥ 1 (the reference design)");
+            }
         }
         for (field, v) in [("budget", self.budget), ("quick_budget", self.quick_budget)] {
             if !(v.is_finite() && v >= 1.0) {
@@ -142,6 +147,16 @@ impl StudyDefinition {
             }
         }
         Ok(())
+    }
+
+    /// The definition as `--quick` runs it: the quick starts in place of the starts (the
+    /// budget is chosen by the runner).
+    pub fn for_quick(&self, quick: bool) -> StudyDefinition {
+        let mut d = self.clone();
+        if quick {
+            d.starts = d.quick_starts;
+        }
+        d
     }
 
     /// Every case, in table order (bump, criterion, variables).

@@ -1,9 +1,10 @@
 """External optimisers under the study's protocol (DESIGN §9, §11, §14).
 
 Runs scipy.optimize (L-BFGS-B with the package's Jacobian-based gradient, Powell, COBYLA,
-SLSQP) and, where installed, nevergrad's NGOpt on the cases of a study, from the reference
-seat, with the study's budget in simulation-equivalents, and writes one run file per
-(case, optimiser) into ``OUT/runs/<case>-<optimiser>.json`` in the format of
+SLSQP) and, where installed, nevergrad's NGOpt on the cases of a study, from the study's
+starts (the reference seat and the case's seeded Latin-hypercube points, exactly the points
+``compare-optimisers`` starts from), with the study's budget in simulation-equivalents, and
+writes one run file per (case, start, optimiser) into ``OUT/runs/<run id>.json`` in the format of
 ``study compare-optimisers`` (``RunFile`` with its ``RunRecord``), atomically; a rerun skips
 finished runs. CPU seconds are the process CPU time (``time.process_time``, all threads)
 from the first objective call to the last, as the Rust executor counts thread CPU time of
@@ -146,10 +147,12 @@ def nevergrad_available():
     return True
 
 
-def run_method(case, method, budget):
-    """Runs `method` on `case` from the reference seat; returns (record, tracked run)."""
+def run_method(case, method, budget, start=None):
+    """Runs `method` on `case` from `start` (default: the reference seat); returns (record,
+    tracked run)."""
+    start = case.start if start is None else np.asarray(start, dtype=float)
     run = TrackedRun(case, budget)
-    z0 = (case.start - run.lo) / run.span
+    z0 = (start - run.lo) / run.span
     iterations, termination = 0, None
     try:
         if method == "nevergrad-ngopt":
@@ -167,7 +170,6 @@ def run_method(case, method, budget):
         termination = {"ObjectiveFailed": str(e)}
     cpu = run.cpu_seconds()
     evaluations = run.spent()
-    start = case.start
     criterion_start = case.value(start)  # not counted: NGOpt's first point need not be the start
     before = case.omega_ref(start)
     after = case.omega_ref(run.x_best)
@@ -205,16 +207,23 @@ def write_json_atomic(path, value):
     os.replace(tmp, path)
 
 
-def run_file(spec, key, case, record, trajectory):
-    """The run file of one finished run, as `study compare-optimisers` writes it."""
+def run_id(spec, method, start):
+    """The run id as `compare-optimisers` names it: sharp-omega2-d3-scp, …-scp-lhs2."""
+    return f"{case_id(spec)}-{method}" + (f"-lhs{start}" if start else "")
+
+
+def run_file(spec, key, case, record, trajectory, start=0, x0=None):
+    """The run file of one finished run from start `start` at x0, as `study
+    compare-optimisers` writes it."""
+    x0 = case.start if x0 is None else x0
     return {
-        "id": f"{case_id(spec)}-{record['optimiser']}",
-        "spec": {"case": spec, "optimiser": record["optimiser"]},
+        "id": run_id(spec, record["optimiser"], start),
+        "spec": {"case": spec, "optimiser": record["optimiser"], "start": start},
         "key": key,
         "record": record,
         "omega_ref_trajectory": trajectory,
         "names": case.names,
-        "metrics_before": case.metrics(case.start),
+        "metrics_before": case.metrics(x0),
         "metrics_after": case.metrics(np.asarray(record["x_best"])),
         "signal_after": [float(v) for v in case.signal(np.asarray(record["x_best"]))],
     }
@@ -285,24 +294,29 @@ def main(argv=None):
     manoeuvre = definition["manoeuvre"]
     if (manoeuvre["bump_distance"], manoeuvre["dx"]) != (1.0, 0.01):
         sys.exit("error: the study's manoeuvre sets bump_distance or dx; Case knows only step and duration")
+    starts = definition.get("quick_starts" if args.quick else "starts", 1)
     for spec in specs:
         case = None
-        for method in methods:
-            path = os.path.join(args.out, "runs", f"{case_id(spec)}-{method}.json")
-            if os.path.exists(path):
-                with open(path) as f:
-                    if json.load(f).get("key") == key:
-                        continue
-            if case is None:
-                case = Case(spec["bump"], spec["criterion"], spec["variables"],
-                            vehicle=definition.get("vehicle"), step=manoeuvre["step"],
-                            duration=manoeuvre["duration"])
-            record, run = run_method(case, method, budget)
-            write_json_atomic(path, run_file(spec, key, case, record, run.omega_ref_trajectory))
-            print(f"{case_id(spec)}-{method}: Δ = {record['delta_percent']:.2f} %, "
-                  f"criterion {record['criterion_start']:.4f} → {record['criterion_best']:.4f}, "
-                  f"{record['evaluations']:.1f} simulations, {record['cpu_seconds']:.1f} CPU s "
-                  f"({record['termination']})", flush=True)
+        for start in range(starts):
+            for method in methods:
+                rid = run_id(spec, method, start)
+                path = os.path.join(args.out, "runs", f"{rid}.json")
+                if os.path.exists(path):
+                    with open(path) as f:
+                        if json.load(f).get("key") == key:
+                            continue
+                if case is None:
+                    case = Case(spec["bump"], spec["criterion"], spec["variables"],
+                                vehicle=definition.get("vehicle"), step=manoeuvre["step"],
+                                duration=manoeuvre["duration"])
+                x0 = case.start_point(start, starts)
+                record, run = run_method(case, method, budget, x0)
+                write_json_atomic(path, run_file(spec, key, case, record, run.omega_ref_trajectory,
+                                                 start, x0))
+                print(f"{rid}: Δ = {record['delta_percent']:.2f} %, "
+                      f"criterion {record['criterion_start']:.4f} → {record['criterion_best']:.4f}, "
+                      f"{record['evaluations']:.1f} simulations, {record['cpu_seconds']:.1f} CPU s "
+                      f"({record['termination']})", flush=True)
 
 
 if __name__ == "__main__":

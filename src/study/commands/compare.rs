@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use anyhow::{bail, Context, Result};
 
-use crate::study::benchmark::write_benchmark;
+use crate::study::benchmark::{external_runs, write_benchmark};
 use crate::study::definition::{Shard, StudyDefinition};
 use crate::study::plots::write_figures;
 use crate::study::report::{write_tables, StudyResults};
@@ -103,7 +103,7 @@ pub fn load_definition(path: Option<&Path>) -> Result<StudyDefinition> {
 
 /// Runs the study (skipping finished runs) and, when every run is there, writes the report.
 pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<CompareOutcome> {
-    let definition = load_definition(opts.study.as_deref())?;
+    let definition = load_definition(opts.study.as_deref())?.for_quick(opts.quick);
     let study = StudyOptions {
         definition: definition.clone(),
         quick: opts.quick,
@@ -128,8 +128,9 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
             write_tables(&results, &opts.out, budget, Some(outcome.wall_seconds))?;
             let mut figures = write_figures(&results, &opts.figures)?;
             if let Some(path) = opts.best_known.as_ref().filter(|p| p.exists()) {
+                let external = external_runs(&opts.out.join("runs"), &key, &definition)?;
                 let (names, stale) =
-                    write_benchmark(&results.all_runs, path, &opts.out, &opts.figures)?;
+                    write_benchmark(&results.all_runs, &external, path, &opts.out, &opts.figures)?;
                 figures.extend(names);
                 for (case, s) in stale {
                     eprintln!(
@@ -180,7 +181,8 @@ pub fn merge(
             }
         }
     }
-    for budget in [definition.budget, definition.quick_budget] {
+    for (budget, quick) in [(definition.budget, false), (definition.quick_budget, true)] {
+        let definition = definition.for_quick(quick);
         let key = inputs_key(&definition, budget);
         if let Ok(results) = StudyResults::load(&definition, out, &key) {
             write_tables(&results, out, budget, None)?;
