@@ -333,6 +333,7 @@ pub fn write_tables(runs: &[BenchRun], b: &Benchmark, out: &Path) -> Result<()> 
             m.art_simulations
         );
     }
+    md.push_str(&one_percent_table(runs, b));
     md.push_str("\n| case | optimiser | start | f(x₀) | f best | f\\* | gap | reached τ | termination |\n|---|---|---|---|---|---|---|---|---|\n");
     for (r, h) in runs.iter().zip(&b.hits) {
         let gap = (r.f_best - h.f_star) / (r.f_start - h.f_star);
@@ -445,6 +446,60 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
     Ok(written)
 }
 
+/// Relative distance to f* that [`one_percent_table`] times.
+const WITHIN: f64 = 0.01;
+/// CPU seconds [`one_percent_table`] counts the cases reached within.
+const QUICKLY_CPU_S: f64 = 3.0;
+
+/// Markdown: per case and optimiser, the CPU seconds its run from the reference seat took to
+/// come within 1 % of f* (f ≤ f* + 0.01·|f*|), "—" if it never did, and per optimiser the
+/// number of cases reached within 3 CPU s.
+pub fn one_percent_table(runs: &[BenchRun], b: &Benchmark) -> String {
+    let mut optimisers: Vec<&str> = runs.iter().map(|r| r.optimiser.as_str()).collect();
+    optimisers.sort_unstable();
+    optimisers.dedup();
+    let mut cases: Vec<&str> = runs.iter().map(|r| r.case.as_str()).collect();
+    cases.dedup();
+    let mut md = format!(
+        "\nCPU s from the reference seat to within {:.0} % of f\\* (f ≤ f\\* + {WITHIN}·|f\\*|;          — never):\n\n| case |{}\n|---|{}\n",
+        WITHIN * 100.0,
+        optimisers.iter().map(|o| format!(" {o} |")).collect::<String>(),
+        "---|".repeat(optimisers.len())
+    );
+    let mut quick = vec![0usize; optimisers.len()];
+    for case in &cases {
+        let _ = write!(md, "| {case} |");
+        for (k, o) in optimisers.iter().enumerate() {
+            let run = runs
+                .iter()
+                .zip(&b.hits)
+                .find(|(r, _)| r.case == *case && r.optimiser == *o && r.start == "reference");
+            let cpu = run.and_then(|(r, h)| {
+                runtime_to_target(&r.progress(), h.f_star + WITHIN * h.f_star.abs())
+                    .map(|s| s.cpu_seconds)
+            });
+            if cpu.is_some_and(|c| c <= QUICKLY_CPU_S) {
+                quick[k] += 1;
+            }
+            let _ = write!(
+                md,
+                " {} |",
+                cpu.map_or("—".to_string(), |c| format!("{c:.2}"))
+            );
+        }
+        md.push('\n');
+    }
+    let _ = writeln!(
+        md,
+        "| cases within {QUICKLY_CPU_S} CPU s |{}",
+        quick
+            .iter()
+            .map(|q| format!(" {q} of {} |", cases.len()))
+            .collect::<String>()
+    );
+    md
+}
+
 /// Runs the protocol on a study's runs and the `external` optimisers' runs (see
 /// [`external_runs`]) against `best_known` (a `best-known.json`): writes
 /// benchmark.md, benchmark.csv and benchmark.json (every run's target hits) into `out`,
@@ -524,6 +579,27 @@ mod tests {
         // Optimiser b never succeeds: aRT ∞.
         let (o, _, m) = &b.merits[3];
         assert_eq!((o.as_str(), m.art_cpu_seconds), ("b", f64::INFINITY));
+    }
+
+    #[test]
+    fn one_percent_table_times_the_reference_runs_by_hand() {
+        // f* = 2: within 1 % means f ≤ 2.02. a gets there at 2.5 CPU s (≤ 3: counted),
+        // b at 4 CPU s (not counted), c never; c's Latin-hypercube run is not timed.
+        let mut lhs = run("c", &[(0.5, 1.0, 10.0), (1.0, 2.0, 2.0)]);
+        lhs.start = "lhs-1".into();
+        let runs = [
+            run("a", &[(1.0, 1.0, 10.0), (2.0, 5.0, 2.03), (2.5, 6.0, 2.02)]),
+            run("b", &[(1.0, 1.0, 10.0), (4.0, 6.0, 2.01)]),
+            run("c", &[(1.0, 1.0, 10.0), (3.0, 6.0, 2.1)]),
+            lhs,
+        ];
+        let b = evaluate(&runs, &BTreeMap::from([("c".to_string(), 2.0)]));
+        let md = one_percent_table(&runs, &b);
+        assert!(md.contains("| c | 2.50 | 4.00 | — |"), "{md}");
+        assert!(
+            md.contains("| cases within 3 CPU s | 1 of 1 | 0 of 1 | 0 of 1 |"),
+            "{md}"
+        );
     }
 
     #[test]
