@@ -266,20 +266,13 @@ fn main() -> ExitCode {
     }
 }
 
-/// The error and its causes joined by ": ", skipping a cause that the text already ends
-/// with (some errors repeat their source in their own message).
+/// The error and its causes joined by ": " (no message repeats its source's text, so each
+/// cause, and each path, appears once).
 fn error_text(e: &anyhow::Error) -> String {
-    let mut text = String::new();
-    for cause in e.chain() {
-        let s = cause.to_string();
-        if !text.ends_with(&s) {
-            if !text.is_empty() {
-                text.push_str(": ");
-            }
-            text.push_str(&s);
-        }
-    }
-    text
+    e.chain()
+        .map(|cause| cause.to_string())
+        .collect::<Vec<_>>()
+        .join(": ")
 }
 
 fn run(command: Command) -> Result<()> {
@@ -290,9 +283,9 @@ fn run(command: Command) -> Result<()> {
         Command::Optimise(args) => optimise(&args),
         Command::CompareOptimisers(args) => compare(&args),
         Command::Merge(args) => merge(&args),
-        Command::Robustness(args) => args.run(),
-        Command::Dataset(args) => args.run(),
-        Command::Certify(args) => args.run(),
+        Command::Robustness(args) => Ok(args.run()?),
+        Command::Dataset(args) => Ok(args.run()?),
+        Command::Certify(args) => Ok(args.run()?),
     }
 }
 

@@ -107,7 +107,7 @@ impl Figure {
 #[derive(Debug, Error)]
 pub enum FigureError {
     /// The file (or its temporary twin, or its folder) could not be written.
-    #[error("{path}: cannot write figure: {source}")]
+    #[error("{path}: cannot write figure")]
     Io {
         /// The target path.
         path: PathBuf,

@@ -46,7 +46,7 @@ pub enum OptimiseError {
     InvalidProblem(String),
     /// The objective failed before any feasible point was evaluated, or with an error
     /// that is not a recoverable simulation failure.
-    #[error("objective failed: {0}")]
+    #[error("objective failed")]
     Objective(#[from] ObjectiveError),
 }
 

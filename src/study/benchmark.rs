@@ -8,10 +8,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::certify::BestKnownFile;
+use super::error::{Result, StudyError};
 use super::io::{write_json_atomic, write_text_atomic};
 use super::protocol::{
     data_profile, runtime_to_target, stale, target, Attempt, Merit, Progress, Spent, Stale, TAUS,
@@ -335,7 +335,7 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
                 profiles::data_profile(&format!("data profile, τ = {tau:e}"), label, &curves)
             })
             .collect();
-        write_svg_grid(&panels, 3, &dir.join(file)).with_context(|| format!("writing {file}"))?;
+        write_svg_grid(&panels, 3, &dir.join(file))?;
         written.push(file.to_string());
     }
     let mut groups: Vec<&(String, String)> = runs.iter().map(|r| &r.group).collect();
@@ -368,7 +368,7 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
             })
             .collect();
         let file = format!("gap_{}_{}.svg", g.0, g.1);
-        write_svg_grid(&panels, 3, &dir.join(&file)).with_context(|| format!("writing {file}"))?;
+        write_svg_grid(&panels, 3, &dir.join(&file))?;
         written.push(file);
     }
     Ok(written)
@@ -384,10 +384,10 @@ pub fn write_benchmark(
     out: &Path,
     figures: &Path,
 ) -> Result<(Vec<String>, StaleOptima)> {
-    let text = std::fs::read_to_string(best_known)
-        .with_context(|| format!("cannot read {}", best_known.display()))?;
+    let text =
+        std::fs::read_to_string(best_known).map_err(StudyError::io("cannot read", best_known))?;
     let best: BestKnownFile = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a best-known file", best_known.display()))?;
+        .map_err(StudyError::json(best_known, "not a best-known file"))?;
     let bench: Vec<BenchRun> = runs.iter().map(BenchRun::of).collect();
     let b = evaluate(&bench, &stored_optima(&best));
     write_tables(&bench, &b, out)?;

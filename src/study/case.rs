@@ -2,8 +2,7 @@
 //! variable set on a vehicle, and one optimisation run of it with its Ω_ref trajectory
 //! (paper eq. 22) and the seat accelerations before and after.
 
-use anyhow::Result;
-
+use super::error::Result;
 use super::starts::{StartPoint, StartedAt};
 use super::tracking::OmegaRefTracker;
 use crate::model::Model;

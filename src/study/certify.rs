@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{bail, Context, Result};
+use crate::study::error::{Context, Result, StudyError};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -173,11 +173,11 @@ pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
     if let Some(id) = &opts.case {
         if !cases.iter().any(|c| c.id() == *id) {
             let ids: Vec<String> = cases.iter().map(Case::id).collect();
-            bail!(
+            return Err(StudyError::Input(format!(
                 "--case {id}: not a case of study '{}' ({})",
                 def.name,
                 ids.join(", ")
-            );
+            )));
         }
     }
     let mut groups: Vec<Vec<Case>> = Vec::new();
@@ -242,7 +242,7 @@ fn certify_group(
         }
         let t0 = Instant::now();
         let Some(mut best) =
-            certify_case(ctx, case, &done).with_context(|| format!("certifying {id}"))?
+            certify_case(ctx, case, &done).within(|| format!("certifying {id}"))?
         else {
             outcome.interrupted = true;
             return Ok(());
@@ -377,7 +377,7 @@ fn certify_case(
         .min_by(|a, b| a.0.best.total_cmp(&b.0.best))
         .cloned()
     else {
-        bail!("no runs");
+        return Err(StudyError::Results("no runs".into()));
     };
     let Some((x_star, certificate)) = polish(ctx, case, x_best, &runs)? else {
         return Ok(None);
@@ -467,7 +467,7 @@ pub fn merge(opts: &CertifyOptions, dirs: &[PathBuf]) -> Result<BestKnownFile> {
         }
     }
     if !missing.is_empty() {
-        bail!(
+        return Err(StudyError::Results(format!(
             "certify --merge: no case file with matching inputs for {} (looked in {} and {})",
             missing.join(", "),
             opts.out.display(),
@@ -475,7 +475,7 @@ pub fn merge(opts: &CertifyOptions, dirs: &[PathBuf]) -> Result<BestKnownFile> {
                 .map(|d| d.display().to_string())
                 .collect::<Vec<_>>()
                 .join(", ")
-        );
+        )));
     }
     let file = assemble(cases, &opts.command, &commit());
     write_json_atomic(&opts.best_known, &file)?;

@@ -10,7 +10,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use crate::study::error::{Context, Result};
 use clap::Args;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -250,7 +250,7 @@ impl DatasetArgs {
                 if let Some(s) = stored {
                     return Ok(s);
                 }
-                let s = run_sample(spec, budget).with_context(|| format!("sample {}", spec.id))?;
+                let s = run_sample(spec, budget).within(|| format!("sample {}", spec.id))?;
                 write_json_atomic(&path, &s)?;
                 eprintln!("dataset: {} done", spec.id);
                 Ok(s)

@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
+use super::error::{DefinitionError, Result, StudyError};
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
 use crate::optimise::OptimiserKind;
@@ -105,14 +105,14 @@ impl StudyDefinition {
     /// Reads a study file; a relative vehicle path is taken relative to the file.
     pub fn from_file(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read study file {}", path.display()))?;
+            .map_err(StudyError::io("cannot read study file", path))?;
         Self::from_toml(&text, &path.display().to_string(), path.parent())
     }
 
     /// Parses and validates; `file` names the source in errors.
     pub fn from_toml(text: &str, file: &str, dir: Option<&Path>) -> Result<Self> {
         let mut def: StudyDefinition =
-            toml::from_str(text).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
+            toml::from_str(text).map_err(|e| DefinitionError::parse(file, e))?;
         if let (Some(v), Some(dir)) = (&def.vehicle, dir) {
             if v.is_relative() {
                 def.vehicle = Some(dir.join(v));
@@ -122,7 +122,7 @@ impl StudyDefinition {
         Ok(def)
     }
 
-    fn validate(&self, file: &str) -> Result<()> {
+    fn validate(&self, file: &str) -> Result<(), DefinitionError> {
         for (field, empty) in [
             ("bumps", self.bumps.is_empty()),
             ("criteria", self.criteria.is_empty()),
@@ -130,15 +130,20 @@ impl StudyDefinition {
             ("optimisers", self.optimisers.is_empty()),
         ] {
             if empty {
-                bail!("{file}: field '{field}' is empty");
+                return Err(DefinitionError::Empty {
+                    file: file.into(),
+                    field: field.into(),
+                });
             }
         }
         if self.starts == 0 {
-            bail!("{file}: field 'starts' = 0: must be ≥ 1 (the reference design)");
+            let reason = "must be ≥ 1 (the reference design)";
+            return Err(DefinitionError::field(file, "starts", 0, reason));
         }
         for (field, v) in [("budget", self.budget), ("quick_budget", self.quick_budget)] {
             if !(v.is_finite() && v >= 1.0) {
-                bail!("{file}: field '{field}' = {v}: must be a finite number ≥ 1");
+                let reason = "must be a finite number ≥ 1";
+                return Err(DefinitionError::field(file, field, v, reason));
             }
         }
         Ok(())

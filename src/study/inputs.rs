@@ -4,8 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::{bail, Result};
-
+use super::error::{Result, StudyError};
 use crate::model::Model;
 
 /// Loads the vehicle file, or the built-in fire truck when `path` is `None`.
@@ -30,12 +29,12 @@ pub fn parse_named_vector(option: &str, text: &str, names: &[String]) -> Result<
 fn parse_tokens(option: &str, text: &str, names: Option<&[String]>) -> Result<Vec<f64>> {
     let tokens: Vec<&str> = text.split(',').map(str::trim).collect();
     if let Some(names) = names.filter(|n| n.len() != tokens.len()) {
-        bail!(
+        return Err(StudyError::Input(format!(
             "{option}: expected {} comma-separated values ({}), got {}",
             names.len(),
             names.join(","),
             tokens.len()
-        );
+        )));
     }
     tokens
         .iter()
@@ -43,14 +42,17 @@ fn parse_tokens(option: &str, text: &str, names: Option<&[String]>) -> Result<Ve
         .map(|(i, t)| match t.parse::<f64>() {
             Ok(v) if v.is_finite() => Ok(v),
             _ => match names {
-                Some(names) => bail!(
+                Some(names) => Err(StudyError::Input(format!(
                     "{option}: value {} ('{}') is '{t}', not a finite number \
                      (expected {} comma-separated numbers)",
                     i + 1,
                     names[i],
                     names.len()
-                ),
-                None => bail!("{option}: value {} '{t}' is not a finite number", i + 1),
+                ))),
+                None => Err(StudyError::Input(format!(
+                    "{option}: value {} '{t}' is not a finite number",
+                    i + 1
+                ))),
             },
         })
         .collect()

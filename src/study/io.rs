@@ -3,22 +3,23 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
 use serde::Serialize;
+
+use super::error::{Result, StudyError};
 
 /// Writes `text` to `path` atomically.
 pub fn write_text_atomic(path: &Path, text: &str) -> Result<()> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(StudyError::io("creating", dir))?;
     }
     let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&tmp, text).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    std::fs::write(&tmp, text).map_err(StudyError::io("writing", &tmp))?;
+    let renaming = format!("renaming {} to", tmp.display());
+    std::fs::rename(&tmp, path).map_err(StudyError::io(&renaming, path))
 }
 
 /// Writes `value` as pretty JSON to `path` atomically.
 pub fn write_json_atomic<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    let text = serde_json::to_string_pretty(value).context("serialising JSON")?;
+    let text = serde_json::to_string_pretty(value).map_err(StudyError::Serialise)?;
     write_text_atomic(path, &(text + "\n"))
 }

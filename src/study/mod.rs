@@ -10,6 +10,7 @@ pub mod certify;
 pub mod commands;
 pub mod dataset;
 pub mod definition;
+pub mod error;
 pub mod inputs;
 pub mod io;
 pub mod plots;

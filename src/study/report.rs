@@ -5,10 +5,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{bail, Result};
 use serde::Serialize;
 
 use super::definition::{RunSpec, StudyDefinition};
+use super::error::{Result, StudyError};
 use super::io::{write_json_atomic, write_text_atomic};
 use super::runner::{read_reference, read_run, run_path, ReferenceFile, RunFile};
 use super::spectrum::{mean_square_share_below, natural_frequency};
@@ -76,13 +76,13 @@ impl StudyResults {
             }
         }
         if !missing.is_empty() {
-            bail!(
+            return Err(StudyError::Results(format!(
                 "{}: {} of {} runs missing or from other inputs: {}",
                 dir.display(),
                 missing.len(),
                 specs.len(),
                 missing.join(", ")
-            );
+            )));
         }
         let references = def
             .bumps

@@ -10,13 +10,13 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::case::{case_settings, run_case_from};
 use super::definition::{RunSpec, Shard, StudyDefinition};
+use super::error::{Context, Result, StudyError};
 use super::inputs::load_vehicle;
 use super::io::write_json_atomic;
 use super::starts::StartPoint;
@@ -150,9 +150,8 @@ pub fn read_run(path: &Path, key: &str) -> Option<RunFile> {
 /// Reads the reference file of a road.
 pub fn read_reference(out: &Path, bump: &Road) -> Result<ReferenceFile> {
     let path = reference_path(out, bump);
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{}: not a reference file", path.display()))
+    let text = std::fs::read_to_string(&path).map_err(StudyError::io("cannot read", &path))?;
+    serde_json::from_str(&text).map_err(StudyError::json(&path, "not a reference file"))
 }
 
 fn write_reference(
@@ -173,7 +172,7 @@ fn write_reference(
     );
     let metrics = Scoring::paper(&m.grid).metrics(&seat_acc);
     let stiffness_bounds = VariableSettings::new(VariableSet::D2).stiffness_bounds;
-    let seat = model.seat.as_ref().context("the vehicle has no seat")?;
+    let seat = model.seat.as_ref().ok_or(StudyError::NoSeat)?;
     let file = ReferenceFile {
         bump: bump.clone(),
         key: key.to_string(),
@@ -270,7 +269,7 @@ impl StudyContext<'_, '_> {
             Some(self.opts.interrupt.clone()),
             &mut [&mut observer],
         )
-        .with_context(|| format!("run {}", spec.id()))?;
+        .within(|| format!("run {}", spec.id()))?;
         bar.finish_and_clear();
         if run.record.termination == Termination::Interrupted {
             return Ok(None);
@@ -301,8 +300,8 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
         .iter()
         .map(|b| Ok((b.clone(), Manoeuvre::new(&model, b, &def.manoeuvre)?)))
         .collect::<Result<_>>()?;
-    std::fs::create_dir_all(opts.out.join("runs"))
-        .with_context(|| format!("creating {}", opts.out.join("runs").display()))?;
+    let runs = opts.out.join("runs");
+    std::fs::create_dir_all(&runs).map_err(StudyError::io("creating", &runs))?;
     for (bump, m) in &manoeuvres {
         write_reference(&opts.out, &model, m, bump, &key)?;
     }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use anyhow::{Context, Result};
+use crate::study::error::{Result, StudyError};
 use clap::Args;
 
 use super::{merge, run_certify, CertifyOptions, CertifySettings};
@@ -49,7 +49,7 @@ impl CertifyArgs {
             eprintln!("interrupt: stopping; certified cases are kept");
             flag.store(true, Ordering::SeqCst);
         })
-        .context("installing the Ctrl-C handler")?;
+        .map_err(StudyError::Interrupt)?;
         let definition = compare::load_definition(args.study.as_deref())?;
         let settings = match args.quick {
             true => CertifySettings::quick(definition.quick_budget),

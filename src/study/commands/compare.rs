@@ -6,10 +6,9 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use anyhow::{bail, Context, Result};
-
 use crate::study::benchmark::write_benchmark;
 use crate::study::definition::{Shard, StudyDefinition};
+use crate::study::error::{Context, Result, StudyError};
 use crate::study::plots::write_figures;
 use crate::study::report::{write_tables, StudyResults};
 use crate::study::runner::{inputs_key, run_study, StudyOptions, StudyOutcome};
@@ -160,22 +159,17 @@ pub fn merge(
 ) -> Result<CompareOutcome> {
     let definition = load_definition(study)?;
     let runs_out = out.join("runs");
-    std::fs::create_dir_all(&runs_out)
-        .with_context(|| format!("creating {}", runs_out.display()))?;
+    std::fs::create_dir_all(&runs_out).map_err(StudyError::io("creating", &runs_out))?;
     for dir in dirs {
         let runs = dir.join("runs");
-        let entries =
-            std::fs::read_dir(&runs).with_context(|| format!("cannot read {}", runs.display()))?;
+        let entries = std::fs::read_dir(&runs).map_err(StudyError::io("cannot read", &runs))?;
         for entry in entries {
-            let path = entry
-                .with_context(|| format!("reading {}", runs.display()))?
-                .path();
+            let path = entry.map_err(StudyError::io("reading", &runs))?.path();
             if path.extension().is_some_and(|e| e == "json") {
                 let target = runs_out.join(path.file_name().expect("file name"));
                 if target != path {
-                    std::fs::copy(&path, &target).with_context(|| {
-                        format!("copying {} to {}", path.display(), target.display())
-                    })?;
+                    let copying = format!("copying {} to", path.display());
+                    std::fs::copy(&path, &target).map_err(StudyError::io(&copying, &target))?;
                 }
             }
         }
@@ -198,8 +192,8 @@ pub fn merge(
     }
     let key = inputs_key(&definition, definition.budget);
     match StudyResults::load(&definition, out, &key) {
-        Err(e) => Err(e.context("merge: the folders do not hold every run of the study")),
-        Ok(_) => bail!("merge: inconsistent run files"),
+        Err(e) => Err(e).within(|| "merge: the folders do not hold every run of the study".into()),
+        Ok(_) => Err(StudyError::Results("merge: inconsistent run files".into())),
     }
 }
 

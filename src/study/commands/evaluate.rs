@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{bail, Context, Result};
+use crate::study::error::{Result, StudyError};
 use serde::{Deserialize, Serialize};
 
 use crate::objective::variables::{VariableSet, VariableSettings};
@@ -49,15 +49,14 @@ pub struct EvaluateReport {
 
 /// Reads x from a result.json's "x" field.
 fn read_x_file(path: &PathBuf) -> Result<Vec<f64>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let json: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not valid JSON", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(StudyError::io("cannot read", path))?;
+    let json: serde_json::Value =
+        serde_json::from_str(&text).map_err(StudyError::json(path, "not valid JSON"))?;
     let x = json
         .get("x")
-        .with_context(|| format!("{}: no field 'x'", path.display()))?;
+        .ok_or_else(|| StudyError::Input(format!("{}: no field 'x'", path.display())))?;
     serde_json::from_value(x.clone())
-        .with_context(|| format!("{}: field 'x' is not a list of numbers", path.display()))
+        .map_err(StudyError::json(path, "field 'x' is not a list of numbers"))
 }
 
 /// Evaluates x and returns the report.
@@ -75,24 +74,27 @@ pub fn evaluate(opts: &EvaluateOptions) -> Result<EvaluateReport> {
         SeatObjectiveSettings::new(opts.criterion, variables),
     )?;
     let x = match (&opts.x, &opts.x_file) {
-        (Some(_), Some(_)) => bail!("give either --x or --x-file, not both"),
+        (Some(_), Some(_)) => {
+            let both = "give either --x or --x-file, not both";
+            return Err(StudyError::Input(both.into()));
+        }
         (Some(x), None) => x.clone(),
         (None, Some(p)) => read_x_file(p)?,
         (None, None) => objective.start(),
     };
     if x.len() != objective.dimension() {
-        bail!(
+        return Err(StudyError::Input(format!(
             "x has {} values; variables {} need {} ({}, …)",
             x.len(),
             opts.variables,
             objective.dimension(),
             objective.variable_names()[0]
-        );
+        )));
     }
     objective
         .variables()
         .check_bounds(&x)
-        .map_err(anyhow::Error::msg)?;
+        .map_err(StudyError::Design)?;
     let m = objective.evaluate_metrics(&x)?;
     let cost = objective.cost();
     Ok(EvaluateReport {

@@ -2,7 +2,7 @@
 //! coordinates, masses, centres of mass), its URDF, and the mass matrix A and bias of
 //! A q̈ + bias = Q at a state by either formulation (the paper's trace one or the recursive one).
 
-use anyhow::{Context, Result};
+use crate::study::error::{Result, StudyError};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
@@ -24,7 +24,7 @@ pub enum Formulation {
 pub fn summary(model: &Model, json: bool) -> Result<String> {
     let summary = ModelSummary::of(model);
     Ok(if json {
-        serde_json::to_string_pretty(&summary)? + "\n"
+        serde_json::to_string_pretty(&summary).map_err(StudyError::Serialise)? + "\n"
     } else {
         format_summary(&summary)
     })
@@ -62,7 +62,7 @@ pub fn dynamics_json(
         mass_matrix: a.row_iter().map(|r| r.iter().copied().collect()).collect(),
         bias: bias.as_slice(),
     };
-    Ok(serde_json::to_string_pretty(&output).context("dynamics as JSON")? + "\n")
+    Ok(serde_json::to_string_pretty(&output).map_err(StudyError::Serialise)? + "\n")
 }
 
 /// A and the bias (velocity + gravity terms) at (q, q̇) by the chosen formulation.

@@ -1,10 +1,8 @@
 //! `study optimise`: one optimiser on one case (DESIGN §9–10), writing result.json and
 //! history.csv (best criterion and best Ω_ref against cost).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use crate::objective::variables::VariableSet;
@@ -13,6 +11,7 @@ use crate::optimise::{Observer, OptimiserKind};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 use crate::simulation::road::Road;
 use crate::study::case::{case_settings, run_case, CaseRun};
+use crate::study::error::Result;
 use crate::study::inputs::load_vehicle;
 use crate::study::io::{write_json_atomic, write_text_atomic};
 
@@ -115,18 +114,14 @@ pub fn optimise(
 
 /// history.csv: one row per objective call.
 fn write_history(path: &Path, run: &CaseRun) -> Result<()> {
-    let mut text = Vec::new();
-    writeln!(
-        text,
-        "simulation_equivalents,cpu_seconds,best_criterion,best_omega_ref"
-    )?;
+    let mut text =
+        String::from("simulation_equivalents,cpu_seconds,best_criterion,best_omega_ref\n");
     for (k, h) in run.record.history.iter().enumerate() {
         let r = run.omega_ref_trajectory.get(k).copied().unwrap_or(f64::NAN);
-        writeln!(
-            text,
-            "{},{},{},{}",
+        text += &format!(
+            "{},{},{},{}\n",
             h.simulation_equivalents, h.cpu_seconds, h.best_criterion, r
-        )?;
+        );
     }
-    write_text_atomic(path, &String::from_utf8(text).context("history text")?)
+    write_text_atomic(path, &text)
 }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use crate::study::error::{Result, StudyError};
 use serde::{Deserialize, Serialize};
 
 use crate::figures::{write_svg, Figure, Series, SeriesStyle};
@@ -66,25 +66,22 @@ pub struct SimulationSummary {
 /// Runs the simulation and writes its three files; returns the summary.
 pub fn simulate(opts: &SimulateOptions) -> Result<SimulationSummary> {
     let model = load_vehicle(opts.vehicle.as_deref())?;
-    let seat_spec = model
-        .seat
-        .as_ref()
-        .context("the vehicle has no [seat] section")?;
+    let seat_spec = model.seat.as_ref().ok_or(StudyError::NoSeat)?;
     let c = opts.seat_stiffness.unwrap_or(seat_spec.reference_stiffness);
     let d = opts.seat_damping.unwrap_or(seat_spec.reference_damping);
     for (name, v) in [("--seat-stiffness", c), ("--seat-damping", d)] {
-        anyhow::ensure!(
-            v.is_finite() && v >= 0.0,
-            "{name} = {v}: must be a finite value ≥ 0"
-        );
+        if !(v.is_finite() && v >= 0.0) {
+            let refused = format!("{name} = {v}: must be a finite value ≥ 0");
+            return Err(StudyError::Input(refused));
+        }
     }
     let manoeuvre = Manoeuvre::new(&model, &opts.bump, &opts.manoeuvre)?;
     let run = manoeuvre.simulate(&SeatSchedule::constant(c, d))?;
-    std::fs::create_dir_all(&opts.out)
-        .with_context(|| format!("creating {}", opts.out.display()))?;
+    std::fs::create_dir_all(&opts.out).map_err(StudyError::io("creating", &opts.out))?;
+    let signals = opts.out.join("signals.csv");
     run.signals
-        .write_csv(&opts.out.join("signals.csv"))
-        .with_context(|| format!("writing {}", opts.out.join("signals.csv").display()))?;
+        .write_csv(&signals)
+        .map_err(StudyError::io("writing", &signals))?;
     let t = run.signals.column(col::TIME);
     let a = run.signals.column(col::SEAT_ACC);
     let duration = manoeuvre.grid.time(manoeuvre.grid.steps);

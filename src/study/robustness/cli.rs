@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use anyhow::{Context, Result};
+use crate::study::error::{Result, StudyError};
 use clap::Args;
 
 use super::definition::RobustnessStudy;
@@ -42,7 +42,7 @@ impl RobustnessArgs {
             eprintln!("interrupt: no new scenario starts (finished ones are kept)");
             flag.store(true, Ordering::SeqCst);
         })
-        .context("installing the Ctrl-C handler")?;
+        .map_err(StudyError::Interrupt)?;
         let opts = RobustnessOptions {
             study,
             out: self.out.clone(),

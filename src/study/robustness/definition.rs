@@ -6,12 +6,12 @@ use std::fmt;
 use std::path::Path;
 use std::str::FromStr;
 
-use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 
 use crate::objective::CriterionKind;
 use crate::optimise::OptimiserKind;
 use crate::simulation::random_road::RoadClass;
+use crate::study::error::{DefinitionError, Result, StudyError};
 
 /// The default study, embedded so that `study robustness` works anywhere.
 pub const DEFAULT_STUDY_TOML: &str = include_str!("../../../studies/robustness.toml");
@@ -240,20 +240,20 @@ impl RobustnessStudy {
     /// Reads and validates a study file.
     pub fn from_file(path: &Path, quick: bool) -> Result<Self> {
         let text = std::fs::read_to_string(path)
-            .with_context(|| format!("{}: cannot read the study file", path.display()))?;
+            .map_err(StudyError::io("cannot read the study file", path))?;
         Self::from_toml(&text, &path.display().to_string(), quick)
     }
 
     /// Parses and validates TOML text; `file` names the source in errors.
     pub fn from_toml(text: &str, file: &str, quick: bool) -> Result<Self> {
-        let raw: StudyFile = toml::from_str(text).map_err(|e| anyhow::anyhow!("{file}: {e}"))?;
-        raw.validate(file, quick)
+        let raw: StudyFile = toml::from_str(text).map_err(|e| DefinitionError::parse(file, e))?;
+        Ok(raw.validate(file, quick)?)
     }
 }
 
-/// A field check: `Err("file: field = value: rule")`.
-fn field_error(file: &str, field: &str, value: impl fmt::Display, rule: &str) -> anyhow::Error {
-    anyhow::anyhow!("{file}: field '{field}' = {value}: {rule}")
+/// A field check: `file: field 'field' = value: rule`.
+fn field_error(file: &str, field: &str, value: impl fmt::Display, rule: &str) -> DefinitionError {
+    DefinitionError::field(file, field, value, rule)
 }
 
 /// Parses every string of a list with `parse`, naming the entry on failure.
@@ -262,7 +262,7 @@ fn parse_list<T>(
     field: &str,
     items: &[String],
     parse: impl Fn(&str) -> Result<T, String>,
-) -> Result<Vec<T>> {
+) -> Result<Vec<T>, DefinitionError> {
     items
         .iter()
         .enumerate()
@@ -279,7 +279,7 @@ fn check_numbers(
     values: &[f64],
     ok: impl Fn(f64) -> bool,
     rule: &str,
-) -> Result<()> {
+) -> Result<(), DefinitionError> {
     for (i, &v) in values.iter().enumerate() {
         if !(v.is_finite() && ok(v)) {
             return Err(field_error(file, &format!("{field}[{i}]"), v, rule));
@@ -290,7 +290,7 @@ fn check_numbers(
 
 impl StudyFile {
     /// Validates the file for the full (`quick = false`) or the quick study.
-    pub fn validate(&self, file: &str, quick: bool) -> Result<RobustnessStudy> {
+    pub fn validate(&self, file: &str, quick: bool) -> Result<RobustnessStudy, DefinitionError> {
         let (budgets, lists, prefix) = if quick {
             (&self.quick.budgets, &self.quick.scenarios, "quick.")
         } else {
@@ -299,20 +299,8 @@ impl StudyFile {
         // Both sections are checked, so a bad quick section is found by the full run too.
         check_lists(file, &self.scenarios, "scenarios")?;
         check_lists(file, &self.quick.scenarios, "quick.scenarios")?;
-        for (b, p) in [
-            (&self.budgets, "budgets"),
-            (&self.quick.budgets, "quick.budgets"),
-        ] {
-            for (name, v) in [
-                ("passive", b.passive),
-                ("schedule", b.schedule),
-                ("gains", b.gains),
-            ] {
-                if !(v.is_finite() && v >= 1.0) {
-                    return Err(field_error(file, &format!("{p}.{name}"), v, "must be ≥ 1"));
-                }
-            }
-        }
+        check_budgets(file, &self.budgets, "budgets")?;
+        check_budgets(file, &self.quick.budgets, "quick.budgets")?;
         let positive = |field: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(v)
@@ -320,28 +308,10 @@ impl StudyFile {
                 Err(field_error(file, field, v, "must be > 0"))
             }
         };
-        let criterion = self.criterion.parse().map_err(|e: String| {
-            field_error(file, "criterion", format!("'{}'", self.criterion), &e)
-        })?;
-        let schedule_optimiser = self.schedule_optimiser.parse().map_err(|e: String| {
-            field_error(
-                file,
-                "schedule_optimiser",
-                format!("'{}'", self.schedule_optimiser),
-                &e,
-            )
-        })?;
-        let road_design_case = self.road_design_case.parse().map_err(|e: String| {
-            field_error(
-                file,
-                "road_design_case",
-                format!("'{}'", self.road_design_case),
-                &e,
-            )
-        })?;
         Ok(RobustnessStudy {
-            criterion,
-            schedule_optimiser,
+            criterion: parse_field(file, "criterion", &self.criterion)?,
+            schedule_optimiser: parse_field(file, "schedule_optimiser", &self.schedule_optimiser)?,
+            road_design_case: parse_field(file, "road_design_case", &self.road_design_case)?,
             design_speed_kmh: positive("design_speed_kmh", self.design_speed_kmh)?,
             nominal_driver_mass_kg: positive(
                 "nominal_driver_mass_kg",
@@ -349,7 +319,6 @@ impl StudyFile {
             )?,
             end_stop_m: positive("end_stop_m", self.end_stop_m)?,
             road_seed: self.road_seed,
-            road_design_case,
             designs: parse_list(file, "designs", &self.designs, str::parse)?,
             budgets: budgets.clone(),
             bumps: parse_list(
@@ -374,8 +343,32 @@ impl StudyFile {
     }
 }
 
+/// Parses the name `text` of field `field`, quoting it in the error.
+fn parse_field<T: FromStr<Err = String>>(
+    file: &str,
+    field: &str,
+    text: &str,
+) -> Result<T, DefinitionError> {
+    text.parse()
+        .map_err(|e: String| field_error(file, field, format!("'{text}'"), &e))
+}
+
+/// Checks that every budget of section `p` is at least one simulation.
+fn check_budgets(file: &str, b: &Budgets, p: &str) -> Result<(), DefinitionError> {
+    for (name, v) in [
+        ("passive", b.passive),
+        ("schedule", b.schedule),
+        ("gains", b.gains),
+    ] {
+        if !(v.is_finite() && v >= 1.0) {
+            return Err(field_error(file, &format!("{p}.{name}"), v, "must be ≥ 1"));
+        }
+    }
+    Ok(())
+}
+
 /// Checks the numbers and names of one scenario section.
-fn check_lists(file: &str, l: &ScenarioLists, p: &str) -> Result<()> {
+fn check_lists(file: &str, l: &ScenarioLists, p: &str) -> Result<(), DefinitionError> {
     parse_list(file, &format!("{p}.bumps"), &l.bumps, Bump::from_str)?;
     parse_list(
         file,
@@ -420,11 +413,11 @@ fn check_lists(file: &str, l: &ScenarioLists, p: &str) -> Result<()> {
         "must lie in [30, 200] kg",
     )?;
     if !(l.road_length_m.is_finite() && l.road_length_m >= 20.0 && l.road_length_m <= 5000.0) {
-        bail!(field_error(
+        return Err(field_error(
             file,
             &format!("{p}.road_length_m"),
             l.road_length_m,
-            "must lie in [20, 5000] m"
+            "must lie in [20, 5000] m",
         ));
     }
     Ok(())

@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use crate::study::error::{Context, Result, StudyError};
 use serde::{Deserialize, Serialize};
 
 use super::definition::{Bump, Design, RobustnessStudy};
@@ -65,8 +65,8 @@ pub fn schedule_variables() -> VariableSettings {
 impl DesignSet {
     /// The time schedule as optimised.
     pub fn time_schedule(&self) -> Result<SeatSchedule> {
-        let vars = DecisionVariables::new(&schedule_variables()).map_err(anyhow::Error::msg)?;
-        vars.schedule(&self.schedule).map_err(anyhow::Error::msg)
+        let vars = DecisionVariables::new(&schedule_variables())?;
+        vars.schedule(&self.schedule).map_err(StudyError::Design)
     }
 
     /// A semi-active law's seat: the passive optimum with the law's gains.
@@ -117,71 +117,13 @@ pub fn optimise_designs(study: &RobustnessStudy, bump: Bump) -> Result<DesignSet
     )?;
     let settings = design_manoeuvre_settings();
     let manoeuvre = Manoeuvre::with_bump(&model, bump_shape(bump), &settings)
-        .context("preparing the design case")?;
-    let b = &study.budgets;
-    let hj = HookeJeeves::default();
+        .within(|| "preparing the design case".into())?;
     let mut cpu = 0.0;
     let mut values = Vec::new();
-
-    // Passive optimum: d3 with one node per parameter is a constant (c, d).
-    let passive_vars = VariableSettings {
-        n_d: 1,
-        ..schedule_variables()
-    };
-    let passive_obj = SeatObjective::new(
-        &manoeuvre,
-        SeatObjectiveSettings::new(study.criterion, passive_vars),
-    )?;
-    let reference_value = passive_obj.value(&passive_obj.start())?;
-    values.push((Design::Reference, reference_value));
-    let rec = hj.run(&passive_obj, &Budget::simulations(b.passive), &mut [])?;
-    cpu += rec.cpu_seconds;
-    let passive = (rec.x_best[1], rec.x_best[0]);
-    values.push((Design::Passive, rec.criterion_best));
-
-    // Time schedule from the passive optimum.
-    let schedule_obj = SeatObjective::new(
-        &manoeuvre,
-        SeatObjectiveSettings::new(study.criterion, schedule_variables()),
-    )?;
-    let n = schedule_obj.dimension() / 2;
-    let mut start = vec![passive.1; n];
-    start.extend(std::iter::repeat_n(passive.0, n));
-    let warm = StartedAt::new(&schedule_obj, start)?;
-    let method = study.schedule_optimiser.build();
-    let rec = method.run(&warm, &Budget::simulations(b.schedule), &mut [])?;
-    cpu += rec.cpu_seconds;
-    let (mut schedule, mut schedule_value) = (rec.x_best.clone(), rec.criterion_best);
-    let mut schedule_source = format!(
-        "{} from the passive optimum, budget {}",
-        method.name(),
-        b.schedule
-    );
-    if let Some(x) = best_known(bump, study) {
-        if x.len() == schedule.len() {
-            let v = schedule_obj.value(&x)?;
-            if v < schedule_value {
-                (schedule, schedule_value) = (x, v);
-                schedule_source = BEST_KNOWN_FILE.to_string();
-            }
-        }
-    }
-    values.push((Design::TimeSchedule, schedule_value));
-    values.push((Design::DistanceSchedule, schedule_value));
-
-    // Semi-active gains from zero (the passive optimum).
-    let mut gains = Vec::new();
-    for (design, set) in [
-        (Design::Skyhook, GainSet::Sky),
-        (Design::Groundhook, GainSet::Ground),
-        (Design::Hybrid, GainSet::Both),
-    ] {
-        let obj = GainObjective::new(&manoeuvre, passive, damping_bounds(), set, study.criterion)?;
-        let rec = hj.run(&obj, &Budget::simulations(b.gains), &mut [])?;
-        cpu += rec.cpu_seconds;
-        values.push((design, rec.criterion_best));
-        gains.push(rec.x_best);
-    }
+    let passive = optimise_passive(study, &manoeuvre, &mut values, &mut cpu)?;
+    let (schedule, schedule_source) =
+        optimise_schedule(study, bump, &manoeuvre, passive, &mut values, &mut cpu)?;
+    let gains = optimise_gains(study, &manoeuvre, passive, &mut values, &mut cpu)?;
     Ok(DesignSet {
         bump,
         key: design_key(study, bump),
@@ -198,6 +140,99 @@ pub fn optimise_designs(study: &RobustnessStudy, bump: Bump) -> Result<DesignSet
         criterion_on_design_case: values,
         cpu_seconds: cpu,
     })
+}
+
+/// The passive optimum (c, d): d3 with one node per parameter is a constant seat. Adds the
+/// reference's and the optimum's criterion to `values` and the CPU seconds to `cpu`.
+fn optimise_passive(
+    study: &RobustnessStudy,
+    manoeuvre: &Manoeuvre<'_>,
+    values: &mut Vec<(Design, f64)>,
+    cpu: &mut f64,
+) -> Result<(f64, f64)> {
+    let passive_vars = VariableSettings {
+        n_d: 1,
+        ..schedule_variables()
+    };
+    let passive_obj = SeatObjective::new(
+        manoeuvre,
+        SeatObjectiveSettings::new(study.criterion, passive_vars),
+    )?;
+    let reference_value = passive_obj.value(&passive_obj.start())?;
+    values.push((Design::Reference, reference_value));
+    let budget = Budget::simulations(study.budgets.passive);
+    let rec = HookeJeeves::default().run(&passive_obj, &budget, &mut [])?;
+    *cpu += rec.cpu_seconds;
+    values.push((Design::Passive, rec.criterion_best));
+    Ok((rec.x_best[1], rec.x_best[0]))
+}
+
+/// The time schedule, optimised from the passive optimum, or the certified d3 optimum of
+/// [`BEST_KNOWN_FILE`] where that is better; returns the schedule and where it came from.
+/// Adds its criterion (for the time and the distance schedule) to `values`.
+fn optimise_schedule(
+    study: &RobustnessStudy,
+    bump: Bump,
+    manoeuvre: &Manoeuvre<'_>,
+    passive: (f64, f64),
+    values: &mut Vec<(Design, f64)>,
+    cpu: &mut f64,
+) -> Result<(Vec<f64>, String)> {
+    let schedule_obj = SeatObjective::new(
+        manoeuvre,
+        SeatObjectiveSettings::new(study.criterion, schedule_variables()),
+    )?;
+    let n = schedule_obj.dimension() / 2;
+    let mut start = vec![passive.1; n];
+    start.extend(std::iter::repeat_n(passive.0, n));
+    let warm = StartedAt::new(&schedule_obj, start)?;
+    let method = study.schedule_optimiser.build();
+    let budget = study.budgets.schedule;
+    let rec = method.run(&warm, &Budget::simulations(budget), &mut [])?;
+    *cpu += rec.cpu_seconds;
+    let (mut schedule, mut schedule_value) = (rec.x_best.clone(), rec.criterion_best);
+    let mut schedule_source = format!(
+        "{} from the passive optimum, budget {}",
+        method.name(),
+        budget
+    );
+    if let Some(x) = best_known(bump, study) {
+        if x.len() == schedule.len() {
+            let v = schedule_obj.value(&x)?;
+            if v < schedule_value {
+                (schedule, schedule_value) = (x, v);
+                schedule_source = BEST_KNOWN_FILE.to_string();
+            }
+        }
+    }
+    values.push((Design::TimeSchedule, schedule_value));
+    values.push((Design::DistanceSchedule, schedule_value));
+    Ok((schedule, schedule_source))
+}
+
+/// The semi-active gains (skyhook, groundhook, hybrid), each optimised from zero (the passive
+/// optimum); returns the gain vectors in that order and adds their criteria to `values`.
+fn optimise_gains(
+    study: &RobustnessStudy,
+    manoeuvre: &Manoeuvre<'_>,
+    passive: (f64, f64),
+    values: &mut Vec<(Design, f64)>,
+    cpu: &mut f64,
+) -> Result<Vec<Vec<f64>>> {
+    let hj = HookeJeeves::default();
+    let mut gains = Vec::new();
+    for (design, set) in [
+        (Design::Skyhook, GainSet::Sky),
+        (Design::Groundhook, GainSet::Ground),
+        (Design::Hybrid, GainSet::Both),
+    ] {
+        let obj = GainObjective::new(manoeuvre, passive, damping_bounds(), set, study.criterion)?;
+        let rec = hj.run(&obj, &Budget::simulations(study.budgets.gains), &mut [])?;
+        *cpu += rec.cpu_seconds;
+        values.push((design, rec.criterion_best));
+        gains.push(rec.x_best);
+    }
+    Ok(gains)
 }
 
 /// The certified d3 optimum for this bump and criterion from [`BEST_KNOWN_FILE`], if any.

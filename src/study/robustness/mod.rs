@@ -21,7 +21,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use crate::study::error::{Context, Result};
 use rayon::prelude::*;
 
 use self::definition::{Bump, RobustnessStudy};
@@ -83,7 +83,7 @@ fn load_or_optimise_designs(study: &RobustnessStudy, out: &Path) -> Result<Vec<D
                 return Ok(set);
             }
             let set = optimise_designs(study, bump)
-                .with_context(|| format!("optimising the designs on the {} bump", bump.name()))?;
+                .within(|| format!("optimising the designs on the {} bump", bump.name()))?;
             write_json_atomic(&path, &set)?;
             Ok(set)
         })
@@ -131,8 +131,8 @@ pub fn run_robustness(opts: &RobustnessOptions) -> Result<RobustnessOutcome> {
             if opts.interrupt.load(Ordering::Relaxed) {
                 return Ok(false);
             }
-            let result = run_scenario(study, s, &designs, &key)
-                .with_context(|| format!("scenario {}", s.id))?;
+            let result =
+                run_scenario(study, s, &designs, &key).within(|| format!("scenario {}", s.id))?;
             write_json_atomic(&path(&s.id), &result)?;
             eprintln!(
                 "robustness: {} done ({:.1} CPU s)",

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::Result;
+use crate::study::error::Result;
 
 use super::definition::{Bump, Design, RobustnessStudy};
 use super::report::{change_percent, reference_outcome};

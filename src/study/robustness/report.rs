@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
+use crate::study::error::Result;
 
 use super::definition::{Design, RobustnessStudy};
 use super::designs::DesignSet;
@@ -53,30 +53,7 @@ fn markdown(study: &RobustnessStudy, designs: &[DesignSet], results: &[ScenarioR
         study.end_stop_m * 1e3
     );
     for set in designs {
-        let _ = writeln!(s, "## Designs, {} bump\n", set.bump.name());
-        let _ = writeln!(
-            s,
-            "passive optimum c = {:.0} N/m, d = {:.0} N·s/m; skyhook g = {:.0}; groundhook g = \
-             {:.0}; hybrid g_sky = {:.0}, g_ground = {:.0} N·s/m; time schedule: {}; \
-             optimisation {:.1} CPU s.\n",
-            set.passive.0,
-            set.passive.1,
-            set.skyhook,
-            set.groundhook,
-            set.hybrid.0,
-            set.hybrid.1,
-            set.schedule_source,
-            set.cpu_seconds
-        );
-        let _ = writeln!(
-            s,
-            "| design | {} on the design case |\n|---|---|",
-            study.criterion.name()
-        );
-        for (d, v) in &set.criterion_on_design_case {
-            let _ = writeln!(s, "| {d} | {v:.4} |");
-        }
-        s.push('\n');
+        design_section(&mut s, study, set);
     }
     for (group, title) in [
         (Group::Speed, "Speed"),
@@ -89,42 +66,76 @@ fn markdown(study: &RobustnessStudy, designs: &[DesignSet], results: &[ScenarioR
             .iter()
             .filter(|r| r.scenario.group == group)
             .collect();
-        if rows.is_empty() {
-            continue;
+        if !rows.is_empty() {
+            scenario_table(&mut s, title, &rows);
         }
-        let _ = writeln!(
-            s,
-            "## {title}\n\n| scenario | design | Ω_ref | ΔΩ_ref % | Ω2 | a_w m/s² | Δa_w % | VDV | \
-             peak m/s² | travel mm |\n|---|---|---|---|---|---|---|---|---|---|"
-        );
-        for r in rows {
-            let reference = reference_outcome(r);
-            for o in &r.outcomes {
-                let m = &o.metrics;
-                let (dr, da) = reference.map_or((f64::NAN, f64::NAN), |x| {
-                    (
-                        change_percent(m.omega_ref, x.metrics.omega_ref),
-                        change_percent(m.a_w, x.metrics.a_w),
-                    )
-                });
-                let flag = if o.end_stop_hit { " **HIT**" } else { "" };
-                let _ = writeln!(
-                    s,
-                    "| {} | {} | {:.3} | {dr:+.1} | {:.4} | {:.3} | {da:+.1} | {:.3} | {:.2} | {:.1}{flag} |",
-                    r.scenario.id,
-                    o.design,
-                    m.omega_ref,
-                    m.omega2,
-                    m.a_w,
-                    m.vdv,
-                    m.peak_acc,
-                    o.travel_m * 1e3
-                );
-            }
-        }
-        s.push('\n');
     }
     s
+}
+
+/// The section of one design set: the optimised parameters, then each design's criterion on
+/// the design case.
+fn design_section(s: &mut String, study: &RobustnessStudy, set: &DesignSet) {
+    let _ = writeln!(s, "## Designs, {} bump\n", set.bump.name());
+    let _ = writeln!(
+        s,
+        "passive optimum c = {:.0} N/m, d = {:.0} N·s/m; skyhook g = {:.0}; groundhook g = \
+         {:.0}; hybrid g_sky = {:.0}, g_ground = {:.0} N·s/m; time schedule: {}; \
+         optimisation {:.1} CPU s.\n",
+        set.passive.0,
+        set.passive.1,
+        set.skyhook,
+        set.groundhook,
+        set.hybrid.0,
+        set.hybrid.1,
+        set.schedule_source,
+        set.cpu_seconds
+    );
+    let _ = writeln!(
+        s,
+        "| design | {} on the design case |\n|---|---|",
+        study.criterion.name()
+    );
+    for (d, v) in &set.criterion_on_design_case {
+        let _ = writeln!(s, "| {d} | {v:.4} |");
+    }
+    s.push('\n');
+}
+
+/// The table of one scenario group: every design's metrics and their change Δ against the
+/// reference seat in the same scenario, end-stop hits flagged.
+fn scenario_table(s: &mut String, title: &str, rows: &[&ScenarioResult]) {
+    let _ = writeln!(
+        s,
+        "## {title}\n\n| scenario | design | Ω_ref | ΔΩ_ref % | Ω2 | a_w m/s² | Δa_w % | VDV | \
+         peak m/s² | travel mm |\n|---|---|---|---|---|---|---|---|---|---|"
+    );
+    for r in rows {
+        let reference = reference_outcome(r);
+        for o in &r.outcomes {
+            let m = &o.metrics;
+            let (dr, da) = reference.map_or((f64::NAN, f64::NAN), |x| {
+                (
+                    change_percent(m.omega_ref, x.metrics.omega_ref),
+                    change_percent(m.a_w, x.metrics.a_w),
+                )
+            });
+            let flag = if o.end_stop_hit { " **HIT**" } else { "" };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {:.3} | {dr:+.1} | {:.4} | {:.3} | {da:+.1} | {:.3} | {:.2} | {:.1}{flag} |",
+                r.scenario.id,
+                o.design,
+                m.omega_ref,
+                m.omega2,
+                m.a_w,
+                m.vdv,
+                m.peak_acc,
+                o.travel_m * 1e3
+            );
+        }
+    }
+    s.push('\n');
 }
 
 fn csv(results: &[ScenarioResult]) -> String {

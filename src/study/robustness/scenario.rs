@@ -3,7 +3,8 @@
 //! random roads; metrics Ω_ref, Ω2, a_w, VDV, peak and the relative seat travel against the
 //! end stops.
 
-use anyhow::{Context, Result};
+use crate::error::ModelError;
+use crate::study::error::{Result, StudyError};
 use serde::{Deserialize, Serialize};
 
 use super::definition::{Bump, Design, RobustnessStudy};
@@ -126,7 +127,10 @@ pub fn scenario_model(
     nominal_driver_kg: f64,
 ) -> Result<Model> {
     let mut spec: VehicleSpec =
-        toml::from_str(DEFAULT_VEHICLE_TOML).context("parsing the built-in vehicle")?;
+        toml::from_str(DEFAULT_VEHICLE_TOML).map_err(|e| ModelError::Parse {
+            file: "the built-in vehicle".into(),
+            message: e.to_string(),
+        })?;
     if let Some(d) = spec.drive.as_mut() {
         d.speed_kmh = speed_kmh;
     }
@@ -198,7 +202,7 @@ fn bump_seat(design: Design, set: &DesignSet, timing: (f64, f64, f64)) -> Result
                 .collect();
             let stiffness = times.iter().map(|&t| s.stiffness(t)).collect();
             let damping = times.iter().map(|&t| s.damping(t)).collect();
-            SeatSchedule::from_nodes(mapped, stiffness, damping).map_err(anyhow::Error::msg)?
+            SeatSchedule::from_nodes(mapped, stiffness, damping).map_err(StudyError::Design)?
         }
         d => set.semi_active(d).expect("a semi-active design"),
     })
@@ -224,7 +228,7 @@ pub fn run_scenario(
     let set = designs
         .iter()
         .find(|d| d.bump == case)
-        .with_context(|| format!("no designs for the {} bump", case.name()))?;
+        .ok_or_else(|| StudyError::Results(format!("no designs for the {} bump", case.name())))?;
     let mut outcomes = Vec::new();
     let window;
     if let Some(bump) = scenario.bump {
