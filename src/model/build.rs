@@ -228,6 +228,38 @@ impl<'a> Builder<'a> {
         order: &[usize],
         dof: usize,
     ) -> (Vec<Body>, Vec<Link>, Vec<usize>) {
+        let (frames, mut links, coordinate_link) = self.place(parents, &joints, order, dof);
+        let bodies: Vec<Body> = self
+            .spec
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(i, b)| Body {
+                name: b.name.clone(),
+                parent: parents[i],
+                inertia: BodyInertia {
+                    mass: b.mass,
+                    com: Vector3::from(b.com),
+                    inertia: inertia_tensor(b),
+                },
+                joints: joints[i].clone(),
+                frame: frames[i].clone().expect("every body placed"),
+            })
+            .collect();
+        fold_inertia(&bodies, &mut links);
+        (bodies, links, coordinate_link)
+    }
+
+    /// Walks the bodies parents first: one link per joint coordinate, each body's frame
+    /// relative to its carrying link (a body without joints rides on its parent's link), and
+    /// the link of every coordinate.
+    fn place(
+        &self,
+        parents: &[Option<usize>],
+        joints: &[Vec<(JointKind, usize)>],
+        order: &[usize],
+        dof: usize,
+    ) -> (Vec<Option<BodyFrame>>, Vec<Link>, Vec<usize>) {
         let spec = self.spec;
         let mut frames: Vec<Option<BodyFrame>> = vec![None; spec.bodies.len()];
         let mut links: Vec<Link> = Vec::new();
@@ -278,33 +310,20 @@ impl<'a> Builder<'a> {
                 offset: Vector3::zeros(),
             });
         }
-        let bodies: Vec<Body> = spec
-            .bodies
-            .iter()
-            .enumerate()
-            .map(|(i, b)| Body {
-                name: b.name.clone(),
-                parent: parents[i],
-                inertia: BodyInertia {
-                    mass: b.mass,
-                    com: Vector3::from(b.com),
-                    inertia: inertia_tensor(b),
-                },
-                joints: joints[i].clone(),
-                frame: frames[i].clone().expect("every body placed"),
-            })
-            .collect();
-        // Fold every body's inertia (attachments included) into its carrying link.
-        for body in &bodies {
-            if let Some(l) = body.frame.link {
-                let inl = body
-                    .inertia
-                    .transformed(&body.frame.rotation, &body.frame.offset);
-                let acc = links[l].inertia.unwrap_or_else(BodyInertia::zero);
-                links[l].inertia = Some(acc.combined(&inl));
-            }
+        (frames, links, coordinate_link)
+    }
+}
+
+/// Folds every body's inertia (attachments included) into its carrying link.
+fn fold_inertia(bodies: &[Body], links: &mut [Link]) {
+    for body in bodies {
+        if let Some(l) = body.frame.link {
+            let inl = body
+                .inertia
+                .transformed(&body.frame.rotation, &body.frame.offset);
+            let acc = links[l].inertia.unwrap_or_else(BodyInertia::zero);
+            links[l].inertia = Some(acc.combined(&inl));
         }
-        (bodies, links, coordinate_link)
     }
 }
 
