@@ -183,3 +183,48 @@ impl<T, E: Into<StudyError>> Context<T> for std::result::Result<T, E> {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The error and its sources joined by ": ", as the binary prints them.
+    fn chain(e: &dyn std::error::Error) -> String {
+        let mut text = e.to_string();
+        let mut source = e.source();
+        while let Some(s) = source {
+            text += &format!(": {s}");
+            source = s.source();
+        }
+        text
+    }
+
+    #[test]
+    fn a_chain_names_each_cause_and_path_once() {
+        let objective = ObjectiveError::Invalid("x1 = NaN".into());
+        let e: Result<()> = Err(OptimiseError::from(objective)).within(|| "run r1".into());
+        assert_eq!(chain(&e.unwrap_err()), "run r1: objective failed: x1 = NaN");
+        let missing = std::io::Error::new(std::io::ErrorKind::NotFound, "gone");
+        let e = StudyError::io("cannot read", Path::new("a/b.json"))(missing);
+        assert_eq!(chain(&e), "cannot read a/b.json: gone");
+        let figure = FigureError::Io {
+            path: "f.svg".into(),
+            source: std::io::Error::other("disk full"),
+        };
+        assert_eq!(
+            chain(&StudyError::from(figure)),
+            "f.svg: cannot write figure: disk full"
+        );
+    }
+
+    #[test]
+    fn definition_errors_name_file_field_value_and_reason() {
+        let e = DefinitionError::field("s.toml", "budget", 0.5, "must be ≥ 1");
+        assert_eq!(e.to_string(), "s.toml: field 'budget' = 0.5: must be ≥ 1");
+        let e = StudyError::from(e);
+        assert!(matches!(
+            &e,
+            StudyError::Definition(DefinitionError::Field { field, .. }) if field == "budget"
+        ));
+    }
+}
