@@ -8,11 +8,11 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::certify::BestKnownFile;
 use super::definition::{Case, StudyDefinition};
+use super::error::{Result, StudyError};
 use super::io::{write_json_atomic, write_text_atomic};
 use super::protocol::{
     data_profile, runtime_to_target, stale, target, Attempt, Merit, Progress, Spent, Stale, TAUS,
@@ -144,16 +144,15 @@ pub fn external_runs(
     paths.sort();
     let mut runs = Vec::new();
     for path in paths {
-        let text = std::fs::read_to_string(&path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        let text = std::fs::read_to_string(&path).map_err(StudyError::io("cannot read", &path))?;
         let value: serde_json::Value =
-            serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
+            serde_json::from_str(&text).map_err(StudyError::json(&path, "not JSON"))?;
         let optimiser = value["spec"]["optimiser"].as_str().unwrap_or_default();
         if optimiser.is_empty() || OptimiserKind::named(optimiser).is_some() {
             continue; // a reference file, or a registered method's run
         }
-        let run: ExternalRunFile = serde_json::from_value(value)
-            .with_context(|| format!("{}: not a run file", path.display()))?;
+        let run: ExternalRunFile =
+            serde_json::from_value(value).map_err(StudyError::json(&path, "not a run file"))?;
         if run.key == key
             && run.spec.start < definition.starts
             && cases.contains(&run.spec.case.id())
@@ -407,7 +406,7 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
                 profiles::data_profile(&format!("data profile, τ = {tau:e}"), label, &curves)
             })
             .collect();
-        write_svg_grid(&panels, 3, &dir.join(file)).with_context(|| format!("writing {file}"))?;
+        write_svg_grid(&panels, 3, &dir.join(file))?;
         written.push(file.to_string());
     }
     let mut groups: Vec<&(String, String)> = runs.iter().map(|r| &r.group).collect();
@@ -440,7 +439,7 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
             })
             .collect();
         let file = format!("gap_{}_{}.svg", g.0, g.1);
-        write_svg_grid(&panels, 3, &dir.join(&file)).with_context(|| format!("writing {file}"))?;
+        write_svg_grid(&panels, 3, &dir.join(&file))?;
         written.push(file);
     }
     Ok(written)
@@ -512,10 +511,10 @@ pub fn write_benchmark(
     out: &Path,
     figures: &Path,
 ) -> Result<(Vec<String>, StaleOptima)> {
-    let text = std::fs::read_to_string(best_known)
-        .with_context(|| format!("cannot read {}", best_known.display()))?;
+    let text =
+        std::fs::read_to_string(best_known).map_err(StudyError::io("cannot read", best_known))?;
     let best: BestKnownFile = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a best-known file", best_known.display()))?;
+        .map_err(StudyError::json(best_known, "not a best-known file"))?;
     let bench: Vec<BenchRun> = runs
         .iter()
         .map(BenchRun::of)
