@@ -56,14 +56,16 @@ pub struct CertifySettings {
 }
 
 impl CertifySettings {
-    /// The full certification: 4 Latin-hypercube starts, SCP and L-BFGS from each, 800
-    /// simulations per run (SCP stops on its own rule well before: ≤ 450 on every case
-    /// measured; L-BFGS, whose relative cost tolerance 1e-12 is rarely met, is a second,
-    /// independent search and spends it), up to 3 polishing rounds of 600.
+    /// The full certification: 4 Latin-hypercube starts, SCP and the multi-fidelity trust
+    /// region (DESIGN §12) from each, both to their own stopping rule (800 simulations per run
+    /// as a safety net: SCP stopped at ≤ 450 on every case measured), up to 3 polishing
+    /// rounds of 600. L-BFGS is left out: its relative cost tolerance (1e-12) is rarely met,
+    /// so it spends any budget (213–981 CPU s per case with 3000 on the first four smooth
+    /// cases, against SCP's 11–164) and improved SCP's best once, by 5e-10 relative.
     pub fn full() -> Self {
         CertifySettings {
             lhs_starts: 4,
-            optimisers: ["scp", "lbfgs"]
+            optimisers: ["scp", "multi-fidelity"]
                 .iter()
                 .filter_map(|n| OptimiserKind::named(n))
                 .collect(),
