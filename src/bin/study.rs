@@ -399,6 +399,13 @@ fn compare(args: &CompareArgs) -> Result<()> {
         figures: figures.clone(),
         shard: args.shard,
         best_known: Some(args.best_known.clone()),
+        // The README's default run (no --out, --figures, --quick or --shard) refreshes the
+        // committed results document as it refreshes the committed figures.
+        results_document: (args.out.is_none()
+            && args.figures.is_none()
+            && !args.quick
+            && args.shard.is_none())
+        .then(|| PathBuf::from(compare::DEFAULT_RESULTS_DOCUMENT)),
     };
     let r = compare::compare(&opts, interrupt)?;
     let o = &r.outcome;
