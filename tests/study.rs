@@ -256,3 +256,19 @@ fn shards_merged_and_an_interrupted_run_resumed_give_the_same_tables() {
     );
     assert_eq!(read(&broken.join("tables.csv")), reference);
 }
+
+#[test]
+fn the_committed_study_files_load_and_agree_with_the_built_in_study() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
+    let paper = StudyDefinition::from_file(&dir.join("paper.toml")).unwrap();
+    let builtin = StudyDefinition::default_study();
+    assert_eq!(paper.runs(), builtin.runs());
+    assert_eq!((paper.starts, paper.quick_starts), (3, 1));
+    // Hooke–Jeeves to its own step rule: the paper's cases, the paper's method alone, and a
+    // budget that is only a safety net.
+    let hj = StudyDefinition::from_file(&dir.join("hooke-jeeves-converged.toml")).unwrap();
+    assert_eq!(hj.cases(), builtin.cases());
+    let names: Vec<&str> = hj.optimisers.iter().map(|o| o.name()).collect();
+    assert_eq!(names, ["hooke-jeeves"]);
+    assert!(hj.budget >= 10_000.0 && hj.manoeuvre == builtin.manoeuvre);
+}
