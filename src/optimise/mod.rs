@@ -37,12 +37,12 @@ mod lbfgs;
 mod multi_fidelity;
 mod nelder_mead;
 mod observers;
-mod peak_model;
+pub(crate) mod peak_model;
 mod record;
 mod registry;
 mod scaling;
 mod scp;
-mod scp_model;
+pub(crate) mod scp_model;
 
 pub use error::OptimiseError;
 pub use evaluator::{Evaluator, Halt};

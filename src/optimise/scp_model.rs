@@ -92,7 +92,7 @@ impl Conic {
     }
 
     /// P entry (r, c) with r ≤ c (upper triangle).
-    fn p_entry(&mut self, r: usize, c: usize, v: f64) {
+    pub(crate) fn p_entry(&mut self, r: usize, c: usize, v: f64) {
         self.p.0.push(r);
         self.p.1.push(c);
         self.p.2.push(v);
@@ -115,7 +115,7 @@ impl Conic {
     /// With `lean`, Clarabel first runs without equilibration and iterative refinement
     /// (the Ω2 cone program is scaled by construction, see [`omega2_conic`]); any status other
     /// than `Solved` is then re-solved with Clarabel's full defaults, whose status decides.
-    fn solve(
+    pub(crate) fn solve(
         self,
         n: usize,
         limits: ClarabelLimits,

@@ -187,6 +187,12 @@ impl DecoupledSeat {
         ))
     }
 
+    /// u and κ at the half steps t_k + h/2, one value per step (the cubic interpolation
+    /// [`DecoupledSeat::simulate`] uses).
+    pub fn half_step_floor(&self) -> [&[f64]; 2] {
+        [&self.midpoints[0], &self.midpoints[1]]
+    }
+
     /// z̈ for seat parameters cd = [c, d], floor terms u, κ and state (z, ż).
     fn acceleration(&self, cd: [f64; 2], u: f64, kappa: f64, s: [f64; 2]) -> f64 {
         // 1/m is taken once per run: a division per stage would lengthen the serial chain.

@@ -12,6 +12,7 @@ pub mod dataset;
 pub mod definition;
 pub mod inputs;
 pub mod io;
+pub mod limit;
 pub mod plots;
 pub mod protocol;
 pub mod report;

@@ -1,0 +1,159 @@
+//! Sequential convex programming on the transcribed optimal-control problem (DESIGN §9's
+//! SCP applied to the fine-resolution seat problem): at each dynamically feasible iterate,
+//! linearise the RK4 step maps and the bilinear output exactly, solve the sparse conic
+//! subproblem with Clarabel within an ℓ∞ trust region on controls and states, re-simulate
+//! the trial, and accept it by the ratio of actual to predicted decrease.
+//!
+//! First-order check: for a composite criterion h(a(x)) with h convex (Ω1, Ω2, Ω_ref) and a
+//! smooth, x is (Clarke) stationary on the box iff Δ = 0 minimises the convex model
+//! h(a + a'Δ) over the box ∩ any ℓ∞ ball; [`criticality`] measures the model's decrease over
+//! a small ball, (f − min m_r)/f, which is zero exactly at such a point.
+
+use serde::{Deserialize, Serialize};
+
+use super::transcription::{Trajectory, Transcription};
+use crate::optimise::scp_model::ClarabelLimits;
+
+/// SCP settings; radii in scaled units (controls: the box width; states: the trajectory's
+/// largest |z − z₀| and |ż|).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScpSettings {
+    /// Initial control radius.
+    pub initial_radius: f64,
+    /// Largest control radius.
+    pub max_radius: f64,
+    /// The run stops when the radius falls below this.
+    pub min_radius: f64,
+    /// State radius per unit of control radius.
+    pub state_radius_factor: f64,
+    /// A trial is accepted when ρ exceeds this.
+    pub accept_ratio: f64,
+    /// The radius halves when ρ is below this, and doubles above `grow_ratio` at the radius.
+    pub shrink_ratio: f64,
+    /// See `shrink_ratio`.
+    pub grow_ratio: f64,
+    /// Iteration limit (subproblems solved).
+    pub max_iterations: usize,
+    /// The run stops when the model predicts less than this times f.
+    pub relative_tolerance: f64,
+    /// Clarabel's iteration limit per subproblem.
+    pub clarabel_max_iter: u32,
+    /// Clarabel's gap and feasibility tolerance.
+    pub clarabel_tolerance: f64,
+}
+
+impl Default for ScpSettings {
+    fn default() -> Self {
+        ScpSettings {
+            initial_radius: 0.1,
+            max_radius: 1.0,
+            min_radius: 1e-4,
+            state_radius_factor: 2.0,
+            accept_ratio: 0.1,
+            shrink_ratio: 0.25,
+            grow_ratio: 0.75,
+            max_iterations: 60,
+            relative_tolerance: 1e-6,
+            clarabel_max_iter: 200,
+            clarabel_tolerance: 1e-9,
+        }
+    }
+}
+
+impl ScpSettings {
+    fn limits(&self) -> ClarabelLimits {
+        ClarabelLimits {
+            max_iter: self.clarabel_max_iter,
+            tolerance: self.clarabel_tolerance,
+        }
+    }
+}
+
+/// Why a run stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Stop {
+    /// The model predicts less than the relative tolerance.
+    Converged,
+    /// The radius fell below its minimum.
+    Radius,
+    /// The iteration limit.
+    Iterations,
+}
+
+/// The outcome of one SCP run.
+#[derive(Clone, Debug)]
+pub struct ScpOutcome {
+    /// The best (last accepted) trajectory.
+    pub best: Trajectory,
+    /// Criterion after each accepted step, starting with the start point's.
+    pub history: Vec<f64>,
+    /// Subproblems solved.
+    pub iterations: usize,
+    /// Why it stopped.
+    pub stop: Stop,
+    /// Notes from Clarabel (reduced-accuracy solves).
+    pub notes: Vec<String>,
+}
+
+/// Runs SCP on `problem` from controls `x0`.
+pub fn run(problem: &Transcription<'_>, x0: &[f64], s: &ScpSettings) -> Result<ScpOutcome, String> {
+    let mut traj = problem.trajectory(x0)?;
+    let mut lin = problem.linearise(&traj);
+    let mut history = vec![traj.value];
+    let mut notes = Vec::new();
+    let mut radius = s.initial_radius;
+    let mut stop = Stop::Iterations;
+    let mut iterations = 0;
+    while iterations < s.max_iterations {
+        iterations += 1;
+        let step = problem.step(
+            &traj,
+            &lin,
+            (radius, radius * s.state_radius_factor),
+            s.limits(),
+        )?;
+        notes.extend(step.note.clone());
+        let predicted = traj.value - step.model;
+        if predicted <= s.relative_tolerance * traj.value.abs() {
+            stop = Stop::Converged;
+            break;
+        }
+        let trial = problem.trajectory(&step.x)?;
+        let rho = (traj.value - trial.value) / predicted;
+        if rho > s.accept_ratio {
+            traj = trial;
+            lin = problem.linearise(&traj);
+            history.push(traj.value);
+        }
+        if rho < s.shrink_ratio {
+            radius *= 0.5;
+        } else if rho > s.grow_ratio && step.at_radius {
+            radius = (2.0 * radius).min(s.max_radius);
+        }
+        if radius < s.min_radius {
+            stop = Stop::Radius;
+            break;
+        }
+    }
+    Ok(ScpOutcome {
+        best: traj,
+        history,
+        iterations,
+        stop,
+        notes,
+    })
+}
+
+/// The first-order measure (f − min_{|Δ|∞ ≤ r} m(Δ)) / f at `traj` (states unbounded):
+/// zero at a stationary point of the problem on the box.
+pub fn criticality(
+    problem: &Transcription<'_>,
+    traj: &Trajectory,
+    radius: f64,
+    s: &ScpSettings,
+) -> Result<f64, String> {
+    let lin = problem.linearise(traj);
+    let step = problem.step(traj, &lin, (radius, 1e6), s.limits())?;
+    Ok((traj.value - step.model) / traj.value.abs().max(f64::MIN_POSITIVE))
+}
