@@ -52,6 +52,8 @@ enum Command {
     Dataset(seatopt::study::dataset::DatasetArgs),
     /// Find and certify the best-known optimum f* of every case (studies/best-known.json)
     Certify(seatopt::study::certify::cli::CertifyArgs),
+    /// The semi-active limit: optimal c(t), d(t) on a fine grid, beside the parametrised seats
+    Limit(seatopt::study::limit::cli::LimitArgs),
 }
 
 /// Arguments of `study model`; exactly one of --summary, --urdf, --dynamics.
@@ -293,6 +295,7 @@ fn run(command: Command) -> Result<()> {
         Command::Robustness(args) => args.run(),
         Command::Dataset(args) => args.run(),
         Command::Certify(args) => args.run(),
+        Command::Limit(args) => args.run(),
     }
 }
 

@@ -1,0 +1,359 @@
+//! One case of the limit study (DESIGN §7, §12, §13): on one bump and one criterion, the
+//! reference seat, the passive optimum, the paper's 15-node d3 schedule, the finer schedules,
+//! the clipped skyhook law and the semi-active limit, each evaluated by a full simulation.
+//!
+//! Every schedule starts from the best design before it, resampled on its own nodes; the
+//! node grids are nested (t_e/15 is a multiple of t_e/30, … and of the limit's spacing) so
+//! the resampled start is the same schedule, and the loops only keep full-model
+//! improvements: on the full model, limit ≤ every schedule ≤ passive ≤ reference.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+
+use super::replay::{self, full_run, multi_fidelity, FullRun, Round};
+use super::scp;
+use super::transcription::Transcription;
+use super::LimitSettings;
+use crate::model::Model;
+use crate::objective::variables::{DecisionVariables, VariableSet};
+use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective};
+use crate::optimise::{Budget, HookeJeeves, Optimiser, Scp};
+use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use crate::study::case::case_settings;
+use crate::study::robustness::definition::Bump;
+use crate::study::robustness::designs::bump_shape;
+use crate::study::robustness::objectives::{GainObjective, GainSet};
+use crate::study::starts::StartedAt;
+
+/// One design's full-model result.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DesignResult {
+    /// Design label, e.g. "passive optimum", "d3, 60 nodes", "limit".
+    pub design: String,
+    /// Nodes per parameter (None for the skyhook law).
+    pub n_d: Option<usize>,
+    /// The optimised criterion, full model.
+    pub criterion: f64,
+    /// Every criterion, full model.
+    pub metrics: Metrics,
+    /// The seat's largest relative travel, m.
+    pub travel_m: f64,
+    /// Decoupled prediction of the criterion (corrected at the reference seat's floor).
+    pub predicted_at_reference_floor: Option<f64>,
+    /// Node times, damping and stiffness values (empty for the skyhook law).
+    pub schedule: (Vec<f64>, Vec<f64>, Vec<f64>),
+    /// How it was found.
+    pub source: String,
+    /// CPU or wall seconds spent on it.
+    pub seconds: f64,
+}
+
+/// One case's results.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CaseResult {
+    /// Inputs key for reuse.
+    pub key: String,
+    /// The bump.
+    pub bump: Bump,
+    /// The optimised criterion.
+    pub criterion: CriterionKind,
+    /// The designs, reference first, limit last.
+    pub designs: Vec<DesignResult>,
+    /// The limit's multi-fidelity rounds.
+    pub limit_rounds: Vec<Round>,
+    /// First-order measure at the limit (its last SCP point).
+    pub limit_criticality: f64,
+    /// The model's own decoupling error (uncorrected, on its own floor) at the reference
+    /// seat and at the limit ([`replay::own_floor_error`]).
+    pub model_error: (f64, f64),
+    /// Sample times of the figure's signals, s.
+    pub times: Vec<f64>,
+    /// Cabin-floor acceleration under the seat at the limit, m/s² (decimated).
+    pub floor_acc: Vec<f64>,
+    /// Seat acceleration of the reference and of the limit, m/s² (decimated).
+    pub seat_acc: (Vec<f64>, Vec<f64>),
+    /// Wall seconds.
+    pub seconds: f64,
+}
+
+/// Every fourth sample for the figures.
+const DECIMATE: usize = 4;
+
+/// Runs one case.
+pub fn run_case(
+    settings: &LimitSettings,
+    bump: Bump,
+    criterion: CriterionKind,
+) -> Result<CaseResult> {
+    let clock = Instant::now();
+    let model = Model::default_vehicle();
+    let ms = ManoeuvreSettings {
+        duration: settings.duration,
+        ..ManoeuvreSettings::default()
+    };
+    let manoeuvre = Manoeuvre::with_bump(&model, bump_shape(bump), &ms)
+        .with_context(|| format!("preparing the {} bump", bump.name()))?;
+    let steps = manoeuvre.grid.steps;
+    let limit_nodes = steps / settings.control_stride;
+    let objective = |n_d: usize| -> Result<SeatObjective<'_>> {
+        let mut s = case_settings(&model, criterion, VariableSet::D3, settings.duration);
+        s.variables.n_d = n_d;
+        Ok(SeatObjective::new(&manoeuvre, s)?)
+    };
+    let reference_obj = objective(1)?;
+    let x_ref = reference_obj.start();
+    let reference_floor = replay::anchored(&reference_obj, &x_ref)?;
+    let mut designs = Vec::new();
+    let mut push = |obj: &SeatObjective<'_>, label: &str, x: &[f64], source: String, t: f64| {
+        let schedule = obj.variables().schedule(x).map_err(anyhow::Error::msg)?;
+        let run = full_run(obj, &manoeuvre, &schedule)?;
+        let predicted = predicted_at_reference(obj, &x_ref, x)?;
+        designs.push(design_result(obj, label, x, &run, (predicted, source, t)));
+        Ok::<FullRun, anyhow::Error>(run)
+    };
+    let reference_run = push(
+        &reference_obj,
+        "reference",
+        &x_ref,
+        "DESIGN §13".into(),
+        0.0,
+    )?;
+
+    // Passive optimum: a 21 × 21 grid of constant seats on the decoupled model at the
+    // reference seat's floor, SCP from its best point, then the multi-fidelity loop.
+    let t = Instant::now();
+    let problem = Transcription::new(
+        reference_floor.seat(),
+        replay::seat_output(&reference_obj),
+        reference_floor.correction(),
+        reference_obj.variables(),
+        (reference_obj.scoring(), reference_obj.form()),
+    )
+    .map_err(anyhow::Error::msg)?;
+    let (lo, hi) = (reference_obj.lower_bounds(), reference_obj.upper_bounds());
+    let mut best = (
+        x_ref.clone(),
+        problem
+            .trajectory(&x_ref)
+            .map_err(anyhow::Error::msg)?
+            .value,
+    );
+    for a in 0..=20 {
+        for b in 0..=20 {
+            let x = vec![
+                lo[0] + a as f64 / 20.0 * (hi[0] - lo[0]),
+                lo[1] + b as f64 / 20.0 * (hi[1] - lo[1]),
+            ];
+            let v = problem.trajectory(&x).map_err(anyhow::Error::msg)?.value;
+            if v < best.1 {
+                best = (x, v);
+            }
+        }
+    }
+    let out = scp::run(&problem, &best.0, &settings.scp).map_err(anyhow::Error::msg)?;
+    let best = (out.best.x, out.best.value);
+    let mut x_passive = best.0;
+    if replay::full_value(&reference_obj, &x_passive)? > replay::full_value(&reference_obj, &x_ref)?
+    {
+        x_passive = x_ref.clone();
+    }
+    let lp = multi_fidelity(
+        &reference_obj,
+        &x_passive,
+        &settings.scp,
+        settings.rounds,
+        1e-4,
+    )?;
+    let source = format!(
+        "grid + transcription SCP + multi-fidelity, {} rounds",
+        lp.rounds.len()
+    );
+    push(
+        &reference_obj,
+        "passive optimum",
+        &lp.x,
+        source,
+        t.elapsed().as_secs_f64(),
+    )?;
+    let mut chain = vec![(reference_obj.variables().clone(), lp.x.clone())];
+
+    // The paper's 15-node d3 schedule: SCP on the full model from the passive optimum.
+    let paper = objective(15)?;
+    let start = resample(reference_obj.variables(), &lp.x, paper.variables())?;
+    let warm = StartedAt::new(&paper, start)?;
+    let rec = Scp::default().run(&warm, &Budget::simulations(settings.paper_budget), &mut [])?;
+    let source = format!(
+        "SCP on the full model, {} simulations",
+        rec.evaluations.round()
+    );
+    push(
+        &paper,
+        "d3, 15 nodes (paper)",
+        &rec.x_best,
+        source,
+        rec.cpu_seconds,
+    )?;
+    chain.push((paper.variables().clone(), rec.x_best.clone()));
+
+    // Finer schedules and the limit: the best design so far, resampled, into the loop.
+    let mut finest = Vec::new();
+    for &n_d in settings
+        .node_counts
+        .iter()
+        .chain(std::iter::once(&limit_nodes))
+    {
+        let t = Instant::now();
+        let obj = objective(n_d)?;
+        let x0 = best_start(&chain, &obj)?;
+        let lp = multi_fidelity(&obj, &x0, &settings.scp, settings.rounds, 1e-4)?;
+        let label = if n_d == limit_nodes {
+            "limit".to_string()
+        } else {
+            format!("d3, {n_d} nodes")
+        };
+        let source = format!(
+            "transcription SCP + multi-fidelity, {} rounds{}",
+            lp.rounds.len(),
+            if n_d == limit_nodes {
+                format!(
+                    ", {:.1} ms node spacing",
+                    1e3 * settings.duration / n_d as f64
+                )
+            } else {
+                String::new()
+            }
+        );
+        let run = push(&obj, &label, &lp.x, source, t.elapsed().as_secs_f64())?;
+        chain.push((obj.variables().clone(), lp.x.clone()));
+        if n_d == limit_nodes {
+            finest.push((lp, run, obj));
+        }
+    }
+    let (limit_loop, limit_run, limit_obj) = finest.pop().context("the limit was not computed")?;
+    let model_error = (
+        replay::own_floor_error(&reference_obj, &x_ref)?,
+        replay::own_floor_error(&limit_obj, &limit_loop.x)?,
+    );
+
+    // Skyhook on the passive optimum (gain by Hooke–Jeeves on the full model).
+    let t = Instant::now();
+    let passive = (lp_stiffness(&chain[0].1), chain[0].1[0]);
+    let sky = GainObjective::new(&manoeuvre, passive, (lo[0], hi[0]), GainSet::Sky, criterion)?;
+    let rec =
+        HookeJeeves::default().run(&sky, &Budget::simulations(settings.skyhook_budget), &mut [])?;
+    let seat = crate::simulation::seat::SeatSchedule::constant(passive.0, passive.1)
+        .with_semi_active(sky.law(&rec.x_best));
+    let run = full_run(&reference_obj, &manoeuvre, &seat)?;
+    designs.push(DesignResult {
+        design: "skyhook (clipped, causal)".into(),
+        n_d: None,
+        criterion: pick(&run.metrics, criterion),
+        metrics: run.metrics,
+        travel_m: run.travel_m,
+        predicted_at_reference_floor: None,
+        schedule: (Vec::new(), Vec::new(), Vec::new()),
+        source: format!(
+            "g_sky = {:.0} N·s/m on the passive optimum (Hooke–Jeeves)",
+            rec.x_best[0]
+        ),
+        seconds: t.elapsed().as_secs_f64(),
+    });
+    let limit = designs
+        .iter()
+        .position(|d| d.design == "limit")
+        .context("limit row")?;
+    let row = designs.remove(limit);
+    designs.push(row);
+    let dec = |v: &[f64]| v.iter().step_by(DECIMATE).copied().collect::<Vec<f64>>();
+    let times: Vec<f64> = (0..=steps).map(|k| manoeuvre.grid.time(k)).collect();
+    Ok(CaseResult {
+        key: settings.key(bump, criterion),
+        bump,
+        criterion,
+        designs,
+        limit_rounds: limit_loop.rounds,
+        limit_criticality: limit_loop.criticality,
+        model_error,
+        times: dec(&times),
+        floor_acc: dec(&limit_run.floor),
+        seat_acc: (dec(&reference_run.signal), dec(&limit_run.signal)),
+        seconds: clock.elapsed().as_secs_f64(),
+    })
+}
+
+/// Stiffness of a one-node d3 design (damping then stiffness).
+fn lp_stiffness(x: &[f64]) -> f64 {
+    x[1]
+}
+
+/// The criterion of `kind` among the metrics.
+pub fn pick(m: &Metrics, kind: CriterionKind) -> f64 {
+    match kind {
+        CriterionKind::Omega1 => m.omega1,
+        CriterionKind::Omega2 => m.omega2,
+        CriterionKind::OmegaRef => m.omega_ref,
+    }
+}
+
+fn design_result(
+    obj: &SeatObjective<'_>,
+    label: &str,
+    x: &[f64],
+    run: &FullRun,
+    (predicted, source, seconds): (f64, String, f64),
+) -> DesignResult {
+    let n = obj.variables().node_times().len();
+    DesignResult {
+        design: label.into(),
+        n_d: Some(n),
+        criterion: pick(&run.metrics, obj.settings().criterion),
+        metrics: run.metrics,
+        travel_m: run.travel_m,
+        predicted_at_reference_floor: Some(predicted),
+        schedule: (
+            obj.variables().node_times().to_vec(),
+            x[..n].to_vec(),
+            x[n..].to_vec(),
+        ),
+        source,
+        seconds,
+    }
+}
+
+/// The corrected decoupled model at the reference seat's floor, evaluated at x.
+fn predicted_at_reference(obj: &SeatObjective<'_>, x_ref1: &[f64], x: &[f64]) -> Result<f64> {
+    let n = obj.variables().node_times().len();
+    let mut anchor = vec![x_ref1[0]; n];
+    anchor.extend(std::iter::repeat_n(x_ref1[1], n));
+    let model = replay::anchored(obj, &anchor)?;
+    Ok(model.signal(x)?.criterion(&obj.form()))
+}
+
+/// `x` of the d3 variables `from` resampled on the nodes of `to` (the same schedule when
+/// the nodes nest), clipped to `to`'s box.
+fn resample(from: &DecisionVariables, x: &[f64], to: &DecisionVariables) -> Result<Vec<f64>> {
+    let s = from.schedule(x).map_err(anyhow::Error::msg)?;
+    let t = to.node_times();
+    let mut y: Vec<f64> = t.iter().map(|&t| s.damping(t)).collect();
+    y.extend(t.iter().map(|&t| s.stiffness(t)));
+    let (lo, hi) = (to.lower_bounds(), to.upper_bounds());
+    Ok(y.iter()
+        .enumerate()
+        .map(|(j, v)| v.clamp(lo[j], hi[j]))
+        .collect())
+}
+
+/// The best of the designs so far (full model), resampled on `to`'s nodes.
+fn best_start(chain: &[(DecisionVariables, Vec<f64>)], to: &SeatObjective<'_>) -> Result<Vec<f64>> {
+    let mut best = (Vec::new(), f64::INFINITY);
+    for (vars, x) in chain {
+        let y = resample(vars, x, to.variables())?;
+        let v = replay::full_value(to, &y)?;
+        if v < best.1 {
+            best = (y, v);
+        }
+    }
+    Ok(best.0)
+}

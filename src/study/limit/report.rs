@@ -1,0 +1,156 @@
+//! The limit study's table (DESIGN §8, §10): per bump × criterion, each design's optimised
+//! criterion (full model), its ratio to the reference seat's, Δ on Ω_ref (paper eq. 22),
+//! its share of the improvement the limit reaches, and the seat's largest relative travel;
+//! `limit.md` adds the decoupled predictions and the limit's multi-fidelity rounds.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Result;
+
+use super::cases::{CaseResult, DesignResult};
+use crate::study::io::write_text_atomic;
+
+/// One table row's derived numbers.
+pub struct Row<'c> {
+    /// The design.
+    pub design: &'c DesignResult,
+    /// Criterion over the reference seat's.
+    pub criterion_ratio: f64,
+    /// Δ on Ω_ref, %.
+    pub delta_percent: f64,
+    /// (f_ref − f) / (f_ref − f_limit).
+    pub fraction_of_limit: f64,
+}
+
+/// The rows of one case (reference first, limit last).
+pub fn rows(case: &CaseResult) -> Vec<Row<'_>> {
+    let reference = &case.designs[0];
+    let limit = case.designs.last().expect("a case has designs");
+    let span = reference.criterion - limit.criterion;
+    case.designs
+        .iter()
+        .map(|d| Row {
+            design: d,
+            criterion_ratio: d.criterion / reference.criterion,
+            delta_percent: 100.0 * (reference.metrics.omega_ref - d.metrics.omega_ref)
+                / reference.metrics.omega_ref,
+            fraction_of_limit: if span.abs() > 0.0 {
+                (reference.criterion - d.criterion) / span
+            } else {
+                f64::NAN
+            },
+        })
+        .collect()
+}
+
+/// The case's name, e.g. "smooth-omega1".
+pub fn case_name(case: &CaseResult) -> String {
+    format!("{}-{}", case.bump.name(), case.criterion.name())
+}
+
+/// limit.csv.
+pub fn csv(cases: &[CaseResult]) -> String {
+    let mut s = String::from(
+        "case,design,criterion,criterion_ratio,delta_percent,fraction_of_limit,travel_mm\n",
+    );
+    for case in cases {
+        for r in rows(case) {
+            let _ = writeln!(
+                s,
+                "{},{},{:.6},{:.6},{:.3},{:.4},{:.2}",
+                case_name(case),
+                r.design.design.replace(',', ";"),
+                r.design.criterion,
+                r.criterion_ratio,
+                r.delta_percent,
+                r.fraction_of_limit,
+                1e3 * r.design.travel_m
+            );
+        }
+    }
+    s
+}
+
+/// limit.md.
+pub fn markdown(cases: &[CaseResult]) -> String {
+    let mut s = String::from(
+        "# The semi-active limit\n\n\
+         Every value is a full-vehicle simulation's. Δ is on Ω_ref (DESIGN §8); the fraction of \
+         the limit is (f_ref − f)/(f_ref − f_limit) on the optimised criterion f; the \
+         decoupled prediction is the seat-decoupled model on the reference seat's floor \
+         motion, corrected there (DESIGN §12), and its error |pred − full|/full is the \
+         decoupling error of that design.\n",
+    );
+    for case in cases {
+        let _ = writeln!(s, "\n## {} ({:.0} s)\n", case_name(case), case.seconds);
+        s.push_str(
+            "| design | criterion | ratio | Δ Ω_ref % | fraction of limit | travel mm | \
+             decoupled pred. | decoupling error % | how |\n\
+             |---|---|---|---|---|---|---|---|---|\n",
+        );
+        for r in rows(case) {
+            let d = r.design;
+            let (pred, err) = match d.predicted_at_reference_floor {
+                Some(p) => (
+                    format!("{p:.4}"),
+                    format!("{:.2}", 100.0 * (p - d.criterion).abs() / d.criterion),
+                ),
+                None => ("–".into(), "–".into()),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {:.4} | {:.3} | {:.1} | {:.3} | {:.1} | {} | {} | {} |",
+                d.design,
+                d.criterion,
+                r.criterion_ratio,
+                r.delta_percent,
+                r.fraction_of_limit,
+                1e3 * d.travel_m,
+                pred,
+                err,
+                d.source
+            );
+        }
+        s.push_str(
+            "\nThe limit's multi-fidelity rounds (anchor: full criterion where the floor was \
+             recorded; predicted: corrected decoupled model at the new schedule; full: its \
+             replay):\n\n| round | anchor | predicted | full | decoupling error % | SCP \
+             subproblems | kept |\n|---|---|---|---|---|---|---|\n",
+        );
+        for (i, r) in case.limit_rounds.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "| {} | {:.4} | {:.4} | {:.4} | {:.2} | {} | {} |",
+                i + 1,
+                r.anchor,
+                r.predicted,
+                r.full,
+                100.0 * r.decoupling_error,
+                r.scp_iterations,
+                if r.accepted { "yes" } else { "no" }
+            );
+        }
+        let _ = writeln!(
+            s,
+            "\nFirst-order measure at the limit's last SCP point, (f − min m_r)/f over an ℓ∞ \
+             ball of radius 1e-3: {:.2e}.",
+            case.limit_criticality
+        );
+        let _ = writeln!(
+            s,
+            "The decoupled model's own error (uncorrected, on the floor motion recorded at the \
+             same seat): {:.2} % at the reference seat, {:.2} % at the limit.",
+            100.0 * case.model_error.0,
+            100.0 * case.model_error.1
+        );
+    }
+    s
+}
+
+/// Writes limit.md and limit.csv into `out`; returns their names.
+pub fn write_tables(cases: &[CaseResult], out: &Path) -> Result<Vec<String>> {
+    write_text_atomic(&out.join("limit.md"), &markdown(cases))?;
+    write_text_atomic(&out.join("limit.csv"), &csv(cases))?;
+    Ok(vec!["limit.md".into(), "limit.csv".into()])
+}
