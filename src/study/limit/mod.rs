@@ -88,14 +88,20 @@ impl LimitSettings {
         }
     }
 
-    /// The inputs key a stored case must carry to be reused.
+    /// The inputs key a stored case must carry to be reused (every setting but the lists
+    /// of cases, so that a run of some cases feeds a later run of all).
     pub fn key(&self, bump: Bump, criterion: CriterionKind) -> String {
+        let own = LimitSettings {
+            bumps: Vec::new(),
+            criteria: Vec::new(),
+            ..self.clone()
+        };
         format!(
             "v{} {} {} {}",
             env!("CARGO_PKG_VERSION"),
             bump.name(),
             criterion.name(),
-            serde_json::to_string(self).unwrap_or_default()
+            serde_json::to_string(&own).unwrap_or_default()
         )
     }
 }

@@ -1,0 +1,89 @@
+//! `study limit --quick` end to end (DESIGN §12–13): the files it writes, and the relations
+//! the semi-active limit must satisfy on the full vehicle — at least as good as every
+//! parametrised design on the optimised criterion, its replay agreeing with the decoupled
+//! prediction within the decoupling error measured along the loop — and the resumed rerun.
+
+use std::process::Command;
+
+use seatopt::study::limit::cases::CaseResult;
+
+/// Runs `study limit --quick --out DIR` and returns the case.
+fn quick(dir: &std::path::Path) -> (CaseResult, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_study"))
+        .args(["limit", "--quick", "--out"])
+        .arg(dir)
+        .output()
+        .expect("running study limit");
+    let stdout = String::from_utf8_lossy(&out.stdout).to_string();
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(dir.join("cases/smooth_omega1.json")).unwrap();
+    (serde_json::from_str(&text).unwrap(), stdout)
+}
+
+#[test]
+fn quick_limit_study() {
+    let dir = std::env::temp_dir().join(format!("seatopt-limit-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (case, stdout) = quick(&dir);
+    assert!(stdout.contains("1 cases computed"), "{stdout}");
+    for f in ["limit.md", "limit.csv", "limit_smooth.svg"] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let csv = std::fs::read_to_string(dir.join("limit.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "case,design,criterion,criterion_ratio,delta_percent,fraction_of_limit,travel_mm"
+    );
+    assert_eq!(lines.count(), case.designs.len());
+
+    let designs = &case.designs;
+    let (reference, limit) = (&designs[0], designs.last().unwrap());
+    assert_eq!(reference.design, "reference");
+    assert_eq!(limit.design, "limit");
+    // The limit is at least as good as every parametrised design (full model, Ω1), and
+    // the nested schedules improve on the passive optimum, which improves on the reference.
+    for d in designs.iter().filter(|d| d.n_d.is_some()) {
+        assert!(
+            limit.criterion <= d.criterion * (1.0 + 1e-12),
+            "limit {} vs {} {}",
+            limit.criterion,
+            d.design,
+            d.criterion
+        );
+    }
+    let by = |name: &str| designs.iter().find(|d| d.design.starts_with(name)).unwrap();
+    // ... and than the causal skyhook law.
+    assert!(limit.criterion < by("skyhook").criterion);
+    assert!(by("passive").criterion < reference.criterion);
+    assert!(by("d3, 30").criterion <= by("d3, 15").criterion.min(by("passive").criterion));
+    // Each criterion is the full run's own Ω1.
+    for d in designs {
+        assert!((d.criterion - d.metrics.omega1).abs() < 1e-12 * d.criterion);
+        assert!(d.travel_m > 0.0 && d.travel_m < 0.2, "{} travel {}", d.design, d.travel_m);
+    }
+    // Replay against prediction: the decoupled model on its own floor is within 0.5 % of
+    // the full model at the reference seat and at the limit; along the loop, the limit's
+    // last kept replay agrees with its prediction to within 1 % and no worse than the first
+    // round's error (the floor re-recorded at the iterate).
+    assert!(case.model_error.0 < 5e-3 && case.model_error.1 < 5e-3, "{:?}", case.model_error);
+    let kept: Vec<_> = case.limit_rounds.iter().filter(|r| r.accepted).collect();
+    assert!(!kept.is_empty(), "{:?}", case.limit_rounds);
+    let last = kept.last().unwrap();
+    assert!((last.full - limit.criterion).abs() < 1e-9 * limit.criterion);
+    assert!(last.decoupling_error < 1e-2, "{:?}", case.limit_rounds);
+    assert!(last.decoupling_error <= case.limit_rounds[0].decoupling_error + 1e-12);
+    // The limit's last SCP point is first-order stationary on its corrected model.
+    assert!(case.limit_criticality < 1e-5, "{}", case.limit_criticality);
+
+    // A rerun into the same folder reuses the case and rewrites the same table.
+    let (again, stdout) = quick(&dir);
+    assert!(stdout.contains("0 cases computed, 1 reused"), "{stdout}");
+    assert_eq!(again, case);
+    assert_eq!(std::fs::read_to_string(dir.join("limit.csv")).unwrap(), csv);
+    let _ = std::fs::remove_dir_all(&dir);
+}
