@@ -64,13 +64,22 @@ fn quick_limit_study() {
     // Each criterion is the full run's own Ω1.
     for d in designs {
         assert!((d.criterion - d.metrics.omega1).abs() < 1e-12 * d.criterion);
-        assert!(d.travel_m > 0.0 && d.travel_m < 0.2, "{} travel {}", d.design, d.travel_m);
+        assert!(
+            d.travel_m > 0.0 && d.travel_m < 0.2,
+            "{} travel {}",
+            d.design,
+            d.travel_m
+        );
     }
     // Replay against prediction: the decoupled model on its own floor is within 0.5 % of
     // the full model at the reference seat and at the limit; along the loop, the limit's
     // last kept replay agrees with its prediction to within 1 % and no worse than the first
     // round's error (the floor re-recorded at the iterate).
-    assert!(case.model_error.0 < 5e-3 && case.model_error.1 < 5e-3, "{:?}", case.model_error);
+    assert!(
+        case.model_error.0 < 5e-3 && case.model_error.1 < 5e-3,
+        "{:?}",
+        case.model_error
+    );
     let kept: Vec<_> = case.limit_rounds.iter().filter(|r| r.accepted).collect();
     assert!(!kept.is_empty(), "{:?}", case.limit_rounds);
     let last = kept.last().unwrap();

@@ -11,6 +11,9 @@ use anyhow::Result;
 use super::cases::{CaseResult, DesignResult};
 use crate::study::io::write_text_atomic;
 
+/// The seat's end stops, ± m (DESIGN §13's default), for flagging travel.
+pub const END_STOP_M: f64 = 0.075;
+
 /// One table row's derived numbers.
 pub struct Row<'c> {
     /// The design.
@@ -78,15 +81,18 @@ pub fn markdown(cases: &[CaseResult]) -> String {
         "# The semi-active limit\n\n\
          Every value is a full-vehicle simulation's. Δ is on Ω_ref (DESIGN §8); the fraction of \
          the limit is (f_ref − f)/(f_ref − f_limit) on the optimised criterion f; the \
-         decoupled prediction is the seat-decoupled model on the reference seat's floor \
-         motion, corrected there (DESIGN §12), and its error |pred − full|/full is the \
-         decoupling error of that design.\n",
+         prediction on the reference floor is the seat-decoupled model driven by the floor \
+         motion recorded under the reference seat (corrected there, DESIGN §12): its error \
+         |pred − full|/full measures how much the design's own seat force changes the cabin \
+         motion (the coupling the multi-fidelity loop removes). Travel is the seat's largest \
+         |z − z(0)|; * marks travel beyond the ±75 mm end stops (DESIGN §13), which no design \
+         here is constrained by.\n",
     );
     for case in cases {
         let _ = writeln!(s, "\n## {} ({:.0} s)\n", case_name(case), case.seconds);
         s.push_str(
             "| design | criterion | ratio | Δ Ω_ref % | fraction of limit | travel mm | \
-             decoupled pred. | decoupling error % | how |\n\
+             pred. on ref. floor | its error % | how |\n\
              |---|---|---|---|---|---|---|---|---|\n",
         );
         for r in rows(case) {
@@ -100,13 +106,14 @@ pub fn markdown(cases: &[CaseResult]) -> String {
             };
             let _ = writeln!(
                 s,
-                "| {} | {:.4} | {:.3} | {:.1} | {:.3} | {:.1} | {} | {} | {} |",
+                "| {} | {:.4} | {:.3} | {:.1} | {:.3} | {:.1}{} | {} | {} | {} |",
                 d.design,
                 d.criterion,
                 r.criterion_ratio,
                 r.delta_percent,
                 r.fraction_of_limit,
                 1e3 * d.travel_m,
+                if d.travel_m > END_STOP_M { "*" } else { "" },
                 pred,
                 err,
                 d.source

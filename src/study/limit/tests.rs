@@ -102,12 +102,8 @@ fn collocation_steps_are_the_decoupled_integrator() {
     let traj = p.trajectory(&x).unwrap();
     for k in 0..seat.grid.steps {
         let next = p.next_state(&traj, k);
-        for i in 0..2 {
-            let want = traj.states[k + 1][i];
-            assert!(
-                (next[i] - want).abs() <= 1e-12 * (1.0 + want.abs()),
-                "step {k}"
-            );
+        for (got, want) in next.iter().zip(traj.states[k + 1]) {
+            assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "step {k}");
         }
     }
 }

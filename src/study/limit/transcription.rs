@@ -419,8 +419,8 @@ impl<'a> Transcription<'a> {
                     CriterionForm::Omega2 { .. } => unreachable!("handled above"),
                 };
                 if let Some(duration) = ms {
-                    for k in 0..l.samples {
-                        let v = 2.0 * w[k] * l.sigma_a * l.sigma_a / duration * scale;
+                    for (k, wk) in w.iter().enumerate().take(l.samples) {
+                        let v = 2.0 * wk * l.sigma_a * l.sigma_a / duration * scale;
                         conic.p_entry(l.output(k), l.output(k), v);
                     }
                 }
@@ -498,8 +498,8 @@ fn omega2_cones(conic: &mut Conic, l: &Layout, y0: &[f64], w: &[f64]) {
     let c = s0.sqrt();
     let v0 = conic.q.len();
     conic.q.resize(v0 + l.samples, 0.0);
-    for k in 0..l.samples {
-        conic.p_entry(v0 + k, v0 + k, 2.0 * w[k] / wsum / s0);
+    for (k, wk) in w.iter().enumerate().take(l.samples) {
+        conic.p_entry(v0 + k, v0 + k, 2.0 * wk / wsum / s0);
     }
     for k in 0..l.samples {
         conic.row([(v0 + k, -1.0)], c);
