@@ -63,7 +63,7 @@ pub fn csv(cases: &[CaseResult]) -> String {
                 s,
                 "{},{},{:.6},{:.6},{:.3},{:.4},{:.2}",
                 case_name(case),
-                r.design.design.replace(',', ";"),
+                csv_field(&r.design.design),
                 r.design.criterion,
                 r.criterion_ratio,
                 r.delta_percent,
@@ -73,6 +73,15 @@ pub fn csv(cases: &[CaseResult]) -> String {
         }
     }
     s
+}
+
+/// A CSV field, quoted when it holds a comma or a quote (RFC 4180).
+fn csv_field(text: &str) -> String {
+    if text.contains([',', '"']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text.to_string()
+    }
 }
 
 /// limit.md.
