@@ -12,18 +12,20 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
-use super::replay::{self, full_run, multi_fidelity, FullRun, Round};
+use super::replay::{self, full_run, multi_fidelity, FullRun, LoopOutcome, Round};
 use super::scp;
 use super::transcription::Transcription;
 use super::LimitSettings;
 use crate::model::Model;
 use crate::objective::variables::{DecisionVariables, VariableSet};
-use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective};
+use crate::objective::{CriterionKind, DecoupledObjective, Metrics, Objective, SeatObjective};
 use crate::optimise::{Budget, HookeJeeves, Optimiser, Scp};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use crate::simulation::seat::SeatSchedule;
 use crate::study::case::case_settings;
 use crate::study::robustness::definition::Bump;
-use crate::study::robustness::designs::bump_shape;
+use crate::study::robustness::definition::RobustnessStudy;
+use crate::study::robustness::designs::{best_known, bump_shape, BEST_KNOWN_FILE};
 use crate::study::robustness::objectives::{GainObjective, GainSet};
 use crate::study::starts::StartedAt;
 
@@ -121,44 +123,9 @@ pub fn run_case(
         0.0,
     )?;
 
-    // Passive optimum: a 21 × 21 grid of constant seats on the decoupled model at the
-    // reference seat's floor, SCP from its best point, then the multi-fidelity loop.
+    // Passive optimum, then the multi-fidelity loop.
     let t = Instant::now();
-    let problem = Transcription::new(
-        reference_floor.seat(),
-        replay::seat_output(&reference_obj),
-        reference_floor.correction(),
-        reference_obj.variables(),
-        (reference_obj.scoring(), reference_obj.form()),
-    )
-    .map_err(anyhow::Error::msg)?;
-    let (lo, hi) = (reference_obj.lower_bounds(), reference_obj.upper_bounds());
-    let mut best = (
-        x_ref.clone(),
-        problem
-            .trajectory(&x_ref)
-            .map_err(anyhow::Error::msg)?
-            .value,
-    );
-    for a in 0..=20 {
-        for b in 0..=20 {
-            let x = vec![
-                lo[0] + a as f64 / 20.0 * (hi[0] - lo[0]),
-                lo[1] + b as f64 / 20.0 * (hi[1] - lo[1]),
-            ];
-            let v = problem.trajectory(&x).map_err(anyhow::Error::msg)?.value;
-            if v < best.1 {
-                best = (x, v);
-            }
-        }
-    }
-    let out = scp::run(&problem, &best.0, &settings.scp).map_err(anyhow::Error::msg)?;
-    let best = (out.best.x, out.best.value);
-    let mut x_passive = best.0;
-    if replay::full_value(&reference_obj, &x_passive)? > replay::full_value(&reference_obj, &x_ref)?
-    {
-        x_passive = x_ref.clone();
-    }
+    let x_passive = passive_start(&reference_obj, &reference_floor, settings)?;
     let lp = multi_fidelity(
         &reference_obj,
         &x_passive,
@@ -182,84 +149,21 @@ pub fn run_case(
     // The paper's 15-node d3 schedule: SCP on the full model from the passive optimum.
     let paper = objective(15)?;
     let start = resample(reference_obj.variables(), &lp.x, paper.variables())?;
-    let warm = StartedAt::new(&paper, start)?;
-    let rec = Scp::default().run(&warm, &Budget::simulations(settings.paper_budget), &mut [])?;
-    let source = format!(
-        "SCP on the full model, {} simulations",
-        rec.evaluations.round()
-    );
-    push(
-        &paper,
-        "d3, 15 nodes (paper)",
-        &rec.x_best,
-        source,
-        rec.cpu_seconds,
-    )?;
-    chain.push((paper.variables().clone(), rec.x_best.clone()));
+    let (x_paper, source, seconds) = paper_schedule(&paper, start, settings, (bump, criterion))?;
+    push(&paper, "d3, 15 nodes (paper)", &x_paper, source, seconds)?;
+    chain.push((paper.variables().clone(), x_paper));
 
     // Finer schedules and the limit: the best design so far, resampled, into the loop.
-    let mut finest = Vec::new();
-    for &n_d in settings
-        .node_counts
-        .iter()
-        .chain(std::iter::once(&limit_nodes))
-    {
-        let t = Instant::now();
-        let obj = objective(n_d)?;
-        let x0 = best_start(&chain, &obj)?;
-        let lp = multi_fidelity(&obj, &x0, &settings.scp, settings.rounds, 1e-4)?;
-        let label = if n_d == limit_nodes {
-            "limit".to_string()
-        } else {
-            format!("d3, {n_d} nodes")
-        };
-        let source = format!(
-            "transcription SCP + multi-fidelity, {} rounds{}",
-            lp.rounds.len(),
-            if n_d == limit_nodes {
-                format!(
-                    ", {:.1} ms node spacing",
-                    1e3 * settings.duration / n_d as f64
-                )
-            } else {
-                String::new()
-            }
-        );
-        let run = push(&obj, &label, &lp.x, source, t.elapsed().as_secs_f64())?;
-        chain.push((obj.variables().clone(), lp.x.clone()));
-        if n_d == limit_nodes {
-            finest.push((lp, run, obj));
-        }
-    }
-    let (limit_loop, limit_run, limit_obj) = finest.pop().context("the limit was not computed")?;
+    let (limit_loop, limit_run, limit_obj) =
+        refine(&objective, &mut chain, (settings, limit_nodes), &mut push)?;
     let model_error = (
         replay::own_floor_error(&reference_obj, &x_ref)?,
         replay::own_floor_error(&limit_obj, &limit_loop.x)?,
     );
 
     // Skyhook on the passive optimum (gain by Hooke–Jeeves on the full model).
-    let t = Instant::now();
-    let passive = (lp_stiffness(&chain[0].1), chain[0].1[0]);
-    let sky = GainObjective::new(&manoeuvre, passive, (lo[0], hi[0]), GainSet::Sky, criterion)?;
-    let rec =
-        HookeJeeves::default().run(&sky, &Budget::simulations(settings.skyhook_budget), &mut [])?;
-    let seat = crate::simulation::seat::SeatSchedule::constant(passive.0, passive.1)
-        .with_semi_active(sky.law(&rec.x_best));
-    let run = full_run(&reference_obj, &manoeuvre, &seat)?;
-    designs.push(DesignResult {
-        design: "skyhook (clipped, causal)".into(),
-        n_d: None,
-        criterion: pick(&run.metrics, criterion),
-        metrics: run.metrics,
-        travel_m: run.travel_m,
-        predicted_at_reference_floor: None,
-        schedule: (Vec::new(), Vec::new(), Vec::new()),
-        source: format!(
-            "g_sky = {:.0} N·s/m on the passive optimum (Hooke–Jeeves)",
-            rec.x_best[0]
-        ),
-        seconds: t.elapsed().as_secs_f64(),
-    });
+    let passive = (chain[0].1[1], chain[0].1[0]);
+    designs.push(skyhook(&reference_obj, &manoeuvre, passive, settings)?);
     let limit = designs
         .iter()
         .position(|d| d.design == "limit")
@@ -283,9 +187,147 @@ pub fn run_case(
     })
 }
 
-/// Stiffness of a one-node d3 design (damping then stiffness).
-fn lp_stiffness(x: &[f64]) -> f64 {
-    x[1]
+/// Records a design's full run as a table row (label, variables, how it was found, seconds).
+type Push<'a> = dyn FnMut(&SeatObjective<'_>, &str, &[f64], String, f64) -> Result<FullRun> + 'a;
+
+/// The finer schedules and the limit, each from the best design in `chain` (resampled)
+/// through the multi-fidelity loop; returns the limit's loop, full run and objective.
+fn refine<'m>(
+    objective: &dyn Fn(usize) -> Result<SeatObjective<'m>>,
+    chain: &mut Vec<(DecisionVariables, Vec<f64>)>,
+    (settings, limit_nodes): (&LimitSettings, usize),
+    push: &mut Push<'_>,
+) -> Result<(LoopOutcome, FullRun, SeatObjective<'m>)> {
+    let mut finest = None;
+    for &n_d in settings
+        .node_counts
+        .iter()
+        .chain(std::iter::once(&limit_nodes))
+    {
+        let t = Instant::now();
+        let obj = objective(n_d)?;
+        let x0 = best_start(chain, &obj)?;
+        let lp = multi_fidelity(&obj, &x0, &settings.scp, settings.rounds, 1e-4)?;
+        let is_limit = n_d == limit_nodes;
+        let label = if is_limit {
+            "limit".to_string()
+        } else {
+            format!("d3, {n_d} nodes")
+        };
+        let mut source = format!(
+            "transcription SCP + multi-fidelity, {} rounds",
+            lp.rounds.len()
+        );
+        if is_limit {
+            let spacing = 1e3 * settings.duration / n_d as f64;
+            source.push_str(&format!(", {spacing:.1} ms node spacing"));
+        }
+        let run = push(&obj, &label, &lp.x, source, t.elapsed().as_secs_f64())?;
+        chain.push((obj.variables().clone(), lp.x.clone()));
+        if is_limit {
+            finest = Some((lp, run, obj));
+        }
+    }
+    finest.context("the limit was not computed")
+}
+
+/// The passive optimum's start: a 21 × 21 grid of constant seats on the decoupled model at
+/// the reference seat's floor, SCP from its best point (the reference if that is better on
+/// the full model).
+fn passive_start(
+    reference_obj: &SeatObjective<'_>,
+    reference_floor: &DecoupledObjective<'_>,
+    settings: &LimitSettings,
+) -> Result<Vec<f64>> {
+    let x_ref = reference_obj.start();
+    let problem = Transcription::new(
+        reference_floor.seat(),
+        replay::seat_output(reference_obj),
+        reference_floor.correction(),
+        reference_obj.variables(),
+        (reference_obj.scoring(), reference_obj.form()),
+    )
+    .map_err(anyhow::Error::msg)?;
+    let value =
+        |x: &[f64]| -> Result<f64> { Ok(problem.trajectory(x).map_err(anyhow::Error::msg)?.value) };
+    let (lo, hi) = (reference_obj.lower_bounds(), reference_obj.upper_bounds());
+    let mut best = (x_ref.clone(), value(&x_ref)?);
+    for a in 0..=20 {
+        for b in 0..=20 {
+            let x = vec![
+                lo[0] + a as f64 / 20.0 * (hi[0] - lo[0]),
+                lo[1] + b as f64 / 20.0 * (hi[1] - lo[1]),
+            ];
+            let v = value(&x)?;
+            if v < best.1 {
+                best = (x, v);
+            }
+        }
+    }
+    let out = scp::run(&problem, &best.0, &settings.scp).map_err(anyhow::Error::msg)?;
+    let full = |x: &[f64]| replay::full_value(reference_obj, x);
+    Ok(if full(&out.best.x)? > full(&x_ref)? {
+        x_ref
+    } else {
+        out.best.x
+    })
+}
+
+/// The paper's 15-node d3 schedule: SCP on the full model from `start`, or the certified
+/// optimum when `studies/best-known.json` has a better one; (x, source, CPU seconds).
+fn paper_schedule(
+    paper: &SeatObjective<'_>,
+    start: Vec<f64>,
+    settings: &LimitSettings,
+    (bump, criterion): (Bump, CriterionKind),
+) -> Result<(Vec<f64>, String, f64)> {
+    let warm = StartedAt::new(paper, start)?;
+    let budget = Budget::simulations(settings.paper_budget);
+    let rec = Scp::default().run(&warm, &budget, &mut [])?;
+    let mut source = format!(
+        "SCP on the full model, {} simulations",
+        rec.evaluations.round()
+    );
+    let mut x = rec.x_best.clone();
+    if let Some(c) = certified_d3(bump, criterion, settings.duration)? {
+        if c.len() == x.len() && replay::full_value(paper, &c)? < rec.criterion_best {
+            x = c;
+            source = BEST_KNOWN_FILE.to_string();
+        }
+    }
+    Ok((x, source, rec.cpu_seconds))
+}
+
+/// The clipped skyhook law on the passive seat (c, d₀), its gain by Hooke–Jeeves on the full
+/// model (DESIGN §13), as a table row.
+fn skyhook(
+    reference_obj: &SeatObjective<'_>,
+    manoeuvre: &Manoeuvre<'_>,
+    passive: (f64, f64),
+    settings: &LimitSettings,
+) -> Result<DesignResult> {
+    let t = Instant::now();
+    let criterion = reference_obj.settings().criterion;
+    let (lo, hi) = (reference_obj.lower_bounds(), reference_obj.upper_bounds());
+    let sky = GainObjective::new(manoeuvre, passive, (lo[0], hi[0]), GainSet::Sky, criterion)?;
+    let budget = Budget::simulations(settings.skyhook_budget);
+    let rec = HookeJeeves::default().run(&sky, &budget, &mut [])?;
+    let seat = SeatSchedule::constant(passive.0, passive.1).with_semi_active(sky.law(&rec.x_best));
+    let run = full_run(reference_obj, manoeuvre, &seat)?;
+    Ok(DesignResult {
+        design: "skyhook (clipped, causal)".into(),
+        n_d: None,
+        criterion: pick(&run.metrics, criterion),
+        metrics: run.metrics,
+        travel_m: run.travel_m,
+        predicted_at_reference_floor: None,
+        schedule: (Vec::new(), Vec::new(), Vec::new()),
+        source: format!(
+            "g_sky = {:.0} N·s/m on the passive optimum (Hooke–Jeeves)",
+            rec.x_best[0]
+        ),
+        seconds: t.elapsed().as_secs_f64(),
+    })
 }
 
 /// The criterion of `kind` among the metrics.
@@ -356,4 +398,15 @@ fn best_start(chain: &[(DecisionVariables, Vec<f64>)], to: &SeatObjective<'_>) -
         }
     }
     Ok(best.0)
+}
+
+/// The certified 15-node d3 optimum of this case from `studies/best-known.json`, if the file
+/// has one (read as the robustness study reads it); only for the paper's t_e = 3 s.
+fn certified_d3(bump: Bump, criterion: CriterionKind, duration: f64) -> Result<Option<Vec<f64>>> {
+    if (duration - 3.0).abs() > 1e-12 || !std::path::Path::new(BEST_KNOWN_FILE).exists() {
+        return Ok(None);
+    }
+    let mut study = RobustnessStudy::default_study(false)?;
+    study.criterion = criterion;
+    Ok(best_known(bump, &study))
 }

@@ -14,6 +14,7 @@ pub mod plots;
 pub mod replay;
 pub mod report;
 pub mod scp;
+mod subproblem;
 pub mod transcription;
 
 #[cfg(test)]
@@ -29,7 +30,7 @@ use self::cases::{run_case, CaseResult};
 use self::scp::ScpSettings;
 use super::io::write_json_atomic;
 use crate::objective::CriterionKind;
-use crate::study::robustness::definition::Bump;
+use crate::study::robustness::{self, definition::Bump};
 
 /// The study's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -97,11 +98,12 @@ impl LimitSettings {
             ..self.clone()
         };
         format!(
-            "v{} {} {} {}",
+            "v{} {} {} {} best-known={}",
             env!("CARGO_PKG_VERSION"),
             bump.name(),
             criterion.name(),
-            serde_json::to_string(&own).unwrap_or_default()
+            serde_json::to_string(&own).unwrap_or_default(),
+            Path::new(robustness::designs::BEST_KNOWN_FILE).exists()
         )
     }
 }
