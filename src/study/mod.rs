@@ -13,6 +13,7 @@ pub mod definition;
 pub mod error;
 pub mod inputs;
 pub mod io;
+pub mod limit;
 pub mod plots;
 pub mod protocol;
 pub mod report;
