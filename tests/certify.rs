@@ -73,11 +73,32 @@ fn quick_certify_writes_best_known_with_nesting_and_resumes() {
         assert!(c.runs.iter().any(|r| r.start == c.start));
         assert!(!c.commit.is_empty() && c.command.contains("certify"));
     }
-    // d3 starts from the embedded d1 optimum and the best constant seat, and nests.
-    let labels: Vec<&str> = d3.runs.iter().map(|r| r.start.as_str()).collect();
+    // Two starts (reference, lhs-1) cannot pass the check of ≥ 3 starts within 0.5 % of f*,
+    // so d1 runs a further batch (lhs-2), and a second (lhs-3) only if three still fail.
+    let labels = |c: &seatopt::study::certify::BestKnown| -> Vec<String> {
+        c.runs.iter().map(|r| r.start.clone()).collect()
+    };
+    let l1 = labels(d1);
+    assert!(
+        l1 == ["reference", "lhs-1", "lhs-2"] && d1.certificate.starts.passed
+            || l1 == ["reference", "lhs-1", "lhs-2", "lhs-3"],
+        "{l1:?} {:?}",
+        d1.certificate
+    );
+    // d3 starts from the embedded d1 optimum and the best constant seat (then further
+    // Latin-hypercube batches while the starts check fails), and nests.
+    let l3 = labels(d3);
     assert_eq!(
-        labels,
+        l3[..4],
         ["reference", "lhs-1", "d1-optimum", "constant-seat"]
+    );
+    assert!(
+        l3[4..]
+            .iter()
+            .zip(2..)
+            .all(|(l, k)| *l == format!("lhs-{k}"))
+            && l3.len() <= 4 + seatopt::study::certify::EXTRA_START_BATCHES,
+        "{l3:?}"
     );
     let embedded = d3.runs.iter().find(|r| r.start == "d1-optimum").unwrap();
     assert!((embedded.start_value - d1.f_star).abs() <= 1e-12 * d1.f_star);

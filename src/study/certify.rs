@@ -347,6 +347,12 @@ fn starts(
     Ok(Some(out))
 }
 
+/// Further batches of starts tried when fewer starts than the certificate asks for reach f*
+/// (DESIGN §11: evidence that f* is not one start's luck): each batch is a fresh Latin
+/// hypercube of `lhs_starts` points (its own seed), and for d3 the first batch also starts
+/// from the d1 and d2 optima together. A case whose first starts pass never runs them.
+pub const EXTRA_START_BATCHES: usize = 2;
+
 /// Certifies one case; `None` when interrupted.
 fn certify_case(
     ctx: &CaseContext<'_, '_>,
@@ -356,6 +362,50 @@ fn certify_case(
     let Some(starts) = starts(ctx, case, done)? else {
         return Ok(None);
     };
+    let Some(mut runs) = run_starts(ctx, case, &starts)? else {
+        return Ok(None);
+    };
+    let Some(mut found) = polish_best(ctx, case, &runs, None)? else {
+        return Ok(None);
+    };
+    let mut next_lhs = ctx.settings.lhs_starts + 1;
+    for batch in 1..=EXTRA_START_BATCHES {
+        if found.1.starts.passed || ctx.interrupt.load(Ordering::SeqCst) {
+            break;
+        }
+        let extra = extra_starts(ctx, case, done, batch, &mut next_lhs)?;
+        let Some(more) = run_starts(ctx, case, &extra)? else {
+            return Ok(None);
+        };
+        runs.extend(more);
+        let Some(again) = polish_best(ctx, case, &runs, Some(found))? else {
+            return Ok(None);
+        };
+        found = again;
+    }
+    let Some((best_run, _)) = best_of(&runs) else {
+        return Err(StudyError::Results("no runs".into()));
+    };
+    let best_run = best_run.clone();
+    let obj = objective(ctx, case)?;
+    let omega_ref = obj.omega_ref(&found.0)?;
+    let omega_ref_reference = obj.omega_ref(&obj.start())?;
+    Ok(Some(BestKnown::new(
+        case,
+        obj.variable_names(),
+        found,
+        (omega_ref, omega_ref_reference),
+        &best_run,
+        runs.into_iter().map(|r| r.0).collect(),
+    )))
+}
+
+/// Every configured optimiser from every start, in parallel; `None` when interrupted.
+fn run_starts(
+    ctx: &CaseContext<'_, '_>,
+    case: &Case,
+    starts: &[Start],
+) -> Result<Option<Vec<Finished>>> {
     let jobs: Vec<(&Start, OptimiserKind)> = starts
         .iter()
         .flat_map(|s| ctx.settings.optimisers.iter().map(move |&k| (s, k)))
@@ -376,27 +426,64 @@ fn certify_case(
             None => return Ok(None),
         }
     }
-    let Some((best_run, x_best)) = runs
-        .iter()
-        .min_by(|a, b| a.0.best.total_cmp(&b.0.best))
-        .cloned()
-    else {
+    Ok(Some(runs))
+}
+
+/// The run with the lowest criterion.
+fn best_of(runs: &[Finished]) -> Option<&Finished> {
+    runs.iter().min_by(|a, b| a.0.best.total_cmp(&b.0.best))
+}
+
+/// The polished, certified best point of `runs`. With `previous` (an earlier polished point
+/// and its certificate), a best run no better than it is not polished again: the earlier
+/// point is re-certified against the starts of every run.
+fn polish_best(
+    ctx: &CaseContext<'_, '_>,
+    case: &Case,
+    runs: &[Finished],
+    previous: Option<(Vec<f64>, Certificate)>,
+) -> Result<Option<(Vec<f64>, Certificate)>> {
+    let Some((best_run, x_best)) = best_of(runs) else {
         return Err(StudyError::Results("no runs".into()));
     };
-    let Some((x_star, certificate)) = polish(ctx, case, x_best, &runs)? else {
-        return Ok(None);
-    };
+    match previous {
+        Some((x, c)) if c.f <= best_run.best => {
+            let obj = objective(ctx, case)?;
+            let c = certify(&obj, &x, &group_by_start(runs), &ctx.settings.certificate)?;
+            Ok(Some((x, c)))
+        }
+        _ => polish(ctx, case, x_best.clone(), runs),
+    }
+}
+
+/// Batch `batch` of the further starts: a fresh Latin hypercube (labels continue from
+/// `next_lhs`) and, for d3 in the first batch, the d1 and d2 optima together.
+fn extra_starts(
+    ctx: &CaseContext<'_, '_>,
+    case: &Case,
+    done: &[BestKnown],
+    batch: usize,
+    next_lhs: &mut usize,
+) -> Result<Vec<Start>> {
     let obj = objective(ctx, case)?;
-    let omega_ref = obj.omega_ref(&x_star)?;
-    let omega_ref_reference = obj.omega_ref(&obj.start())?;
-    Ok(Some(BestKnown::new(
-        case,
-        obj.variable_names(),
-        (x_star, certificate),
-        (omega_ref, omega_ref_reference),
-        &best_run,
-        runs.into_iter().map(|r| r.0).collect(),
-    )))
+    let (lo, hi) = (obj.lower_bounds().to_vec(), obj.upper_bounds().to_vec());
+    let seed = case_seed(&case.id(), ctx.settings.seed.wrapping_add(batch as u64));
+    let mut out = Vec::new();
+    for x in latin_hypercube(&lo, &hi, ctx.settings.lhs_starts, seed) {
+        out.push((format!("lhs-{next_lhs}"), x));
+        *next_lhs += 1;
+    }
+    if case.variables == VariableSet::D3 && batch == 1 {
+        let optimum = |set: VariableSet| {
+            done.iter()
+                .find(|b| b.variables == set)
+                .map(|b| b.x_star.clone())
+        };
+        if let (Some(d), Some(c)) = (optimum(VariableSet::D1), optimum(VariableSet::D2)) {
+            out.push(("d1+d2-optima".to_string(), [d, c].concat()));
+        }
+    }
+    Ok(out)
 }
 
 /// Polishes `x` (SCP with a small trust radius, then Hooke–Jeeves from 16·h down to the
