@@ -215,7 +215,7 @@ def test_external_writes_run_files_of_the_study(tmp_path, capsys):
     run = json.loads(text)
     assert run["id"] == "smooth-omega2-d1-scipy-powell"
     assert run["spec"] == {"case": {"bump": "smooth", "criterion": "omega2", "variables": "d1"},
-                           "optimiser": "scipy-powell"}
+                           "optimiser": "scipy-powell", "start": 0}
     assert run["key"] == seatopt.run_key(None, 2.0) and "budget=2 " in run["key"]
     case = seatopt.Case("smooth", "omega2", "d1")
     x = np.asarray(run["record"]["x_best"])
@@ -225,7 +225,21 @@ def test_external_writes_run_files_of_the_study(tmp_path, capsys):
     assert len(run["omega_ref_trajectory"]) == len(run["record"]["history"])
     with pytest.raises(seatopt.SeatoptError, match="not a run file"):
         seatopt.check_run_file(text.replace('"metrics_after"', '"metrics_later"'))
+    # The protocol's other starts (the paper study has 3): the case's Latin-hypercube points.
+    case = seatopt.Case("smooth", "omega2", "d1")
+    lo, hi = case.bounds
+    points = []
+    for k in (1, 2):
+        other = json.loads((tmp_path / "runs" / f"smooth-omega2-d1-scipy-powell-lhs{k}.json").read_text())
+        assert other["spec"]["start"] == k and other["id"].endswith(f"-lhs{k}")
+        x0 = case.start_point(k, 3)
+        assert other["record"]["criterion_start"] == case.value(x0)
+        points.append((x0 - lo) / (hi - lo))
+    # A 2-point Latin hypercube: in every coordinate, one point in each half of the box.
+    a, b = points
+    assert np.all((np.minimum(a, b) < 0.5) & (np.maximum(a, b) >= 0.5))
+    assert np.array_equal(case.start_point(0, 3), case.start)
     capsys.readouterr()
-    external.main(args)  # a rerun skips the finished run
+    external.main(args)  # a rerun skips the finished runs
     assert capsys.readouterr().out == ""
     assert path.read_text() == text
