@@ -120,6 +120,9 @@ pub enum StudyError {
     /// Result folders that do not match the study (missing runs, other inputs).
     #[error("{0}")]
     Results(String),
+    /// The semi-active limit's transcription or its SCP failed (the text says why).
+    #[error("{0}")]
+    Limit(String),
     /// The vehicle description could not be read or is invalid.
     #[error(transparent)]
     Model(#[from] ModelError),

@@ -9,7 +9,6 @@
 
 use std::time::Instant;
 
-use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 
 use super::replay::{self, full_run, multi_fidelity, FullRun, LoopOutcome, Round};
@@ -23,6 +22,7 @@ use crate::optimise::{Budget, HookeJeeves, Optimiser, Scp};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 use crate::simulation::seat::SeatSchedule;
 use crate::study::case::case_settings;
+use crate::study::error::{Context, Result, StudyError};
 use crate::study::robustness::definition::Bump;
 use crate::study::robustness::definition::RobustnessStudy;
 use crate::study::robustness::designs::{best_known, bump_shape, BEST_KNOWN_FILE};
@@ -96,7 +96,7 @@ pub fn run_case(
         ..ManoeuvreSettings::default()
     };
     let manoeuvre = Manoeuvre::with_bump(&model, bump_shape(bump), &ms)
-        .with_context(|| format!("preparing the {} bump", bump.name()))?;
+        .within(|| format!("preparing the {} bump", bump.name()))?;
     let steps = manoeuvre.grid.steps;
     let limit_nodes = steps / settings.control_stride;
     let objective = |n_d: usize| -> Result<SeatObjective<'_>> {
@@ -109,11 +109,11 @@ pub fn run_case(
     let reference_floor = replay::anchored(&reference_obj, &x_ref)?;
     let mut designs = Vec::new();
     let mut push = |obj: &SeatObjective<'_>, label: &str, x: &[f64], source: String, t: f64| {
-        let schedule = obj.variables().schedule(x).map_err(anyhow::Error::msg)?;
+        let schedule = obj.variables().schedule(x).map_err(StudyError::Design)?;
         let run = full_run(obj, &manoeuvre, &schedule)?;
         let predicted = predicted_at_reference(obj, &x_ref, x)?;
         designs.push(design_result(obj, label, x, &run, (predicted, source, t)));
-        Ok::<FullRun, anyhow::Error>(run)
+        Ok::<FullRun, StudyError>(run)
     };
     let reference_run = push(
         &reference_obj,
@@ -167,7 +167,7 @@ pub fn run_case(
     let limit = designs
         .iter()
         .position(|d| d.design == "limit")
-        .context("limit row")?;
+        .ok_or_else(|| StudyError::Limit("limit row".into()))?;
     let row = designs.remove(limit);
     designs.push(row);
     let dec = |v: &[f64]| v.iter().step_by(DECIMATE).copied().collect::<Vec<f64>>();
@@ -228,7 +228,7 @@ fn refine<'m>(
             finest = Some((lp, run, obj));
         }
     }
-    finest.context("the limit was not computed")
+    finest.ok_or_else(|| StudyError::Limit("the limit was not computed".into()))
 }
 
 /// The passive optimum's start: a 21 × 21 grid of constant seats on the decoupled model at
@@ -247,9 +247,9 @@ fn passive_start(
         reference_obj.variables(),
         (reference_obj.scoring(), reference_obj.form()),
     )
-    .map_err(anyhow::Error::msg)?;
+    .map_err(StudyError::Limit)?;
     let value =
-        |x: &[f64]| -> Result<f64> { Ok(problem.trajectory(x).map_err(anyhow::Error::msg)?.value) };
+        |x: &[f64]| -> Result<f64> { Ok(problem.trajectory(x).map_err(StudyError::Limit)?.value) };
     let (lo, hi) = (reference_obj.lower_bounds(), reference_obj.upper_bounds());
     let mut best = (x_ref.clone(), value(&x_ref)?);
     for a in 0..=20 {
@@ -264,7 +264,7 @@ fn passive_start(
             }
         }
     }
-    let out = scp::run(&problem, &best.0, &settings.scp).map_err(anyhow::Error::msg)?;
+    let out = scp::run(&problem, &best.0, &settings.scp).map_err(StudyError::Limit)?;
     let full = |x: &[f64]| replay::full_value(reference_obj, x);
     Ok(if full(&out.best.x)? > full(&x_ref)? {
         x_ref
@@ -376,7 +376,7 @@ fn predicted_at_reference(obj: &SeatObjective<'_>, x_ref1: &[f64], x: &[f64]) ->
 /// `x` of the d3 variables `from` resampled on the nodes of `to` (the same schedule when
 /// the nodes nest), clipped to `to`'s box.
 fn resample(from: &DecisionVariables, x: &[f64], to: &DecisionVariables) -> Result<Vec<f64>> {
-    let s = from.schedule(x).map_err(anyhow::Error::msg)?;
+    let s = from.schedule(x).map_err(StudyError::Design)?;
     let t = to.node_times();
     let mut y: Vec<f64> = t.iter().map(|&t| s.damping(t)).collect();
     y.extend(t.iter().map(|&t| s.stiffness(t)));

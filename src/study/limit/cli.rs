@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use crate::study::error::Result;
 use clap::Args;
 
 use super::{run_limit, LimitSettings};

@@ -23,11 +23,11 @@ mod tests;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{ensure, Result};
 use serde::{Deserialize, Serialize};
 
 use self::cases::{run_case, CaseResult};
 use self::scp::ScpSettings;
+use super::error::{Result, StudyError};
 use super::io::write_json_atomic;
 use crate::objective::CriterionKind;
 use crate::study::robustness::{self, definition::Bump};
@@ -130,7 +130,9 @@ fn case_path(out: &Path, bump: Bump, criterion: CriterionKind) -> PathBuf {
 
 /// Runs (or reuses) every case, then writes the table and the figures into `out`.
 pub fn run_limit(settings: &LimitSettings, out: &Path) -> Result<LimitOutcome> {
-    ensure!(settings.control_stride >= 1, "control_stride must be >= 1");
+    if settings.control_stride < 1 {
+        return Err(StudyError::Input("control_stride must be >= 1".into()));
+    }
     let clock = Instant::now();
     let mut outcome = LimitOutcome::default();
     for &bump in &settings.bumps {

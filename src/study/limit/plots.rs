@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::Result;
+use crate::study::error::Result;
 
 use super::cases::CaseResult;
 use super::report::case_name;

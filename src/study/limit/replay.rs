@@ -4,7 +4,6 @@
 //! [`DecoupledObjective`]: a_full − a_decoupled at the anchor), re-solves, and stops when the
 //! full model's criterion stops improving. Every value it keeps is a full simulation's.
 
-use anyhow::{anyhow, Result};
 use serde::{Deserialize, Serialize};
 
 use super::scp::{self, criticality, ScpSettings};
@@ -13,6 +12,7 @@ use crate::objective::{DecoupledObjective, Metrics, Objective, SeatObjective, Si
 use crate::simulation::decoupled_seat::{SeatOutput, FLOOR_COLUMNS};
 use crate::simulation::manoeuvre::Manoeuvre;
 use crate::simulation::seat::SeatSchedule;
+use crate::study::error::{Result, StudyError};
 
 /// One round of the loop: the decoupled prediction at the new schedule and its replay.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -55,7 +55,9 @@ pub fn seat_output(objective: &SeatObjective<'_>) -> SeatOutput {
 /// The corrected decoupled model of `objective` anchored at `x` (one full run there).
 pub fn anchored<'o>(objective: &'o SeatObjective<'o>, x: &[f64]) -> Result<DecoupledObjective<'o>> {
     DecoupledObjective::at(objective, x)
-        .ok_or_else(|| anyhow!("the vehicle's seat cannot be decoupled (no prismatic slider)"))?
+        .ok_or_else(|| {
+            StudyError::Limit("the vehicle's seat cannot be decoupled (no prismatic slider)".into())
+        })?
         .map_err(Into::into)
 }
 
@@ -87,8 +89,8 @@ pub fn multi_fidelity(
             objective.variables(),
             (objective.scoring(), form),
         )
-        .map_err(|e| anyhow!(e))?;
-        let out = scp::run(&problem, &x, settings).map_err(|e| anyhow!(e))?;
+        .map_err(StudyError::Limit)?;
+        let out = scp::run(&problem, &x, settings).map_err(StudyError::Limit)?;
         let trial = full_value(objective, &out.best.x)?;
         let accepted = trial < full * (1.0 - tolerance);
         record.push(Round {
@@ -99,7 +101,7 @@ pub fn multi_fidelity(
             scp_iterations: out.iterations,
             accepted,
         });
-        chi = criticality(&problem, &out.best, 1e-3, settings).map_err(|e| anyhow!(e))?;
+        chi = criticality(&problem, &out.best, 1e-3, settings).map_err(StudyError::Limit)?;
         if !accepted {
             break;
         }
@@ -171,8 +173,8 @@ pub fn own_floor_error(objective: &SeatObjective<'_>, x: &[f64]) -> Result<f64> 
         objective.variables(),
         (objective.scoring(), objective.form()),
     )
-    .map_err(|e| anyhow!(e))?;
-    let decoupled = problem.trajectory(x).map_err(|e| anyhow!(e))?.value;
+    .map_err(StudyError::Limit)?;
+    let decoupled = problem.trajectory(x).map_err(StudyError::Limit)?.value;
     let full = full_value(objective, x)?;
     Ok((decoupled - full).abs() / full.abs().max(f64::MIN_POSITIVE))
 }

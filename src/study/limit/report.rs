@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Result;
+use crate::study::error::Result;
 
 use super::cases::{CaseResult, DesignResult};
 use crate::study::io::write_text_atomic;
