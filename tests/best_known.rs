@@ -4,11 +4,11 @@
 //! (an Ω1 f*, an Ω2 f*, an Ω_ref) to 1e-9 relative.
 
 use seatopt::objective::{Objective, SeatObjective};
+use seatopt::simulation::manoeuvre::Manoeuvre;
+use seatopt::study::case::case_settings;
 use seatopt::study::certify::BestKnownFile;
 use seatopt::study::definition::StudyDefinition;
 use seatopt::study::inputs::load_vehicle;
-use seatopt::study::case::case_settings;
-use seatopt::simulation::manoeuvre::Manoeuvre;
 
 fn load() -> BestKnownFile {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/best-known.json");
@@ -43,7 +43,11 @@ fn every_case_is_stored_locally_certified_and_nested() {
     }
     assert_eq!(bk.all_passed, bk.cases.iter().all(|c| c.certificate.passed));
     assert_eq!(bk.nesting.len(), 4);
-    assert!(bk.nesting.iter().all(|n| n.holds && n.d3 <= n.bound), "{:?}", bk.nesting);
+    assert!(
+        bk.nesting.iter().all(|n| n.holds && n.d3 <= n.bound),
+        "{:?}",
+        bk.nesting
+    );
 }
 
 #[test]
@@ -59,12 +63,20 @@ fn three_optima_replay_to_their_stored_values() {
         let case = def.cases().into_iter().find(|c| c.id() == id).unwrap();
         let stored = bk.case(id).unwrap();
         let m = Manoeuvre::new(&model, &case.bump, &def.manoeuvre).unwrap();
-        let s = case_settings(&model, case.criterion, case.variables, def.manoeuvre.duration);
+        let s = case_settings(
+            &model,
+            case.criterion,
+            case.variables,
+            def.manoeuvre.duration,
+        );
         let obj = SeatObjective::new(&m, s).unwrap();
         let (got, want) = match what {
             "f" => (obj.value(&stored.x_star).unwrap(), stored.f_star),
             _ => (obj.omega_ref(&stored.x_star).unwrap(), stored.omega_ref),
         };
-        assert!((got - want).abs() <= 1e-9 * want.abs(), "{id} {what}: {got} vs {want}");
+        assert!(
+            (got - want).abs() <= 1e-9 * want.abs(),
+            "{id} {what}: {got} vs {want}"
+        );
     }
 }

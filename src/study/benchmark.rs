@@ -457,8 +457,13 @@ pub fn one_percent_table(runs: &[BenchRun], b: &Benchmark) -> String {
     let mut optimisers: Vec<&str> = runs.iter().map(|r| r.optimiser.as_str()).collect();
     optimisers.sort_unstable();
     optimisers.dedup();
-    let mut cases: Vec<&str> = runs.iter().map(|r| r.case.as_str()).collect();
-    cases.dedup();
+    // Cases in first-seen order (the study's runs, then the external ones, repeat them).
+    let mut cases: Vec<&str> = Vec::new();
+    for r in runs {
+        if !cases.contains(&r.case.as_str()) {
+            cases.push(&r.case);
+        }
+    }
     let mut md = format!(
         "\nCPU s from the reference seat to within {:.0} % of f\\* (f ≤ f\\* + {WITHIN}·|f\\*|;          — never):\n\n| case |{}\n|---|{}\n",
         WITHIN * 100.0,
@@ -586,17 +591,26 @@ mod tests {
         // b at 4 CPU s (not counted), c never; c's Latin-hypercube run is not timed.
         let mut lhs = run("c", &[(0.5, 1.0, 10.0), (1.0, 2.0, 2.0)]);
         lhs.start = "lhs-1".into();
+        let mut other = run("a", &[(1.0, 1.0, 10.0)]);
+        other.case = "d".into();
         let runs = [
             run("a", &[(1.0, 1.0, 10.0), (2.0, 5.0, 2.03), (2.5, 6.0, 2.02)]),
+            other,
             run("b", &[(1.0, 1.0, 10.0), (4.0, 6.0, 2.01)]),
             run("c", &[(1.0, 1.0, 10.0), (3.0, 6.0, 2.1)]),
             lhs,
         ];
-        let b = evaluate(&runs, &BTreeMap::from([("c".to_string(), 2.0)]));
+        let b = evaluate(
+            &runs,
+            &BTreeMap::from([("c".to_string(), 2.0), ("d".to_string(), 1.0)]),
+        );
         let md = one_percent_table(&runs, &b);
+        // One row per case, however its runs are ordered.
+        let rows = |id: &str| md.lines().filter(|l| l.starts_with(id)).count();
+        assert_eq!((rows("| c |"), rows("| d |")), (1, 1), "{md}");
         assert!(md.contains("| c | 2.50 | 4.00 | — |"), "{md}");
         assert!(
-            md.contains("| cases within 3 CPU s | 1 of 1 | 0 of 1 | 0 of 1 |"),
+            md.contains("| cases within 3 CPU s | 1 of 2 | 0 of 2 | 0 of 2 |"),
             "{md}"
         );
     }
