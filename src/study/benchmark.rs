@@ -409,15 +409,12 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
         write_svg_grid(&panels, 3, &dir.join(file))?;
         written.push(file.to_string());
     }
-    let mut groups: Vec<&(String, String)> = runs.iter().map(|r| &r.group).collect();
-    groups.dedup();
-    for g in groups {
-        let mut cases: Vec<&str> = runs
-            .iter()
-            .filter(|r| r.group == *g)
-            .map(|r| r.case.as_str())
-            .collect();
-        cases.dedup();
+    for g in first_seen(runs.iter().map(|r| &r.group)) {
+        let cases = first_seen(
+            runs.iter()
+                .filter(|r| r.group == *g)
+                .map(|r| r.case.as_str()),
+        );
         let panels: Vec<Figure> = cases
             .iter()
             .map(|case| {
@@ -445,6 +442,18 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
     Ok(written)
 }
 
+/// The distinct items in first-seen order (the study's runs, then the external ones, repeat
+/// the cases and groups).
+fn first_seen<T: PartialEq>(items: impl Iterator<Item = T>) -> Vec<T> {
+    let mut out: Vec<T> = Vec::new();
+    for x in items {
+        if !out.contains(&x) {
+            out.push(x);
+        }
+    }
+    out
+}
+
 /// Relative distance to f* that [`one_percent_table`] times.
 const WITHIN: f64 = 0.01;
 /// CPU seconds [`one_percent_table`] counts the cases reached within.
@@ -457,13 +466,7 @@ pub fn one_percent_table(runs: &[BenchRun], b: &Benchmark) -> String {
     let mut optimisers: Vec<&str> = runs.iter().map(|r| r.optimiser.as_str()).collect();
     optimisers.sort_unstable();
     optimisers.dedup();
-    // Cases in first-seen order (the study's runs, then the external ones, repeat them).
-    let mut cases: Vec<&str> = Vec::new();
-    for r in runs {
-        if !cases.contains(&r.case.as_str()) {
-            cases.push(&r.case);
-        }
-    }
+    let cases = first_seen(runs.iter().map(|r| r.case.as_str()));
     let mut md = format!(
         "\nCPU s from the reference seat to within {:.0} % of f\\* (f ≤ f\\* + {WITHIN}·|f\\*|;          — never):\n\n| case |{}\n|---|{}\n",
         WITHIN * 100.0,
