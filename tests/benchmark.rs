@@ -123,17 +123,20 @@ fn compare_writes_the_benchmark_and_reports_a_stale_optimum() {
     // Far above anything a run reaches: every run beats it, so it is stale.
     best_known(&bk, 1e3);
     let out = dir.path().join("results");
-    let o = Command::new(env!("CARGO_BIN_EXE_study"))
-        .args(["compare-optimisers", "--quick", "--study"])
-        .arg(&study)
-        .arg("--out")
-        .arg(&out)
-        .arg("--figures")
-        .arg(out.join("figures"))
-        .arg("--best-known")
-        .arg(&bk)
-        .output()
-        .unwrap();
+    let compare = || {
+        Command::new(env!("CARGO_BIN_EXE_study"))
+            .args(["compare-optimisers", "--quick", "--study"])
+            .arg(&study)
+            .arg("--out")
+            .arg(&out)
+            .arg("--figures")
+            .arg(out.join("figures"))
+            .arg("--best-known")
+            .arg(&bk)
+            .output()
+            .unwrap()
+    };
+    let o = compare();
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{err}");
     assert!(err.contains("f* for smooth-omega2-d1 is stale"), "{err}");
@@ -190,17 +193,7 @@ fn compare_writes_the_benchmark_and_reports_a_stale_optimum() {
         )
         .unwrap();
     }
-    let again = Command::new(env!("CARGO_BIN_EXE_study"))
-        .args(["compare-optimisers", "--quick", "--study"])
-        .arg(&study)
-        .arg("--out")
-        .arg(&out)
-        .arg("--figures")
-        .arg(out.join("figures"))
-        .arg("--best-known")
-        .arg(&bk)
-        .output()
-        .unwrap();
+    let again = compare();
     assert!(
         again.status.success(),
         "{}",
