@@ -11,6 +11,7 @@ pub mod commands;
 pub mod dataset;
 pub mod definition;
 pub mod error;
+pub mod external;
 pub mod inputs;
 pub mod io;
 pub mod limit;

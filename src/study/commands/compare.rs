@@ -6,9 +6,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use crate::study::benchmark::{external_runs, write_benchmark};
+use crate::study::benchmark::write_benchmark;
 use crate::study::definition::{Shard, StudyDefinition};
 use crate::study::error::{Context, Result, StudyError};
+use crate::study::external::external_runs;
 use crate::study::plots::write_figures;
 use crate::study::report::{write_tables, StudyResults};
 use crate::study::runner::{inputs_key, run_study, StudyOptions, StudyOutcome};

@@ -80,6 +80,40 @@ pub struct CaseResult {
     pub seconds: f64,
 }
 
+/// The passive optimum (constant c, d): a grid start, then the multi-fidelity loop; returns
+/// the design, how it was found and the seconds it took.
+fn passive_optimum(
+    reference_obj: &SeatObjective<'_>,
+    reference_floor: &DecoupledObjective<'_>,
+    settings: &LimitSettings,
+) -> Result<(Vec<f64>, String, f64)> {
+    let t = Instant::now();
+    let x_passive = passive_start(reference_obj, reference_floor, settings)?;
+    let lp = multi_fidelity(
+        reference_obj,
+        &x_passive,
+        &settings.scp,
+        settings.rounds,
+        1e-4,
+    )?;
+    let source = format!(
+        "grid + transcription SCP + multi-fidelity, {} rounds",
+        lp.rounds.len()
+    );
+    Ok((lp.x, source, t.elapsed().as_secs_f64()))
+}
+
+/// Moves the limit's row to the end of the table (skyhook is computed after it).
+fn put_limit_last(designs: &mut Vec<DesignResult>) -> Result<()> {
+    let limit = designs
+        .iter()
+        .position(|d| d.design == "limit")
+        .ok_or_else(|| StudyError::Limit("limit row".into()))?;
+    let row = designs.remove(limit);
+    designs.push(row);
+    Ok(())
+}
+
 /// Every fourth sample for the figures.
 const DECIMATE: usize = 4;
 
@@ -115,40 +149,22 @@ pub fn run_case(
         designs.push(design_result(obj, label, x, &run, (predicted, source, t)));
         Ok::<FullRun, StudyError>(run)
     };
-    let reference_run = push(
-        &reference_obj,
-        "reference",
-        &x_ref,
-        "DESIGN §13".into(),
-        0.0,
-    )?;
+    let source = "DESIGN §13".to_string();
+    let reference_run = push(&reference_obj, "reference", &x_ref, source, 0.0)?;
 
-    // Passive optimum, then the multi-fidelity loop.
-    let t = Instant::now();
-    let x_passive = passive_start(&reference_obj, &reference_floor, settings)?;
-    let lp = multi_fidelity(
-        &reference_obj,
-        &x_passive,
-        &settings.scp,
-        settings.rounds,
-        1e-4,
-    )?;
-    let source = format!(
-        "grid + transcription SCP + multi-fidelity, {} rounds",
-        lp.rounds.len()
-    );
+    let (x_passive, source, seconds) = passive_optimum(&reference_obj, &reference_floor, settings)?;
     push(
         &reference_obj,
         "passive optimum",
-        &lp.x,
+        &x_passive,
         source,
-        t.elapsed().as_secs_f64(),
+        seconds,
     )?;
-    let mut chain = vec![(reference_obj.variables().clone(), lp.x.clone())];
+    let mut chain = vec![(reference_obj.variables().clone(), x_passive)];
 
     // The paper's 15-node d3 schedule: SCP on the full model from the passive optimum.
     let paper = objective(15)?;
-    let start = resample(reference_obj.variables(), &lp.x, paper.variables())?;
+    let start = resample(reference_obj.variables(), &chain[0].1, paper.variables())?;
     let (x_paper, source, seconds) = paper_schedule(&paper, start, settings, (bump, criterion))?;
     push(&paper, "d3, 15 nodes (paper)", &x_paper, source, seconds)?;
     chain.push((paper.variables().clone(), x_paper));
@@ -164,12 +180,7 @@ pub fn run_case(
     // Skyhook on the passive optimum (gain by Hooke–Jeeves on the full model).
     let passive = (chain[0].1[1], chain[0].1[0]);
     designs.push(skyhook(&reference_obj, &manoeuvre, passive, settings)?);
-    let limit = designs
-        .iter()
-        .position(|d| d.design == "limit")
-        .ok_or_else(|| StudyError::Limit("limit row".into()))?;
-    let row = designs.remove(limit);
-    designs.push(row);
+    put_limit_last(&mut designs)?;
     let dec = |v: &[f64]| v.iter().step_by(DECIMATE).copied().collect::<Vec<f64>>();
     let times: Vec<f64> = (0..=steps).map(|k| manoeuvre.grid.time(k)).collect();
     Ok(CaseResult {
