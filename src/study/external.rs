@@ -38,10 +38,18 @@ pub fn external_runs(
     definition: &StudyDefinition,
 ) -> Result<Vec<BenchRun>> {
     let cases: Vec<String> = definition.cases().iter().map(|c| c.id()).collect();
+    // The study's own run files and its reference files are read by the study itself: skip
+    // them by name rather than parse them again.
+    let own: Vec<String> = definition.runs().iter().map(|r| r.id()).collect();
+    let skipped = |p: &Path| {
+        p.file_stem()
+            .and_then(|s| s.to_str())
+            .is_some_and(|s| s.starts_with("reference-") || own.iter().any(|id| id == s))
+    };
     let mut paths: Vec<_> = match std::fs::read_dir(runs_dir) {
         Ok(entries) => entries
             .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+            .filter(|p| p.extension().is_some_and(|x| x == "json") && !skipped(p))
             .collect(),
         Err(_) => return Ok(Vec::new()),
     };
@@ -53,7 +61,7 @@ pub fn external_runs(
             serde_json::from_str(&text).map_err(StudyError::json(&path, "not JSON"))?;
         let optimiser = value["spec"]["optimiser"].as_str().unwrap_or_default();
         if optimiser.is_empty() || OptimiserKind::named(optimiser).is_some() {
-            continue; // a reference file, or a registered method's run
+            continue; // another registered method's run (e.g. of a start beyond K)
         }
         let run: ExternalRunFile =
             serde_json::from_value(value).map_err(StudyError::json(&path, "not a run file"))?;
