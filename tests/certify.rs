@@ -73,33 +73,45 @@ fn quick_certify_writes_best_known_with_nesting_and_resumes() {
         assert!(c.runs.iter().any(|r| r.start == c.start));
         assert!(!c.commit.is_empty() && c.command.contains("certify"));
     }
-    // Two starts (reference, lhs-1) cannot pass the check of ≥ 3 starts within 0.5 % of f*,
-    // so d1 runs a further batch (lhs-2), and a second (lhs-3) only if three still fail.
+    // Three starts (reference, lhs-1, the constant-seat grid's best) must all reach within
+    // 0.5 % of f* to pass; otherwise d1 runs a further batch (lhs-2), then hops from its best
+    // point (hop-1).
     let labels = |c: &seatopt::study::certify::BestKnown| -> Vec<String> {
         c.runs.iter().map(|r| r.start.clone()).collect()
     };
     let l1 = labels(d1);
+    let first = ["reference", "lhs-1", "constant-grid"];
+    assert_eq!(l1[..3], first, "{l1:?}");
+    let further = &l1[3..];
     assert!(
-        l1 == ["reference", "lhs-1", "lhs-2"] && d1.certificate.starts.passed
-            || l1 == ["reference", "lhs-1", "lhs-2", "lhs-3"],
+        further.is_empty() && d1.certificate.starts.passed
+            || further == ["lhs-2"] && d1.certificate.starts.passed
+            || further == ["lhs-2", "hop-1"],
         "{l1:?} {:?}",
         d1.certificate
     );
-    // d3 starts from the embedded d1 optimum and the best constant seat (then further
-    // Latin-hypercube batches while the starts check fails), and nests.
+    // d3 starts from the grid's best constant seat, the embedded d1 optimum and the constant
+    // seat's optimum (then the further batches while the starts check fails), and nests.
     let l3 = labels(d3);
     assert_eq!(
-        l3[..4],
-        ["reference", "lhs-1", "d1-optimum", "constant-seat"]
+        l3[..5],
+        [
+            "reference",
+            "lhs-1",
+            "constant-grid",
+            "d1-optimum",
+            "constant-seat"
+        ]
     );
+    let rest: Vec<&str> = l3[5..].iter().map(String::as_str).collect();
     assert!(
-        l3[4..]
-            .iter()
-            .zip(2..)
-            .all(|(l, k)| *l == format!("lhs-{k}"))
-            && l3.len() <= 4 + seatopt::study::certify::EXTRA_START_BATCHES,
+        [vec![], vec!["lhs-2"], vec!["lhs-2", "hop-1"]].contains(&rest),
         "{l3:?}"
     );
+    let seat = d3.runs.iter().find(|r| r.start == "constant-seat").unwrap();
+    let grid3 = d3.runs.iter().find(|r| r.start == "constant-grid").unwrap();
+    // The constant seat's Hooke–Jeeves starts at the grid's best, so it only improves on it.
+    assert!(seat.start_value <= grid3.start_value + 1e-12 * grid3.start_value);
     let embedded = d3.runs.iter().find(|r| r.start == "d1-optimum").unwrap();
     assert!((embedded.start_value - d1.f_star).abs() <= 1e-12 * d1.f_star);
     assert_eq!(bk.nesting.len(), 1);

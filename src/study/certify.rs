@@ -52,6 +52,12 @@ pub struct CertifySettings {
     /// Polishing rounds at most (SCP, then Hooke–Jeeves), repeated while the certificate's
     /// local checks fail.
     pub polish_rounds: usize,
+    /// Values per free parameter of the constant-seat grid among the starts (bounds
+    /// included; d3 evaluates its square).
+    pub constant_grid: usize,
+    /// Half-width of the hops of the last batch of further starts, as a fraction of each
+    /// variable's range.
+    pub hop_radius: f64,
     /// Seed of the Latin hypercube (mixed with the case id).
     pub seed: u64,
     /// The certificate's thresholds.
@@ -62,7 +68,9 @@ impl CertifySettings {
     /// The full certification: 4 Latin-hypercube starts, SCP and the multi-fidelity trust
     /// region (DESIGN §12) from each, both to their own stopping rule (800 simulations per run
     /// as a safety net: SCP stopped at ≤ 450 on every case measured), up to 3 polishing
-    /// rounds of 600. L-BFGS is left out: its relative cost tolerance (1e-12) is rarely met,
+    /// rounds of 600; among the starts the best constant seat of a 9-value grid per free
+    /// parameter (81 seats for d3), and hops of ±0.2 of the box as the last further batch.
+    /// L-BFGS is left out: its relative cost tolerance (1e-12) is rarely met,
     /// so it spends any budget (213–981 CPU s per case with 3000 on the first four smooth
     /// cases, against SCP's 11–164) and improved SCP's best once, by 5e-10 relative.
     pub fn full() -> Self {
@@ -75,6 +83,8 @@ impl CertifySettings {
             budget: 800.0,
             polish_budget: 600.0,
             polish_rounds: 3,
+            constant_grid: 9,
+            hop_radius: 0.2,
             seed: START_SEED,
             certificate: CertificateSettings::default(),
         }
@@ -89,6 +99,7 @@ impl CertifySettings {
             budget,
             polish_budget: budget,
             polish_rounds: 1,
+            constant_grid: 2,
             ..Self::full()
         }
     }
@@ -334,7 +345,7 @@ fn certify_case(
         if found.1.starts.passed || ctx.interrupt.load(Ordering::SeqCst) {
             break;
         }
-        let extra = extra_starts(ctx, case, done, batch, &mut next_lhs)?;
+        let extra = extra_starts(ctx, case, done, batch, &mut next_lhs, &found.0)?;
         let Some(more) = run_starts(ctx, case, &extra)? else {
             return Ok(None);
         };
