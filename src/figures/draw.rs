@@ -150,7 +150,8 @@ where
         .draw()
         .map_err(|e| e.to_string())?;
     for (index, series) in fig.series.iter().enumerate() {
-        draw_series(&mut chart, fig, series, series_colour(index), (xr, yr))?;
+        let colour = series_colour(series.colour.unwrap_or(index));
+        draw_series(&mut chart, fig, series, colour, (xr, yr))?;
     }
     if fig.series.iter().any(|s| !s.label.is_empty()) {
         chart

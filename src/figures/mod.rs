@@ -47,6 +47,9 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Line, markers or both.
     pub style: SeriesStyle,
+    /// Palette entry to draw with; `None` takes the series' own index (so several series
+    /// can share one colour, e.g. every start of one optimiser).
+    pub colour: Option<usize>,
 }
 
 impl Series {
@@ -56,7 +59,14 @@ impl Series {
             label: label.into(),
             points,
             style,
+            colour: None,
         }
+    }
+
+    /// The same series drawn in palette entry `index`.
+    pub fn with_colour(mut self, index: usize) -> Self {
+        self.colour = Some(index);
+        self
     }
 }
 

@@ -55,10 +55,11 @@ pub fn data_profile(title: &str, cost_label: &str, profiles: &[Profile]) -> Figu
     fig
 }
 
-/// One labelled gap curve: (cost, best f so far) after each objective call.
+/// One gap curve: (cost, best f so far) after each objective call.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GapRun {
-    /// Legend text (e.g. optimiser and start).
+    /// The group the run belongs to (e.g. its optimiser): one colour and one legend entry
+    /// per group, whatever its number of runs (starts).
     pub label: String,
     /// f(x₀) of the run's start.
     pub f_start: f64,
@@ -87,7 +88,9 @@ pub fn gap_points(
 }
 
 /// A gap figure for one case: one curve per run (normalised by its own start), log gap
-/// against log cost. Gaps below `floor` are drawn at the floor, which the y label says.
+/// against log cost, one colour per label (the runs of one optimiser from its several
+/// starts), which the legend names once with its number of runs. Gaps below `floor` are
+/// drawn at the floor, which the y label says.
 pub fn gap_figure(
     title: &str,
     cost_label: &str,
@@ -99,10 +102,24 @@ pub fn gap_figure(
     let mut fig = Figure::new(title, cost_label, y_label);
     fig.log_x = true;
     fig.log_y = true;
+    let mut labels: Vec<&str> = Vec::new();
     for r in runs {
+        if !labels.contains(&r.label.as_str()) {
+            labels.push(&r.label);
+        }
+    }
+    for (k, r) in runs.iter().enumerate() {
+        let group = labels.iter().position(|l| *l == r.label).unwrap_or(0);
+        let first = runs.iter().position(|o| o.label == r.label) == Some(k);
+        let count = runs.iter().filter(|o| o.label == r.label).count();
+        let legend = match (first, count) {
+            (false, _) => String::new(),
+            (true, 1) => r.label.clone(),
+            (true, k) => format!("{} ({k} runs)", r.label),
+        };
         let points = gap_points(&r.history, f_star, r.f_start, floor);
         fig.series
-            .push(Series::new(r.label.clone(), points, SeriesStyle::Line));
+            .push(Series::new(legend, points, SeriesStyle::Line).with_colour(group));
     }
     fig
 }
@@ -137,6 +154,22 @@ mod tests {
             g,
             vec![(1.0, 1.0), (2.0, 1.0), (2.0, 0.5), (4.0, 0.5), (4.0, 1e-3)]
         );
+    }
+
+    /// The runs of one optimiser share a colour and one legend entry that counts them.
+    #[test]
+    fn gap_curves_one_colour_and_legend_entry_per_optimiser() {
+        let run = |label: &str| GapRun {
+            label: label.into(),
+            f_start: 10.0,
+            history: vec![(0.1, 10.0), (1.0, 3.0)],
+        };
+        let runs = [run("scp"), run("lbfgs"), run("scp"), run("scp")];
+        let fig = gap_figure("c", "CPU time [s]", 2.0, &runs, 1e-6);
+        let labels: Vec<&str> = fig.series.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels, ["scp (3 runs)", "lbfgs", "", ""]);
+        let colours: Vec<Option<usize>> = fig.series.iter().map(|s| s.colour).collect();
+        assert_eq!(colours, [Some(0), Some(1), Some(0), Some(0)]);
     }
 
     /// Both figures render with their labels, legends and log axes (tick labels of decades).

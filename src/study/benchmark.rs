@@ -364,7 +364,7 @@ pub fn write_figures(runs: &[BenchRun], b: &Benchmark, dir: &Path) -> Result<Vec
                     .map(|(r, h)| {
                         f_star = h.f_star;
                         GapRun {
-                            label: format!("{} ({})", r.optimiser, r.start),
+                            label: r.optimiser.clone(),
                             f_start: r.f_start,
                             history: r.history.iter().map(|p| (p.0, p.2)).collect(),
                         }
