@@ -1,5 +1,5 @@
 //! The committed best-known optima (studies/best-known.json, DESIGN §11): all 12 cases of
-//! the paper study, the certificate's local checks passed at every x*, the nesting
+//! the paper study, every certificate passed (local checks and ≥ 3 starts), the nesting
 //! f*(d3) ≤ min(f*(d1), f*(d2), constant seat) per bump × criterion, and three x* replayed
 //! (an Ω1 f*, an Ω2 f*, an Ω_ref) to 1e-9 relative.
 
@@ -36,12 +36,23 @@ fn every_case_is_stored_locally_certified_and_nested() {
         );
         assert_eq!(cert.projected_gradient.is_some(), c.criterion == "omega2");
         assert!(cert.projected_gradient.as_ref().is_none_or(|g| g.passed));
-        // The certificate passes exactly when the starts check does too.
+        // The certificate passes exactly when the starts check does too, and it does: at
+        // least 3 starts reached within 0.5 % of f*, counted again here from the runs.
         assert_eq!(cert.passed, cert.starts.passed, "{}", c.case);
+        assert!(cert.passed, "{}: {cert:?}", c.case);
+        let mut bests: Vec<(&str, f64)> = Vec::new();
+        for r in &c.runs {
+            match bests.iter_mut().find(|b| b.0 == r.start) {
+                Some(b) => b.1 = b.1.min(r.best),
+                None => bests.push((&r.start, r.best)),
+            }
+        }
+        let reached = bests.iter().filter(|b| b.1 <= c.f_star * 1.005).count();
+        assert!(reached >= 3, "{}: {reached} starts within 0.5 %", c.case);
         // Polishing only improves: f* is no worse than any run's best.
         assert!(c.runs.iter().all(|r| c.f_star <= r.best), "{}", c.case);
     }
-    assert_eq!(bk.all_passed, bk.cases.iter().all(|c| c.certificate.passed));
+    assert!(bk.all_passed);
     assert_eq!(bk.nesting.len(), 4);
     assert!(
         bk.nesting.iter().all(|n| n.holds && n.d3 <= n.bound),

@@ -346,3 +346,49 @@ fn multi_fidelity_runs_from_a_shifted_start() {
     assert!((record.criterion_start - at_start).abs() <= 1e-12 * at_start);
     assert!(record.criterion_best <= record.criterion_start);
 }
+
+/// The certified f* of `case` in studies/best-known.json.
+fn certified_f_star(case: &str) -> f64 {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/studies/best-known.json");
+    let text = std::fs::read_to_string(path).expect("studies/best-known.json is committed");
+    let file: seatopt::study::certify::BestKnownFile = serde_json::from_str(&text).unwrap();
+    file.case(case).expect("case in best-known.json").f_star
+}
+
+/// The first step's screening of the constant seats on the cheap model (a global start)
+/// takes sharp Ω2 d3 from the reference seat into the certified optimum's basin (the soft
+/// seat, stiffness at its lower bound): within 1 % of f*. Without the screening the same run
+/// stays in the reference's basin, whose local optimum lies about 5 % above f*.
+#[test]
+fn screening_the_constant_seats_reaches_the_certified_basin() {
+    let model = Model::default_vehicle();
+    let m = sharp(&model);
+    let f_star = certified_f_star("sharp-omega2-d3");
+    let obj = seat_objective(&m, VariableSet::D3);
+    assert_eq!(obj.candidates().len(), 81);
+    let record = MultiFidelity::default()
+        .run(&obj, &Budget::simulations(150.0), &mut [])
+        .unwrap();
+    assert!(
+        record.criterion_best <= 1.01 * f_star,
+        "{} vs f* = {f_star} ({})",
+        record.criterion_best,
+        record.termination
+    );
+    assert!(record.notes.iter().any(|n| n.contains("global start")));
+    let local = seat_objective(&m, VariableSet::D3);
+    let off = MultiFidelity {
+        screen_candidates: false,
+        ..MultiFidelity::default()
+    }
+    .run(&local, &Budget::simulations(150.0), &mut [])
+    .unwrap();
+    assert!(
+        off.criterion_best > 1.02 * f_star,
+        "{} vs f* = {f_star}",
+        off.criterion_best
+    );
+    assert!(MultiFidelity::default()
+        .with_screen_candidates(0.5)
+        .is_err());
+}

@@ -156,7 +156,10 @@ where
     if fig.series.iter().any(|s| !s.label.is_empty()) {
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(match fig.legend_lower_left {
+                true => SeriesLabelPosition::LowerLeft,
+                false => SeriesLabelPosition::UpperRight,
+            })
             .margin(10)
             .label_font((FONT, 14))
             .background_style(WHITE.mix(0.85))

@@ -89,6 +89,9 @@ pub struct Figure {
     pub log_x: bool,
     /// Logarithmic y axis (points with y ≤ 0 are skipped).
     pub log_y: bool,
+    /// Legend in the lower left corner instead of the upper right (for curves that fall
+    /// from the upper left, such as gap curves).
+    pub legend_lower_left: bool,
 }
 
 impl Figure {

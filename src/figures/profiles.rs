@@ -102,6 +102,7 @@ pub fn gap_figure(
     let mut fig = Figure::new(title, cost_label, y_label);
     fig.log_x = true;
     fig.log_y = true;
+    fig.legend_lower_left = true;
     let mut labels: Vec<&str> = Vec::new();
     for r in runs {
         if !labels.contains(&r.label.as_str()) {

@@ -216,6 +216,13 @@ pub trait Objective: Sync {
         Ok(self.signal(x)?.omega_ref())
     }
 
+    /// Structured points of the problem's own (for the seat: the constant seats of a grid
+    /// over the bounds), which a method may screen on a cheap model for a global start.
+    /// None by default.
+    fn candidates(&self) -> Vec<Vec<f64>> {
+        Vec::new()
+    }
+
     /// A cheap model of the same problem (same variables, bounds and form) whose signal
     /// equals this one's at `anchor`, for multi-fidelity methods (DESIGN §12); its cost is
     /// also counted in this problem's [`Objective::cost`]. `None` (the default): none exists.

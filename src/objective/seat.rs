@@ -17,7 +17,7 @@ use super::penalty::PenaltySettings;
 use super::problem::{
     Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal,
 };
-use super::variables::{DecisionVariables, VariableSettings};
+use super::variables::{DecisionVariables, VariableSet, VariableSettings};
 use crate::error::SettingsError;
 use crate::simulation::decoupled_seat::{DecoupledSeat, SeatOutput, Slider};
 use crate::simulation::manoeuvre::{Manoeuvre, Run};
@@ -419,6 +419,13 @@ impl Objective for SeatObjective<'_> {
     fn cost(&self) -> Cost {
         *self.cost.lock().expect("cost lock")
     }
+    /// The constant seats of a grid of [`CANDIDATE_LEVELS`] values per free parameter, from
+    /// its lower to its upper bound (d1: the damping, d2: the stiffness, d3: both, levels²
+    /// seats).
+    fn candidates(&self) -> Vec<Vec<f64>> {
+        let (lo, hi) = (self.lower_bounds(), self.upper_bounds());
+        constant_seats(self.variables.set(), lo, hi, CANDIDATE_LEVELS)
+    }
     /// The seat-decoupled model at `anchor` ([`DecoupledObjective`], DESIGN §12).
     fn low_fidelity(
         &self,
@@ -426,5 +433,37 @@ impl Objective for SeatObjective<'_> {
     ) -> Option<Result<Box<dyn Objective + '_>, ObjectiveError>> {
         let model = DecoupledObjective::at(self, anchor)?;
         Some(model.map(|m| Box::new(m) as Box<dyn Objective + '_>))
+    }
+}
+
+/// Values per free parameter of [`SeatObjective`]'s candidate constant seats.
+pub const CANDIDATE_LEVELS: usize = 9;
+
+/// The constant seats of a grid of `levels` (≥ 2) values per free parameter of `set`, from
+/// its lower to its upper bound in the box [lo, hi] (each parameter's bounds taken from its
+/// first node), the other parameter as the variables leave it: d1 and d2 give `levels`
+/// points, d3 levels² (damping-major).
+pub fn constant_seats(set: VariableSet, lo: &[f64], hi: &[f64], levels: usize) -> Vec<Vec<f64>> {
+    let n = lo.len();
+    let m = levels.max(2);
+    let levels = |i: usize| -> Vec<f64> {
+        (0..m)
+            .map(|j| lo[i] + (hi[i] - lo[i]) * j as f64 / (m - 1) as f64)
+            .collect()
+    };
+    match set {
+        VariableSet::D1 | VariableSet::D2 => levels(0).into_iter().map(|v| vec![v; n]).collect(),
+        VariableSet::D3 => {
+            let half = n / 2;
+            let stiffness = levels(half);
+            levels(0)
+                .into_iter()
+                .flat_map(|d| {
+                    stiffness
+                        .iter()
+                        .map(move |&c| [vec![d; half], vec![c; half]].concat())
+                })
+                .collect()
+        }
     }
 }

@@ -5,7 +5,8 @@
 //!
 //! a_c(x) = a_low(x) + (J_full(x_k) − J_low(x_k)) (x − x_k),
 //!
-//! posed over the box ∩ the ℓ∞ trust region |x_j − x_k,j| ≤ r (hi_j − lo_j), started at x_k.
+//! posed over the box ∩ the ℓ∞ trust region |x_j − x_k,j| ≤ r (hi_j − lo_j), started at x_k
+//! (or at another point of the region, for a global start).
 
 use nalgebra::DMatrix;
 
@@ -31,6 +32,7 @@ pub(crate) struct CorrectedModel<'c> {
     lower: Vec<f64>,
     upper: Vec<f64>,
     penalty: PenaltySettings,
+    start: Option<Vec<f64>>,
 }
 
 impl<'c> CorrectedModel<'c> {
@@ -58,7 +60,15 @@ impl<'c> CorrectedModel<'c> {
             lower,
             upper,
             penalty: PenaltySettings::from_reference(value),
+            start: None,
         }
+    }
+
+    /// The same model, started at `x` instead of the anchor (the correction stays at the
+    /// anchor).
+    pub fn started_at(mut self, x: Vec<f64>) -> Self {
+        self.start = Some(x);
+        self
     }
 
     /// Adds the first-order correction at x to `a`.
@@ -85,7 +95,7 @@ impl Objective for CorrectedModel<'_> {
         &self.upper
     }
     fn start(&self) -> Vec<f64> {
-        self.anchor.clone()
+        self.start.clone().unwrap_or_else(|| self.anchor.clone())
     }
     fn variable_names(&self) -> Vec<String> {
         self.cheap.variable_names()

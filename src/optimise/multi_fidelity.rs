@@ -6,6 +6,11 @@
 //! Gauss–Newton box-QP steps for the smooth Ω2, an inner SCP run otherwise), and accepts the trial by ρ = actual / predicted decrease of the full
 //! criterion, updating the radius as SCP does.
 //!
+//! At the first step the cheap model is also screened at the problem's candidate points
+//! ([`Objective::candidates`]: for the seat, constant seats over the bounds) and minimised
+//! from the best of them; the lower of the two minima is the trial (a global start bought
+//! with cheap simulations: the landscapes have several basins, DESIGN §11).
+//!
 //! Two phases. Zeroth order (one full simulation per step): the cheap model as it is. Once a
 //! step decreases the full criterion by less than `stall_tolerance`·|f| (or predicts nothing),
 //! first order for the rest of the run: at each iterate the full Jacobian (the problem's
@@ -56,6 +61,11 @@ pub struct MultiFidelity {
     pub inner_iterations: usize,
     /// Budget of each inner run in the cheap model's simulation-equivalents. Default 1.
     pub inner_budget: f64,
+    /// At the first step, also screen the problem's candidate points
+    /// ([`Objective::candidates`], for the seat the constant seats of a grid) on the cheap
+    /// model and minimise it from the best of them too, keeping whichever trial the model
+    /// predicts lower: a global start that costs cheap simulations only. Default true.
+    pub screen_candidates: bool,
 }
 
 impl Default for MultiFidelity {
@@ -73,6 +83,7 @@ impl Default for MultiFidelity {
             relative_decrease_tolerance: 1e-6,
             inner_iterations: 25,
             inner_budget: 1.0,
+            screen_candidates: true,
         }
     }
 }
@@ -120,6 +131,17 @@ impl MultiFidelity {
         Ok(())
     }
 
+    /// With the first step's screening of the problem's candidates on (`flag` = 1) or off
+    /// (0), as a number because settings files give numbers.
+    pub fn with_screen_candidates(mut self, flag: f64) -> Result<Self, OptimiseError> {
+        if flag != 0.0 && flag != 1.0 {
+            let why = "must be 0 (off) or 1 (on)";
+            return Err(OptimiseError::setting(NAME, "screen_candidates", flag, why));
+        }
+        self.screen_candidates = flag == 1.0;
+        Ok(self)
+    }
+
     /// With initial trust radius `r` (scaled units).
     pub fn with_initial_radius(mut self, r: f64) -> Result<Self, OptimiseError> {
         self.initial_radius = r;
@@ -150,6 +172,7 @@ impl Optimiser for MultiFidelity {
             radius: self.initial_radius,
             settings: self.clone(),
             first_order: false,
+            screened: !self.screen_candidates,
             current: None,
         }))
     }
@@ -160,6 +183,7 @@ struct MultiFidelityState {
     settings: MultiFidelity,
     radius: f64,
     first_order: bool,
+    screened: bool,
     current: Option<(Vec<f64>, f64)>,
 }
 
@@ -219,6 +243,27 @@ impl MultiFidelityState {
         Ok((record.x_best, record.criterion_best))
     }
 
+    /// The global start of the first step: the candidate with the lowest value of `model`
+    /// (counted), and the minimum of the model from there; `None` without candidates.
+    fn screen(
+        &self,
+        ev: &mut Evaluator<'_, '_>,
+        model: CorrectedModel<'_>,
+    ) -> Result<Option<(Vec<f64>, f64)>, Halt> {
+        let candidates = ev.problem().candidates();
+        let values = ev.counted(|| {
+            candidates
+                .iter()
+                .map(|c| model.value(c))
+                .collect::<Result<Vec<f64>, _>>()
+        })?;
+        let Some(best) = (0..values.len()).min_by(|&a, &b| values[a].total_cmp(&values[b])) else {
+            return Ok(None);
+        };
+        let model = model.started_at(candidates[best].clone());
+        self.inner(ev, &model).map(Some)
+    }
+
     /// Whether trial x_t reached the trust region's boundary in some variable.
     fn hit(&self, ev: &Evaluator<'_, '_>, x: &[f64], trial: &[f64]) -> bool {
         let (u, ut) = (ev.scaling().to_u(x), ev.scaling().to_u(trial));
@@ -263,7 +308,20 @@ impl Solver for MultiFidelityState {
                 shift = Some(Self::shift(ev, cheap.as_ref(), &x)?);
             }
             let model = CorrectedModel::new(cheap.as_ref(), &x, shift.as_ref(), self.radius, f);
-            let (trial, predicted_value) = self.inner(ev, &model)?;
+            let (mut trial, mut predicted_value) = self.inner(ev, &model)?;
+            if !self.screened {
+                self.screened = true;
+                let model = CorrectedModel::new(cheap.as_ref(), &x, shift.as_ref(), self.radius, f);
+                if let Some((t, v)) = self.screen(ev, model)? {
+                    if v < predicted_value {
+                        ev.note(format!(
+                            "global start: the cheap model's minimum from the best candidate, \
+                             {v:.6e}, below its minimum from x0, {predicted_value:.6e}"
+                        ));
+                        (trial, predicted_value) = (t, v);
+                    }
+                }
+            }
             let predicted = f - predicted_value;
             if predicted <= self.settings.relative_decrease_tolerance * f.abs() {
                 if self.first_order {

@@ -112,6 +112,7 @@ pub static REGISTRY: &[Registration] = &[
                     "initial_radius" => m.with_initial_radius(v)?,
                     "stall_tolerance" => m.with_stall_tolerance(v)?,
                     "relative_decrease_tolerance" => m.with_relative_decrease_tolerance(v)?,
+                    "screen_candidates" => m.with_screen_candidates(v)?,
                     _ => return Err(unknown("multi-fidelity", key, v)),
                 };
             }

@@ -136,6 +136,9 @@ impl Objective for StartedAt<'_> {
     fn cost(&self) -> Cost {
         self.inner.cost()
     }
+    fn candidates(&self) -> Vec<Vec<f64>> {
+        self.inner.candidates()
+    }
     fn low_fidelity(
         &self,
         anchor: &[f64],

@@ -3,6 +3,7 @@
 //! constant seat's optimum, and the further batches tried while too few starts reach f*.
 
 use super::*;
+use crate::objective::seat::constant_seats;
 
 /// The labelled starts of `case`: reference, Latin hypercube, the best constant seat on a
 /// grid ("constant-grid"), and for d3 the embedded d1 and d2 optima of `done` and the
@@ -131,28 +132,8 @@ pub(super) fn constant_grid(
     variables: VariableSet,
     points: usize,
 ) -> Result<Vec<f64>> {
-    let (lo, hi, n) = (obj.lower_bounds(), obj.upper_bounds(), obj.dimension());
-    let axis = |i: usize| -> Vec<f64> {
-        let m = points.max(2);
-        (0..m)
-            .map(|j| lo[i] + (hi[i] - lo[i]) * j as f64 / (m - 1) as f64)
-            .collect()
-    };
-    let mut candidates: Vec<Vec<f64>> = match variables {
-        VariableSet::D1 | VariableSet::D2 => axis(0).into_iter().map(|v| vec![v; n]).collect(),
-        VariableSet::D3 => {
-            let half = n / 2;
-            let stiffness = axis(half);
-            axis(0)
-                .into_iter()
-                .flat_map(|d| {
-                    stiffness
-                        .iter()
-                        .map(move |&c| [vec![d; half], vec![c; half]].concat())
-                })
-                .collect()
-        }
-    };
+    let (lo, hi) = (obj.lower_bounds(), obj.upper_bounds());
+    let mut candidates = constant_seats(variables, lo, hi, points);
     let values: Vec<f64> = candidates
         .par_iter()
         .map(|x| obj.value(x))
