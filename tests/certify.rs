@@ -84,8 +84,7 @@ fn quick_certify_writes_best_known_with_nesting_and_resumes() {
     assert_eq!(l1[..3], first, "{l1:?}");
     let further = &l1[3..];
     assert!(
-        further.is_empty() && d1.certificate.starts.passed
-            || further == ["lhs-2"] && d1.certificate.starts.passed
+        (further.is_empty() || further == ["lhs-2"]) && d1.certificate.starts.passed
             || further == ["lhs-2", "hop-1"],
         "{l1:?} {:?}",
         d1.certificate

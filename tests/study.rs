@@ -145,6 +145,13 @@ fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
     ]));
     assert!(again.contains("0 finished now, 60 already done"), "{again}");
     assert_eq!(read(&out.join("tables.csv")), csv);
+    // The invocation that computed the runs is logged once (commit, runs, wall time), so a
+    // report rebuilt later can say what they cost; the rerun computed nothing and adds none.
+    let log: Vec<seatopt::study::commands::compare::Invocation> =
+        serde_json::from_str(&read(&out.join("invocations.json"))).unwrap();
+    assert_eq!(log.len(), 1, "{log:?}");
+    assert_eq!((log[0].computed, log[0].reused), (60, 0));
+    assert!(log[0].wall_seconds > 0.0 && !log[0].commit.is_empty());
 }
 
 const SMALL_STUDY: &str = r#"
