@@ -227,6 +227,10 @@ struct CompareArgs {
     /// Certified optima for the benchmark protocol (benchmark.md/csv, data profiles, gaps)
     #[arg(long, value_name = "FILE", default_value = "studies/best-known.json")]
     best_known: PathBuf,
+    /// Also write the results document (header, tables, benchmark) to FILE [default:
+    /// docs/results.md for the default run only]
+    #[arg(long, value_name = "FILE")]
+    results_document: Option<PathBuf>,
 }
 
 /// Arguments of `study merge`.
@@ -404,11 +408,10 @@ fn compare(args: &CompareArgs) -> Result<()> {
         best_known: Some(args.best_known.clone()),
         // The README's default run (no --out, --figures, --quick or --shard) refreshes the
         // committed results document as it refreshes the committed figures.
-        results_document: (args.out.is_none()
-            && args.figures.is_none()
-            && !args.quick
-            && args.shard.is_none())
-        .then(|| PathBuf::from(compare::DEFAULT_RESULTS_DOCUMENT)),
+        results_document: args.results_document.clone().or_else(|| {
+            (args.out.is_none() && args.figures.is_none() && !args.quick && args.shard.is_none())
+                .then(|| PathBuf::from(compare::DEFAULT_RESULTS_DOCUMENT))
+        }),
     };
     let r = compare::compare(&opts, interrupt)?;
     let o = &r.outcome;
