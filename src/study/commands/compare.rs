@@ -55,7 +55,7 @@ pub struct Invocation {
 
 /// The invocations of `out` so far, with this one appended (and the file rewritten
 /// atomically) when it computed runs; an unreadable log starts afresh.
-fn log_invocation(out: &Path, outcome: &StudyOutcome) -> Result<Vec<Invocation>> {
+fn log_invocation(out: &Path, outcome: &StudyOutcome, commit: &str) -> Result<Vec<Invocation>> {
     let path = out.join("invocations.json");
     let mut log: Vec<Invocation> = std::fs::read_to_string(&path)
         .ok()
@@ -63,7 +63,7 @@ fn log_invocation(out: &Path, outcome: &StudyOutcome) -> Result<Vec<Invocation>>
         .unwrap_or_default();
     if outcome.finished > 0 {
         log.push(Invocation {
-            commit: crate::study::certify::commit(),
+            commit: commit.to_string(),
             computed: outcome.finished,
             reused: outcome.skipped,
             wall_seconds: outcome.wall_seconds,
@@ -98,6 +98,7 @@ fn write_results_document(
     outcome: &StudyOutcome,
     log: &[Invocation],
     title: &str,
+    commit: &str,
 ) -> Result<()> {
     let read = |name: &str| std::fs::read_to_string(out.join(name)).ok();
     let tables = read("tables.md").unwrap_or_default();
@@ -116,7 +117,7 @@ fn write_results_document(
          wall).\n\n\
          {}\n{}",
         title,
-        crate::study::certify::commit(),
+        commit,
         outcome.total,
         describe(log),
         outcome.finished,
@@ -216,8 +217,10 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
         shard: opts.shard,
         interrupt,
     };
+    // Before the run: its own outputs (figures, the results document) are tracked files.
+    let commit = crate::study::certify::commit();
     let outcome = run_study(&study)?;
-    let log = log_invocation(&opts.out, &outcome)?;
+    let log = log_invocation(&opts.out, &outcome, &commit)?;
     let unreported = |outcome| CompareOutcome {
         outcome,
         report_written: false,
@@ -246,7 +249,8 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
                 }
             }
             if let Some(doc) = &opts.results_document {
-                write_results_document(doc, &opts.out, &outcome, &log, &definition.name)?;
+                let title = &definition.name;
+                write_results_document(doc, &opts.out, &outcome, &log, title, &commit)?;
             }
             Ok(CompareOutcome {
                 outcome,
