@@ -153,7 +153,11 @@ pub fn write_tables(
 ) -> Result<()> {
     let mut md = String::new();
     writeln!(md, "# Study '{}': results\n", results.definition.name)?;
-    writeln!(md, "Program version {}; budget {budget} simulation-equivalents per run; RK4 step {} s. Regenerate with `cargo run --release --bin study -- compare-optimisers`.\n", env!("CARGO_PKG_VERSION"), results.definition.manoeuvre.step)?;
+    let regenerate = match results.definition.name.as_str() {
+        "paper" => "`cargo run --release --bin study -- compare-optimisers`".to_string(),
+        name => format!("`study compare-optimisers --study <the definition of \"{name}\"> --out <this results folder>`"),
+    };
+    writeln!(md, "Program version {}; budget {budget} simulation-equivalents per run; RK4 step {} s. Regenerate with {regenerate}.\n", env!("CARGO_PKG_VERSION"), results.definition.manoeuvre.step)?;
     paper_tables(results, &mut md)?;
     optimiser_table(results, &mut md)?;
     patterns(results, &mut md)?;
