@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::axes::{check_range, clip_polyline, plottable, ranges, tick_label};
-use super::{Figure, FigureError, Series, SeriesStyle};
+use super::{Figure, FigureError, LegendCorner, Series, SeriesStyle};
 
 /// Tableau-10 palette: distinct colours in series order (repeating after 10).
 const PALETTE: [RGBColor; 10] = [
@@ -156,9 +156,10 @@ where
     if fig.series.iter().any(|s| !s.label.is_empty()) {
         chart
             .configure_series_labels()
-            .position(match fig.legend_lower_left {
-                true => SeriesLabelPosition::LowerLeft,
-                false => SeriesLabelPosition::UpperRight,
+            .position(match fig.legend {
+                LegendCorner::UpperRight => SeriesLabelPosition::UpperRight,
+                LegendCorner::UpperLeft => SeriesLabelPosition::UpperLeft,
+                LegendCorner::LowerLeft => SeriesLabelPosition::LowerLeft,
             })
             .margin(10)
             .label_font((FONT, 14))

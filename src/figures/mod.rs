@@ -89,9 +89,22 @@ pub struct Figure {
     pub log_x: bool,
     /// Logarithmic y axis (points with y ≤ 0 are skipped).
     pub log_y: bool,
-    /// Legend in the lower left corner instead of the upper right (for curves that fall
-    /// from the upper left, such as gap curves).
-    pub legend_lower_left: bool,
+    /// The corner of the legend (default upper right; gap curves, which fall from the upper
+    /// left, take the lower left, data profiles, which rise to the upper right, the upper
+    /// left).
+    pub legend: LegendCorner,
+}
+
+/// Where a figure's legend goes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LegendCorner {
+    /// Upper right (the default).
+    #[default]
+    UpperRight,
+    /// Upper left.
+    UpperLeft,
+    /// Lower left.
+    LowerLeft,
 }
 
 impl Figure {

@@ -3,7 +3,7 @@
 //! log cost axis; and gap curves, the normalised gap (f − f*)/(f(x₀) − f*) on log y against
 //! cost on log x. Built from plain (cost, value) series: nothing here knows of vehicles.
 
-use super::{Figure, Series, SeriesStyle};
+use super::{Figure, LegendCorner, Series, SeriesStyle};
 
 /// One labelled data profile: the corners (cost, fraction) of its step function, sorted by
 /// cost, as `study::protocol::data_profile` returns them.
@@ -47,6 +47,7 @@ pub fn data_profile(title: &str, cost_label: &str, profiles: &[Profile]) -> Figu
     );
     fig.log_x = true;
     fig.y_range = Some((0.0, 1.05));
+    fig.legend = LegendCorner::UpperLeft;
     for p in profiles {
         let points = steps(&p.corners, x_end * 1.2);
         fig.series
@@ -102,7 +103,7 @@ pub fn gap_figure(
     let mut fig = Figure::new(title, cost_label, y_label);
     fig.log_x = true;
     fig.log_y = true;
-    fig.legend_lower_left = true;
+    fig.legend = LegendCorner::LowerLeft;
     let mut labels: Vec<&str> = Vec::new();
     for r in runs {
         if !labels.contains(&r.label.as_str()) {
