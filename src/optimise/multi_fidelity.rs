@@ -250,7 +250,15 @@ impl MultiFidelityState {
         ev: &mut Evaluator<'_, '_>,
         model: CorrectedModel<'_>,
     ) -> Result<Option<(Vec<f64>, f64)>, Halt> {
-        let candidates = ev.problem().candidates();
+        // Only candidates inside the model's region (the box ∩ the trust region).
+        let (lo, hi) = (model.lower_bounds(), model.upper_bounds());
+        let inside = |c: &Vec<f64>| (0..c.len()).all(|j| lo[j] <= c[j] && c[j] <= hi[j]);
+        let candidates: Vec<Vec<f64>> = ev
+            .problem()
+            .candidates()
+            .into_iter()
+            .filter(inside)
+            .collect();
         let values = ev.counted(|| {
             candidates
                 .iter()
