@@ -104,20 +104,22 @@ pub fn gap_figure(
     fig.log_x = true;
     fig.log_y = true;
     fig.legend = LegendCorner::LowerLeft;
-    let mut labels: Vec<&str> = Vec::new();
+    // The groups in first-seen order with their number of runs, and whether the legend
+    // has named each yet.
+    let mut groups: Vec<(&str, usize)> = Vec::new();
     for r in runs {
-        if !labels.contains(&r.label.as_str()) {
-            labels.push(&r.label);
+        match groups.iter_mut().find(|g| g.0 == r.label) {
+            Some(g) => g.1 += 1,
+            None => groups.push((&r.label, 1)),
         }
     }
-    for (k, r) in runs.iter().enumerate() {
-        let group = labels.iter().position(|l| *l == r.label).unwrap_or(0);
-        let first = runs.iter().position(|o| o.label == r.label) == Some(k);
-        let count = runs.iter().filter(|o| o.label == r.label).count();
-        let legend = match (first, count) {
-            (false, _) => String::new(),
-            (true, 1) => r.label.clone(),
-            (true, k) => format!("{} ({k} runs)", r.label),
+    let mut named = vec![false; groups.len()];
+    for r in runs {
+        let group = groups.iter().position(|g| g.0 == r.label).unwrap_or(0);
+        let legend = match (std::mem::replace(&mut named[group], true), groups[group].1) {
+            (true, _) => String::new(),
+            (false, 1) => r.label.clone(),
+            (false, k) => format!("{} ({k} runs)", r.label),
         };
         let points = gap_points(&r.history, f_star, r.f_start, floor);
         fig.series

@@ -319,7 +319,6 @@ impl Solver for MultiFidelityState {
             let (mut trial, mut predicted_value) = self.inner(ev, &model)?;
             if !self.screened {
                 self.screened = true;
-                let model = CorrectedModel::new(cheap.as_ref(), &x, shift.as_ref(), self.radius, f);
                 if let Some((t, v)) = self.screen(ev, model)? {
                     if v < predicted_value {
                         ev.note(format!(

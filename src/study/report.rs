@@ -153,9 +153,11 @@ pub fn write_tables(
 ) -> Result<()> {
     let mut md = String::new();
     writeln!(md, "# Study '{}': results\n", results.definition.name)?;
-    let regenerate = match results.definition.name.as_str() {
-        "paper" => "`cargo run --release --bin study -- compare-optimisers`".to_string(),
-        name => format!("`study compare-optimisers --study <the definition of \"{name}\"> --out <this results folder>`"),
+    let regenerate = if results.definition == StudyDefinition::default_study() {
+        "`cargo run --release --bin study -- compare-optimisers`".to_string()
+    } else {
+        let name = &results.definition.name;
+        format!("`study compare-optimisers --study <the definition of \"{name}\"> --out <this results folder>`")
     };
     writeln!(md, "Program version {}; budget {budget} simulation-equivalents per run; RK4 step {} s. Regenerate with {regenerate}.\n", env!("CARGO_PKG_VERSION"), results.definition.manoeuvre.step)?;
     paper_tables(results, &mut md)?;
