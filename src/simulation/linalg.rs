@@ -82,18 +82,20 @@ pub fn ltdl_solve_in_place(
         }
         let inv_d = 1.0 / d;
         diag[k] = inv_d;
-        let row = tree.row(k);
+        let (start, end) = (tree.start[k], tree.start[k + 1]);
         // Every ancestor's row lies before row k.
-        let (before, from_k) = lower.split_at_mut(row.start);
-        let row_k = &mut from_k[..row.len()];
-        for (p, &i) in tree.ancestors(k).iter().enumerate() {
+        let (before, from_k) = lower.split_at_mut(start);
+        let row_k = &mut from_k[..end - start];
+        let ancestors = &tree.ancestors[start..end];
+        for p in 0..row_k.len() {
             // H_ij −= H_ki H_kj / d for j = i and i's ancestors (row k's tail after p,
-            // still unscaled); then L_ki = H_ki / d.
-            let hki = row_k[p];
+            // still unscaled, as long as row i); then L_ki = H_ki / d.
+            let i = ancestors[p];
+            let (hki, tail) = (row_k[p], &row_k[p + 1..]);
             let lki = hki * inv_d;
             diag[i] -= lki * hki;
-            let row_i = &mut before[tree.row(i)];
-            for (x, &y) in row_i.iter_mut().zip(&row_k[p + 1..]) {
+            let s_i = tree.start[i];
+            for (x, &y) in before[s_i..s_i + tail.len()].iter_mut().zip(tail) {
                 *x -= lki * y;
             }
             row_k[p] = lki;
@@ -108,15 +110,20 @@ pub fn ltdl_solve_in_place(
 /// first). O(Σ depth) work.
 pub fn ltdl_solve_factored(diag: &[f64], lower: &[f64], tree: &TreeSparsity, b: &mut [f64]) {
     let n = tree.len();
+    let (start, ancestors) = (&tree.start[..=n], &tree.ancestors[..]);
+    let (diag, lower) = (&diag[..n], &lower[..ancestors.len()]);
+    let b = &mut b[..n];
     for i in (0..n).rev() {
         let yi = b[i];
-        for (&j, &l) in tree.ancestors(i).iter().zip(&lower[tree.row(i)]) {
+        let row = start[i]..start[i + 1];
+        for (&j, &l) in ancestors[row.clone()].iter().zip(&lower[row]) {
             b[j] -= l * yi;
         }
     }
     for i in 0..n {
+        let row = start[i]..start[i + 1];
         let mut s = b[i] * diag[i];
-        for (&j, &l) in tree.ancestors(i).iter().zip(&lower[tree.row(i)]) {
+        for (&j, &l) in ancestors[row.clone()].iter().zip(&lower[row]) {
             s -= l * b[j];
         }
         b[i] = s;

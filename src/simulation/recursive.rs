@@ -7,9 +7,11 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::spatial::{Force, Motion, SpatialInertia};
 use super::workspace::Workspace;
-use crate::model::Model;
+use crate::model::{BodyInertia, Model};
 
-/// Link poses, joint subspaces, velocities and world inertias from (q, q̇).
+/// Link poses, joint subspaces and velocities from (q, q̇); the world inertias are left to
+/// [`mass_matrix_packed`], the only algorithm that needs them (Newton–Euler works from each
+/// body's own inertia, [`body_force`]).
 pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f64]) {
     assert_eq!(q.len(), model.dof(), "q has the wrong length");
     assert_eq!(qd.len(), model.dof(), "q̇ has the wrong length");
@@ -54,9 +56,16 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
         ws.subspace[i] = s;
         ws.velocity[i] = v;
         prev = (rot, pos, v);
+    }
+}
+
+/// Each link's spatial inertia in the world (`ws.inertia`) from the poses of
+/// [`forward_kinematics`]; massless links keep the zero inertia.
+fn world_inertias(model: &Model, ws: &mut Workspace) {
+    for (i, link) in model.links.iter().enumerate() {
         if !ws.massless[i] {
             if let Some(b) = &link.inertia {
-                ws.inertia[i] = SpatialInertia::from_body(b, &rot, &pos);
+                ws.inertia[i] = SpatialInertia::from_body(b, &ws.rotation[i], &ws.position[i]);
             }
         }
     }
@@ -108,6 +117,7 @@ pub fn mass_matrix(model: &Model, ws: &mut Workspace) {
 /// [`super::linalg::ltdl_solve_in_place`]); needs [`forward_kinematics`].
 pub fn mass_matrix_packed(model: &Model, ws: &mut Workspace) {
     let nl = model.links.len();
+    world_inertias(model, ws);
     ws.composite.copy_from_slice(&ws.inertia);
     for i in (0..nl).rev() {
         if let Some(p) = model.links[i].parent {
@@ -155,13 +165,11 @@ pub fn inverse_dynamics(
             a = a.add_scaled(&ws.subspace[i], qdd[c]);
         }
         ws.acceleration[i] = a;
-        ws.force[i] = if ws.massless[i] {
-            Force::zero()
-        } else {
-            let inertia = &ws.inertia[i];
-            let mut f = inertia.apply(&a);
-            f += ws.velocity[i].cross_force(&inertia.apply(&ws.velocity[i]));
-            f
+        ws.force[i] = match &link.inertia {
+            Some(b) if !ws.massless[i] => {
+                body_force(b, &ws.rotation[i], &ws.position[i], &ws.velocity[i], &a)
+            }
+            _ => Force::zero(),
         };
     }
     for i in (0..model.links.len()).rev() {
@@ -171,6 +179,39 @@ pub fn inverse_dynamics(
             let f = ws.force[i];
             ws.force[p] += f;
         }
+    }
+}
+
+/// The spatial force I·a + v ×* I·v that a body of inertia `b` (in its link frame, at pose
+/// `r`, `p`) needs for spatial velocity `v` and acceleration `a`, by Newton and Euler at its
+/// centre of mass c: F = m c̈ with c̈ = a_O + α × c + ω × (v_O + ω × c), N_c = R (I_b α_b +
+/// ω_b × I_b ω_b) in body axes (ω_b = Rᵀ ω, α_b = Rᵀ α), and the moment about the origin
+/// N_c + c × F. The same force as the world-frame inertia gives, without forming R I_b Rᵀ
+/// and the parallel-axis term (the check is the trace formulation, `tests/dynamics.rs`).
+fn body_force(
+    b: &BodyInertia,
+    r: &Matrix3<f64>,
+    p: &Vector3<f64>,
+    v: &Motion,
+    a: &Motion,
+) -> Force {
+    let c = r * b.com + p;
+    let w = v.w;
+    let vc = v.v + w.cross(&c);
+    let acc = a.v + a.w.cross(&c) + w.cross(&vc);
+    let f = acc * b.mass;
+    let rt = |x: &Vector3<f64>| {
+        Vector3::new(
+            column(r, 0).dot(x),
+            column(r, 1).dot(x),
+            column(r, 2).dot(x),
+        )
+    };
+    let (wb, ab) = (rt(&w), rt(&a.w));
+    let n_c = r * (b.inertia * ab + wb.cross(&(b.inertia * wb)));
+    Force {
+        n: n_c + c.cross(&f),
+        f,
     }
 }
 

@@ -86,7 +86,8 @@ pub fn fiala(p: &TyreParams, k: &TyreKinematics) -> TyreForces {
         slip_angle: alpha,
         ..TyreForces::default()
     };
-    let tan_alpha = alpha.tan();
+    // tan α = V_y / v_ref (v_ref > 0), without the round trip through tan.
+    let tan_alpha = k.vy / v_ref;
     let s = (kappa * kappa + tan_alpha * tan_alpha).sqrt().min(1.0);
     let u = p.u_max - (p.u_max - p.u_min) * s;
     let ufz = u * fz;
@@ -94,7 +95,7 @@ pub fn fiala(p: &TyreParams, k: &TyreKinematics) -> TyreForces {
         return out;
     }
     out.fx = longitudinal_force(p.cslip, ufz, kappa);
-    (out.fy, out.mz) = lateral_force(p.calpha, p.width, ufz, alpha);
+    (out.fy, out.mz) = lateral_force(p.calpha, p.width, ufz, alpha, tan_alpha);
     out.my = rolling_resistance(p, fz, k.vx, k.omega);
     out
 }
@@ -127,12 +128,13 @@ fn longitudinal_force(cslip: f64, ufz: f64, kappa: f64) -> f64 {
     }
 }
 
-/// (F_y, M_z) for slip angle α, with U·F_z = `ufz` > 0.
-fn lateral_force(calpha: f64, width: f64, ufz: f64, alpha: f64) -> (f64, f64) {
+/// (F_y, M_z) for slip angle α (and its tangent `tan_alpha`), with U·F_z = `ufz` > 0. The
+/// sliding limit |α| ≤ α* = atan(3 U F_z / C_α) is tested on the tangents (tan is increasing
+/// on (−π/2, π/2)).
+fn lateral_force(calpha: f64, width: f64, ufz: f64, alpha: f64, tan_alpha: f64) -> (f64, f64) {
     let sign = if alpha == 0.0 { 0.0 } else { alpha.signum() };
-    let alpha_star = (3.0 * ufz / calpha).atan();
-    if alpha.abs() <= alpha_star {
-        let h = 1.0 - calpha * alpha.tan().abs() / (3.0 * ufz);
+    if tan_alpha.abs() <= 3.0 * ufz / calpha {
+        let h = 1.0 - calpha * tan_alpha.abs() / (3.0 * ufz);
         let h3 = h * h * h;
         (
             -ufz * (1.0 - h3) * sign,
@@ -189,8 +191,9 @@ mod tests {
         assert!((below - above).abs() < 1e-6 * ufz);
         let (calpha, width) = (1.3e5, 0.33);
         let a_star = (3.0 * ufz / calpha).atan();
-        let (fy_in, mz_in) = lateral_force(calpha, width, ufz, a_star * (1.0 - 1e-12));
-        let (fy_out, mz_out) = lateral_force(calpha, width, ufz, a_star * (1.0 + 1e-12));
+        let lateral = |a: f64| lateral_force(calpha, width, ufz, a, a.tan());
+        let (fy_in, mz_in) = lateral(a_star * (1.0 - 1e-12));
+        let (fy_out, mz_out) = lateral(a_star * (1.0 + 1e-12));
         assert!((fy_in - fy_out).abs() < 1e-6 * ufz && (mz_in - mz_out).abs() < 1e-6 * ufz);
     }
 }
