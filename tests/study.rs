@@ -211,6 +211,21 @@ fn shards_merged_and_an_interrupted_run_resumed_give_the_same_tables() {
         &format!("{m}/figures"),
     ]));
     assert_eq!(read(&merged.join("tables.csv")), reference);
+    // The merged report is the unsharded one: the benchmark against best-known.json too
+    // (the same runs, cases and optimisers; the CPU times differ between computations),
+    // and the shards' invocations are logged.
+    let rows = |d: &Path| -> Vec<String> {
+        read(&d.join("benchmark.csv"))
+            .lines()
+            .map(|l| l.split(',').take(5).collect::<Vec<_>>().join(","))
+            .collect()
+    };
+    assert!(rows(&single).len() > 1);
+    assert_eq!(rows(&merged), rows(&single));
+    assert!(merged.join("benchmark.md").exists());
+    let log: Vec<seatopt::study::commands::compare::Invocation> =
+        serde_json::from_str(&read(&merged.join("invocations.json"))).unwrap();
+    assert_eq!(log.iter().map(|i| i.computed).sum::<usize>(), 4, "{log:?}");
 
     // Interrupt a run with SIGINT while its optimisations are going, then rerun.
     let broken = dir.path().join("broken");

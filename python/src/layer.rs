@@ -340,8 +340,8 @@ pub fn study_definition(path: Option<PathBuf>) -> Result<String> {
 }
 
 /// The key that the study's run files carry at `budget` (None: the study's budget).
-pub fn run_key(path: Option<PathBuf>, budget: Option<f64>) -> Result<String> {
-    let def = load_definition(path.as_deref())?;
+pub fn run_key(path: Option<PathBuf>, budget: Option<f64>, quick: bool) -> Result<String> {
+    let def = load_definition(path.as_deref())?.for_quick(quick);
     Ok(seatopt::study::runner::inputs_key(
         &def,
         budget.unwrap_or(def.budget),

@@ -78,12 +78,13 @@ fn study_definition(study: Option<PathBuf>) -> PyResult<String> {
     layer::study_definition(study).map_err(to_py)
 }
 
-/// The key that the study's run files carry at `budget` (None: the study's budget); a run
-/// file is merged only with the runs of the same key.
+/// The key that the study's run files carry at `budget` (None: the study's budget), with
+/// the study's quick starts when `quick`; a run file is merged only with the runs of the
+/// same key.
 #[pyfunction]
-#[pyo3(signature = (study=None, budget=None))]
-fn run_key(study: Option<PathBuf>, budget: Option<f64>) -> PyResult<String> {
-    layer::run_key(study, budget).map_err(to_py)
+#[pyo3(signature = (study=None, budget=None, quick=false))]
+fn run_key(study: Option<PathBuf>, budget: Option<f64>, quick: bool) -> PyResult<String> {
+    layer::run_key(study, budget, quick).map_err(to_py)
 }
 
 /// The module `seatopt._seatopt`.

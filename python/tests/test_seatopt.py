@@ -217,6 +217,9 @@ def test_external_writes_run_files_of_the_study(tmp_path, capsys):
     assert run["spec"] == {"case": {"bump": "smooth", "criterion": "omega2", "variables": "d1"},
                            "optimiser": "scipy-powell", "start": 0}
     assert run["key"] == seatopt.run_key(None, 2.0) and "budget=2 " in run["key"]
+    # The key names the integrator and the starts, whose hypercube points differ with --quick.
+    assert "integrator=rk4-frozen-mass" in run["key"] and run["key"].endswith("starts=3")
+    assert seatopt.run_key(None, 2.0, quick=True).endswith("starts=1")
     case = seatopt.Case("smooth", "omega2", "d1")
     x = np.asarray(run["record"]["x_best"])
     assert run["record"]["criterion_best"] == case.value(x)

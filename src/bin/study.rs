@@ -16,7 +16,7 @@ use seatopt::optimise::{OptimiserKind, ProgressObserver, REGISTRY};
 use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
 use seatopt::simulation::road::Road;
-use seatopt::study::commands::compare::{self, CompareOptions, CompareOutcome};
+use seatopt::study::commands::compare::{self, CompareOptions, CompareOutcome, MergeOptions};
 use seatopt::study::commands::evaluate::{self, EvaluateOptions};
 use seatopt::study::commands::model::{self as model_command, Formulation as Eom};
 use seatopt::study::commands::optimise::{self, OptimiseOptions};
@@ -248,6 +248,12 @@ struct MergeArgs {
     /// Folder for the SVG figures [default: figures with the default --out, else OUT/figures]
     #[arg(long, value_name = "DIR")]
     figures: Option<PathBuf>,
+    /// Certified optima for the benchmark protocol (benchmark.md/csv, data profiles, gaps)
+    #[arg(long, value_name = "FILE", default_value = "studies/best-known.json")]
+    best_known: PathBuf,
+    /// Also write the results document (header, tables, benchmark) to FILE
+    #[arg(long, value_name = "FILE")]
+    results_document: Option<PathBuf>,
 }
 
 /// The registered optimisers as clap's possible values, each with its help line.
@@ -437,7 +443,14 @@ fn compare(args: &CompareArgs) -> Result<()> {
 
 fn merge(args: &MergeArgs) -> Result<()> {
     let (out, figures) = compare::figures_folder(args.out.as_deref(), args.figures.as_deref());
-    let r = compare::merge(&args.dirs, args.study.as_deref(), &out, &figures)?;
+    let r = compare::merge(&MergeOptions {
+        dirs: args.dirs.clone(),
+        study: args.study.clone(),
+        out: out.clone(),
+        figures: figures.clone(),
+        best_known: Some(args.best_known.clone()),
+        results_document: args.results_document.clone(),
+    })?;
     print_report(&r, &out, &figures);
     Ok(())
 }

@@ -21,7 +21,7 @@ use super::definition::{Case, Shard, StudyDefinition};
 use super::inputs::load_vehicle;
 use super::io::write_json_atomic;
 use super::protocol::latin_hypercube;
-use super::runner::inputs_key;
+use super::runner::manoeuvre_key;
 use super::starts::{case_seed, embed_in_d3, ConstantSeat, StartedAt, START_SEED};
 use crate::objective::variables::VariableSet;
 use crate::objective::{Objective, SeatObjective};
@@ -144,7 +144,7 @@ pub struct CertifyOutcome {
 /// The key a stored case must carry to be reused.
 fn case_key(def: &StudyDefinition, settings: &CertifySettings) -> String {
     let s = serde_json::to_string(settings).unwrap_or_default();
-    format!("{} certify={s}", inputs_key(def, settings.budget))
+    format!("{} certify={s}", manoeuvre_key(def, settings.budget))
 }
 
 /// Path of a case file.

@@ -113,20 +113,30 @@ pub fn budget(opts: &StudyOptions) -> f64 {
     }
 }
 
-/// The key that a stored run must carry to be reused: program version and every input.
+/// The key that a stored run must carry to be reused: program version and every input,
+/// the number of starts included (the Latin-hypercube start points depend on it), so a run
+/// computed with another integrator, step or hypercube is recomputed rather than reused.
 pub fn inputs_key(def: &StudyDefinition, budget: f64) -> String {
+    format!("{} starts={}", manoeuvre_key(def, budget), def.starts)
+}
+
+/// The part of [`inputs_key`] that does not depend on the study's starts: program version,
+/// vehicle, budget and manoeuvre settings (`study certify` chooses its own starts).
+pub fn manoeuvre_key(def: &StudyDefinition, budget: f64) -> String {
     let m = &def.manoeuvre;
     let vehicle = def
         .vehicle
         .as_ref()
         .map_or("built-in".to_string(), |p| p.display().to_string());
     format!(
-        "v{} vehicle={vehicle} budget={budget} step={} duration={} bump_distance={} dx={}",
+        "v{} vehicle={vehicle} budget={budget} step={} duration={} bump_distance={} dx={} \
+         integrator={}",
         env!("CARGO_PKG_VERSION"),
         m.step,
         m.duration,
         m.bump_distance,
-        m.dx
+        m.dx,
+        m.integrator.name()
     )
 }
 
@@ -367,4 +377,26 @@ pub fn run_study(opts: &StudyOptions) -> Result<StudyOutcome> {
         total: mine.len(),
         wall_seconds: start.elapsed().as_secs_f64(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulation::integrator::IntegratorKind;
+
+    #[test]
+    fn a_run_is_keyed_by_its_integrator_and_the_studys_starts() {
+        let def = StudyDefinition::default_study();
+        let key = inputs_key(&def, 150.0);
+        assert!(key.contains("integrator=rk4-frozen-mass") && key.ends_with("starts=3"));
+        let mut other = def.clone();
+        other.manoeuvre.integrator = IntegratorKind::Rk4;
+        assert_ne!(inputs_key(&other, 150.0), key);
+        // The hypercube points depend on the number of starts: so does the key.
+        let quick = def.for_quick(true);
+        assert_ne!(inputs_key(&quick, 150.0), key);
+        // ... but not the key `study certify` extends with its own starts.
+        assert_eq!(manoeuvre_key(&quick, 150.0), manoeuvre_key(&def, 150.0));
+        assert_ne!(manoeuvre_key(&other, 150.0), manoeuvre_key(&def, 150.0));
+    }
 }

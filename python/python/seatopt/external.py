@@ -278,7 +278,7 @@ def main(argv=None):
         return
     definition = json.loads(study_definition(args.study))
     budget = args.budget or (definition["quick_budget"] if args.quick else definition["budget"])
-    key = run_key(args.study, budget)
+    key = run_key(args.study, budget, args.quick)
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     for m in methods:
         if m not in METHODS:
@@ -294,6 +294,10 @@ def main(argv=None):
     manoeuvre = definition["manoeuvre"]
     if (manoeuvre["bump_distance"], manoeuvre["dx"]) != (1.0, 0.01):
         sys.exit("error: the study's manoeuvre sets bump_distance or dx; Case knows only step and duration")
+    default_integrator = json.loads(study_definition(None))["manoeuvre"]["integrator"]
+    if manoeuvre["integrator"] != default_integrator:
+        sys.exit(f"error: the study's manoeuvre sets integrator = {manoeuvre['integrator']}; "
+                 f"Case simulates with the default, {default_integrator}")
     starts = definition.get("quick_starts" if args.quick else "starts", 1)
     for spec in specs:
         case = None

@@ -234,30 +234,20 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
     let key = inputs_key(&definition, budget);
     match StudyResults::load(&definition, &opts.out, &key) {
         Ok(results) => {
-            write_tables(&results, &opts.out, budget, Some(outcome.wall_seconds))?;
-            let mut figures = write_figures(&results, &opts.figures)?;
-            if let Some(path) = opts.best_known.as_ref().filter(|p| p.exists()) {
-                let external = external_runs(&opts.out.join("runs"), &key, &definition)?;
-                let (names, stale) =
-                    write_benchmark(&results.all_runs, &external, path, &opts.out, &opts.figures)?;
-                figures.extend(names);
-                for (case, s) in stale {
-                    eprintln!(
-                        "f* for {case} is stale: {} found by {} (stored {}); rerun `study certify`",
-                        s.value, s.found_by, s.f_star
-                    );
-                }
-            }
-            if let Some(doc) = &opts.results_document {
-                let title = &definition.name;
-                write_results_document(doc, &opts.out, &outcome, &log, title, &commit)?;
-            }
-            Ok(CompareOutcome {
-                outcome,
-                report_written: true,
-                figures,
-                best: best_per_case(&results),
-            })
+            let report = Report {
+                definition: &definition,
+                out: &opts.out,
+                figures: &opts.figures,
+                best_known: opts.best_known.as_deref(),
+                results_document: opts.results_document.as_deref(),
+                commit: &commit,
+            };
+            report.write(
+                &results,
+                (&key, budget, Some(outcome.wall_seconds)),
+                &outcome,
+                &log,
+            )
         }
         // A slice alone does not hold every run: the tables wait for `merge`.
         Err(_) if opts.shard.is_some() => Ok(unreported(outcome)),
@@ -265,17 +255,91 @@ pub fn compare(opts: &CompareOptions, interrupt: Arc<AtomicBool>) -> Result<Comp
     }
 }
 
-/// Copies the run files of `dirs` into `out/runs` and writes the report there.
-pub fn merge(
-    dirs: &[PathBuf],
-    study: Option<&Path>,
-    out: &Path,
-    figures_dir: &Path,
-) -> Result<CompareOutcome> {
-    let definition = load_definition(study)?;
+/// Where a complete set of run files is reported: the tables, the figures, the benchmark
+/// against the certified optima and the results document. `compare-optimisers` and `merge`
+/// write the same report from the same run files.
+struct Report<'a> {
+    definition: &'a StudyDefinition,
+    out: &'a Path,
+    figures: &'a Path,
+    /// best-known.json (DESIGN §11); no benchmark when None or absent.
+    best_known: Option<&'a Path>,
+    results_document: Option<&'a Path>,
+    /// Commit of the program writing the report.
+    commit: &'a str,
+}
+
+impl Report<'_> {
+    /// Writes the report of `results` (every run of the study at `key`); `wall` is the wall
+    /// time the tables report for the study (None: not one invocation's), `outcome` and
+    /// `log` are what the results document's header says about the runs.
+    fn write(
+        &self,
+        results: &StudyResults,
+        (key, budget, wall): (&str, f64, Option<f64>),
+        outcome: &StudyOutcome,
+        log: &[Invocation],
+    ) -> Result<CompareOutcome> {
+        write_tables(results, self.out, budget, wall)?;
+        let mut figures = write_figures(results, self.figures)?;
+        if let Some(path) = self.best_known.filter(|p| p.exists()) {
+            let external = external_runs(&self.out.join("runs"), key, self.definition)?;
+            let (names, stale) =
+                write_benchmark(&results.all_runs, &external, path, self.out, self.figures)?;
+            figures.extend(names);
+            for (case, s) in stale {
+                eprintln!(
+                    "f* for {case} is stale: {} found by {} (stored {}); rerun `study certify`",
+                    s.value, s.found_by, s.f_star
+                );
+            }
+        }
+        if let Some(doc) = self.results_document {
+            let title = &self.definition.name;
+            write_results_document(doc, self.out, outcome, log, title, self.commit)?;
+        }
+        Ok(CompareOutcome {
+            outcome: outcome.clone(),
+            report_written: true,
+            figures,
+            best: best_per_case(results),
+        })
+    }
+}
+
+/// Options of `study merge`.
+#[derive(Clone, Debug)]
+pub struct MergeOptions {
+    /// Result folders of the shards.
+    pub dirs: Vec<PathBuf>,
+    /// Study file (None: the built-in paper study).
+    pub study: Option<PathBuf>,
+    /// Folder for the merged run files and the report.
+    pub out: PathBuf,
+    /// Figures folder.
+    pub figures: PathBuf,
+    /// best-known.json for the benchmark protocol (DESIGN §11); skipped when absent.
+    pub best_known: Option<PathBuf>,
+    /// Where to write the results document, as for `compare-optimisers`.
+    pub results_document: Option<PathBuf>,
+}
+
+/// Copies the run files of the shards' folders into `out/runs`, joins their invocation
+/// logs into `out/invocations.json`, and writes there the report that `compare-optimisers`
+/// writes for an unsharded run: tables, figures, the benchmark and the results document.
+pub fn merge(opts: &MergeOptions) -> Result<CompareOutcome> {
+    let commit = crate::study::certify::commit();
+    let (dirs, out) = (&opts.dirs, opts.out.as_path());
+    let definition = load_definition(opts.study.as_deref())?;
     let runs_out = out.join("runs");
     std::fs::create_dir_all(&runs_out).map_err(StudyError::io("creating", &runs_out))?;
+    let mut log = Vec::new();
     for dir in dirs {
+        let shard_log: Vec<Invocation> = std::fs::read_to_string(dir.join("invocations.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
+            .unwrap_or_default();
+        log.extend(shard_log);
         let runs = dir.join("runs");
         let entries = std::fs::read_dir(&runs).map_err(StudyError::io("cannot read", &runs))?;
         for entry in entries {
@@ -289,21 +353,27 @@ pub fn merge(
             }
         }
     }
+    if !log.is_empty() && !dirs.iter().any(|d| d == out) {
+        crate::study::io::write_json_atomic(&out.join("invocations.json"), &log)?;
+    }
     for (budget, quick) in [(definition.budget, false), (definition.quick_budget, true)] {
         let definition = definition.for_quick(quick);
         let key = inputs_key(&definition, budget);
         if let Ok(results) = StudyResults::load(&definition, out, &key) {
-            write_tables(&results, out, budget, None)?;
-            return Ok(CompareOutcome {
-                outcome: StudyOutcome {
-                    skipped: results.runs.len(),
-                    total: results.runs.len(),
-                    ..StudyOutcome::default()
-                },
-                report_written: true,
-                figures: write_figures(&results, figures_dir)?,
-                best: best_per_case(&results),
-            });
+            let outcome = StudyOutcome {
+                skipped: results.runs.len(),
+                total: results.runs.len(),
+                ..StudyOutcome::default()
+            };
+            let report = Report {
+                definition: &definition,
+                out,
+                figures: &opts.figures,
+                best_known: opts.best_known.as_deref(),
+                results_document: opts.results_document.as_deref(),
+                commit: &commit,
+            };
+            return report.write(&results, (&key, budget, None), &outcome, &log);
         }
     }
     let key = inputs_key(&definition, definition.budget);
