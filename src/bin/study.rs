@@ -15,7 +15,7 @@ use seatopt::objective::CriterionKind;
 use seatopt::optimise::{OptimiserKind, ProgressObserver, REGISTRY};
 use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Road, DEFAULT_DX};
 use seatopt::study::commands::compare::{self, CompareOptions, CompareOutcome, MergeOptions};
 use seatopt::study::commands::evaluate::{self, EvaluateOptions};
 use seatopt::study::commands::model::{self as model_command, Formulation as Eom};
@@ -129,6 +129,9 @@ struct SimulateArgs {
     /// Simulated time, s
     #[arg(long, value_name = "S", default_value_t = 3.0)]
     duration: f64,
+    /// Sample spacing of the built bump's road polyline, m (not used for a CSV profile)
+    #[arg(long, value_name = "M", default_value_t = DEFAULT_DX)]
+    dx: f64,
     /// Output folder for signals.csv, summary.json, seat_acceleration.svg
     #[arg(long, value_name = "DIR", default_value = "results/simulate")]
     out: PathBuf,
@@ -312,6 +315,7 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
             step: args.step,
             integrator: args.integrator,
             duration: args.duration,
+            dx: args.dx,
             ..Default::default()
         },
         out: args.out.clone(),
