@@ -199,17 +199,20 @@ fn shards_merged_and_an_interrupted_run_resumed_give_the_same_tables() {
     run_small(&file, &b, &["--shard", "2/2"]);
     let merged = dir.path().join("merged");
     let m = merged.to_str().unwrap();
-    ok(&study(&[
-        "merge",
-        a.to_str().unwrap(),
-        b.to_str().unwrap(),
-        "--study",
-        file.to_str().unwrap(),
-        "--out",
-        m,
-        "--figures",
-        &format!("{m}/figures"),
-    ]));
+    let merge = || {
+        ok(&study(&[
+            "merge",
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            "--study",
+            file.to_str().unwrap(),
+            "--out",
+            m,
+            "--figures",
+            &format!("{m}/figures"),
+        ]))
+    };
+    merge();
     assert_eq!(read(&merged.join("tables.csv")), reference);
     // The merged report is the unsharded one: the benchmark against best-known.json too
     // (the same runs, cases and optimisers; the CPU times differ between computations),
@@ -226,6 +229,10 @@ fn shards_merged_and_an_interrupted_run_resumed_give_the_same_tables() {
     let log: Vec<seatopt::study::commands::compare::Invocation> =
         serde_json::from_str(&read(&merged.join("invocations.json"))).unwrap();
     assert_eq!(log.iter().map(|i| i.computed).sum::<usize>(), 4, "{log:?}");
+    merge(); // again: each shard's invocation is still logged once
+    let again: Vec<seatopt::study::commands::compare::Invocation> =
+        serde_json::from_str(&read(&merged.join("invocations.json"))).unwrap();
+    assert_eq!(again, log);
 
     // Interrupt a run with SIGINT while its optimisations are going, then rerun.
     let broken = dir.path().join("broken");

@@ -339,7 +339,12 @@ pub fn merge(opts: &MergeOptions) -> Result<CompareOutcome> {
             .ok()
             .and_then(|t| serde_json::from_str(&t).ok())
             .unwrap_or_default();
-        log.extend(shard_log);
+        // Each invocation once, also when `out` is one of the folders or merged again.
+        for i in shard_log {
+            if !log.contains(&i) {
+                log.push(i);
+            }
+        }
         let runs = dir.join("runs");
         let entries = std::fs::read_dir(&runs).map_err(StudyError::io("cannot read", &runs))?;
         for entry in entries {
@@ -353,7 +358,7 @@ pub fn merge(opts: &MergeOptions) -> Result<CompareOutcome> {
             }
         }
     }
-    if !log.is_empty() && !dirs.iter().any(|d| d == out) {
+    if !log.is_empty() {
         crate::study::io::write_json_atomic(&out.join("invocations.json"), &log)?;
     }
     for (budget, quick) in [(definition.budget, false), (definition.quick_budget, true)] {
