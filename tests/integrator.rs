@@ -1,7 +1,8 @@
 //! The integrators (DESIGN §6): fourth-order convergence to the analytic damped oscillator,
 //! the default integrator's criteria against a 0.25 ms RK4 run of the truck on both bumps,
 //! 30 s on a flat road with the tyre forces at their static values, and restarts that
-//! reproduce the full run bit for bit.
+//! reproduce the full run bit for bit; below 8 km/h the default step is refused for RK4 and
+//! ETDRK4 takes over.
 
 use seatopt::model::Model;
 use seatopt::objective::metrics::Scoring;
@@ -199,5 +200,65 @@ fn a_run_restarted_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
             "{}: the restarted run differs",
             integrator.name()
         );
+    }
+}
+
+#[test]
+fn below_8_km_h_the_default_step_is_refused_for_rk4_and_etdrk4_takes_over_within_0_1_percent() {
+    use seatopt::study::robustness::scenario::scenario_model;
+    let at = |kmh: f64| scenario_model(kmh, 80.0, 80.0).unwrap();
+    let (slow, design) = (at(5.0), at(10.0));
+    let m = Manoeuvre::new(&slow, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap();
+    let m10 = Manoeuvre::new(&design, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap();
+    // The wheel-spin rate C_slip R² / (I V) doubles when the speed halves.
+    assert!(
+        (m.slip_mode_rate / m10.slip_mode_rate - 2.0).abs() < 0.02,
+        "rates {} and {} 1/s",
+        m.slip_mode_rate,
+        m10.slip_mode_rate
+    );
+    // At 10 km/h the default step is within the usable limit (measured: RK4 unstable at
+    // 1.75 ms), at 5 km/h it is not: the run is refused with the remedies named.
+    let h10 = m10.max_stable_step().unwrap();
+    assert!(h10 > 1.25e-3 && h10 < 1.75e-3, "10 km/h: {h10} s");
+    let err = m
+        .simulate(&reference_schedule(&slow))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("step = 0.00125 s") && err.contains("5.0 km/h") && err.contains("etdrk4"),
+        "{err}"
+    );
+    // with_stable_integrator switches to ETDRK4, which matches a fine RK4 run: its front tyres
+    // keep their static F_x before the bump (RK4 at 1.25 ms swung them by ±5.8 kN) and its
+    // criteria are within 0.1 %.
+    let m = m.with_stable_integrator();
+    assert_eq!(m.integrator, IntegratorKind::Etdrk4);
+    assert_eq!(
+        m10.with_stable_integrator().integrator,
+        IntegratorKind::Rk4FrozenMass
+    );
+    let run = m.simulate(&reference_schedule(&slow)).unwrap();
+    let s = &run.signals;
+    let fx = s.column(s.index("tyre_front_left_fx_N").unwrap());
+    let before_bump = &fx[..(0.4 / m.grid.step) as usize];
+    let spread = before_bump
+        .iter()
+        .map(|v| (v - fx[0]).abs())
+        .fold(0.0, f64::max);
+    assert!(spread < 1.0, "F_x swings by {spread} N before the bump");
+    let fine = ManoeuvreSettings {
+        step: 1.25e-4,
+        integrator: IntegratorKind::Rk4,
+        ..Default::default()
+    };
+    let exact = criteria(&slow, &Road::SharpBump, &fine);
+    let a = s.column(col::SEAT_ACC);
+    let c = Scoring::paper(&m.grid).metrics(&a);
+    for (name, (g, e)) in ["Ω_ref", "peak", "RMS"]
+        .iter()
+        .zip([c.omega_ref, c.peak_acc, c.rms_acc].iter().zip(&exact))
+    {
+        assert!((g / e - 1.0).abs() < 1e-3, "5 km/h {name}: {g} vs {e}");
     }
 }

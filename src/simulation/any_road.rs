@@ -3,15 +3,15 @@
 
 use std::time::Instant;
 
-use super::integrator::Rk4;
 use super::manoeuvre::{Manoeuvre, Run};
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
-use super::signals::{SignalLayout, Signals};
+use super::signals::Signals;
 use super::vehicle::VehicleDynamics;
 use crate::error::SimulationError;
 
-/// Simulates `manoeuvre`'s vehicle from its initial state over `road` with the seat `seat`.
+/// Simulates `manoeuvre`'s vehicle from its initial state over `road` with the seat `seat`,
+/// with the manoeuvre's integrator (an error if its step is beyond its stability limit).
 ///
 /// The initial state was solved on a flat road, so `road` should be flat under the tyres at
 /// t = 0 (as an ISO 8608 road before its start is).
@@ -20,18 +20,17 @@ pub fn simulate_on_road<R: RoadSurface + ?Sized>(
     road: &R,
     seat: &SeatSchedule,
 ) -> Result<Run, SimulationError> {
+    manoeuvre.check_stable()?;
     let cpu = cpu_time::ThreadTime::now();
     let wall = Instant::now();
     let model = manoeuvre.model;
-    let (layout, names) = SignalLayout::new(model);
     let mut d = VehicleDynamics::new(model, road, seat.clone(), manoeuvre.initial.seat_preload);
-    let mut rk4 = Rk4::new(d.state_len(), manoeuvre.grid);
     let mut y = manoeuvre.initial.y.clone();
     let mut signals = Signals {
-        names,
+        names: manoeuvre.signal_names().to_vec(),
         data: Vec::new(),
     };
-    rk4.run(&mut d, 0, &mut y, &layout, &mut signals, |_, _| {})?;
+    manoeuvre.integrate(&mut d, 0, &mut y, &mut signals, |_, _| {})?;
     Ok(Run {
         signals,
         cpu_seconds: cpu.elapsed().as_secs_f64(),

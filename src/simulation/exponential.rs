@@ -103,6 +103,13 @@ impl SlipLinearPart {
 
     /// Forms L from the last evaluation of `d` and its functions for step `h`.
     fn build<R: RoadSurface + ?Sized>(&mut self, d: &mut VehicleDynamics<'_, R>, h: f64) {
+        self.decompose(d);
+        self.functions(h);
+    }
+
+    /// G̃, Ũ and S = G̃ᵀ Ũ from the last evaluation of `d`, and S's eigenvalues (`lambda`,
+    /// the slip modes' rates, 1/s) and eigenvectors (`v`).
+    fn decompose<R: RoadSurface + ?Sized>(&mut self, d: &mut VehicleDynamics<'_, R>) {
         let (n, m) = (self.n, self.m);
         for i in 0..m {
             let c = d.out.tyres[i].slip_damping.max(0.0);
@@ -121,6 +128,11 @@ impl SlipLinearPart {
             }
         }
         jacobi_eigen(&mut self.s, &mut self.v, &mut self.lambda, m);
+    }
+
+    /// The operators' Ψ for step `h` from the eigendecomposition of [`Self::decompose`].
+    fn functions(&mut self, h: f64) {
+        let m = self.m;
         // Ψ = V ψ(−τΛ) Vᵀ for each operator, ψ its φ-combination.
         let weights = |tau: f64, f: &dyn Fn(&[f64; 5]) -> f64, lambda: &[f64], out: &mut [f64]| {
             for (o, &l) in out.iter_mut().zip(lambda) {
@@ -196,6 +208,17 @@ impl SlipLinearPart {
             }
         }
     }
+}
+
+/// The largest rate (1/s) of the tyres' longitudinal-slip (wheel-spin) modes at the last
+/// evaluation of `d`: the largest eigenvalue of S = G̃ᵀ A⁻¹ G̃, so that the linear part L has
+/// the eigenvalue −rate. An explicit method with real-axis stability limit ρ (RK4: 2.785) is
+/// stable for these modes when step · rate ≤ ρ. 0 without tyre contact. Allocates (once per
+/// manoeuvre, not in the step loop).
+pub fn slip_mode_rate<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>) -> f64 {
+    let mut lp = SlipLinearPart::new(d.model.dof(), d.model.tyres.len().min(16));
+    lp.decompose(d);
+    lp.lambda.iter().copied().fold(0.0, f64::max)
 }
 
 /// Cyclic Jacobi eigendecomposition of the symmetric m × m `a` (row-major, destroyed):

@@ -35,6 +35,16 @@ impl IntegratorKind {
     /// Every integrator, for listings.
     pub const ALL: [IntegratorKind; 3] = [Self::Rk4, Self::Rk4FrozenMass, Self::Etdrk4];
 
+    /// The largest step · rate at which an explicit method is used for the wheel-spin slip
+    /// modes ([`RK4_USABLE_LIMIT`] for both RK4s). None for ETDRK4, which integrates those
+    /// modes exactly.
+    pub fn slip_mode_limit(self) -> Option<f64> {
+        match self {
+            Self::Rk4 | Self::Rk4FrozenMass => Some(RK4_USABLE_LIMIT),
+            Self::Etdrk4 => None,
+        }
+    }
+
     /// The name used in settings files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -57,6 +67,17 @@ impl std::str::FromStr for IntegratorKind {
             })
     }
 }
+
+/// RK4's stability limit on the negative real axis: the root of |1 + z + z²/2 + z³/6 + z⁴/24|
+/// = 1 at z ≈ −2.7853.
+pub const RK4_REAL_AXIS_LIMIT: f64 = 2.7853;
+
+/// The largest step · rate of the wheel-spin slip mode at which RK4 is used: 2.5, where its
+/// amplification R(−2.5) ≈ 0.65 still damps the mode by a third per step. Measured on the
+/// truck's sharp bump against a 0.0625 ms run: at 2.47 (10 km/h, 1.5 ms) Ω_ref, peak and RMS
+/// stay within 0.035 %; at 2.58 (8 km/h, 1.25 ms) the peak is 0.15 % off (ETDRK4: 0.05 %); at
+/// 2.75 (7.5 km/h, 1.25 ms), stable but barely damped, 0.2–0.4 %; beyond 2.785 the mode grows.
+pub const RK4_USABLE_LIMIT: f64 = 2.5;
 
 /// Time grid of a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -7,9 +7,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::equilibrium::{solve_equilibrium, InitialState};
-use super::exponential::Etdrk4;
+use super::exponential::{slip_mode_rate, Etdrk4};
 use super::integrator::{IntegratorKind, Rk4, TimeGrid};
-use super::road::{BumpShape, HeightProfile, Road, SpeedBump, DEFAULT_DX};
+use super::road::{BumpShape, HeightProfile, Road, RoadSurface, SpeedBump, DEFAULT_DX};
 use super::seat::SeatSchedule;
 use super::signals::{SignalLayout, Signals};
 use super::vehicle::VehicleDynamics;
@@ -69,6 +69,10 @@ pub struct Manoeuvre<'m> {
     pub grid: TimeGrid,
     /// The integrator.
     pub integrator: IntegratorKind,
+    /// The largest rate of the tyres' wheel-spin slip modes at the initial state, 1/s
+    /// ([`slip_mode_rate`]): an explicit integrator needs step · rate within its stability
+    /// limit. It grows as the speed falls (rate ∝ C_slip R² / (I V)).
+    pub slip_mode_rate: f64,
     layout: SignalLayout,
     names: Vec<String>,
 }
@@ -144,15 +148,79 @@ impl<'m> Manoeuvre<'m> {
             }
         };
         let (layout, names) = SignalLayout::new(model);
+        let slip_mode_rate = {
+            let mut d = VehicleDynamics::new(model, &flat, reference, initial.seat_preload);
+            let mut dy = vec![0.0; d.state_len()];
+            d.rhs(0.0, &initial.y, &mut dy)?;
+            slip_mode_rate(&mut d)
+        };
         Ok(Self {
             model,
             road,
             initial,
             grid,
             integrator: settings.integrator,
+            slip_mode_rate,
             layout,
             names,
         })
+    }
+
+    /// Errors when the explicit integrator's step is beyond its stability limit
+    /// ([`Self::max_stable_step`]), naming the step, the speed, the limit and the remedies.
+    pub fn check_stable(&self) -> Result<(), SimulationError> {
+        let Some(h) = self.max_stable_step().filter(|&h| self.grid.step > h) else {
+            return Ok(());
+        };
+        let speed = self.model.drive.as_ref().map_or(0.0, |d| d.speed * 3.6);
+        Err(SimulationError::Input(format!(
+            "step = {} s: {} is unstable or barely damped for the tyres' wheel-spin slip mode \
+             at {speed:.1} km/h (rate {:.0} 1/s; usable for steps ≤ {h:.3e} s): use a smaller \
+             step or integrator = etdrk4",
+            self.grid.step,
+            self.integrator.name(),
+            self.slip_mode_rate
+        )))
+    }
+
+    /// Runs the manoeuvre's integrator on `d` from step `start` (state `y`), recording into
+    /// `signals` (the columns of [`Self::signal_names`]); `store(k, y)` sees every step's state.
+    pub fn integrate<R: RoadSurface + ?Sized>(
+        &self,
+        d: &mut VehicleDynamics<'_, R>,
+        start: usize,
+        y: &mut [f64],
+        signals: &mut Signals,
+        store: impl FnMut(usize, &[f64]),
+    ) -> Result<(), SimulationError> {
+        let (layout, grid) = (&self.layout, self.grid);
+        let len = d.state_len();
+        match self.integrator {
+            IntegratorKind::Rk4 => Rk4::new(len, grid).run(d, start, y, layout, signals, store),
+            IntegratorKind::Rk4FrozenMass => {
+                Rk4::with_frozen_mass(len, grid).run(d, start, y, layout, signals, store)
+            }
+            IntegratorKind::Etdrk4 => Etdrk4::new(self.model.dof(), self.model.tyres.len(), grid)
+                .run(d, start, y, layout, signals, store),
+        }
+    }
+
+    /// The largest step at which the manoeuvre's explicit integrator is used for the
+    /// wheel-spin slip modes ([`super::integrator::RK4_USABLE_LIMIT`]); None for ETDRK4 or
+    /// without tyre contact.
+    pub fn max_stable_step(&self) -> Option<f64> {
+        let limit = self.integrator.slip_mode_limit()?;
+        (self.slip_mode_rate > 0.0).then(|| limit / self.slip_mode_rate)
+    }
+
+    /// The same manoeuvre with ETDRK4 in place of an explicit integrator whose step is beyond
+    /// [`Self::max_stable_step`] (RK4 at 1.25 ms below about 8.3 km/h); unchanged otherwise.
+    /// For studies that sweep the speed.
+    pub fn with_stable_integrator(mut self) -> Self {
+        if self.max_stable_step().is_some_and(|h| self.grid.step > h) {
+            self.integrator = IntegratorKind::Etdrk4;
+        }
+        self
     }
 
     /// Names of the recorded signal columns.
@@ -182,6 +250,7 @@ impl<'m> Manoeuvre<'m> {
         y0: &[f64],
         store: impl FnMut(usize, &[f64]),
     ) -> Result<Run, SimulationError> {
+        self.check_stable()?;
         let cpu = cpu_time::ThreadTime::now();
         let wall = Instant::now();
         let mut d = VehicleDynamics::new(
@@ -195,23 +264,7 @@ impl<'m> Manoeuvre<'m> {
             names: self.names.clone(),
             data: Vec::new(),
         };
-        let (layout, grid) = (&self.layout, self.grid);
-        let len = d.state_len();
-        match self.integrator {
-            IntegratorKind::Rk4 => {
-                Rk4::new(len, grid).run(&mut d, start, &mut y, layout, &mut signals, store)?
-            }
-            IntegratorKind::Rk4FrozenMass => Rk4::with_frozen_mass(len, grid).run(
-                &mut d,
-                start,
-                &mut y,
-                layout,
-                &mut signals,
-                store,
-            )?,
-            IntegratorKind::Etdrk4 => Etdrk4::new(self.model.dof(), self.model.tyres.len(), grid)
-                .run(&mut d, start, &mut y, layout, &mut signals, store)?,
-        }
+        self.integrate(&mut d, start, &mut y, &mut signals, store)?;
         Ok(Run {
             signals,
             cpu_seconds: cpu.elapsed().as_secs_f64(),

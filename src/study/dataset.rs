@@ -80,6 +80,10 @@ pub struct Sample {
     pub damping: Vec<f64>,
     /// Stiffness node values, N/m.
     pub stiffness: Vec<f64>,
+    /// The integrator that simulated it (ETDRK4 where RK4's step would be unstable, at the
+    /// lowest speeds); empty in samples written before it was recorded, which are redone.
+    #[serde(default)]
+    pub integrator: String,
 }
 
 /// The sweep (all samples, in order).
@@ -136,7 +140,8 @@ pub fn run_sample(spec: &SampleSpec, budget: f64) -> Result<Sample> {
     let duration = ((base.bump_distance + spec.length_m + 7.0) / v).max(base.duration);
     let duration = (duration * 10.0).ceil() / 10.0;
     let settings = ManoeuvreSettings { duration, ..base };
-    let m = Manoeuvre::with_bump(&model, shape(spec), &settings)?;
+    // ETDRK4 where the default's RK4 step would be unstable (the lowest speeds).
+    let m = Manoeuvre::with_bump(&model, shape(spec), &settings)?.with_stable_integrator();
     let variables = VariableSettings {
         duration,
         ..VariableSettings::new(VariableSet::D3)
@@ -171,6 +176,7 @@ pub fn run_sample(spec: &SampleSpec, budget: f64) -> Result<Sample> {
         node_s,
         damping: rec.x_best[..n].to_vec(),
         stiffness: rec.x_best[n..].to_vec(),
+        integrator: m.integrator.name().to_string(),
     })
 }
 
@@ -246,7 +252,7 @@ impl DatasetArgs {
                 let stored = std::fs::read_to_string(&path)
                     .ok()
                     .and_then(|t| serde_json::from_str::<Sample>(&t).ok())
-                    .filter(|s| s.budget == budget && &s.spec == spec);
+                    .filter(|s| s.budget == budget && &s.spec == spec && !s.integrator.is_empty());
                 if let Some(s) = stored {
                     return Ok(s);
                 }

@@ -239,7 +239,8 @@ pub fn run_scenario(
             ..base
         };
         let shape = scaled(bump_shape(bump), scenario.height_factor);
-        let m = Manoeuvre::with_bump(&model, shape, &settings)?;
+        // ETDRK4 where the default's RK4 step would be unstable (the lowest speeds).
+        let m = Manoeuvre::with_bump(&model, shape, &settings)?.with_stable_integrator();
         let timing = (base.bump_distance / v0, settings.bump_distance / v, v0 / v);
         window = (0.0, settings.duration);
         for &design in &study.designs {
@@ -252,7 +253,7 @@ pub fn run_scenario(
         let lead = 2.0; // m from the front tyres to the road's start
         let mut settings = design_manoeuvre_settings();
         settings.duration = (lead + study.road_length_m - 1.0) / v;
-        let m = Manoeuvre::on_profile(&model, &flat, &settings)?;
+        let m = Manoeuvre::on_profile(&model, &flat, &settings)?.with_stable_integrator();
         let x0 = front_contact_x(&model, &flat, &m.initial)? + lead;
         let road_settings = IsoRoadSettings::new(class, study.road_seed, x0, study.road_length_m);
         let road = TwoTrackRoad::iso8608(&road_settings)?;
