@@ -9,7 +9,9 @@
 //! G̃ = G C^½ and Ũ = A⁻¹ G̃ (rank = number of tyres m). Its matrix functions follow from the
 //! m × m symmetric S = G̃ᵀ Ũ: L^k = (−1)^k Ũ S^(k−1) G̃ᵀ gives
 //! φ_k(τL) = I/k! − τ Ũ φ_(k+1)(−τS) G̃ᵀ, and φ_(k+1)(−τS) = V φ_(k+1)(−τΛ) Vᵀ from one
-//! Jacobi eigendecomposition S = V Λ Vᵀ per step. Each step depends on (t_k, y_k) alone, so a
+//! Jacobi eigendecomposition S = V Λ Vᵀ per step. As in `rk4-frozen-mass`, the three later
+//! stages of a step reuse the mass matrix A and its factors of the first (a lag of at most one
+//! step, ≈ 1e-5 relative on the criteria), which saves a quarter of the work. Each step depends on (t_k, y_k) alone, so a
 //! run restarted from a stored state reproduces the full run bit for bit. The step loop
 //! allocates nothing.
 
@@ -334,13 +336,13 @@ impl Etdrk4 {
             self.a.iter_mut().for_each(|v| *v = 0.0);
             lp.add_apply(E_HALF, y, 1.0, &mut self.a);
             lp.add_apply(P1_HALF, &self.n0, 0.5 * h, &mut self.a);
-            d.rhs(t + 0.5 * h, &self.a, &mut self.na)?;
+            d.rhs_frozen_mass(t + 0.5 * h, &self.a, &mut self.na)?;
             lp.remainder(&self.a, &mut self.na);
             // b = e(h/2) y + h/2 φ1(h/2) N(a)
             self.b.iter_mut().for_each(|v| *v = 0.0);
             lp.add_apply(E_HALF, y, 1.0, &mut self.b);
             lp.add_apply(P1_HALF, &self.na, 0.5 * h, &mut self.b);
-            d.rhs(t + 0.5 * h, &self.b, &mut self.nb)?;
+            d.rhs_frozen_mass(t + 0.5 * h, &self.b, &mut self.nb)?;
             lp.remainder(&self.b, &mut self.nb);
             // c = e(h/2) a + h/2 φ1(h/2) (2 N(b) − N(y))
             for ((s, &nb), &n0) in self.tmp.iter_mut().zip(&self.nb).zip(&self.n0) {
@@ -349,7 +351,7 @@ impl Etdrk4 {
             self.c.iter_mut().for_each(|v| *v = 0.0);
             lp.add_apply(E_HALF, &self.a, 1.0, &mut self.c);
             lp.add_apply(P1_HALF, &self.tmp, 0.5 * h, &mut self.c);
-            d.rhs(t + h, &self.c, &mut self.nc)?;
+            d.rhs_frozen_mass(t + h, &self.c, &mut self.nc)?;
             lp.remainder(&self.c, &mut self.nc);
             // y ← e(h) y + h (f1 N(y) + 2 f2 (N(a) + N(b)) + f3 N(c))
             self.tmp.copy_from_slice(y);

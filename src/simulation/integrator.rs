@@ -27,7 +27,8 @@ pub enum IntegratorKind {
     Rk4FrozenMass,
     /// ETDRK4 (Cox–Matthews), the exponential RK4 with the tyres' longitudinal slip damping
     /// as its exactly integrated linear part ([`super::exponential::Etdrk4`]): no wheel-spin
-    /// stability limit, RK4 where no tyre touches the road.
+    /// stability limit, RK4 where no tyre touches the road; the mass matrix frozen over each
+    /// step as in [`Self::Rk4FrozenMass`].
     Etdrk4,
 }
 
