@@ -3,7 +3,8 @@
 //! solve, steering reactions) at the sharp-bump manoeuvre's initial state and at a state with
 //! the front tyres on the bump, and one full 3 s manoeuvre with the reference seat: with the
 //! default integrator and step (RK4 with the mass matrix frozen over each step, 1.25 ms), and
-//! for comparison the paper's RK4 at 1 ms (the previous default) and ETDRK4 at 1.25 ms.
+//! for comparison the paper's RK4 at 1 ms (the previous default), ETDRK4 at 1.25 ms and
+//! ETDRK4 with contact-event substeps at 4 ms.
 //! Targets: RHS ≤ 1.5 µs, manoeuvre ≤ 10 ms (medians).
 //!
 //! Run: `cargo bench --bench simulation`.
@@ -79,10 +80,18 @@ fn manoeuvre(c: &mut Criterion) {
         integrator: IntegratorKind::Etdrk4,
         ..Default::default()
     };
+    // ETDRK4 that redoes the steps with a contact event as substeps, at 4 ms: within
+    // 0.06 % of a fine RK4 run on both bumps (docs/speed.md).
+    let substeps = ManoeuvreSettings {
+        step: 4e-3,
+        integrator: IntegratorKind::Etdrk4Substeps,
+        ..Default::default()
+    };
     for (name, settings) in [
         ("sharp_bump_3s_reference_seat", ManoeuvreSettings::default()),
         ("sharp_bump_3s_rk4_1ms", rk4),
         ("sharp_bump_3s_etdrk4", etdrk4),
+        ("sharp_bump_3s_etdrk4_substeps_4ms", substeps),
     ] {
         let m = sharp_bump_with(&model, settings);
         group.bench_function(name, |b| {

@@ -5,7 +5,7 @@
 
 use seatopt::model::Model;
 use seatopt::simulation::exponential::Etdrk4;
-use seatopt::simulation::integrator::{IntegratorKind, Rk4, TimeGrid};
+use seatopt::simulation::integrator::{IntegratorKind, Rk4, TimeGrid, ETDRK4_SUBSTEPS};
 use seatopt::simulation::manoeuvre::reference_schedule;
 use seatopt::simulation::signals::{SignalLayout, Signals};
 use seatopt::simulation::vehicle::VehicleDynamics;
@@ -48,6 +48,10 @@ fn steps_over_the_bump_allocate_nothing(integrator: IntegratorKind) {
         IntegratorKind::Rk4 => (Some(Rk4::new(len, grid)), None),
         IntegratorKind::Rk4FrozenMass => (Some(Rk4::with_frozen_mass(len, grid)), None),
         IntegratorKind::Etdrk4 => (None, Some(Etdrk4::new(n_dof, tyres, grid))),
+        IntegratorKind::Etdrk4Substeps => (
+            None,
+            Some(Etdrk4::with_substeps(n_dof, tyres, grid, ETDRK4_SUBSTEPS)),
+        ),
     };
     let (n, result) = allocations_in(|| {
         let store = |_: usize, _: &[f64]| stored += 1;
@@ -81,6 +85,8 @@ fn rk4_steps_over_the_bump_with_recording_allocate_nothing() {
 fn the_default_and_etdrk4_steps_over_the_bump_allocate_nothing() {
     steps_over_the_bump_allocate_nothing(IntegratorKind::Rk4FrozenMass);
     steps_over_the_bump_allocate_nothing(IntegratorKind::Etdrk4);
+    // The front tyres meet the bump's foot within the 0.6 s: steps redone as substeps.
+    steps_over_the_bump_allocate_nothing(IntegratorKind::Etdrk4Substeps);
 }
 
 #[test]

@@ -109,9 +109,20 @@ fn the_default_and_etdrk4_give_the_criteria_of_a_quarter_millisecond_rk4_run_wit
         integrator: IntegratorKind::Etdrk4,
         ..Default::default()
     };
+    // With the contact events resolved by substeps, ETDRK4 keeps the accuracy at 4 ms
+    // (without them: 0.23 % off on the sharp bump, docs/speed.md).
+    let substeps = ManoeuvreSettings {
+        step: 4e-3,
+        integrator: IntegratorKind::Etdrk4Substeps,
+        ..Default::default()
+    };
     for shape in [Road::SmoothBump, Road::SharpBump] {
         let exact = criteria(&model, &shape, &reference);
-        for settings in [ManoeuvreSettings::default(), etdrk4.clone()] {
+        for settings in [
+            ManoeuvreSettings::default(),
+            etdrk4.clone(),
+            substeps.clone(),
+        ] {
             let got = criteria(&model, &shape, &settings);
             for (name, (g, e)) in ["Ω_ref", "peak", "RMS"].iter().zip(got.iter().zip(&exact)) {
                 assert!(
@@ -168,6 +179,12 @@ fn thirty_seconds_on_a_flat_road_keep_the_static_tyre_forces_and_the_speed() {
         duration: 30.0,
         step: 3e-3,
         integrator: IntegratorKind::Etdrk4,
+        ..Default::default()
+    });
+    flat_road_stays_steady(&ManoeuvreSettings {
+        duration: 30.0,
+        step: 4e-3,
+        integrator: IntegratorKind::Etdrk4Substeps,
         ..Default::default()
     });
 }

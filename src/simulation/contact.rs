@@ -19,6 +19,48 @@ pub struct Contact {
     pub normal: Vector3<f64>,
     /// Penetration δ = R0 − |centre − C| > 0, m.
     pub penetration: f64,
+    /// The piece of the road's polyline that C lies on.
+    pub piece: ContactPiece,
+}
+
+/// Which piece of the road section's polyline a contact point lies on: an open segment
+/// between two vertices where the slope changes (`lo < hi`: their positions along the
+/// section's horizontal line, −∞ / +∞ where the segment runs out of the searched window), or
+/// one such vertex (`lo == hi`). Positions are origin·f + s, so they stay put as the wheel
+/// moves along f. When consecutive evaluations disagree, the contact normal turned at once
+/// (segment to segment) or began to turn (segment to vertex) between them: an event that a
+/// fixed-step integrator may want to resolve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPiece {
+    /// Lower end (or the vertex).
+    pub lo: f64,
+    /// Upper end (or the vertex).
+    pub hi: f64,
+}
+
+impl Default for ContactPiece {
+    /// No contact: NaN ends.
+    fn default() -> Self {
+        Self {
+            lo: f64::NAN,
+            hi: f64::NAN,
+        }
+    }
+}
+
+impl ContactPiece {
+    /// Whether `self` and `other` are the same piece: equal ends (to 1 µm: the section's
+    /// line turns a little with the wheel), both no contact, or two segments that overlap
+    /// (one window may cut a segment that another sees whole).
+    pub fn same(&self, other: &Self) -> bool {
+        let none = |p: &Self| p.lo.is_nan();
+        if none(self) || none(other) {
+            return none(self) && none(other);
+        }
+        let eq = |a: f64, b: f64| a == b || (a - b).abs() <= 1e-6;
+        (eq(self.lo, other.lo) && eq(self.hi, other.hi))
+            || self.lo.max(other.lo) < self.hi.min(other.hi)
+    }
 }
 
 /// Closest point found so far, in section coordinates (s along f, z up).
@@ -29,11 +71,17 @@ struct Closest {
     at: Vector2<f64>,
     /// Tangent (s, z) of the segment it lies on (for a degenerate normal).
     tangent: Vector2<f64>,
+    /// Index of the segment's end vertex in the walk (0: the first vertex alone), its
+    /// start's and end's s, and the parameter of the closest point on it (0 start, 1 end).
+    index: usize,
+    ends: (f64, f64),
+    t: f64,
 }
 
 impl Closest {
-    /// Updates with the segment a → b, the centre being `q`.
-    fn segment(&mut self, a: Vector2<f64>, b: Vector2<f64>, q: Vector2<f64>) {
+    /// Updates with the segment a → b (ending at vertex `index` of the walk), the centre
+    /// being `q`.
+    fn segment(&mut self, a: Vector2<f64>, b: Vector2<f64>, q: Vector2<f64>, index: usize) {
         let ab = b - a;
         let len2 = ab.norm_squared();
         let t = if len2 > 0.0 {
@@ -48,6 +96,9 @@ impl Closest {
                 d2,
                 at: p,
                 tangent: ab,
+                index,
+                ends: (a.x, b.x),
+                t,
             };
         }
     }
@@ -86,12 +137,17 @@ pub fn contact_point<R: RoadSurface + ?Sized>(
         d2: f64::INFINITY,
         at: q,
         tangent: Vector2::x(),
+        index: 0,
+        ends: (0.0, 0.0),
+        t: 0.0,
     };
     let mut prev: Option<Vector2<f64>> = None;
+    let mut vertices = 0;
     road.visit_section(origin, dir, -r0, r0, &mut |s, h| {
         let b = Vector2::new(s, h);
-        best.segment(prev.unwrap_or(b), b, q);
+        best.segment(prev.unwrap_or(b), b, q, vertices);
         prev = Some(b);
+        vertices += 1;
     });
     let below = wheel_centre.z < road.height(origin.x, origin.y);
     let distance = best.d2.sqrt();
@@ -100,6 +156,7 @@ pub fn contact_point<R: RoadSurface + ?Sized>(
         return None;
     }
     let n2 = section_normal(&best, q, distance, below);
+    let piece = closest_piece(&best, origin.dot(&dir), vertices);
     Some(Contact {
         point: Vector3::new(
             origin.x + best.at.x * dir.x,
@@ -108,7 +165,33 @@ pub fn contact_point<R: RoadSurface + ?Sized>(
         ),
         normal: Vector3::new(n2.x * dir.x, n2.x * dir.y, n2.y),
         penetration,
+        piece,
     })
+}
+
+/// The piece of the polyline the closest point lies on; `base` = origin·f, `vertices` the
+/// number the walk visited (the first and the last are the window's ends, not vertices of the
+/// road).
+fn closest_piece(best: &Closest, base: f64, vertices: usize) -> ContactPiece {
+    let i = best.index;
+    if i == 0 {
+        return ContactPiece {
+            lo: f64::NEG_INFINITY,
+            hi: f64::INFINITY,
+        };
+    }
+    let (a_kink, b_kink) = (i >= 2, i + 1 < vertices);
+    let (a, b) = (base + best.ends.0, base + best.ends.1);
+    if best.t <= 0.0 && a_kink {
+        ContactPiece { lo: a, hi: a }
+    } else if best.t >= 1.0 && b_kink {
+        ContactPiece { lo: b, hi: b }
+    } else {
+        ContactPiece {
+            lo: if a_kink { a } else { f64::NEG_INFINITY },
+            hi: if b_kink { b } else { f64::INFINITY },
+        }
+    }
 }
 
 /// Unit normal (s, z) at the closest point: towards the centre, or the segment's upward
@@ -166,6 +249,35 @@ mod tests {
         assert!(below.normal.z > 0.99 && above.normal.z > 0.99);
         let on = contact_point(&road, &Vector3::new(0.0, 0.0, 0.0), &a, 0.52).unwrap();
         assert!((on.normal - Vector3::z()).norm() < 1e-12 && on.penetration == 0.52);
+    }
+
+    #[test]
+    fn the_contact_piece_names_the_segment_or_the_corner_the_tyre_touches() {
+        // Flat to x = 1, a ramp up to x = 1.1 (h = 0.1), flat beyond: a 45° foot and top.
+        let road =
+            HeightProfile::new(vec![-10.0, 1.0, 1.1, 10.0], vec![0.0, 0.0, 0.1, 0.1]).unwrap();
+        let a = Vector3::y();
+        let at = |x: f64, z: f64| contact_point(&road, &Vector3::new(x, 0.0, z), &a, 0.52);
+        // Far before the bump: the flat, whole in the window.
+        let far = at(-3.0, 0.5).unwrap().piece;
+        assert_eq!((far.lo, far.hi), (f64::NEG_INFINITY, f64::INFINITY));
+        // The foot in the window, the contact still on the flat: the same piece, cut.
+        let near = at(0.7, 0.5).unwrap().piece;
+        assert_eq!((near.lo, near.hi), (f64::NEG_INFINITY, 1.0));
+        assert!(near.same(&far));
+        // On the ramp: 0.1 m out along its normal at its middle (a deep contact: a real
+        // tyre jumps from the flat to the top corner, this is the geometry only).
+        let ramp = at(1.05 - 0.1 / 2f64.sqrt(), 0.05 + 0.1 / 2f64.sqrt()).unwrap();
+        assert!((ramp.piece.lo - 1.0).abs() < 1e-12 && (ramp.piece.hi - 1.1).abs() < 1e-12);
+        assert!(!ramp.piece.same(&near));
+        // Above the foot, beyond both segments' normals through the top corner: the vertex
+        // (this is where a tyre arriving on the flat goes next).
+        let top = at(1.0, 0.5).unwrap().piece;
+        assert!((top.lo - 1.1).abs() < 1e-12 && top.lo == top.hi, "{top:?}");
+        assert!(!top.same(&ramp.piece));
+        // No contact is a piece of its own.
+        let none = ContactPiece::default();
+        assert!(none.same(&ContactPiece::default()) && !none.same(&far));
     }
 
     #[test]

@@ -15,6 +15,9 @@
 //! run restarted from a stored state reproduces the full run bit for bit. The step loop
 //! allocates nothing.
 
+use nalgebra::Vector3;
+
+use super::contact::ContactPiece;
 use super::integrator::TimeGrid;
 use super::road::RoadSurface;
 use super::signals::{SignalLayout, Signals};
@@ -286,7 +289,18 @@ pub struct Etdrk4 {
     tmp: Vec<f64>,
     linear: SlipLinearPart,
     grid: TimeGrid,
+    /// Substeps a step is redone in when a tyre's contact piece changes within it (0: never).
+    substeps: usize,
+    /// The step's start state and its tyres' contact pieces, for a redo.
+    y_start: Vec<f64>,
+    pieces: Vec<(ContactPiece, Vector3<f64>)>,
 }
+
+/// The smallest turn of a tyre's longitudinal axis (so of its contact normal) across a step
+/// in which its contact changed piece that counts as a contact event, rad: 0.2 (11°). The
+/// sharp bump's concave corners turn it by 45° at once; the vertices of a smooth profile's
+/// polyline (every 1 cm) by at most 3°, and they cost no accuracy (docs/speed.md).
+pub const CONTACT_EVENT_TURN: f64 = 0.2;
 
 impl Etdrk4 {
     /// Buffers for `n` coordinates (state length 2n + 1) and `tyres` tyres on `grid`.
@@ -303,6 +317,20 @@ impl Etdrk4 {
             tmp: v(),
             linear: SlipLinearPart::new(n, tyres.min(16)),
             grid,
+            substeps: 0,
+            y_start: v(),
+            pieces: vec![(ContactPiece::default(), Vector3::zeros()); tyres],
+        }
+    }
+
+    /// The same, redoing as `substeps` equal substeps every step in which a tyre's contact
+    /// moves to another piece of the road polyline ([`ContactPiece::same`]): the sharp bump's
+    /// corners, where the contact normal turns at once
+    /// ([`super::integrator::IntegratorKind::Etdrk4Substeps`]).
+    pub fn with_substeps(n: usize, tyres: usize, grid: TimeGrid, substeps: usize) -> Self {
+        Self {
+            substeps,
+            ..Self::new(n, tyres, grid)
         }
     }
 
@@ -324,53 +352,99 @@ impl Etdrk4 {
             .data
             .reserve((grid.steps + 1 - start) * signals.names.len());
         let h = grid.step;
-        let lp = &mut self.linear;
+        // Whether `n0` and `d` already hold the evaluation at (t_k, y_k) (made to look for a
+        // contact event at the end of the step before).
+        let mut evaluated = false;
         for k in start..grid.steps {
             let t = grid.time(k);
             store(k, y);
-            d.rhs(t, y, &mut self.n0)?;
+            if !evaluated {
+                d.rhs(t, y, &mut self.n0)?;
+            }
             layout.record(signals, t, y, d);
-            lp.build(d, h);
-            lp.remainder(y, &mut self.n0);
-            // a = e(h/2) y + h/2 φ1(h/2) N(y)
-            self.a.iter_mut().for_each(|v| *v = 0.0);
-            lp.add_apply(E_HALF, y, 1.0, &mut self.a);
-            lp.add_apply(P1_HALF, &self.n0, 0.5 * h, &mut self.a);
-            d.rhs_frozen_mass(t + 0.5 * h, &self.a, &mut self.na)?;
-            lp.remainder(&self.a, &mut self.na);
-            // b = e(h/2) y + h/2 φ1(h/2) N(a)
-            self.b.iter_mut().for_each(|v| *v = 0.0);
-            lp.add_apply(E_HALF, y, 1.0, &mut self.b);
-            lp.add_apply(P1_HALF, &self.na, 0.5 * h, &mut self.b);
-            d.rhs_frozen_mass(t + 0.5 * h, &self.b, &mut self.nb)?;
-            lp.remainder(&self.b, &mut self.nb);
-            // c = e(h/2) a + h/2 φ1(h/2) (2 N(b) − N(y))
-            for ((s, &nb), &n0) in self.tmp.iter_mut().zip(&self.nb).zip(&self.n0) {
-                *s = 2.0 * nb - n0;
+            evaluated = false;
+            if self.substeps == 0 {
+                self.step(d, t, h, y)?;
+                continue;
             }
-            self.c.iter_mut().for_each(|v| *v = 0.0);
-            lp.add_apply(E_HALF, &self.a, 1.0, &mut self.c);
-            lp.add_apply(P1_HALF, &self.tmp, 0.5 * h, &mut self.c);
-            d.rhs_frozen_mass(t + h, &self.c, &mut self.nc)?;
-            lp.remainder(&self.c, &mut self.nc);
-            // y ← e(h) y + h (f1 N(y) + 2 f2 (N(a) + N(b)) + f3 N(c))
-            self.tmp.copy_from_slice(y);
-            y.iter_mut().for_each(|v| *v = 0.0);
-            lp.add_apply(E_FULL, &self.tmp, 1.0, y);
-            lp.add_apply(F1, &self.n0, h, y);
-            for ((s, &na), &nb) in self.tmp.iter_mut().zip(&self.na).zip(&self.nb) {
-                *s = na + nb;
+            self.y_start.copy_from_slice(y);
+            for (p, o) in self.pieces.iter_mut().zip(&d.out.tyres) {
+                *p = (o.contact_piece, o.slip_direction);
             }
-            lp.add_apply(F2, &self.tmp, 2.0 * h, y);
-            lp.add_apply(F3, &self.nc, h, y);
-            if y.iter().any(|v| !v.is_finite()) {
-                return Err(d.diverged(t + h, y, "non-finite state"));
+            self.step(d, t, h, y)?;
+            let t_next = grid.time(k + 1);
+            d.rhs(t_next, y, &mut self.n0)?;
+            evaluated = true;
+            let cos_turn = CONTACT_EVENT_TURN.cos();
+            let moved = self.pieces.iter().zip(&d.out.tyres).any(|((p, e), o)| {
+                let turned = e.dot(&o.slip_direction) < cos_turn;
+                !p.same(&o.contact_piece) && turned
+            });
+            if moved {
+                y.copy_from_slice(&self.y_start);
+                let hs = h / self.substeps as f64;
+                for j in 0..self.substeps {
+                    let ts = t + j as f64 * hs;
+                    d.rhs(ts, y, &mut self.n0)?;
+                    self.step(d, ts, hs, y)?;
+                }
+                d.rhs(t_next, y, &mut self.n0)?;
             }
         }
         let t_end = grid.time(grid.steps);
         store(grid.steps, y);
-        d.rhs(t_end, y, &mut self.n0)?;
+        if !evaluated {
+            d.rhs(t_end, y, &mut self.n0)?;
+        }
         layout.record(signals, t_end, y, d);
+        Ok(())
+    }
+
+    /// One ETDRK4 step of `h` from (t, y), `n0` and `d` holding the evaluation there.
+    fn step<R: RoadSurface + ?Sized>(
+        &mut self,
+        d: &mut VehicleDynamics<'_, R>,
+        t: f64,
+        h: f64,
+        y: &mut [f64],
+    ) -> Result<(), SimulationError> {
+        let lp = &mut self.linear;
+        lp.build(d, h);
+        lp.remainder(y, &mut self.n0);
+        // a = e(h/2) y + h/2 φ1(h/2) N(y)
+        self.a.iter_mut().for_each(|v| *v = 0.0);
+        lp.add_apply(E_HALF, y, 1.0, &mut self.a);
+        lp.add_apply(P1_HALF, &self.n0, 0.5 * h, &mut self.a);
+        d.rhs_frozen_mass(t + 0.5 * h, &self.a, &mut self.na)?;
+        lp.remainder(&self.a, &mut self.na);
+        // b = e(h/2) y + h/2 φ1(h/2) N(a)
+        self.b.iter_mut().for_each(|v| *v = 0.0);
+        lp.add_apply(E_HALF, y, 1.0, &mut self.b);
+        lp.add_apply(P1_HALF, &self.na, 0.5 * h, &mut self.b);
+        d.rhs_frozen_mass(t + 0.5 * h, &self.b, &mut self.nb)?;
+        lp.remainder(&self.b, &mut self.nb);
+        // c = e(h/2) a + h/2 φ1(h/2) (2 N(b) − N(y))
+        for ((s, &nb), &n0) in self.tmp.iter_mut().zip(&self.nb).zip(&self.n0) {
+            *s = 2.0 * nb - n0;
+        }
+        self.c.iter_mut().for_each(|v| *v = 0.0);
+        lp.add_apply(E_HALF, &self.a, 1.0, &mut self.c);
+        lp.add_apply(P1_HALF, &self.tmp, 0.5 * h, &mut self.c);
+        d.rhs_frozen_mass(t + h, &self.c, &mut self.nc)?;
+        lp.remainder(&self.c, &mut self.nc);
+        // y ← e(h) y + h (f1 N(y) + 2 f2 (N(a) + N(b)) + f3 N(c))
+        self.tmp.copy_from_slice(y);
+        y.iter_mut().for_each(|v| *v = 0.0);
+        lp.add_apply(E_FULL, &self.tmp, 1.0, y);
+        lp.add_apply(F1, &self.n0, h, y);
+        for ((s, &na), &nb) in self.tmp.iter_mut().zip(&self.na).zip(&self.nb) {
+            *s = na + nb;
+        }
+        lp.add_apply(F2, &self.tmp, 2.0 * h, y);
+        lp.add_apply(F3, &self.nc, h, y);
+        if y.iter().any(|v| !v.is_finite()) {
+            return Err(d.diverged(t + h, y, "non-finite state"));
+        }
         Ok(())
     }
 }

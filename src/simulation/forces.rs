@@ -8,7 +8,7 @@
 
 use nalgebra::Vector3;
 
-use super::contact::contact_point;
+use super::contact::{contact_point, ContactPiece};
 use super::recursive::point_position;
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
@@ -36,6 +36,8 @@ pub struct TyreOutput {
     /// rate of the stiff wheel-spin mode, for a linearly implicit integrator; 0 without
     /// contact.
     pub slip_damping: f64,
+    /// The piece of the road polyline the contact point lies on (NaN ends without contact).
+    pub contact_piece: ContactPiece,
 }
 
 /// Adds the spring–damper forces of the model: body-point elements to `ws.external`,
@@ -159,6 +161,7 @@ pub fn add_tyre_forces<R: RoadSurface + ?Sized>(
             penetration: contact.penetration,
             slip_direction: e_x,
             slip_damping: longitudinal_slip_stiffness(&tyre.params, &f) / kin.vx.abs().max(V_MIN),
+            contact_piece: contact.piece,
         };
     }
     Ok(())

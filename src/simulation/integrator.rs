@@ -30,11 +30,24 @@ pub enum IntegratorKind {
     /// stability limit, RK4 where no tyre touches the road; the mass matrix frozen over each
     /// step as in [`Self::Rk4FrozenMass`].
     Etdrk4,
+    /// ETDRK4 that redoes a step as [`ETDRK4_SUBSTEPS`] substeps when a tyre's contact moves
+    /// to another piece of the road polyline within it (the sharp bump's corners, where the
+    /// contact normal turns at once), so that such events cost no accuracy at a large step.
+    /// Experimental (docs/speed.md).
+    Etdrk4Substeps,
 }
+
+/// Substeps of [`IntegratorKind::Etdrk4Substeps`] in a step with a contact event.
+pub const ETDRK4_SUBSTEPS: usize = 8;
 
 impl IntegratorKind {
     /// Every integrator, for listings.
-    pub const ALL: [IntegratorKind; 3] = [Self::Rk4, Self::Rk4FrozenMass, Self::Etdrk4];
+    pub const ALL: [IntegratorKind; 4] = [
+        Self::Rk4,
+        Self::Rk4FrozenMass,
+        Self::Etdrk4,
+        Self::Etdrk4Substeps,
+    ];
 
     /// The largest step · rate at which an explicit method is used for the wheel-spin slip
     /// modes ([`RK4_USABLE_LIMIT`] for both RK4s). None for ETDRK4, which integrates those
@@ -42,7 +55,7 @@ impl IntegratorKind {
     pub fn slip_mode_limit(self) -> Option<f64> {
         match self {
             Self::Rk4 | Self::Rk4FrozenMass => Some(RK4_USABLE_LIMIT),
-            Self::Etdrk4 => None,
+            Self::Etdrk4 | Self::Etdrk4Substeps => None,
         }
     }
 
@@ -52,6 +65,7 @@ impl IntegratorKind {
             Self::Rk4 => "rk4",
             Self::Rk4FrozenMass => "rk4-frozen-mass",
             Self::Etdrk4 => "etdrk4",
+            Self::Etdrk4Substeps => "etdrk4-substeps",
         }
     }
 }
@@ -64,7 +78,10 @@ impl std::str::FromStr for IntegratorKind {
             .into_iter()
             .find(|k| k.name() == s)
             .ok_or_else(|| {
-                format!("integrator '{s}': expected one of rk4, rk4-frozen-mass, etdrk4")
+                format!(
+                    "integrator '{s}': expected one of rk4, rk4-frozen-mass, etdrk4, \
+                     etdrk4-substeps"
+                )
             })
     }
 }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::equilibrium::{solve_equilibrium, InitialState};
 use super::exponential::{slip_mode_rate, Etdrk4};
-use super::integrator::{IntegratorKind, Rk4, TimeGrid};
+use super::integrator::{IntegratorKind, Rk4, TimeGrid, ETDRK4_SUBSTEPS};
 use super::road::{BumpShape, HeightProfile, Road, RoadSurface, SpeedBump, DEFAULT_DX};
 use super::seat::SeatSchedule;
 use super::signals::{SignalLayout, Signals};
@@ -202,6 +202,11 @@ impl<'m> Manoeuvre<'m> {
             }
             IntegratorKind::Etdrk4 => Etdrk4::new(self.model.dof(), self.model.tyres.len(), grid)
                 .run(d, start, y, layout, signals, store),
+            IntegratorKind::Etdrk4Substeps => {
+                let (n, m) = (self.model.dof(), self.model.tyres.len());
+                Etdrk4::with_substeps(n, m, grid, ETDRK4_SUBSTEPS)
+                    .run(d, start, y, layout, signals, store)
+            }
         }
     }
 
