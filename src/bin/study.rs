@@ -123,7 +123,7 @@ struct SimulateArgs {
     /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4, etdrk4-substeps
     #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
     integrator: IntegratorKind,
     /// Simulated time, s
@@ -166,7 +166,7 @@ struct EvaluateArgs {
     /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4, etdrk4-substeps
     #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
     integrator: IntegratorKind,
     /// Print JSON
@@ -198,7 +198,7 @@ struct OptimiseArgs {
     /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4, etdrk4-substeps
     #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
     integrator: IntegratorKind,
     /// Output folder for result.json and history.csv
