@@ -298,7 +298,7 @@ pub struct Etdrk4 {
 
 /// The smallest turn of a tyre's longitudinal axis (so of its contact normal) across a step
 /// in which its contact changed piece that counts as a contact event, rad: 0.2 (11°). The
-/// sharp bump's concave corners turn it by 45° at once; the vertices of a smooth profile's
+/// sharp bump's ramp feet turn it by some 40° at once; the vertices of a smooth profile's
 /// polyline (every 1 cm) by at most 3°, and they cost no accuracy (docs/speed.md).
 pub const CONTACT_EVENT_TURN: f64 = 0.2;
 
