@@ -11,9 +11,9 @@
 //! φ_k(τL) = I/k! − τ Ũ φ_(k+1)(−τS) G̃ᵀ, and φ_(k+1)(−τS) = V φ_(k+1)(−τΛ) Vᵀ from one
 //! Jacobi eigendecomposition S = V Λ Vᵀ per step. As in `rk4-frozen-mass`, the three later
 //! stages of a step reuse the mass matrix A and its factors of the first (a lag of at most one
-//! step, ≈ 1e-5 relative on the criteria), which saves a quarter of the work. Each step depends on (t_k, y_k) alone, so a
-//! run restarted from a stored state reproduces the full run bit for bit. The step loop
-//! allocates nothing. [`Etdrk4::with_substeps`] (`etdrk4-substeps`) also redoes, as
+//! step, ≈ 1e-5 relative on the criteria), which saves a quarter of the work. Each step
+//! depends on (t_k, y_k) alone, so a run restarted from a stored state reproduces the full run
+//! bit for bit. The step loop allocates nothing. [`Etdrk4::with_substeps`] (`etdrk4-substeps`) also redoes, as
 //! substeps, each step in which a tyre's contact jumps to another piece of the road (the
 //! sharp bump's corners), which keeps the criteria within 0.06 % up to 4 ms steps.
 
