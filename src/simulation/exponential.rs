@@ -13,9 +13,10 @@
 //! stages of a step reuse the mass matrix A and its factors of the first (a lag of at most one
 //! step, ≈ 1e-5 relative on the criteria), which saves a quarter of the work. Each step
 //! depends on (t_k, y_k) alone, so a run restarted from a stored state reproduces the full run
-//! bit for bit. The step loop allocates nothing. [`Etdrk4::with_substeps`] (`etdrk4-substeps`) also redoes, as
-//! substeps, each step in which a tyre's contact jumps to another piece of the road (the
-//! sharp bump's corners), which keeps the criteria within 0.06 % up to 4 ms steps.
+//! bit for bit. The step loop allocates nothing. [`Etdrk4::with_substeps`]
+//! (`etdrk4-substeps`) also redoes, as substeps, each step in which a tyre's contact jumps to
+//! another piece of the road (the sharp bump's corners), which keeps the criteria within
+//! 0.06 % up to 4 ms steps.
 
 use nalgebra::Vector3;
 
@@ -357,6 +358,7 @@ impl Etdrk4 {
         // Whether `n0` and `d` already hold the evaluation at (t_k, y_k) (made to look for a
         // contact event at the end of the step before).
         let mut evaluated = false;
+        let cos_turn = CONTACT_EVENT_TURN.cos();
         for k in start..grid.steps {
             let t = grid.time(k);
             store(k, y);
@@ -377,7 +379,6 @@ impl Etdrk4 {
             let t_next = grid.time(k + 1);
             d.rhs(t_next, y, &mut self.n0)?;
             evaluated = true;
-            let cos_turn = CONTACT_EVENT_TURN.cos();
             let moved = self.pieces.iter().zip(&d.out.tyres).any(|((p, e), o)| {
                 let turned = e.dot(&o.slip_direction) < cos_turn;
                 !p.same(&o.contact_piece) && turned

@@ -90,7 +90,8 @@ impl std::str::FromStr for IntegratorKind {
 /// = 1 at z ≈ −2.7853.
 pub const RK4_REAL_AXIS_LIMIT: f64 = 2.7853;
 
-/// The largest step · rate of the wheel-spin slip mode at which RK4 is used: 2.5, where its
+/// The largest step · rate of the wheel-spin slip mode at which RK4 is used, below
+/// [`RK4_REAL_AXIS_LIMIT`]: 2.5, where its
 /// amplification R(−2.5) ≈ 0.65 still damps the mode by a third per step. Measured on the
 /// truck's sharp bump against a 0.0625 ms run: at 2.47 (10 km/h, 1.5 ms) Ω_ref, peak and RMS
 /// stay within 0.035 %; at 2.58 (8 km/h, 1.25 ms) the peak is 0.15 % off (ETDRK4: 0.05 %); at
@@ -223,5 +224,26 @@ impl Rk4 {
 fn stage(out: &mut [f64], y: &[f64], k: &[f64], h: f64) {
     for i in 0..y.len() {
         out[i] = y[i] + h * k[i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// RK4's amplification factor R(z) = 1 + z + z²/2 + z³/6 + z⁴/24.
+    fn amplification(z: f64) -> f64 {
+        1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0
+    }
+
+    #[test]
+    fn the_rk4_limits_are_where_their_docs_say() {
+        // The stability limit is where |R| returns to 1 on the negative axis ...
+        assert!((amplification(-RK4_REAL_AXIS_LIMIT) - 1.0).abs() < 1e-3);
+        assert!(amplification(-RK4_REAL_AXIS_LIMIT + 0.01) < 1.0);
+        assert!(amplification(-RK4_REAL_AXIS_LIMIT - 0.01) > 1.0);
+        // ... and the usable one damps the mode by about a third per step.
+        const { assert!(RK4_USABLE_LIMIT < RK4_REAL_AXIS_LIMIT) };
+        assert!((amplification(-RK4_USABLE_LIMIT) - 0.65).abs() < 0.01);
     }
 }

@@ -200,14 +200,7 @@ fn body_force(
     let vc = v.v + w.cross(&c);
     let acc = a.v + a.w.cross(&c) + w.cross(&vc);
     let f = acc * b.mass;
-    let rt = |x: &Vector3<f64>| {
-        Vector3::new(
-            column(r, 0).dot(x),
-            column(r, 1).dot(x),
-            column(r, 2).dot(x),
-        )
-    };
-    let (wb, ab) = (rt(&w), rt(&a.w));
+    let (wb, ab) = (r.tr_mul(&w), r.tr_mul(&a.w));
     let n_c = r * (b.inertia * ab + wb.cross(&(b.inertia * wb)));
     Force {
         n: n_c + c.cross(&f),

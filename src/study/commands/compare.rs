@@ -57,10 +57,7 @@ pub struct Invocation {
 /// atomically) when it computed runs; an unreadable log starts afresh.
 fn log_invocation(out: &Path, outcome: &StudyOutcome, commit: &str) -> Result<Vec<Invocation>> {
     let path = out.join("invocations.json");
-    let mut log: Vec<Invocation> = std::fs::read_to_string(&path)
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok())
-        .unwrap_or_default();
+    let mut log = read_invocations(out);
     if outcome.finished > 0 {
         log.push(Invocation {
             commit: commit.to_string(),
@@ -71,6 +68,14 @@ fn log_invocation(out: &Path, outcome: &StudyOutcome, commit: &str) -> Result<Ve
         crate::study::io::write_json_atomic(&path, &log)?;
     }
     Ok(log)
+}
+
+/// The invocations logged in `dir/invocations.json` (none when it is absent or unreadable).
+fn read_invocations(dir: &Path) -> Vec<Invocation> {
+    std::fs::read_to_string(dir.join("invocations.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default()
 }
 
 /// "180 at abc1234 in 748 s wall; 12 at …" for the header of the results document.
@@ -335,12 +340,8 @@ pub fn merge(opts: &MergeOptions) -> Result<CompareOutcome> {
     std::fs::create_dir_all(&runs_out).map_err(StudyError::io("creating", &runs_out))?;
     let mut log = Vec::new();
     for dir in dirs {
-        let shard_log: Vec<Invocation> = std::fs::read_to_string(dir.join("invocations.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str(&t).ok())
-            .unwrap_or_default();
         // Each invocation once, also when `out` is one of the folders or merged again.
-        for i in shard_log {
+        for i in read_invocations(dir) {
             if !log.contains(&i) {
                 log.push(i);
             }
