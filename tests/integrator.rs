@@ -7,7 +7,7 @@
 use seatopt::model::Model;
 use seatopt::objective::metrics::Scoring;
 use seatopt::simulation::integrator::IntegratorKind;
-use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings, RK4_STEP};
 use seatopt::simulation::road::{HeightProfile, Road};
 use seatopt::simulation::seat::SeatSchedule;
 use seatopt::simulation::signals::col;
@@ -98,30 +98,28 @@ fn criteria(model: &Model, road: &Road, settings: &ManoeuvreSettings) -> [f64; 3
 }
 
 #[test]
-fn the_default_and_etdrk4_give_the_criteria_of_a_quarter_millisecond_rk4_run_within_0_1_percent() {
+fn the_default_etdrk4_and_frozen_mass_rk4_give_the_criteria_of_a_quarter_millisecond_rk4_run_within_0_1_percent(
+) {
     let model = Model::default_vehicle();
     let reference = ManoeuvreSettings {
         step: 2.5e-4,
         integrator: IntegratorKind::Rk4,
         ..Default::default()
     };
-    let etdrk4 = ManoeuvreSettings {
-        integrator: IntegratorKind::Etdrk4,
+    let at_rk4_step = |integrator| ManoeuvreSettings {
+        step: RK4_STEP,
+        integrator,
         ..Default::default()
     };
-    // With the contact events resolved by substeps, ETDRK4 keeps the accuracy at 4 ms
-    // (without them: 0.23 % off on the sharp bump, docs/speed.md).
-    let substeps = ManoeuvreSettings {
-        step: 4e-3,
-        integrator: IntegratorKind::Etdrk4Substeps,
-        ..Default::default()
-    };
+    // The default, etdrk4-substeps at 4 ms, resolves the contact events by substeps (plain
+    // ETDRK4 at 4 ms: 0.23 % off on the sharp bump, docs/speed.md).
+    assert_eq!(ManoeuvreSettings::default().step, 4e-3);
     for shape in [Road::SmoothBump, Road::SharpBump] {
         let exact = criteria(&model, &shape, &reference);
         for settings in [
             ManoeuvreSettings::default(),
-            etdrk4.clone(),
-            substeps.clone(),
+            at_rk4_step(IntegratorKind::Etdrk4),
+            at_rk4_step(IntegratorKind::Rk4FrozenMass),
         ] {
             let got = criteria(&model, &shape, &settings);
             for (name, (g, e)) in ["Ω_ref", "peak", "RMS"].iter().zip(got.iter().zip(&exact)) {
@@ -169,12 +167,12 @@ fn flat_road_stays_steady(settings: &ManoeuvreSettings) {
 
 #[test]
 fn thirty_seconds_on_a_flat_road_keep_the_static_tyre_forces_and_the_speed() {
+    // The default, etdrk4-substeps at 4 ms: ETDRK4 integrates the wheel-spin mode exactly,
+    // stable where RK4 (limit between 1.5 and 1.75 ms at 10 km/h) is not.
     flat_road_stays_steady(&ManoeuvreSettings {
         duration: 30.0,
         ..Default::default()
     });
-    // ETDRK4 integrates the wheel-spin mode exactly: stable at 3 ms, where RK4 (limit
-    // between 1.5 and 1.75 ms at 10 km/h) is not.
     flat_road_stays_steady(&ManoeuvreSettings {
         duration: 30.0,
         step: 3e-3,
@@ -183,8 +181,8 @@ fn thirty_seconds_on_a_flat_road_keep_the_static_tyre_forces_and_the_speed() {
     });
     flat_road_stays_steady(&ManoeuvreSettings {
         duration: 30.0,
-        step: 4e-3,
-        integrator: IntegratorKind::Etdrk4Substeps,
+        step: RK4_STEP,
+        integrator: IntegratorKind::Rk4FrozenMass,
         ..Default::default()
     });
 }
@@ -193,8 +191,13 @@ fn thirty_seconds_on_a_flat_road_keep_the_static_tyre_forces_and_the_speed() {
 fn a_run_restarted_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
     let model = Model::default_vehicle();
     for integrator in IntegratorKind::ALL {
+        let step = match integrator {
+            IntegratorKind::Etdrk4Substeps => 4e-3,
+            _ => RK4_STEP,
+        };
         let settings = ManoeuvreSettings {
             duration: 0.6,
+            step,
             integrator,
             ..Default::default()
         };
@@ -225,8 +228,13 @@ fn below_8_km_h_the_default_step_is_refused_for_rk4_and_etdrk4_takes_over_within
     use seatopt::study::robustness::scenario::scenario_model;
     let at = |kmh: f64| scenario_model(kmh, 80.0, 80.0).unwrap();
     let (slow, design) = (at(5.0), at(10.0));
-    let m = Manoeuvre::new(&slow, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap();
-    let m10 = Manoeuvre::new(&design, &Road::SharpBump, &ManoeuvreSettings::default()).unwrap();
+    let rk4 = ManoeuvreSettings {
+        step: RK4_STEP,
+        integrator: IntegratorKind::Rk4FrozenMass,
+        ..Default::default()
+    };
+    let m = Manoeuvre::new(&slow, &Road::SharpBump, &rk4).unwrap();
+    let m10 = Manoeuvre::new(&design, &Road::SharpBump, &rk4).unwrap();
     // The wheel-spin rate C_slip R² / (I V) doubles when the speed halves.
     assert!(
         (m.slip_mode_rate / m10.slip_mode_rate - 2.0).abs() < 0.02,

@@ -34,10 +34,10 @@ fn seat_objective<'m>(m: &'m Manoeuvre<'m>, set: VariableSet) -> SeatObjective<'
 }
 
 /// At a fixed floor motion (recorded by the full run at the same x) the 1-DOF seat
-/// reproduces the coupled seat signal (DESIGN §12 asks < 1 % RMS): measured 1.2e-3 relative
-/// RMS at the reference seat and 7.6e-4 at the soft schedule on the sharp bump with the
-/// default frozen-mass RK4 at 1.25 ms (3.8e-4 and 2.1e-4 with RK4 at 1 ms): the two
-/// integrations' step errors differ (the floor terms are interpolated at the half steps). A low-fidelity run
+/// reproduces the coupled seat signal (DESIGN §12 asks < 1 % RMS): measured 4.7e-3 relative
+/// RMS at the reference seat and 2.7e-3 at the soft schedule on the sharp bump with the
+/// default etdrk4-substeps at 4 ms (1.2e-3 and 7.6e-4 with frozen-mass RK4 at 1.25 ms): the
+/// two integrations' step errors differ (the floor terms are interpolated at the half steps). A low-fidelity run
 /// is charged LOW_FIDELITY_COST in the parent's cost too.
 #[test]
 fn decoupled_seat_reproduces_the_coupled_signal_at_its_floor_motion() {
@@ -59,7 +59,7 @@ fn decoupled_seat_reproduces_the_coupled_signal_at_its_floor_motion() {
         let full = obj.signal(x).unwrap().values;
         let low = DecoupledObjective::at(&obj, x).unwrap().unwrap();
         let error = rms(low.correction()) / rms(&full);
-        assert!(error < 2e-3, "{name}: relative RMS error {error:.3e}");
+        assert!(error < 6e-3, "{name}: relative RMS error {error:.3e}");
         assert!(
             error > 0.0,
             "{name}: the decoupled run is an independent integration"

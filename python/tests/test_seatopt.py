@@ -218,7 +218,7 @@ def test_external_writes_run_files_of_the_study(tmp_path, capsys):
                            "optimiser": "scipy-powell", "start": 0}
     assert run["key"] == seatopt.run_key(None, 2.0) and "budget=2 " in run["key"]
     # The key names the integrator and the starts, whose hypercube points differ with --quick.
-    assert "integrator=rk4-frozen-mass" in run["key"] and run["key"].endswith("starts=3")
+    assert "integrator=etdrk4-substeps" in run["key"] and run["key"].endswith("starts=3")
     assert seatopt.run_key(None, 2.0, quick=True).endswith("starts=1")
     case = seatopt.Case("smooth", "omega2", "d1")
     x = np.asarray(run["record"]["x_best"])

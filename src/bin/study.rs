@@ -123,8 +123,8 @@ struct SimulateArgs {
     /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4, etdrk4-substeps
-    #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
+    #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
     integrator: IntegratorKind,
     /// Simulated time, s
     #[arg(long, value_name = "S", default_value_t = 3.0)]
@@ -166,8 +166,8 @@ struct EvaluateArgs {
     /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4, etdrk4-substeps
-    #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
+    #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
     integrator: IntegratorKind,
     /// Print JSON
     #[arg(long)]
@@ -198,8 +198,8 @@ struct OptimiseArgs {
     /// Integration step, s
     #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
     step: f64,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass (default), etdrk4, etdrk4-substeps
-    #[arg(long, value_name = "NAME", default_value = "rk4-frozen-mass")]
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
+    #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
     integrator: IntegratorKind,
     /// Output folder for result.json and history.csv
     #[arg(long, value_name = "DIR", default_value = "results/optimise")]

@@ -9,7 +9,8 @@
 //! G̃ = G C^½ and Ũ = A⁻¹ G̃ (rank = number of tyres m). Its matrix functions follow from the
 //! m × m symmetric S = G̃ᵀ Ũ: L^k = (−1)^k Ũ S^(k−1) G̃ᵀ gives
 //! φ_k(τL) = I/k! − τ Ũ φ_(k+1)(−τS) G̃ᵀ, and φ_(k+1)(−τS) = V φ_(k+1)(−τΛ) Vᵀ from one
-//! Jacobi eigendecomposition S = V Λ Vᵀ per step. As in `rk4-frozen-mass`, the three later
+//! Jacobi eigendecomposition S = V Λ Vᵀ per step; the operators are applied in that
+//! eigenbasis (Û = Ũ V, Ĝ = G̃ V), where they are diagonal. As in `rk4-frozen-mass`, the three later
 //! stages of a step reuse the mass matrix A and its factors of the first (a lag of at most one
 //! step, ≈ 1e-5 relative on the criteria), which saves a quarter of the work. Each step
 //! depends on (t_k, y_k) alone, so a run restarted from a stored state reproduces the full run
@@ -50,15 +51,12 @@ pub fn phi_functions(x: f64) -> [f64; 5] {
     p
 }
 
-/// A combination of φ_0..φ_4 at one argument.
-type PhiCombination = dyn Fn(&[f64; 5]) -> f64;
-
-/// A function of the step's linear part, r ↦ c₀ r − τ Ũ Ψ G̃ᵀ r on the velocities and c₀ r
-/// on every other component.
+/// A function of the step's linear part, r ↦ c₀ r − τ Ṽ diag(ψ) Ĝᵀ r on the velocities
+/// and c₀ r on every other component, in the eigenbasis of S (Ĝ = G̃ V, Ṽ = Ũ V).
 struct Operator {
     c0: f64,
     tau: f64,
-    /// Ψ (m × m, row-major).
+    /// ψ at each eigenvalue of S.
     psi: Vec<f64>,
 }
 
@@ -66,19 +64,20 @@ struct Operator {
 struct SlipLinearPart {
     n: usize,
     m: usize,
-    /// G̃, tyre-major (m rows of length n).
+    /// G̃, tyre-major (m rows of length n), then Ĝ = G̃ V, mode-major.
     g: Vec<f64>,
-    /// Ũ = A⁻¹ G̃, tyre-major.
+    /// Ũ = A⁻¹ G̃, tyre-major, then Û = Ũ V, mode-major.
     u: Vec<f64>,
     /// S = G̃ᵀ Ũ, then its eigenvectors V (row-major, columns are eigenvectors).
     s: Vec<f64>,
     v: Vec<f64>,
     lambda: Vec<f64>,
+    /// Scratch for the change of basis (m × n).
+    rotated: Vec<f64>,
     /// e^(hL/2), φ1(hL/2), e^(hL) and the ETDRK4 weights f1, f2, f3 at hL.
     ops: [Operator; 6],
-    /// Scratch: G̃ᵀ r and Ψ G̃ᵀ r.
+    /// Scratch: Ĝᵀ r.
     z: Vec<f64>,
-    w: Vec<f64>,
 }
 
 const E_HALF: usize = 0;
@@ -93,7 +92,7 @@ impl SlipLinearPart {
         let op = || Operator {
             c0: 0.0,
             tau: 0.0,
-            psi: vec![0.0; m * m],
+            psi: vec![0.0; m],
         };
         Self {
             n,
@@ -103,15 +102,16 @@ impl SlipLinearPart {
             s: vec![0.0; m * m],
             v: vec![0.0; m * m],
             lambda: vec![0.0; m],
+            rotated: vec![0.0; m * n],
             ops: [op(), op(), op(), op(), op(), op()],
             z: vec![0.0; m],
-            w: vec![0.0; m],
         }
     }
 
     /// Forms L from the last evaluation of `d` and its functions for step `h`.
     fn build<R: RoadSurface + ?Sized>(&mut self, d: &mut VehicleDynamics<'_, R>, h: f64) {
         self.decompose(d);
+        self.rotate_into_eigenbasis();
         self.functions(h);
     }
 
@@ -138,34 +138,53 @@ impl SlipLinearPart {
         jacobi_eigen(&mut self.s, &mut self.v, &mut self.lambda, m);
     }
 
-    /// The operators' Ψ for step `h` from the eigendecomposition of [`Self::decompose`].
-    fn functions(&mut self, h: f64) {
-        let m = self.m;
-        // Ψ = V ψ(−τΛ) Vᵀ for each operator, ψ its φ-combination.
-        let weights = |tau: f64, f: &dyn Fn(&[f64; 5]) -> f64, lambda: &[f64], out: &mut [f64]| {
-            for (o, &l) in out.iter_mut().zip(lambda) {
-                *o = f(&phi_functions(-tau * l.max(0.0)));
-            }
-        };
-        let mut diag = [0.0; 16];
-        let specs: [(f64, f64, &PhiCombination); 6] = [
-            (0.5 * h, 1.0, &|p| p[1]),
-            (0.5 * h, 1.0, &|p| p[2]),
-            (h, 1.0, &|p| p[1]),
-            (h, 1.0 / 6.0, &|p| p[2] - 3.0 * p[3] + 4.0 * p[4]),
-            (h, 1.0 / 6.0, &|p| p[3] - 2.0 * p[4]),
-            (h, 1.0 / 6.0, &|p| -p[3] + 4.0 * p[4]),
-        ];
-        for (op, (tau, c0, f)) in self.ops.iter_mut().zip(specs) {
-            weights(tau, f, &self.lambda, &mut diag[..m]);
-            op.c0 = c0;
-            op.tau = tau;
-            for i in 0..m {
-                for j in 0..m {
-                    op.psi[i * m + j] = (0..m)
-                        .map(|k| self.v[i * m + k] * diag[k] * self.v[j * m + k])
-                        .sum();
+    /// G̃ → Ĝ = G̃ V and Ũ → Û = Ũ V: L = −Û Ĝᵀ with Ĝᵀ Û = Λ, so each function of L is
+    /// diagonal in this basis.
+    fn rotate_into_eigenbasis(&mut self) {
+        let (n, m, v) = (self.n, self.m, &self.v);
+        for b in [&mut self.g, &mut self.u] {
+            self.rotated.iter_mut().for_each(|x| *x = 0.0);
+            for k in 0..m {
+                let out = &mut self.rotated[k * n..][..n];
+                for i in 0..m {
+                    let c = v[i * m + k];
+                    for (o, &x) in out.iter_mut().zip(&b[i * n..][..n]) {
+                        *o += c * x;
+                    }
                 }
+            }
+            b.copy_from_slice(&self.rotated);
+        }
+    }
+
+    /// The operators' ψ(−τλ) for step `h` at the eigenvalues of [`Self::decompose`].
+    fn functions(&mut self, h: f64) {
+        let scalings = [
+            (0.5, 1.0),
+            (0.5, 1.0),
+            (1.0, 1.0),
+            (1.0, 1.0 / 6.0),
+            (1.0, 1.0 / 6.0),
+            (1.0, 1.0 / 6.0),
+        ];
+        for (op, (tau, c0)) in self.ops.iter_mut().zip(scalings) {
+            op.tau = tau * h;
+            op.c0 = c0;
+        }
+        for (k, &l) in self.lambda.iter().enumerate() {
+            let l = l.max(0.0);
+            let half = phi_functions(-0.5 * h * l);
+            let full = phi_functions(-h * l);
+            let psi = [
+                half[1],
+                half[2],
+                full[1],
+                full[2] - 3.0 * full[3] + 4.0 * full[4],
+                full[3] - 2.0 * full[4],
+                -full[3] + 4.0 * full[4],
+            ];
+            for (op, psi) in self.ops.iter_mut().zip(psi) {
+                op.psi[k] = psi;
             }
         }
     }
@@ -174,44 +193,40 @@ impl SlipLinearPart {
     fn add_apply(&mut self, which: usize, r: &[f64], scale: f64, out: &mut [f64]) {
         let (n, m) = (self.n, self.m);
         let op = &self.ops[which];
+        let c0 = scale * op.c0;
         for (o, &x) in out.iter_mut().zip(r) {
-            *o += scale * op.c0 * x;
+            *o += c0 * x;
         }
         let rv = &r[n..2 * n];
-        for i in 0..m {
-            self.z[i] = self.g[i * n..][..n]
+        let ov = &mut out[n..2 * n];
+        for k in 0..m {
+            let z: f64 = self.g[k * n..][..n]
                 .iter()
                 .zip(rv)
                 .map(|(a, b)| a * b)
                 .sum();
-        }
-        for i in 0..m {
-            self.w[i] = (0..m).map(|j| op.psi[i * m + j] * self.z[j]).sum();
-        }
-        let ov = &mut out[n..2 * n];
-        for i in 0..m {
-            let c = -scale * op.tau * self.w[i];
-            for (o, &ui) in ov.iter_mut().zip(&self.u[i * n..][..n]) {
+            let c = -scale * op.tau * op.psi[k] * z;
+            for (o, &ui) in ov.iter_mut().zip(&self.u[k * n..][..n]) {
                 *o += c * ui;
             }
         }
     }
 
-    /// f ← N = f − L y (the nonlinear remainder), L y = −Ũ G̃ᵀ y_v.
+    /// f ← N = f − L y (the nonlinear remainder), L y = −Û Ĝᵀ y_v.
     fn remainder(&mut self, y: &[f64], f: &mut [f64]) {
         let (n, m) = (self.n, self.m);
         let yv = &y[n..2 * n];
-        for i in 0..m {
-            self.z[i] = self.g[i * n..][..n]
+        for k in 0..m {
+            self.z[k] = self.g[k * n..][..n]
                 .iter()
                 .zip(yv)
                 .map(|(a, b)| a * b)
                 .sum();
         }
         let fv = &mut f[n..2 * n];
-        for i in 0..m {
-            let c = self.z[i];
-            for (o, &ui) in fv.iter_mut().zip(&self.u[i * n..][..n]) {
+        for k in 0..m {
+            let c = self.z[k];
+            for (o, &ui) in fv.iter_mut().zip(&self.u[k * n..][..n]) {
                 *o += c * ui;
             }
         }
@@ -239,10 +254,12 @@ fn jacobi_eigen(a: &mut [f64], v: &mut [f64], lambda: &mut [f64], m: usize) {
     }
     let scale: f64 = (0..m).map(|i| a[i * m + i].abs()).sum::<f64>();
     for _sweep in 0..20 {
-        let off: f64 = (0..m)
-            .flat_map(|i| (0..m).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[i * m + j] * a[i * m + j])
-            .sum();
+        let mut off = 0.0;
+        for i in 0..m {
+            for j in i + 1..m {
+                off += 2.0 * a[i * m + j] * a[i * m + j];
+            }
+        }
         if off.is_nan() || off <= 1e-30 * scale * scale {
             break;
         }

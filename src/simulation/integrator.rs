@@ -23,7 +23,6 @@ pub enum IntegratorKind {
     /// terms at its own state). This lags A by at most one step, a first-order change whose
     /// measured effect on the criteria is ≈ 1e-5 relative, and saves the mass matrix and its
     /// factorisation in three of four stages. Same stability limit as RK4.
-    #[default]
     Rk4FrozenMass,
     /// ETDRK4 (Cox–Matthews), the exponential RK4 with the tyres' longitudinal slip damping
     /// as its exactly integrated linear part ([`super::exponential::Etdrk4`]): no wheel-spin
@@ -33,7 +32,9 @@ pub enum IntegratorKind {
     /// ETDRK4 that redoes a step as [`ETDRK4_SUBSTEPS`] substeps when a tyre's contact moves
     /// to another piece of the road polyline within it (the sharp bump's corners, where the
     /// contact normal turns at once), so that such events cost no accuracy at a large step.
-    /// Experimental (docs/speed.md).
+    /// The default, at 4 ms: Ω_ref, peak and RMS within 0.06 % of a fine RK4 run on both bumps
+    /// (docs/speed.md).
+    #[default]
     Etdrk4Substeps,
 }
 

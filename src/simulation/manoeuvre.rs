@@ -16,10 +16,17 @@ use super::vehicle::VehicleDynamics;
 use crate::error::SimulationError;
 use crate::model::Model;
 
-/// Default integration step, s, from the convergence study in the README: criteria within
-/// 0.02 % of a 0.25 ms RK4 run, h/τ ≈ 2 against RK4's limit 2.8 for the wheel-spin mode
-/// (unstable at 1.75 ms), and it divides the seat schedule's 0.2 s breakpoints.
-pub const DEFAULT_STEP: f64 = 1.25e-3;
+/// Default integration step, s, of the default integrator (`etdrk4-substeps`), from the
+/// convergence study in the README: Ω_ref, peak and RMS within 0.06 % of a fine RK4 run on
+/// both bumps. It divides the seat schedule's 0.2 s breakpoints; beyond about 4.5 ms the
+/// suspension's overdamped axle modes (≈ 600 1/s, integrated explicitly) go unstable, and
+/// sampling the seat acceleration every 6 ms alone moves the sharp bump's peak by 0.3 %
+/// (docs/speed.md).
+pub const DEFAULT_STEP: f64 = 4e-3;
+
+/// The step of the previous default integrator (`rk4-frozen-mass`), s: RK4's wheel-spin
+/// slip mode needs it (h/τ ≈ 2 against RK4's limit 2.8; unstable at 1.75 ms).
+pub const RK4_STEP: f64 = 1.25e-3;
 
 /// Where the road of a manoeuvre comes from.
 enum Placement<'r> {
@@ -41,7 +48,7 @@ pub struct ManoeuvreSettings {
     pub bump_distance: f64,
     /// Road sample spacing, m (default 0.01).
     pub dx: f64,
-    /// The integrator (default [`IntegratorKind::Rk4FrozenMass`]).
+    /// The integrator (default [`IntegratorKind::Etdrk4Substeps`]).
     pub integrator: IntegratorKind,
 }
 

@@ -388,7 +388,7 @@ mod tests {
     fn a_run_is_keyed_by_its_integrator_and_the_studys_starts() {
         let def = StudyDefinition::default_study();
         let key = inputs_key(&def, 150.0);
-        assert!(key.contains("integrator=rk4-frozen-mass") && key.ends_with("starts=3"));
+        assert!(key.contains("integrator=etdrk4-substeps") && key.ends_with("starts=3"));
         let mut other = def.clone();
         other.manoeuvre.integrator = IntegratorKind::Rk4;
         assert_ne!(inputs_key(&other, 150.0), key);

@@ -1,0 +1,95 @@
+//! The default integrator and step (etdrk4-substeps, 4 ms) against RK4 at 0.25 ms where the
+//! robustness study takes the truck: both bumps at 5–20 km/h and the ISO 8608 roads of
+//! classes A and C at 20–60 km/h (a 60 m stretch). Prints Ω_ref, peak and RMS of the
+//! reference seat and the largest relative deviation of the three.
+//!
+//! `cargo run --release --example step_check`
+
+use seatopt::objective::Scoring;
+use seatopt::simulation::any_road::simulate_on_road;
+use seatopt::simulation::integrator::IntegratorKind;
+use seatopt::simulation::manoeuvre::{
+    front_contact_x, reference_schedule, Manoeuvre, ManoeuvreSettings,
+};
+use seatopt::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
+use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::signals::{col, Signals};
+use seatopt::study::robustness::scenario::scenario_model;
+
+fn criteria(m: &Manoeuvre<'_>, s: &Signals) -> [f64; 3] {
+    let c = Scoring::paper(&m.grid).metrics(&s.column(col::SEAT_ACC));
+    [c.omega_ref, c.peak_acc, c.rms_acc]
+}
+
+fn report(label: &str, fine: [f64; 3], got: [f64; 3]) {
+    let dev = fine
+        .iter()
+        .zip(&got)
+        .map(|(f, g)| (g / f - 1.0).abs() * 100.0)
+        .fold(0.0, f64::max);
+    println!(
+        "{label:28} Ω_ref {:9.4} peak {:8.4} RMS {:8.4}   dev {dev:.3} %",
+        got[0], got[1], got[2]
+    );
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let fine = ManoeuvreSettings {
+        step: 2.5e-4,
+        integrator: IntegratorKind::Rk4,
+        ..Default::default()
+    };
+    let default = ManoeuvreSettings::default();
+    for kmh in [5.0] {
+        let model = scenario_model(kmh, 80.0, 80.0)?;
+        let seat = reference_schedule(&model);
+        for road in [Road::SmoothBump, Road::SharpBump] {
+            let mut r = [[0.0; 3]; 2];
+            for (i, s) in [&fine, &default].into_iter().enumerate() {
+                let m = Manoeuvre::new(&model, &road, s)?;
+                r[i] = criteria(&m, &m.simulate(&seat)?.signals);
+            }
+            report(&format!("{road:?} {kmh} km/h"), r[0], r[1]);
+        }
+    }
+    let flat = HeightProfile::flat(-20.0, 20.0)?;
+    let scaled = |kmh: f64| ManoeuvreSettings {
+        step: default.step * (10.0 / kmh).min(1.0),
+        ..Default::default()
+    };
+    let rk4 = ManoeuvreSettings {
+        step: 1.25e-3,
+        integrator: IntegratorKind::Rk4FrozenMass,
+        ..Default::default()
+    };
+    for kmh in [20.0, 40.0, 60.0] {
+        let model = scenario_model(kmh, 80.0, 80.0)?;
+        let seat = reference_schedule(&model);
+        for class in [RoadClass::A, RoadClass::C] {
+            for (label, other) in [
+                ("4 ms", &default),
+                ("4 ms·10/V", &scaled(kmh)),
+                ("rk4f 1.25", &rk4),
+            ] {
+                let mut r = [[0.0; 3]; 2];
+                for (i, s) in [&fine, other].into_iter().enumerate() {
+                    let settings = ManoeuvreSettings {
+                        duration: 62.0 / (kmh / 3.6),
+                        ..s.clone()
+                    };
+                    let m = Manoeuvre::on_profile(&model, &flat, &settings)?;
+                    let x0 = front_contact_x(&model, &flat, &m.initial)? + 2.0;
+                    let road = TwoTrackRoad::iso8608(&IsoRoadSettings::new(class, 8608, x0, 60.0))?;
+                    r[i] = criteria(&m, &simulate_on_road(&m, &road, &seat)?.signals);
+                }
+                report(
+                    &format!("ISO class {} {kmh} km/h {label}", class.name()),
+                    r[0],
+                    r[1],
+                );
+                println!("   fine: {:?}", r[0]);
+            }
+        }
+    }
+    Ok(())
+}
