@@ -2,9 +2,9 @@
 //! `VehicleDynamics::rhs` (kinematics, CRBA + RNEA, forces, contacts, Fiala tyres, reduced
 //! solve, steering reactions) at the sharp-bump manoeuvre's initial state and at a state with
 //! the front tyres on the bump, and one full 3 s manoeuvre with the reference seat: with the
-//! default integrator and step (RK4 with the mass matrix frozen over each step, 1.25 ms), and
-//! for comparison the paper's RK4 at 1 ms (the previous default), ETDRK4 at 1.25 ms and
-//! ETDRK4 with contact-event substeps at 4 ms.
+//! default integrator and step (ETDRK4 with contact-event substeps, 4 ms), and for comparison
+//! the paper's RK4 at 1 ms, RK4 with the mass matrix frozen over each step at 1.25 ms (the
+//! previous default) and plain ETDRK4 at 1.25 ms.
 //! Targets: RHS ≤ 1.5 µs, manoeuvre ≤ 10 ms (medians).
 //!
 //! Run: `cargo bench --bench simulation`.
@@ -16,7 +16,7 @@ use common::sharp_bump;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::model::Model;
 use seatopt::simulation::integrator::IntegratorKind;
-use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings, RK4_STEP};
 use seatopt::simulation::road::Road;
 use seatopt::simulation::vehicle::VehicleDynamics;
 
@@ -76,22 +76,24 @@ fn manoeuvre(c: &mut Criterion) {
         integrator: IntegratorKind::Rk4,
         ..Default::default()
     };
-    let etdrk4 = ManoeuvreSettings {
-        integrator: IntegratorKind::Etdrk4,
+    let at_rk4_step = |integrator| ManoeuvreSettings {
+        step: RK4_STEP,
+        integrator,
         ..Default::default()
     };
-    // ETDRK4 that redoes the steps with a contact event as substeps, at 4 ms: within
-    // 0.06 % of a fine RK4 run on both bumps (docs/speed.md).
-    let substeps = ManoeuvreSettings {
-        step: 4e-3,
-        integrator: IntegratorKind::Etdrk4Substeps,
-        ..Default::default()
-    };
+    // The default: ETDRK4 that redoes the steps with a contact event as substeps, at 4 ms,
+    // within 0.06 % of a fine RK4 run on both bumps (docs/speed.md).
     for (name, settings) in [
         ("sharp_bump_3s_reference_seat", ManoeuvreSettings::default()),
         ("sharp_bump_3s_rk4_1ms", rk4),
-        ("sharp_bump_3s_etdrk4", etdrk4),
-        ("sharp_bump_3s_etdrk4_substeps_4ms", substeps),
+        (
+            "sharp_bump_3s_rk4_frozen_mass_1.25ms",
+            at_rk4_step(IntegratorKind::Rk4FrozenMass),
+        ),
+        (
+            "sharp_bump_3s_etdrk4_1.25ms",
+            at_rk4_step(IntegratorKind::Etdrk4),
+        ),
     ] {
         let m = sharp_bump_with(&model, settings);
         group.bench_function(name, |b| {

@@ -28,6 +28,21 @@ pub const DEFAULT_STEP: f64 = 4e-3;
 /// slip mode needs it (h/τ ≈ 2 against RK4's limit 2.8; unstable at 1.75 ms).
 pub const RK4_STEP: f64 = 1.25e-3;
 
+/// The speed, km/h, up to which [`step_for_speed`] keeps [`DEFAULT_STEP`]: the design speed.
+pub const DEFAULT_STEP_SPEED_KMH: f64 = 10.0;
+
+/// The step for a manoeuvre at `speed_kmh`: [`DEFAULT_STEP`] up to 10 km/h; above, shorter in
+/// proportion, so that the truck never travels further per step than at 10 km/h (11 mm), and
+/// rounded down to a whole number of steps per 0.2 s (the seat schedule's breakpoints). On
+/// the ISO 8608 roads at 60 km/h a fixed 4 ms leaves Ω_ref, peak and RMS up to 1 % off a
+/// 0.25 ms RK4 run; this rule keeps them within 0.04 % (`examples/step_check.rs`,
+/// docs/speed.md).
+pub fn step_for_speed(speed_kmh: f64) -> f64 {
+    let per_breakpoint = (0.2 / DEFAULT_STEP).round();
+    let ratio = (speed_kmh / DEFAULT_STEP_SPEED_KMH).max(1.0);
+    0.2 / (per_breakpoint * ratio - 1e-9).ceil()
+}
+
 /// Where the road of a manoeuvre comes from.
 enum Placement<'r> {
     /// A bump shape placed `bump_distance` ahead of the front contact points.
@@ -313,4 +328,26 @@ pub fn front_contact_x(
         .ok_or_else(|| {
             SimulationError::Input("no tyre touches the road at the initial state".into())
         })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_for_speed_keeps_the_distance_per_step_and_whole_steps_per_breakpoint() {
+        // Up to 10 km/h the default step; above it 0.2 s / ceil(50 · V / 10 km/h).
+        assert_eq!(step_for_speed(5.0), DEFAULT_STEP);
+        assert_eq!(step_for_speed(10.0), 0.2 / 50.0);
+        assert_eq!(step_for_speed(20.0), 0.2 / 100.0);
+        assert_eq!(step_for_speed(12.5), 0.2 / 63.0);
+        assert_eq!(step_for_speed(60.0), 0.2 / 300.0);
+        for kmh in [10.0, 12.5, 15.0, 20.0, 40.0, 60.0] {
+            let travel = kmh / 3.6 * step_for_speed(kmh);
+            assert!(
+                travel <= 10.0 / 3.6 * DEFAULT_STEP * (1.0 + 1e-12),
+                "{kmh} km/h"
+            );
+        }
+    }
 }

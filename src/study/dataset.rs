@@ -139,8 +139,12 @@ pub fn run_sample(spec: &SampleSpec, budget: f64) -> Result<Sample> {
     // Long enough for the rear axle (< 6 m behind) to leave the bump and the seat to settle.
     let duration = ((base.bump_distance + spec.length_m + 7.0) / v).max(base.duration);
     let duration = (duration * 10.0).ceil() / 10.0;
-    let settings = ManoeuvreSettings { duration, ..base };
-    // ETDRK4 where the default's RK4 step would be unstable (the lowest speeds).
+    let settings = ManoeuvreSettings {
+        duration,
+        step: crate::simulation::manoeuvre::step_for_speed(spec.speed_kmh),
+        ..base
+    };
+    // ETDRK4 where an RK4 setting would be unstable (the lowest speeds).
     let m = Manoeuvre::with_bump(&model, shape(spec), &settings)?.with_stable_integrator();
     let variables = VariableSettings {
         duration,

@@ -159,7 +159,8 @@ pub fn write_tables(
         let name = &results.definition.name;
         format!("`study compare-optimisers --study <the definition of \"{name}\"> --out <this results folder>`")
     };
-    writeln!(md, "Program version {}; budget {budget} simulation-equivalents per run; RK4 step {} s. Regenerate with {regenerate}.\n", env!("CARGO_PKG_VERSION"), results.definition.manoeuvre.step)?;
+    let manoeuvre = &results.definition.manoeuvre;
+    writeln!(md, "Program version {}; budget {budget} simulation-equivalents per run; integrator {}, step {} s. Regenerate with {regenerate}.\n", env!("CARGO_PKG_VERSION"), manoeuvre.integrator.name(), manoeuvre.step)?;
     paper_tables(results, &mut md)?;
     optimiser_table(results, &mut md)?;
     patterns(results, &mut md)?;

@@ -45,7 +45,7 @@ pub struct SimulationSummary {
     pub seat_stiffness: f64,
     /// Seat damping, N·s/m.
     pub seat_damping: f64,
-    /// RK4 step, s.
+    /// Integration step, s.
     pub step: f64,
     /// Simulated time, s.
     pub simulated_time: f64,

@@ -19,7 +19,8 @@ use crate::model::Model;
 use crate::objective::variables::{DecisionVariables, VariableSet};
 use crate::objective::{CriterionKind, DecoupledObjective, Metrics, Objective, SeatObjective};
 use crate::optimise::{Budget, HookeJeeves, Optimiser, Scp};
-use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use crate::simulation::integrator::IntegratorKind;
+use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RK4_STEP};
 use crate::simulation::seat::SeatSchedule;
 use crate::study::case::case_settings;
 use crate::study::error::{Context, Result, StudyError};
@@ -125,8 +126,13 @@ pub fn run_case(
 ) -> Result<CaseResult> {
     let clock = Instant::now();
     let model = Model::default_vehicle();
+    // The limit's controls and collocation live on the integration grid (one node every
+    // `control_stride` steps), so it keeps the 1.25 ms grid of frozen-mass RK4 it was built
+    // and measured on (docs/limit.md) rather than the default's 4 ms.
     let ms = ManoeuvreSettings {
         duration: settings.duration,
+        step: RK4_STEP,
+        integrator: IntegratorKind::Rk4FrozenMass,
         ..ManoeuvreSettings::default()
     };
     let manoeuvre = Manoeuvre::with_bump(&model, bump_shape(bump), &ms)

@@ -97,14 +97,17 @@ pub fn bump_shape(bump: Bump) -> BumpShape {
 /// The key a stored design set must carry to be reused.
 pub fn design_key(study: &RobustnessStudy, bump: Bump) -> String {
     format!(
-        "v{} bump={} criterion={} optimiser={} speed={} budgets={:?} best-known={}",
+        "v{} bump={} criterion={} optimiser={} speed={} budgets={:?} best-known={} \
+         integrator={} step={}",
         env!("CARGO_PKG_VERSION"),
         bump.name(),
         study.criterion.name(),
         study.schedule_optimiser.name(),
         study.design_speed_kmh,
         study.budgets,
-        Path::new(BEST_KNOWN_FILE).exists()
+        Path::new(BEST_KNOWN_FILE).exists(),
+        design_manoeuvre_settings().integrator.name(),
+        design_manoeuvre_settings().step
     )
 }
 

@@ -95,7 +95,7 @@ fn scenario_key(study: &RobustnessStudy, designs: &[DesignSet]) -> String {
     let keys: Vec<&str> = designs.iter().map(|d| d.key.as_str()).collect();
     let names: Vec<&str> = study.designs.iter().map(|d| d.name()).collect();
     format!(
-        "{} | designs={} end_stop={} road_length={} road_seed={} integrators=stable | {:?}",
+        "{} | designs={} end_stop={} road_length={} road_seed={} integrators=stable steps=step_for_speed | {:?}",
         keys.join(" | "),
         names.join(","),
         study.end_stop_m,

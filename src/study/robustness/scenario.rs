@@ -15,7 +15,7 @@ use crate::model::{DEFAULT_VEHICLE_NAME, DEFAULT_VEHICLE_TOML};
 use crate::objective::{Metrics, Scoring};
 use crate::simulation::any_road::simulate_on_road;
 use crate::simulation::integrator::TimeGrid;
-use crate::simulation::manoeuvre::{front_contact_x, Manoeuvre, ManoeuvreSettings};
+use crate::simulation::manoeuvre::{front_contact_x, step_for_speed, Manoeuvre, ManoeuvreSettings};
 use crate::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
 use crate::simulation::road::{BumpShape, HeightProfile};
 use crate::simulation::seat::SeatSchedule;
@@ -148,7 +148,8 @@ pub fn scenario_model(
     Ok(Model::from_spec(&spec, DEFAULT_VEHICLE_NAME)?)
 }
 
-/// The design case's manoeuvre settings (DESIGN §6: 1 ms, 3 s, bump 1 m ahead).
+/// The design case's manoeuvre settings (the default integrator and step, 3 s, bump 1 m
+/// ahead); a scenario at another speed takes [`step_for_speed`]'s step.
 pub fn design_manoeuvre_settings() -> ManoeuvreSettings {
     ManoeuvreSettings {
         duration: DESIGN_DURATION,
@@ -234,12 +235,13 @@ pub fn run_scenario(
     if let Some(bump) = scenario.bump {
         let base = design_manoeuvre_settings();
         let settings = ManoeuvreSettings {
+            step: step_for_speed(scenario.speed_kmh),
             duration: (DESIGN_DURATION * v0 / v).max(DESIGN_DURATION),
             bump_distance: base.bump_distance + v * scenario.arrival_shift_s,
             ..base
         };
         let shape = scaled(bump_shape(bump), scenario.height_factor);
-        // ETDRK4 where the default's RK4 step would be unstable (the lowest speeds).
+        // ETDRK4 where an RK4 setting would be unstable (the lowest speeds).
         let m = Manoeuvre::with_bump(&model, shape, &settings)?.with_stable_integrator();
         let timing = (base.bump_distance / v0, settings.bump_distance / v, v0 / v);
         window = (0.0, settings.duration);
@@ -253,6 +255,7 @@ pub fn run_scenario(
         let lead = 2.0; // m from the front tyres to the road's start
         let mut settings = design_manoeuvre_settings();
         settings.duration = (lead + study.road_length_m - 1.0) / v;
+        settings.step = step_for_speed(scenario.speed_kmh);
         let m = Manoeuvre::on_profile(&model, &flat, &settings)?.with_stable_integrator();
         let x0 = front_contact_x(&model, &flat, &m.initial)? + lead;
         let road_settings = IsoRoadSettings::new(class, study.road_seed, x0, study.road_length_m);
