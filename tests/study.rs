@@ -116,6 +116,15 @@ fn the_quick_paper_study_writes_tables_and_figures_that_agree_with_evaluate() {
     ] {
         assert!(md.contains(needle), "tables.md lacks '{needle}'");
     }
+    // The tables at f* have one column per optimiser (each listed once, however many cases).
+    let header = md
+        .lines()
+        .find(|l| l.starts_with("| objective function | Ω_ref at x*"))
+        .expect("the tables at f*");
+    for o in ["hooke-jeeves", "scp", "multi-fidelity"] {
+        let cell = format!("| Δ % {o} |");
+        assert_eq!(header.matches(&cell).count(), 1, "{header}");
+    }
     let results: serde_json::Value =
         serde_json::from_str(&read(&out.join("results.json"))).unwrap();
     assert_eq!(results["runs"].as_array().unwrap().len(), 60);

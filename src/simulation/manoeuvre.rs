@@ -35,7 +35,7 @@ pub const DEFAULT_STEP_SPEED_KMH: f64 = 10.0;
 /// proportion, so that the truck never travels further per step than at 10 km/h (11 mm), and
 /// rounded down to a whole number of steps per 0.2 s (the seat schedule's breakpoints). On
 /// the ISO 8608 roads at 60 km/h a fixed 4 ms leaves Ω_ref, peak and RMS up to 1 % off a
-/// 0.25 ms RK4 run; this rule keeps them within 0.04 % (`examples/step_check.rs`,
+/// 0.25 ms RK4 run; this rule keeps them within 0.07 % (`examples/step_check.rs`,
 /// docs/speed.md).
 pub fn step_for_speed(speed_kmh: f64) -> f64 {
     let per_breakpoint = (0.2 / DEFAULT_STEP).round();

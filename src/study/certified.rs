@@ -24,14 +24,14 @@ fn mean(v: &[f64]) -> f64 {
 pub fn certified_tables(best: &BestKnownFile, runs: &[RunFile]) -> String {
     let mut md =
         String::from("## Tables 1–2 from the certified optima (studies/best-known.json)\n\n");
-    let optimisers: Vec<String> = {
-        let mut o: Vec<String> = runs
-            .iter()
-            .map(|r| r.spec.optimiser.name().to_string())
-            .collect();
-        o.dedup();
-        o
-    };
+    // Each optimiser once, in the order of its first run (the runs come case by case).
+    let mut optimisers: Vec<String> = Vec::new();
+    for r in runs {
+        let name = r.spec.optimiser.name();
+        if !optimisers.iter().any(|o| o == name) {
+            optimisers.push(name.to_string());
+        }
+    }
     for (k, paper) in PAPER.iter().enumerate() {
         let cases: Vec<_> = best.cases.iter().filter(|c| c.bump == paper.bump).collect();
         let Some(first) = cases.first() else { continue };

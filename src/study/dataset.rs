@@ -21,7 +21,8 @@ use super::robustness::scenario::{design_manoeuvre_settings, scenario_model};
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
 use crate::optimise::{Budget, Optimiser, Scp};
-use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+use crate::simulation::integrator::IntegratorKind;
+use crate::simulation::manoeuvre::{step_for_speed, Manoeuvre, ManoeuvreSettings};
 use crate::simulation::road::BumpShape;
 
 /// Road samples ahead of the front tyres' contact at t = 0: s = k·ROAD_DX, k = 0..ROAD_SAMPLES.
@@ -80,10 +81,24 @@ pub struct Sample {
     pub damping: Vec<f64>,
     /// Stiffness node values, N/m.
     pub stiffness: Vec<f64>,
-    /// The integrator that simulated it (ETDRK4 where RK4's step would be unstable, at the
-    /// lowest speeds); empty in samples written before it was recorded, which are redone.
+    /// The integrator that simulated it (ETDRK4 where an RK4 setting would be unstable, at
+    /// the lowest speeds); empty in samples written before it was recorded, which are redone.
     #[serde(default)]
     pub integrator: String,
+    /// The integration step, s ([`step_for_speed`]); 0 in samples written before it was
+    /// recorded, which are redone.
+    #[serde(default)]
+    pub step: f64,
+}
+
+/// Whether a stored sample was simulated as [`run_sample`] would simulate `spec` now: the
+/// default integrator (or ETDRK4 in its place, where that is RK4-class) at
+/// [`step_for_speed`].
+fn simulated_as_now(s: &Sample, spec: &SampleSpec) -> bool {
+    let default = design_manoeuvre_settings().integrator;
+    let integrator_ok = s.integrator == default.name()
+        || (default.slip_mode_limit().is_some() && s.integrator == IntegratorKind::Etdrk4.name());
+    integrator_ok && s.step == step_for_speed(spec.speed_kmh)
 }
 
 /// The sweep (all samples, in order).
@@ -141,7 +156,7 @@ pub fn run_sample(spec: &SampleSpec, budget: f64) -> Result<Sample> {
     let duration = (duration * 10.0).ceil() / 10.0;
     let settings = ManoeuvreSettings {
         duration,
-        step: crate::simulation::manoeuvre::step_for_speed(spec.speed_kmh),
+        step: step_for_speed(spec.speed_kmh),
         ..base
     };
     // ETDRK4 where an RK4 setting would be unstable (the lowest speeds).
@@ -181,6 +196,7 @@ pub fn run_sample(spec: &SampleSpec, budget: f64) -> Result<Sample> {
         damping: rec.x_best[..n].to_vec(),
         stiffness: rec.x_best[n..].to_vec(),
         integrator: m.integrator.name().to_string(),
+        step: m.grid.step,
     })
 }
 
@@ -256,7 +272,7 @@ impl DatasetArgs {
                 let stored = std::fs::read_to_string(&path)
                     .ok()
                     .and_then(|t| serde_json::from_str::<Sample>(&t).ok())
-                    .filter(|s| s.budget == budget && &s.spec == spec && !s.integrator.is_empty());
+                    .filter(|s| s.budget == budget && &s.spec == spec && simulated_as_now(s, spec));
                 if let Some(s) = stored {
                     return Ok(s);
                 }
