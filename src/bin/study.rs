@@ -14,7 +14,7 @@ use seatopt::objective::variables::VariableSet;
 use seatopt::objective::CriterionKind;
 use seatopt::optimise::{OptimiserKind, ProgressObserver, REGISTRY};
 use seatopt::simulation::integrator::IntegratorKind;
-use seatopt::simulation::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP};
+use seatopt::simulation::manoeuvre::ManoeuvreSettings;
 use seatopt::simulation::road::{Road, DEFAULT_DX};
 use seatopt::study::commands::compare::{self, CompareOptions, CompareOutcome, MergeOptions};
 use seatopt::study::commands::evaluate::{self, EvaluateOptions};
@@ -120,9 +120,10 @@ struct SimulateArgs {
     /// Constant seat stiffness, N/m (default: the vehicle's reference, 90000)
     #[arg(long, value_name = "N")]
     seat_stiffness: Option<f64>,
-    /// Integration step, s
-    #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
-    step: f64,
+    /// Integration step, s (default: the integrator's, 0.004 for etdrk4-substeps, 0.00125 for
+    /// the others)
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
     /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
     #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
     integrator: IntegratorKind,
@@ -163,9 +164,10 @@ struct EvaluateArgs {
     /// Read x from an optimiser's result.json
     #[arg(long, value_name = "result.json")]
     x_file: Option<PathBuf>,
-    /// Integration step, s
-    #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
-    step: f64,
+    /// Integration step, s (default: the integrator's, 0.004 for etdrk4-substeps, 0.00125 for
+    /// the others)
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
     /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
     #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
     integrator: IntegratorKind,
@@ -195,9 +197,10 @@ struct OptimiseArgs {
     /// Budget in simulation-equivalents (one full 3 s simulation = 1)
     #[arg(long, value_name = "N", default_value_t = 400.0)]
     budget: f64,
-    /// Integration step, s
-    #[arg(long, value_name = "S", default_value_t = DEFAULT_STEP)]
-    step: f64,
+    /// Integration step, s (default: the integrator's, 0.004 for etdrk4-substeps, 0.00125 for
+    /// the others)
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
     /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
     #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
     integrator: IntegratorKind,
@@ -312,7 +315,7 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         seat_damping: args.seat_damping,
         seat_stiffness: args.seat_stiffness,
         manoeuvre: ManoeuvreSettings {
-            step: args.step,
+            step: args.step.unwrap_or(args.integrator.default_step()),
             integrator: args.integrator,
             duration: args.duration,
             dx: args.dx,
@@ -345,7 +348,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
             .transpose()?,
         x_file: args.x_file.clone(),
         manoeuvre: ManoeuvreSettings {
-            step: args.step,
+            step: args.step.unwrap_or(args.integrator.default_step()),
             integrator: args.integrator,
             ..Default::default()
         },
@@ -380,7 +383,7 @@ fn optimise(args: &OptimiseArgs) -> Result<()> {
         optimiser: args.optimiser,
         budget: args.budget,
         manoeuvre: ManoeuvreSettings {
-            step: args.step,
+            step: args.step.unwrap_or(args.integrator.default_step()),
             integrator: args.integrator,
             ..Default::default()
         },

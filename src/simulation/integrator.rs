@@ -60,6 +60,16 @@ impl IntegratorKind {
         }
     }
 
+    /// The step this integrator is used at unless one is given, s: 4 ms for
+    /// `etdrk4-substeps` ([`super::manoeuvre::DEFAULT_STEP`]), 1.25 ms for the others
+    /// ([`super::manoeuvre::RK4_STEP`]: RK4's wheel-spin limit; plain ETDRK4's contact events).
+    pub fn default_step(self) -> f64 {
+        match self {
+            Self::Etdrk4Substeps => super::manoeuvre::DEFAULT_STEP,
+            Self::Rk4 | Self::Rk4FrozenMass | Self::Etdrk4 => super::manoeuvre::RK4_STEP,
+        }
+    }
+
     /// The name used in settings files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
@@ -231,6 +241,24 @@ fn stage(out: &mut [f64], y: &[f64], k: &[f64], h: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_default_integrator_runs_at_the_default_step_and_rk4_below_its_limit() {
+        use super::super::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP, RK4_STEP};
+        let settings = ManoeuvreSettings::default();
+        assert_eq!(settings.integrator, IntegratorKind::Etdrk4Substeps);
+        assert_eq!(settings.integrator.default_step(), DEFAULT_STEP);
+        assert_eq!(settings.step, DEFAULT_STEP);
+        for k in [
+            IntegratorKind::Rk4,
+            IntegratorKind::Rk4FrozenMass,
+            IntegratorKind::Etdrk4,
+        ] {
+            assert_eq!(k.default_step(), RK4_STEP);
+        }
+        // RK4 at 1.25 ms: step · rate = 2.06 at 10 km/h (1648 1/s), within RK4_USABLE_LIMIT.
+        const { assert!(RK4_STEP * 1648.0 < RK4_USABLE_LIMIT) };
+    }
 
     /// RK4's amplification factor R(z) = 1 + z + z²/2 + z³/6 + z⁴/24.
     fn amplification(z: f64) -> f64 {

@@ -198,7 +198,7 @@ impl<'m> Manoeuvre<'m> {
         Err(SimulationError::Input(format!(
             "step = {} s: {} is unstable or barely damped for the tyres' wheel-spin slip mode \
              at {speed:.1} km/h (rate {:.0} 1/s; usable for steps ≤ {h:.3e} s): use a smaller \
-             step or integrator = etdrk4",
+             step or integrator = etdrk4-substeps (the default, at 4 ms)",
             self.grid.step,
             self.integrator.name(),
             self.slip_mode_rate
