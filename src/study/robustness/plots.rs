@@ -9,7 +9,7 @@ use crate::study::error::Result;
 use super::definition::{Bump, Design, RobustnessStudy};
 use super::report::{change_percent, reference_outcome};
 use super::scenario::{Group, ScenarioResult};
-use crate::figures::{write_svg_grid, Figure, Series, SeriesStyle};
+use crate::figures::{write_svg_grid, Figure, LegendCorner, Series, SeriesStyle};
 
 /// Writes the figures into `dir`; returns their paths relative to the results folder.
 pub fn write_figures(
@@ -50,12 +50,15 @@ pub fn write_figures(
             let series = per_design(study, &rows, |r, o| {
                 Some((r.scenario.speed_kmh, o.metrics.a_w))
             });
-            Figure::new(
+            // a_w rises with speed: the upper left is empty.
+            let mut fig = Figure::new(
                 format!("ISO 8608 class {} road", c.name()),
                 "speed v [km/h]",
                 "a_w [m/s²]",
             )
-            .with_all(series)
+            .with_all(series);
+            fig.legend = LegendCorner::UpperLeft;
+            fig
         })
         .collect();
     put("robustness_random_roads.svg", roads, 3)?;
@@ -172,5 +175,7 @@ fn perturbation_bars(study: &RobustnessStudy, results: &[ScenarioResult], bump: 
         }
         fig = fig.with_series(Series::new(d.name(), points, SeriesStyle::Line));
     }
+    // Bars hang from 0 in every group: room on the right for the legend.
+    fig.x_range = Some((0.4, rows.len() as f64 + 3.9));
     fig
 }
