@@ -98,8 +98,7 @@ fn criteria(model: &Model, road: &Road, settings: &ManoeuvreSettings) -> [f64; 3
 }
 
 #[test]
-fn the_default_etdrk4_and_frozen_mass_rk4_give_the_criteria_of_a_quarter_millisecond_rk4_run_within_0_1_percent(
-) {
+fn default_etdrk4_and_frozen_mass_rk4_match_a_quarter_millisecond_rk4_run_within_0_1_percent() {
     let model = Model::default_vehicle();
     let reference = ManoeuvreSettings {
         step: 2.5e-4,

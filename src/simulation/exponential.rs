@@ -10,14 +10,14 @@
 //! m × m symmetric S = G̃ᵀ Ũ: L^k = (−1)^k Ũ S^(k−1) G̃ᵀ gives
 //! φ_k(τL) = I/k! − τ Ũ φ_(k+1)(−τS) G̃ᵀ, and φ_(k+1)(−τS) = V φ_(k+1)(−τΛ) Vᵀ from one
 //! Jacobi eigendecomposition S = V Λ Vᵀ per step; the operators are applied in that
-//! eigenbasis (Û = Ũ V, Ĝ = G̃ V), where they are diagonal. As in `rk4-frozen-mass`, the three later
-//! stages of a step reuse the mass matrix A and its factors of the first (a lag of at most one
-//! step, ≈ 1e-5 relative on the criteria), which saves a quarter of the work. Each step
-//! depends on (t_k, y_k) alone, so a run restarted from a stored state reproduces the full run
-//! bit for bit. The step loop allocates nothing. [`Etdrk4::with_substeps`]
-//! (`etdrk4-substeps`) also redoes, as substeps, each step in which a tyre's contact jumps to
-//! another piece of the road (the sharp bump's corners), which keeps the criteria within
-//! 0.06 % up to 4 ms steps.
+//! eigenbasis (Û = Ũ V, Ĝ = G̃ V), where they are diagonal. As in `rk4-frozen-mass`, the
+//! three later stages of a step reuse the mass matrix A and its factors of the first (a lag of
+//! at most one step, ≈ 1e-5 relative on the criteria), which saves a quarter of the work.
+//! Each step depends on (t_k, y_k) alone, so a run restarted from a stored state reproduces
+//! the full run bit for bit. The step loop allocates nothing. [`Etdrk4::with_substeps`]
+//! (`etdrk4-substeps`, the default integrator) also redoes, as substeps, each step in which a
+//! tyre's contact jumps to another piece of the road (the sharp bump's corners), which keeps
+//! the criteria within 0.06 % up to 4 ms steps.
 
 use nalgebra::Vector3;
 
@@ -51,8 +51,8 @@ pub fn phi_functions(x: f64) -> [f64; 5] {
     p
 }
 
-/// A function of the step's linear part, r ↦ c₀ r − τ Ṽ diag(ψ) Ĝᵀ r on the velocities
-/// and c₀ r on every other component, in the eigenbasis of S (Ĝ = G̃ V, Ṽ = Ũ V).
+/// A function of the step's linear part, r ↦ c₀ r − τ Û diag(ψ) Ĝᵀ r on the velocities
+/// and c₀ r on every other component, in the eigenbasis of S (Ĝ = G̃ V, Û = Ũ V).
 struct Operator {
     c0: f64,
     tau: f64,
