@@ -105,6 +105,29 @@ enum Formulation {
     Recursive,
 }
 
+/// The integrator and its step, shared by simulate, evaluate and optimise.
+#[derive(Args)]
+struct IntegrationArgs {
+    /// Integration step, s (default: the integrator's, 0.004 for etdrk4-substeps, 0.00125 for
+    /// the others)
+    #[arg(long, value_name = "S")]
+    step: Option<f64>,
+    /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
+    #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
+    integrator: IntegratorKind,
+}
+
+impl IntegrationArgs {
+    /// The manoeuvre settings of these arguments, the rest at their defaults.
+    fn settings(&self) -> ManoeuvreSettings {
+        ManoeuvreSettings {
+            step: self.step.unwrap_or(self.integrator.default_step()),
+            integrator: self.integrator,
+            ..Default::default()
+        }
+    }
+}
+
 /// Arguments of `study simulate`.
 #[derive(Args)]
 struct SimulateArgs {
@@ -120,13 +143,8 @@ struct SimulateArgs {
     /// Constant seat stiffness, N/m (default: the vehicle's reference, 90000)
     #[arg(long, value_name = "N")]
     seat_stiffness: Option<f64>,
-    /// Integration step, s (default: the integrator's, 0.004 for etdrk4-substeps, 0.00125 for
-    /// the others)
-    #[arg(long, value_name = "S")]
-    step: Option<f64>,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
-    #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
-    integrator: IntegratorKind,
+    #[command(flatten)]
+    integration: IntegrationArgs,
     /// Simulated time, s
     #[arg(long, value_name = "S", default_value_t = 3.0)]
     duration: f64,
@@ -164,13 +182,8 @@ struct EvaluateArgs {
     /// Read x from an optimiser's result.json
     #[arg(long, value_name = "result.json")]
     x_file: Option<PathBuf>,
-    /// Integration step, s (default: the integrator's, 0.004 for etdrk4-substeps, 0.00125 for
-    /// the others)
-    #[arg(long, value_name = "S")]
-    step: Option<f64>,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
-    #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
-    integrator: IntegratorKind,
+    #[command(flatten)]
+    integration: IntegrationArgs,
     /// Print JSON
     #[arg(long)]
     json: bool,
@@ -197,13 +210,8 @@ struct OptimiseArgs {
     /// Budget in simulation-equivalents (one full 3 s simulation = 1)
     #[arg(long, value_name = "N", default_value_t = 400.0)]
     budget: f64,
-    /// Integration step, s (default: the integrator's, 0.004 for etdrk4-substeps, 0.00125 for
-    /// the others)
-    #[arg(long, value_name = "S")]
-    step: Option<f64>,
-    /// Integrator: rk4 (the paper's), rk4-frozen-mass, etdrk4, etdrk4-substeps (default)
-    #[arg(long, value_name = "NAME", default_value = "etdrk4-substeps")]
-    integrator: IntegratorKind,
+    #[command(flatten)]
+    integration: IntegrationArgs,
     /// Output folder for result.json and history.csv
     #[arg(long, value_name = "DIR", default_value = "results/optimise")]
     out: PathBuf,
@@ -315,11 +323,9 @@ fn simulate(args: &SimulateArgs) -> Result<()> {
         seat_damping: args.seat_damping,
         seat_stiffness: args.seat_stiffness,
         manoeuvre: ManoeuvreSettings {
-            step: args.step.unwrap_or(args.integrator.default_step()),
-            integrator: args.integrator,
             duration: args.duration,
             dx: args.dx,
-            ..Default::default()
+            ..args.integration.settings()
         },
         out: args.out.clone(),
     };
@@ -347,11 +353,7 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
             .map(|t| parse_vector("--x", t))
             .transpose()?,
         x_file: args.x_file.clone(),
-        manoeuvre: ManoeuvreSettings {
-            step: args.step.unwrap_or(args.integrator.default_step()),
-            integrator: args.integrator,
-            ..Default::default()
-        },
+        manoeuvre: args.integration.settings(),
     };
     let r = evaluate::evaluate(&opts)?;
     if args.json {
@@ -382,11 +384,7 @@ fn optimise(args: &OptimiseArgs) -> Result<()> {
         variables: args.variables,
         optimiser: args.optimiser,
         budget: args.budget,
-        manoeuvre: ManoeuvreSettings {
-            step: args.step.unwrap_or(args.integrator.default_step()),
-            integrator: args.integrator,
-            ..Default::default()
-        },
+        manoeuvre: args.integration.settings(),
         out: args.out.clone(),
     };
     let mut bar = ProgressObserver::new();

@@ -20,7 +20,6 @@ pub fn simulate_on_road<R: RoadSurface + ?Sized>(
     road: &R,
     seat: &SeatSchedule,
 ) -> Result<Run, SimulationError> {
-    manoeuvre.check_stable()?;
     let cpu = cpu_time::ThreadTime::now();
     let wall = Instant::now();
     let model = manoeuvre.model;

@@ -239,7 +239,7 @@ impl SlipLinearPart {
 /// stable for these modes when step · rate ≤ ρ. 0 without tyre contact. Allocates (once per
 /// manoeuvre, not in the step loop).
 pub fn slip_mode_rate<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>) -> f64 {
-    let mut lp = SlipLinearPart::new(d.model.dof(), d.model.tyres.len().min(16));
+    let mut lp = SlipLinearPart::new(d.model.dof(), d.model.tyres.len());
     lp.decompose(d);
     lp.lambda.iter().copied().fold(0.0, f64::max)
 }
@@ -335,7 +335,7 @@ impl Etdrk4 {
             b: v(),
             c: v(),
             tmp: v(),
-            linear: SlipLinearPart::new(n, tyres.min(16)),
+            linear: SlipLinearPart::new(n, tyres),
             grid,
             substeps: 0,
             y_start: v(),

@@ -69,12 +69,13 @@ pub struct ManoeuvreSettings {
 
 impl Default for ManoeuvreSettings {
     fn default() -> Self {
+        let integrator = IntegratorKind::default();
         Self {
-            step: DEFAULT_STEP,
+            step: integrator.default_step(),
             duration: 3.0,
             bump_distance: 1.0,
             dx: DEFAULT_DX,
-            integrator: IntegratorKind::default(),
+            integrator,
         }
     }
 }
@@ -207,6 +208,7 @@ impl<'m> Manoeuvre<'m> {
 
     /// Runs the manoeuvre's integrator on `d` from step `start` (state `y`), recording into
     /// `signals` (the columns of [`Self::signal_names`]); `store(k, y)` sees every step's state.
+    /// Refused ([`Self::check_stable`]) when the step is beyond the integrator's stability limit.
     pub fn integrate<R: RoadSurface + ?Sized>(
         &self,
         d: &mut VehicleDynamics<'_, R>,
@@ -215,6 +217,7 @@ impl<'m> Manoeuvre<'m> {
         signals: &mut Signals,
         store: impl FnMut(usize, &[f64]),
     ) -> Result<(), SimulationError> {
+        self.check_stable()?;
         let (layout, grid) = (&self.layout, self.grid);
         let len = d.state_len();
         match self.integrator {
@@ -277,7 +280,6 @@ impl<'m> Manoeuvre<'m> {
         y0: &[f64],
         store: impl FnMut(usize, &[f64]),
     ) -> Result<Run, SimulationError> {
-        self.check_stable()?;
         let cpu = cpu_time::ThreadTime::now();
         let wall = Instant::now();
         let mut d = VehicleDynamics::new(

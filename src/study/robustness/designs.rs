@@ -96,6 +96,7 @@ pub fn bump_shape(bump: Bump) -> BumpShape {
 
 /// The key a stored design set must carry to be reused.
 pub fn design_key(study: &RobustnessStudy, bump: Bump) -> String {
+    let manoeuvre = design_manoeuvre_settings();
     format!(
         "v{} bump={} criterion={} optimiser={} speed={} budgets={:?} best-known={} \
          integrator={} step={}",
@@ -106,8 +107,8 @@ pub fn design_key(study: &RobustnessStudy, bump: Bump) -> String {
         study.design_speed_kmh,
         study.budgets,
         Path::new(BEST_KNOWN_FILE).exists(),
-        design_manoeuvre_settings().integrator.name(),
-        design_manoeuvre_settings().step
+        manoeuvre.integrator.name(),
+        manoeuvre.step
     )
 }
 
