@@ -19,7 +19,8 @@
 //! tyre's contact jumps to another piece of the road (the sharp bump's corners), which keeps
 //! the criteria within 0.06 % up to 4 ms steps.
 
-use nalgebra::Vector3;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix4, OMatrix, Vector3};
 
 use super::contact::ContactPiece;
 use super::integrator::TimeGrid;
@@ -78,6 +79,8 @@ struct SlipLinearPart {
     ops: [Operator; 6],
     /// Scratch: Ĝᵀ r.
     z: Vec<f64>,
+    /// Buffers of the eigendecomposition for a tyre count other than four.
+    jacobi: [DMatrix<f64>; 2],
 }
 
 const E_HALF: usize = 0;
@@ -105,6 +108,7 @@ impl SlipLinearPart {
             rotated: vec![0.0; m * n],
             ops: [op(), op(), op(), op(), op(), op()],
             z: vec![0.0; m],
+            jacobi: [DMatrix::zeros(m, m), DMatrix::zeros(m, m)],
         }
     }
 
@@ -121,11 +125,10 @@ impl SlipLinearPart {
         let (n, m) = (self.n, self.m);
         for i in 0..m {
             let c = d.out.tyres[i].slip_damping.max(0.0);
-            let (g, u) = (&mut self.g[i * n..][..n], &mut self.u[i * n..][..n]);
-            d.slip_direction(i, c.sqrt(), g);
-            u.copy_from_slice(g);
-            d.solve_mass_matrix(u);
+            d.slip_direction(i, c.sqrt(), &mut self.g[i * n..][..n]);
         }
+        self.u.copy_from_slice(&self.g);
+        d.solve_mass_matrix_columns(&mut self.u, m);
         for i in 0..m {
             for j in 0..=i {
                 let gi = &self.g[i * n..][..n];
@@ -135,7 +138,13 @@ impl SlipLinearPart {
                 self.s[j * m + i] = s;
             }
         }
-        jacobi_eigen(&mut self.s, &mut self.v, &mut self.lambda, m);
+        jacobi_eigen(
+            &mut self.s,
+            &mut self.v,
+            &mut self.lambda,
+            m,
+            &mut self.jacobi,
+        );
     }
 
     /// G̃ → Ĝ = G̃ V and Ũ → Û = Ũ V: L = −Û Ĝᵀ with Ĝᵀ Û = Λ, so each function of L is
@@ -245,19 +254,71 @@ pub fn slip_mode_rate<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>) -
 }
 
 /// Cyclic Jacobi eigendecomposition of the symmetric m × m `a` (row-major, destroyed):
-/// eigenvalues into `lambda`, eigenvectors as the columns of `v`.
-fn jacobi_eigen(a: &mut [f64], v: &mut [f64], lambda: &mut [f64], m: usize) {
+/// eigenvalues into `lambda`, eigenvectors as the columns of `v`. Four tyres (the default
+/// vehicle) take a fixed-size 4 × 4 path on the stack, which the compiler unrolls; other
+/// counts the same algorithm on the m × m matrices `dynamic` (resized only when m changes).
+/// Both give the same result, bit for bit.
+fn jacobi_eigen(
+    a: &mut [f64],
+    v: &mut [f64],
+    lambda: &mut [f64],
+    m: usize,
+    dynamic: &mut [DMatrix<f64>; 2],
+) {
+    if m == 4 {
+        let (mut work, mut vectors) = (Matrix4::zeros(), Matrix4::zeros());
+        jacobi_eigen_in(a, v, lambda, &mut work, &mut vectors);
+    } else {
+        let [work, vectors] = dynamic;
+        if work.nrows() != m {
+            *work = DMatrix::zeros(m, m);
+            *vectors = DMatrix::zeros(m, m);
+        }
+        jacobi_eigen_in(a, v, lambda, work, vectors);
+    }
+}
+
+/// [`jacobi_eigen`] with the square matrices `work` and `vectors` of its dimension as buffers.
+fn jacobi_eigen_in<D: Dim>(
+    a: &mut [f64],
+    v: &mut [f64],
+    lambda: &mut [f64],
+    work: &mut OMatrix<f64, D, D>,
+    vectors: &mut OMatrix<f64, D, D>,
+) where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let m = work.nrows();
     for i in 0..m {
         for j in 0..m {
-            v[i * m + j] = if i == j { 1.0 } else { 0.0 };
+            work[(i, j)] = a[i * m + j];
         }
     }
-    let scale: f64 = (0..m).map(|i| a[i * m + i].abs()).sum::<f64>();
+    vectors.fill_with_identity();
+    jacobi_sweeps(work, vectors);
+    for i in 0..m {
+        lambda[i] = work[(i, i)];
+        for j in 0..m {
+            v[i * m + j] = vectors[(i, j)];
+            a[i * m + j] = work[(i, j)];
+        }
+    }
+}
+
+/// The Jacobi sweeps on `a` (symmetric, destroyed: diagonal on return), accumulating the
+/// rotations into `v` (identity on entry): at most 20 cyclic sweeps, until the off-diagonal
+/// mass is below 1e-30 of the squared trace norm.
+fn jacobi_sweeps<D: Dim>(a: &mut OMatrix<f64, D, D>, v: &mut OMatrix<f64, D, D>)
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let m = a.nrows();
+    let scale: f64 = (0..m).map(|i| a[(i, i)].abs()).sum::<f64>();
     for _sweep in 0..20 {
         let mut off = 0.0;
         for i in 0..m {
             for j in i + 1..m {
-                off += 2.0 * a[i * m + j] * a[i * m + j];
+                off += 2.0 * a[(i, j)] * a[(i, j)];
             }
         }
         if off.is_nan() || off <= 1e-30 * scale * scale {
@@ -265,35 +326,32 @@ fn jacobi_eigen(a: &mut [f64], v: &mut [f64], lambda: &mut [f64], m: usize) {
         }
         for p in 0..m {
             for q in p + 1..m {
-                let apq = a[p * m + q];
+                let apq = a[(p, q)];
                 if apq == 0.0 {
                     continue;
                 }
-                let theta = (a[q * m + q] - a[p * m + p]) / (2.0 * apq);
+                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
                 let t = if theta == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
                 for k in 0..m {
-                    let (akp, akq) = (a[k * m + p], a[k * m + q]);
-                    a[k * m + p] = c * akp - s * akq;
-                    a[k * m + q] = s * akp + c * akq;
+                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
+                    a[(k, p)] = c * akp - s * akq;
+                    a[(k, q)] = s * akp + c * akq;
                 }
                 for k in 0..m {
-                    let (apk, aqk) = (a[p * m + k], a[q * m + k]);
-                    a[p * m + k] = c * apk - s * aqk;
-                    a[q * m + k] = s * apk + c * aqk;
+                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
+                    a[(p, k)] = c * apk - s * aqk;
+                    a[(q, k)] = s * apk + c * aqk;
                 }
                 for k in 0..m {
-                    let (vkp, vkq) = (v[k * m + p], v[k * m + q]);
-                    v[k * m + p] = c * vkp - s * vkq;
-                    v[k * m + q] = s * vkp + c * vkq;
+                    let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
+                    v[(k, p)] = c * vkp - s * vkq;
+                    v[(k, q)] = s * vkp + c * vkq;
                 }
             }
         }
-    }
-    for i in 0..m {
-        lambda[i] = a[i * m + i];
     }
 }
 
@@ -499,7 +557,8 @@ mod tests {
     fn jacobi_diagonalises_a_symmetric_matrix() {
         let a = [4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 1.0];
         let (mut work, mut v, mut lambda) = (a, [0.0; 9], [0.0; 3]);
-        jacobi_eigen(&mut work, &mut v, &mut lambda, 3);
+        let mut dynamic = [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)];
+        jacobi_eigen(&mut work, &mut v, &mut lambda, 3, &mut dynamic);
         // A v_k = λ_k v_k for every column k.
         for k in 0..3 {
             for i in 0..3 {
@@ -509,5 +568,32 @@ mod tests {
         }
         let trace: f64 = lambda.iter().sum();
         assert!((trace - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn jacobi_fixed_size_path_matches_the_dynamic_one_bit_for_bit() {
+        let a = [
+            5.0, 0.3, -0.2, 0.01, 0.3, 4.0, 0.5, 0.0, -0.2, 0.5, 3.0, 0.7, 0.01, 0.0, 0.7, 2.5,
+        ];
+        let (mut fixed, mut v_fixed, mut l_fixed) = (a, [0.0; 16], [0.0; 4]);
+        let mut unused = [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)];
+        jacobi_eigen(&mut fixed, &mut v_fixed, &mut l_fixed, 4, &mut unused);
+        let (mut dynamic, mut v_dyn, mut l_dyn) = (a, [0.0; 16], [0.0; 4]);
+        let (mut work, mut vectors) = (DMatrix::zeros(4, 4), DMatrix::zeros(4, 4));
+        jacobi_eigen_in(
+            &mut dynamic,
+            &mut v_dyn,
+            &mut l_dyn,
+            &mut work,
+            &mut vectors,
+        );
+        assert_eq!(l_fixed, l_dyn);
+        assert_eq!(v_fixed, v_dyn);
+        for k in 0..4 {
+            for i in 0..4 {
+                let av: f64 = (0..4).map(|j| a[i * 4 + j] * v_fixed[j * 4 + k]).sum();
+                assert!((av - l_fixed[k] * v_fixed[i * 4 + k]).abs() < 1e-12);
+            }
+        }
     }
 }

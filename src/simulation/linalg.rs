@@ -130,6 +130,45 @@ pub fn ltdl_solve_factored(diag: &[f64], lower: &[f64], tree: &TreeSparsity, b: 
     }
 }
 
+/// Width of [`ltdl_solve_factored_block`]'s blocks of right-hand sides.
+pub const BLOCK: usize = 4;
+
+/// Solves H X = B for a block of [`BLOCK`] right-hand sides at once with the factors left by
+/// [`ltdl_solve_in_place`], overwriting `b` with X: row i of `b` holds the block's values at
+/// index i, so each factor entry is read once for the whole block, and the fixed width lets
+/// the compiler keep a row in vector registers. Every column gets exactly the arithmetic of
+/// [`ltdl_solve_factored`] (the same result, bit for bit); unused columns may hold zeros.
+pub fn ltdl_solve_factored_block(
+    diag: &[f64],
+    lower: &[f64],
+    tree: &TreeSparsity,
+    b: &mut [[f64; BLOCK]],
+) {
+    let n = tree.len();
+    let (start, ancestors) = (&tree.start[..=n], &tree.ancestors[..]);
+    let (diag, lower) = (&diag[..n], &lower[..ancestors.len()]);
+    let b = &mut b[..n];
+    for i in (0..n).rev() {
+        let yi = b[i];
+        let row = start[i]..start[i + 1];
+        for (&j, &l) in ancestors[row.clone()].iter().zip(&lower[row]) {
+            for (x, &y) in b[j].iter_mut().zip(&yi) {
+                *x -= l * y;
+            }
+        }
+    }
+    for i in 0..n {
+        let row = start[i]..start[i + 1];
+        let mut s = b[i].map(|x| x * diag[i]);
+        for (&j, &l) in ancestors[row.clone()].iter().zip(&lower[row]) {
+            for (x, &y) in s.iter_mut().zip(&b[j]) {
+                *x -= l * y;
+            }
+        }
+        b[i] = s;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -180,6 +219,34 @@ mod tests {
         assert!(ltdl_solve_in_place(&mut diag, &mut lower, &t, &mut x));
         for i in 0..n {
             assert!((x[i] - x_ref[i]).abs() < 1e-14, "x[{i}]");
+        }
+        // A block of right-hand sides at once: each column exactly as solved alone.
+        let columns: Vec<Vec<f64>> = (0..BLOCK)
+            .map(|c| {
+                (0..n)
+                    .map(|i| (i * (c + 2)) as f64 - 1.5 * c as f64)
+                    .collect()
+            })
+            .collect();
+        let mut block = vec![[0.0; BLOCK]; n];
+        for (c, col) in columns.iter().enumerate() {
+            for i in 0..n {
+                block[i][c] = col[i];
+            }
+        }
+        ltdl_solve_factored_block(&diag, &lower, &t, &mut block);
+        for (c, col) in columns.iter().enumerate() {
+            let mut alone = col.clone();
+            ltdl_solve_factored(&diag, &lower, &t, &mut alone);
+            let x_ref = a
+                .clone()
+                .cholesky()
+                .unwrap()
+                .solve(&DVector::from_vec(col.clone()));
+            for i in 0..n {
+                assert_eq!(block[i][c], alone[i], "column {c}, entry {i}");
+                assert!((alone[i] - x_ref[i]).abs() < 1e-13, "column {c}, entry {i}");
+            }
         }
         let mut bad = vec![-1.0; n];
         let mut lower = vec![0.0; t.entries()];

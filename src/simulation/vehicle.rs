@@ -10,7 +10,9 @@
 use nalgebra::Vector3;
 
 use super::forces::{self, TyreOutput};
-use super::linalg::{ltdl_solve_factored, ltdl_solve_in_place, TreeSparsity};
+use super::linalg::{
+    ltdl_solve_factored, ltdl_solve_factored_block, ltdl_solve_in_place, TreeSparsity, BLOCK,
+};
 use super::recursive;
 use super::road::RoadSurface;
 use super::seat::SeatSchedule;
@@ -167,6 +169,31 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         }
     }
 
+    /// [`Self::solve_mass_matrix`] for `m` right-hand sides at once: `b` holds m vectors of
+    /// length n one after the other, each overwritten with its solution (bit for bit what
+    /// [`Self::solve_mass_matrix`] gives it), solved in blocks of [`BLOCK`]
+    /// ([`ltdl_solve_factored_block`]). Allocates nothing.
+    pub fn solve_mass_matrix_columns(&mut self, b: &mut [f64], m: usize) {
+        let n = self.model.dof();
+        assert!(b.len() >= n * m, "solve_mass_matrix_columns: b too short");
+        let r = &mut self.reduced;
+        for block in b[..n * m].chunks_mut(n * BLOCK) {
+            for (row, &(_, c)) in r.columns.iter_mut().zip(&r.free) {
+                *row = [0.0; BLOCK];
+                for (v, col) in row.iter_mut().zip(block.chunks_exact(n)) {
+                    *v = col[c];
+                }
+            }
+            ltdl_solve_factored_block(&r.diag, &r.lower, &r.tree, &mut r.columns);
+            block.iter_mut().for_each(|v| *v = 0.0);
+            for (row, &(_, c)) in r.columns.iter().zip(&r.free) {
+                for (&v, col) in row.iter().zip(block.chunks_exact_mut(n)) {
+                    col[c] = v;
+                }
+            }
+        }
+    }
+
     /// The generalized direction g = J_Cᵀ e_x of tyre `i`'s longitudinal slip at the last
     /// evaluation (v_sx ≈ g · q̇; its force F_x e_x at C gives Q = g F_x), scaled by
     /// `scale`, into `g` (length n; prescribed entries zero). Zero without contact. Needs
@@ -271,6 +298,8 @@ struct ReducedSystem {
     lower: Vec<f64>,
     /// (Q − bias)_f, overwritten by q̈_f.
     rhs: Vec<f64>,
+    /// Scratch for a block of right-hand sides, one row per free coordinate.
+    columns: Vec<[f64; BLOCK]>,
     /// For each prescribed coordinate c: (index in `ws.mass_lower`, coordinate j) of the
     /// entries A_cj coupled to it, ascending in j.
     coupled: Vec<Vec<(usize, usize)>>,
@@ -331,6 +360,7 @@ impl ReducedSystem {
             tree,
             gather,
             rhs: vec![0.0; nf],
+            columns: vec![[0.0; BLOCK]; nf],
             coupled,
         }
     }
