@@ -151,11 +151,13 @@ impl HeightProfile {
         let Some((x0, inv_dx)) = self.uniform else {
             return xs.partition_point(|&xk| xk <= x);
         };
-        let guess = ((x - x0) * inv_dx).floor();
+        let guess = (x - x0) * inv_dx;
         if guess.is_nan() || guess < 0.0 {
             return xs.partition_point(|&xk| xk <= x);
         }
-        let mut k = (guess as usize + 1).min(xs.len());
+        // ⌊guess⌋ by truncation (guess ≥ 0; `as` saturates): the baseline x86-64 target
+        // has no rounding instruction, and `floor` is a library call on this hot path.
+        let mut k = (guess as usize).saturating_add(1).min(xs.len());
         while k > 0 && xs[k - 1] > x {
             k -= 1;
         }
