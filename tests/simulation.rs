@@ -315,3 +315,56 @@ fn steering_reactions_and_accelerations_solve_the_augmented_system_of_eq_12() {
         d.out.reactions
     );
 }
+
+#[test]
+fn several_mass_matrix_solves_at_once_match_one_at_a_time_bit_for_bit_and_solve_a_ff() {
+    use nalgebra::{DMatrix, DVector};
+    let model = Model::default_vehicle();
+    let m = sharp_bump(&model);
+    let mut d = VehicleDynamics::new(
+        &model,
+        &m.road,
+        reference_schedule(&model),
+        m.initial.seat_preload,
+    );
+    let n = model.dof();
+    let mut dy = vec![0.0; m.initial.y.len()];
+    d.rhs(0.0, &m.initial.y, &mut dy).unwrap();
+    // Six right-hand sides: a full block of four and a partial one.
+    let count = 6;
+    let b: Vec<f64> = (0..count * n)
+        .map(|k| ((k * 7919) % 113) as f64 / 17.0 - 3.0)
+        .collect();
+    let mut together = b.clone();
+    d.solve_mass_matrix_columns(&mut together, count);
+    let mut ws = seatopt::simulation::Workspace::new(&model);
+    seatopt::simulation::recursive::dynamics(
+        &model,
+        &mut ws,
+        &m.initial.y[..n],
+        &m.initial.y[n..2 * n],
+    );
+    let free: Vec<usize> = (0..n).filter(|c| !model.prescribed.contains(c)).collect();
+    let a_ff = DMatrix::from_fn(free.len(), free.len(), |i, j| {
+        ws.mass_matrix[(free[i], free[j])]
+    });
+    for c in 0..count {
+        let column = &b[c * n..][..n];
+        let mut alone = column.to_vec();
+        d.solve_mass_matrix(&mut alone);
+        assert_eq!(&together[c * n..][..n], &alone[..], "column {c}");
+        for &p in &model.prescribed {
+            assert_eq!(alone[p], 0.0, "prescribed coordinate {p} of column {c}");
+        }
+        // A_ff x_f = b_f, against the dense mass matrix of the recursive dynamics.
+        let x = DVector::from_iterator(free.len(), free.iter().map(|&i| alone[i]));
+        let residual =
+            &a_ff * x - DVector::from_iterator(free.len(), free.iter().map(|&i| column[i]));
+        let scale = free.iter().map(|&i| column[i].abs()).fold(1.0, f64::max);
+        assert!(
+            residual.amax() < 1e-9 * scale,
+            "column {c}: residual {}",
+            residual.amax()
+        );
+    }
+}
