@@ -47,9 +47,9 @@ pub fn write_figures(
                 .iter()
                 .filter(|r| r.scenario.road_class == Some(c))
                 .collect();
-            let series = per_design(study, &rows, |r, o| {
+            let series = merge_indistinguishable(per_design(study, &rows, |r, o| {
                 Some((r.scenario.speed_kmh, o.metrics.a_w))
-            });
+            }));
             // a_w rises with speed: the upper left is empty.
             let mut fig = Figure::new(
                 format!("ISO 8608 class {} road", c.name()),
@@ -75,29 +75,80 @@ impl WithAll for Figure {
     }
 }
 
-/// One series per design of the points `point(result, outcome)`.
+/// One series per design of the points `point(result, outcome)`, each in its design's own
+/// palette entry (its place in the study's list, so a design has one colour in every
+/// figure). Designs whose points coincide (e.g. a semi-active law whose optimal gain came out
+/// 0 is the passive seat) are drawn once, labelled "first = second": drawn apart, the later
+/// line would hide the earlier one entirely.
 fn per_design(
     study: &RobustnessStudy,
     rows: &[&ScenarioResult],
     point: impl Fn(&ScenarioResult, &super::scenario::Outcome) -> Option<(f64, f64)>,
 ) -> Vec<Series> {
-    study
-        .designs
-        .iter()
-        .filter_map(|&d| {
-            let points: Vec<(f64, f64)> = rows
-                .iter()
-                .filter_map(|r| {
-                    r.outcomes
-                        .iter()
-                        .find(|o| o.design == d)
-                        .and_then(|o| point(r, o))
+    let mut series: Vec<Series> = Vec::new();
+    for (index, &d) in study.designs.iter().enumerate() {
+        let points: Vec<(f64, f64)> = rows
+            .iter()
+            .filter_map(|r| {
+                r.outcomes
+                    .iter()
+                    .find(|o| o.design == d)
+                    .and_then(|o| point(r, o))
+            })
+            .collect();
+        if points.is_empty() {
+            continue;
+        }
+        match series.iter_mut().find(|s| coincide(&s.points, &points)) {
+            Some(same) => same.label = format!("{} = {}", same.label, d.name()),
+            None => series.push(
+                Series::new(d.name(), points, SeriesStyle::LineWithMarkers).with_colour(index),
+            ),
+        }
+    }
+    series
+}
+
+/// Share of a figure's y span within which two lines cannot be told apart (0.5 %: about
+/// the line's width on a panel).
+const INDISTINGUISHABLE: f64 = 0.005;
+
+/// Merges each series that lies within [`INDISTINGUISHABLE`] of the figure's y span of an
+/// earlier one at every point into that one, labelled "earlier ~ later" (e.g. hybrid, whose
+/// groundhook part came out negligible, against skyhook: drawn apart, the later line would
+/// hide the earlier). The tables keep the exact values.
+fn merge_indistinguishable(series: Vec<Series>) -> Vec<Series> {
+    let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+    let (lo, hi) = ys
+        .filter(|y| y.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+            (lo.min(y), hi.max(y))
+        });
+    let tolerance = INDISTINGUISHABLE * (hi - lo);
+    let mut out: Vec<Series> = Vec::new();
+    for s in series {
+        let close = |o: &&mut Series| {
+            o.points.len() == s.points.len()
+                && o.points.iter().zip(&s.points).all(|(p, q)| {
+                    (p.0 - q.0).abs() <= 1e-9 * p.0.abs().max(1.0) && (p.1 - q.1).abs() <= tolerance
                 })
-                .collect();
-            (!points.is_empty())
-                .then(|| Series::new(d.name(), points, SeriesStyle::LineWithMarkers))
-        })
-        .collect()
+        };
+        match out.iter_mut().find(close) {
+            Some(o) => o.label = format!("{} ~ {}", o.label, s.label),
+            None => out.push(s),
+        }
+    }
+    out
+}
+
+/// Whether two point lists are the same to 1e-9 (relative to the larger magnitude, at least
+/// 1): on a figure they are one line.
+fn coincide(a: &[(f64, f64)], b: &[(f64, f64)]) -> bool {
+    let close = |u: f64, v: f64| (u - v).abs() <= 1e-9 * u.abs().max(v.abs()).max(1.0);
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(p, q)| close(p.0, q.0) && close(p.1, q.1))
 }
 
 /// Δ(metric) % against the reference, per design, against speed.
@@ -112,13 +163,13 @@ fn against_speed(
         .iter()
         .filter(|r| r.scenario.group == Group::Speed && r.scenario.bump == Some(bump))
         .collect();
-    let series = per_design(study, &rows, |r, o| {
+    let series = merge_indistinguishable(per_design(study, &rows, |r, o| {
         let reference = reference_outcome(r)?;
         Some((
             r.scenario.speed_kmh,
             change_percent(metric(&o.metrics), metric(&reference.metrics)),
         ))
-    });
+    }));
     // Every corner holds data (the reference's 0 % line runs along the top on the right):
     // room above the data for the legend's entries, one per design.
     let (lo, hi) = series
@@ -188,4 +239,36 @@ fn perturbation_bars(study: &RobustnessStudy, results: &[ScenarioResult], bump: 
     // Bars hang from 0 in every group: room on the right for the legend.
     fig.x_range = Some((0.4, rows.len() as f64 + 3.9));
     fig
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coincident_points_are_one_line_and_distinct_ones_are_not() {
+        let a = vec![(5.0, -20.0), (10.0, -37.5)];
+        let same = vec![(5.0, -20.0 * (1.0 + 1e-12)), (10.0, -37.5)];
+        let apart = vec![(5.0, -20.0), (10.0, -37.4)];
+        assert!(coincide(&a, &same));
+        assert!(!coincide(&a, &apart));
+        assert!(!coincide(&a, &a[..1]));
+    }
+
+    #[test]
+    fn lines_closer_than_the_figure_can_show_share_one_entry() {
+        let line = |label: &str, ys: [f64; 3]| {
+            let points = [5.0, 10.0, 15.0].into_iter().zip(ys).collect();
+            Series::new(label, points, SeriesStyle::LineWithMarkers)
+        };
+        // Span 100: within 0.5 (0.5 %) at every point merges, 1.0 off at one point does not.
+        let merged = merge_indistinguishable(vec![
+            line("reference", [0.0, 0.0, 0.0]),
+            line("skyhook", [-20.0, -50.0, -100.0]),
+            line("hybrid", [-20.4, -50.1, -99.6]),
+            line("groundhook", [-21.0, -50.0, -100.0]),
+        ]);
+        let labels: Vec<&str> = merged.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels, ["reference", "skyhook ~ hybrid", "groundhook"]);
+    }
 }
