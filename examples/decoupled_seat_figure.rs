@@ -96,14 +96,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         // Room above the data for the legend, one line per series: the difference spikes
         // where the rear tyres meet the bump's corner, under the upper right corner.
-        let (lo, hi) = fig
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1))
-            .fold((0.0_f64, 0.0_f64), |(lo, hi), y| (lo.min(y), hi.max(y)));
-        let span = hi - lo;
-        let room = 0.07 * span * fig.series.len() as f64;
-        fig.y_range = Some((lo - 0.05 * span, hi + 0.05 * span + room));
+        fig.leave_room_for_legend(0.07, 0.0);
         figs.push(fig);
     }
     write_svg_grid(&figs, 1, &out)?;

@@ -127,6 +127,20 @@ impl Figure {
         self.series.push(series);
         self
     }
+
+    /// Fixes the y range to the data (and 0) with 5 % margins plus room above for the
+    /// legend: `share_per_entry` of the span per series, for figures whose every corner
+    /// holds data. The span is taken at least `min_span` (a guard for flat data).
+    pub fn leave_room_for_legend(&mut self, share_per_entry: f64, min_span: f64) {
+        let (lo, hi) = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter().map(|p| p.1))
+            .fold((0.0_f64, 0.0_f64), |(lo, hi), y| (lo.min(y), hi.max(y)));
+        let span = (hi - lo).max(min_span);
+        let room = share_per_entry * span * self.series.len() as f64;
+        self.y_range = Some((lo - 0.05 * span, hi + 0.05 * span + room));
+    }
 }
 
 /// A figure that could not be drawn or written.

@@ -258,3 +258,29 @@ fn demo_figures_for_visual_check() {
             .contains("</svg>"));
     }
 }
+
+#[test]
+fn legend_room_is_a_share_of_the_span_per_series_above_the_data() {
+    // Data in [2, 8] (0 is kept in the range): span 8, margins 0.4, room 0.1 · 8 · 2 = 1.6.
+    let mut fig = Figure::new("t", "x", "y")
+        .with_series(Series::new(
+            "a",
+            vec![(0.0, 2.0), (1.0, 8.0)],
+            SeriesStyle::Line,
+        ))
+        .with_series(Series::new("b", vec![(0.0, 4.0)], SeriesStyle::Line));
+    fig.leave_room_for_legend(0.1, 0.0);
+    let (lo, hi) = fig.y_range.unwrap();
+    assert!(
+        (lo + 0.4).abs() < 1e-12 && (hi - 10.0).abs() < 1e-12,
+        "{lo}, {hi}"
+    );
+    // Flat data: the span is taken at least min_span.
+    let mut flat = Figure::new("t", "x", "y").with_series(Series::new(
+        "a",
+        vec![(0.0, 0.0)],
+        SeriesStyle::Line,
+    ));
+    flat.leave_room_for_legend(0.1, 1.0);
+    assert_eq!(flat.y_range, Some((-0.05, 0.05 + 0.1)));
+}

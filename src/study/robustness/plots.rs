@@ -170,21 +170,15 @@ fn against_speed(
             change_percent(metric(&o.metrics), metric(&reference.metrics)),
         ))
     }));
-    // Every corner holds data (the reference's 0 % line runs along the top on the right):
-    // room above the data for the legend's entries, one per design.
-    let (lo, hi) = series
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
-        .fold((0.0_f64, 0.0_f64), |(lo, hi), y| (lo.min(y), hi.max(y)));
-    let span = (hi - lo).max(1.0);
-    let room = 0.06 * span * series.len() as f64;
     let mut fig = Figure::new(
         format!("{} bump: {what} against the reference seat", bump.name()),
         "speed v [km/h] (design: the optimised speed)",
         format!("Δ{what} [%]"),
     )
     .with_all(series);
-    fig.y_range = Some((lo - 0.05 * span, hi + 0.05 * span + room));
+    // Every corner holds data (the reference's 0 % line runs along the top on the right):
+    // room above the data for the legend's entries, one per design.
+    fig.leave_room_for_legend(0.06, 1.0);
     fig
 }
 
