@@ -77,36 +77,31 @@ impl WithAll for Figure {
 
 /// One series per design of the points `point(result, outcome)`, each in its design's own
 /// palette entry (its place in the study's list, so a design has one colour in every
-/// figure). Designs whose points coincide (e.g. a semi-active law whose optimal gain came out
-/// 0 is the passive seat) are drawn once, labelled "first = second": drawn apart, the later
-/// line would hide the earlier one entirely.
+/// figure).
 fn per_design(
     study: &RobustnessStudy,
     rows: &[&ScenarioResult],
     point: impl Fn(&ScenarioResult, &super::scenario::Outcome) -> Option<(f64, f64)>,
 ) -> Vec<Series> {
-    let mut series: Vec<Series> = Vec::new();
-    for (index, &d) in study.designs.iter().enumerate() {
-        let points: Vec<(f64, f64)> = rows
-            .iter()
-            .filter_map(|r| {
-                r.outcomes
-                    .iter()
-                    .find(|o| o.design == d)
-                    .and_then(|o| point(r, o))
+    study
+        .designs
+        .iter()
+        .enumerate()
+        .filter_map(|(index, &d)| {
+            let points: Vec<(f64, f64)> = rows
+                .iter()
+                .filter_map(|r| {
+                    r.outcomes
+                        .iter()
+                        .find(|o| o.design == d)
+                        .and_then(|o| point(r, o))
+                })
+                .collect();
+            (!points.is_empty()).then(|| {
+                Series::new(d.name(), points, SeriesStyle::LineWithMarkers).with_colour(index)
             })
-            .collect();
-        if points.is_empty() {
-            continue;
-        }
-        match series.iter_mut().find(|s| coincide(&s.points, &points)) {
-            Some(same) => same.label = format!("{} = {}", same.label, d.name()),
-            None => series.push(
-                Series::new(d.name(), points, SeriesStyle::LineWithMarkers).with_colour(index),
-            ),
-        }
-    }
-    series
+        })
+        .collect()
 }
 
 /// Share of a figure's y span within which two lines cannot be told apart (0.5 %: about
@@ -114,9 +109,11 @@ fn per_design(
 const INDISTINGUISHABLE: f64 = 0.005;
 
 /// Merges each series that lies within [`INDISTINGUISHABLE`] of the figure's y span of an
-/// earlier one at every point into that one, labelled "earlier ~ later" (e.g. hybrid, whose
-/// groundhook part came out negligible, against skyhook: drawn apart, the later line would
-/// hide the earlier). The tables keep the exact values.
+/// earlier one at every point into that one: drawn apart, the later line would hide the
+/// earlier. The label says how close: "earlier = later" where the points are the same to
+/// 1e-9 (e.g. a semi-active law whose optimal gain came out 0 is the passive seat),
+/// "earlier ~ later" otherwise (e.g. hybrid, whose groundhook part came out negligible,
+/// against skyhook). The tables keep the exact values.
 fn merge_indistinguishable(series: Vec<Series>) -> Vec<Series> {
     let ys = series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
     let (lo, hi) = ys
@@ -127,14 +124,22 @@ fn merge_indistinguishable(series: Vec<Series>) -> Vec<Series> {
     let tolerance = INDISTINGUISHABLE * (hi - lo);
     let mut out: Vec<Series> = Vec::new();
     for s in series {
-        let close = |o: &&mut Series| {
-            o.points.len() == s.points.len()
-                && o.points.iter().zip(&s.points).all(|(p, q)| {
-                    (p.0 - q.0).abs() <= 1e-9 * p.0.abs().max(1.0) && (p.1 - q.1).abs() <= tolerance
-                })
+        let exact = out.iter().position(|o| coincide(&o.points, &s.points));
+        let close = || {
+            out.iter().position(|o| {
+                o.points.len() == s.points.len()
+                    && o.points.iter().zip(&s.points).all(|(p, q)| {
+                        (p.0 - q.0).abs() <= 1e-9 * p.0.abs().max(1.0)
+                            && (p.1 - q.1).abs() <= tolerance
+                    })
+            })
         };
-        match out.iter_mut().find(close) {
-            Some(o) => o.label = format!("{} ~ {}", o.label, s.label),
+        let (found, joiner) = match exact {
+            Some(i) => (Some(i), "="),
+            None => (close(), "~"),
+        };
+        match found {
+            Some(i) => out[i].label = format!("{} {joiner} {}", out[i].label, s.label),
             None => out.push(s),
         }
     }
@@ -261,8 +266,12 @@ mod tests {
             line("skyhook", [-20.0, -50.0, -100.0]),
             line("hybrid", [-20.4, -50.1, -99.6]),
             line("groundhook", [-21.0, -50.0, -100.0]),
+            line("passive", [-21.0, -50.0, -100.0]),
         ]);
         let labels: Vec<&str> = merged.iter().map(|s| s.label.as_str()).collect();
-        assert_eq!(labels, ["reference", "skyhook ~ hybrid", "groundhook"]);
+        assert_eq!(
+            labels,
+            ["reference", "skyhook ~ hybrid", "groundhook = passive"]
+        );
     }
 }
