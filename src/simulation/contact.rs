@@ -104,6 +104,10 @@ impl Closest {
     }
 }
 
+/// Height above every visited point of the section beyond which the wheel centre is taken to
+/// be above the road without a lookup, m.
+const BELOW_CHECK_MARGIN: f64 = 1e-6;
+
 /// The contact of a tyre of unloaded radius `r0` whose wheel centre is `wheel_centre` and
 /// whose spin axis is the unit vector `spin_axis` (world frame), or `None` without
 /// penetration.
@@ -142,14 +146,18 @@ pub fn contact_point<R: RoadSurface + ?Sized>(
         t: 0.0,
     };
     let mut prev: Option<Vector2<f64>> = None;
-    let mut vertices = 0;
+    let (mut vertices, mut highest) = (0, f64::NEG_INFINITY);
     road.visit_section(origin, dir, -r0, r0, &mut |s, h| {
         let b = Vector2::new(s, h);
         best.segment(prev.unwrap_or(b), b, q, vertices);
         prev = Some(b);
         vertices += 1;
+        highest = highest.max(h);
     });
-    let below = wheel_centre.z < road.height(origin.x, origin.y);
+    // The section is linear between the visited points, so a centre above all of them (with
+    // 1 µm to spare for rounding) is above the road under it, without looking that up.
+    let below = wheel_centre.z <= highest + BELOW_CHECK_MARGIN
+        && wheel_centre.z < road.height(origin.x, origin.y);
     let distance = best.d2.sqrt();
     let penetration = if below { r0 + distance } else { r0 - distance };
     if !(penetration > 0.0 && best.d2.is_finite()) {

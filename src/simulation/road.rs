@@ -130,8 +130,14 @@ impl HeightProfile {
 
     /// Height at `x`, linearly interpolated; the end samples' heights outside the range.
     pub fn height_at(&self, x: f64) -> f64 {
+        self.height_below(self.first_above(x), x)
+    }
+}
+
+impl HeightProfile {
+    /// [`Self::height_at`] with k = [`Self::first_above`]`(x)` already known.
+    fn height_below(&self, k: usize, x: f64) -> f64 {
         let (xs, hs) = (&self.xs, &self.hs);
-        let k = self.first_above(x);
         if k == 0 {
             return hs[0];
         }
@@ -141,9 +147,7 @@ impl HeightProfile {
         let t = (x - xs[k - 1]) / (xs[k] - xs[k - 1]);
         hs[k - 1] + t * (hs[k] - hs[k - 1])
     }
-}
 
-impl HeightProfile {
     /// The index of the first sample with x_k > x (`xs.len()` if none), as
     /// `xs.partition_point(|&xk| xk <= x)` gives it; O(1) on a uniform grid.
     fn first_above(&self, x: f64) -> usize {
@@ -296,20 +300,21 @@ impl RoadSurface for HeightProfile {
         visit: &mut dyn FnMut(f64, f64),
     ) {
         let x_of = |s: f64| origin.x + s * direction.x;
-        visit(s_min, self.height_at(x_of(s_min)));
+        let (xa, xb) = (x_of(s_min), x_of(s_max));
+        // Each end's sample index serves both its height and the kink range.
+        let (ka, kb) = (self.first_above(xa), self.first_above(xb));
+        visit(s_min, self.height_below(ka, xa));
         if s_max <= s_min {
             return;
         }
         let ux = direction.x;
         // Interior vertices: samples strictly between the end points' x, in increasing s.
         if ux.abs() > 1e-12 {
-            let (xa, xb) = (x_of(s_min), x_of(s_max));
-            let (lo, hi) = if xa < xb { (xa, xb) } else { (xb, xa) };
+            let (k_lo, hi, k_hi) = if xa < xb { (ka, xb, kb) } else { (kb, xa, ka) };
             // Kinks with x ≤ lo, and with x < hi (a kink at hi itself is excluded).
-            let k0 = self.kinks_before[self.first_above(lo)];
-            let j1 = self.first_above(hi);
-            let at_hi = j1 > 0 && self.xs[j1 - 1] == hi;
-            let k1 = self.kinks_before[j1 - at_hi as usize];
+            let k0 = self.kinks_before[k_lo];
+            let at_hi = k_hi > 0 && self.xs[k_hi - 1] == hi;
+            let k1 = self.kinks_before[k_hi - at_hi as usize];
             let mut emit = |k: usize| {
                 let s = (self.kink_xs[k] - origin.x) / ux;
                 if s > s_min && s < s_max {
@@ -322,6 +327,6 @@ impl RoadSurface for HeightProfile {
                 (k0..k1).rev().for_each(&mut emit);
             }
         }
-        visit(s_max, self.height_at(x_of(s_max)));
+        visit(s_max, self.height_below(kb, xb));
     }
 }
