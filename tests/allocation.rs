@@ -5,7 +5,9 @@
 
 use seatopt::model::Model;
 use seatopt::simulation::exponential::Etdrk4;
-use seatopt::simulation::integrator::{IntegratorKind, Rk4, TimeGrid, ETDRK4_SUBSTEPS};
+use seatopt::simulation::integrator::{
+    IntegratorKind, Rk4, TimeGrid, ETDRK4_SUBSTEPS, MASS_REFRESH_STEPS,
+};
 use seatopt::simulation::manoeuvre::reference_schedule;
 use seatopt::simulation::signals::{SignalLayout, Signals};
 use seatopt::simulation::vehicle::VehicleDynamics;
@@ -50,7 +52,13 @@ fn steps_over_the_bump_allocate_nothing(integrator: IntegratorKind) {
         IntegratorKind::Etdrk4 => (None, Some(Etdrk4::new(n_dof, tyres, grid))),
         IntegratorKind::Etdrk4Substeps => (
             None,
-            Some(Etdrk4::with_substeps(n_dof, tyres, grid, ETDRK4_SUBSTEPS)),
+            Some(Etdrk4::with_substeps(
+                n_dof,
+                tyres,
+                grid,
+                ETDRK4_SUBSTEPS,
+                MASS_REFRESH_STEPS,
+            )),
         ),
     };
     let (n, result) = allocations_in(|| {

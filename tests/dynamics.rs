@@ -43,6 +43,52 @@ fn trace_and_recursive_agree_on_the_default_vehicle() {
 }
 
 #[test]
+fn leaving_the_wheels_spin_out_of_their_frames_changes_no_dynamics_term() {
+    // The simulation's workspace leaves the axisymmetric wheels' spin rotation out of their
+    // link frames; the trace formulation keeps every frame exact. Both must give the same A
+    // and bias at any wheel angle (spins of many turns included).
+    let model = Model::default_vehicle();
+    let spin_free = model.spin_symmetric_links();
+    let wheels: Vec<&str> = (0..model.links.len())
+        .filter(|&i| spin_free[i])
+        .map(|i| model.bodies[model.links[i].body].name.as_str())
+        .collect();
+    assert_eq!(
+        wheels,
+        [
+            "wheel_rear_left",
+            "wheel_rear_right",
+            "wheel_front_left",
+            "wheel_front_right"
+        ]
+    );
+    let mut rng = StdRng::seed_from_u64(3);
+    for _ in 0..10 {
+        let (mut q, qd) = random_state(&mut rng, model.dof(), 0.6, 2.0);
+        for (i, _) in spin_free.iter().enumerate().filter(|(_, &f)| f) {
+            q[model.links[i].coordinate] = rng.gen_range(-40.0..40.0);
+        }
+        let (a_t, b_t) = trace_dynamics(&model, &q, &qd);
+        let mut ws = Workspace::new(&model).with_symmetric_spins(&model);
+        recursive::dynamics(&model, &mut ws, &q, &qd);
+        let rel_a = (&a_t - &ws.mass_matrix).norm() / a_t.norm();
+        let rel_b = (&b_t - &ws.bias).norm() / b_t.norm();
+        assert!(rel_a < 1e-9, "mass matrices differ: relative {rel_a:e}");
+        assert!(rel_b < 1e-9, "bias vectors differ: relative {rel_b:e}");
+    }
+    // A wheel whose inertia is not axisymmetric about its spin axis keeps its spin rotation.
+    let mut lopsided = model.clone();
+    let i = spin_free.iter().position(|&f| f).unwrap();
+    let inertia = lopsided.links[i].inertia.as_mut().unwrap();
+    inertia.inertia[(0, 0)] *= 1.01;
+    assert!(!lopsided.spin_symmetric_links()[i]);
+    // So does one whose centre of mass is off the axis.
+    let mut off_axis = model.clone();
+    off_axis.links[i].inertia.as_mut().unwrap().com.x = 0.01;
+    assert!(!off_axis.spin_symmetric_links()[i]);
+}
+
+#[test]
 fn trace_and_recursive_agree_on_a_general_tree() {
     let model = Model::from_toml_str(GENERAL_TREE, "general").unwrap();
     assert_formulations_agree(&model, 2);

@@ -202,23 +202,29 @@ fn a_run_restarted_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
         };
         let m = Manoeuvre::new(&model, &Road::SharpBump, &settings).unwrap();
         let seat = reference_schedule(&model);
-        let k = m.grid.step_at_or_before(0.4);
-        let mut stored = Vec::new();
-        let full = m
-            .simulate_with(&seat, |j, y| {
-                if j == k {
-                    stored = y.to_vec()
-                }
-            })
-            .unwrap();
-        let restarted = m.simulate_from(&seat, k, &stored, |_, _| {}).unwrap();
-        let w = full.signals.names.len();
-        assert_eq!(
-            restarted.signals.data,
-            full.signals.data[k * w..],
-            "{}: the restarted run differs",
-            integrator.name()
-        );
+        // 0.2 s is step 50 at 4 ms, between two refreshes of etdrk4-substeps' mass matrix
+        // (every 4 steps): its restart step is 48. 0.42 s has the front tyres on the bump.
+        for t in [0.2, 0.42] {
+            let k = m.restart_step_at_or_before(t);
+            assert_eq!(k % integrator.restart_interval(), 0);
+            assert!(m.grid.step_at_or_before(t) - k < integrator.restart_interval());
+            let mut stored = Vec::new();
+            let full = m
+                .simulate_with(&seat, |j, y| {
+                    if j == k {
+                        stored = y.to_vec()
+                    }
+                })
+                .unwrap();
+            let restarted = m.simulate_from(&seat, k, &stored, |_, _| {}).unwrap();
+            let w = full.signals.names.len();
+            assert_eq!(
+                restarted.signals.data,
+                full.signals.data[k * w..],
+                "{}: the run restarted at step {k} differs",
+                integrator.name()
+            );
+        }
     }
 }
 

@@ -55,8 +55,17 @@ fn restarted_jacobian_matches_central_differences_and_costs_under_0_6_n() {
     let lin = obj.linearise(&x).unwrap();
     let spent = obj.cost().simulation_equivalents - before.simulation_equivalents;
     let n = obj.dimension() as f64;
-    // One base run plus Σ (t_e − t_{i−1}) / t_e over the columns: 1 + 2·8 = 17 for d3.
-    assert!((spent - 17.0).abs() < 1e-9, "spent {spent}");
+    // One base run plus Σ (t_e − t_{i−1}) / t_e over the columns, each restarted at the last
+    // step at or before t_{i−1} = 0.2 (i − 1) s (step 50 (i − 1) of 750) that is a multiple of
+    // the default integrator's mass-refresh interval of 4 steps: 1 + 2·(11 250 − 5 236)/750
+    // = 17.0373 for d3 (a restart at t_{i−1} itself would give 1 + 2·8 = 17).
+    let starts = (0..15).map(|k| 50 * k - (50 * k) % 4);
+    let expected = 1.0 + 2.0 * starts.map(|s| (750 - s) as f64 / 750.0).sum::<f64>();
+    assert!((expected - (1.0 + 2.0 * 6014.0 / 750.0)).abs() < 1e-12);
+    assert!(
+        (spent - expected).abs() < 1e-9,
+        "spent {spent}, expected {expected}"
+    );
     assert!(
         spent - 1.0 < 0.6 * n,
         "Jacobian cost {} ≥ 0.6 n",

@@ -134,4 +134,53 @@ impl Model {
         }
         false
     }
+
+    /// For each link, whether nothing the simulation computes depends on its own joint
+    /// angle except through its rate (an axisymmetric wheel's spin): a revolute link with no
+    /// child, whose carried inertia is axisymmetric about the joint axis with the centre of
+    /// mass on it (exactly, as read), whose tyres' centres lie on the axis and spin axes
+    /// along it, and that carries no spring–damper point and not the seat (rigid attachments
+    /// are in its inertia). Its frame may then leave the joint rotation out
+    /// ([`crate::simulation::Workspace::with_symmetric_spins`]).
+    pub fn spin_symmetric_links(&self) -> Vec<bool> {
+        let mut attached = vec![false; self.links.len()];
+        for l in self.links.iter().filter_map(|l| l.parent) {
+            attached[l] = true;
+        }
+        for sd in &self.spring_dampers {
+            for l in [sd.a.link, sd.b.link].into_iter().flatten() {
+                attached[l] = true;
+            }
+        }
+        if let Some(seat) = &self.seat {
+            attached[seat.link] = true;
+        }
+        self.links
+            .iter()
+            .enumerate()
+            .map(|(i, link)| {
+                if !link.kind.is_revolute() || attached[i] {
+                    return false;
+                }
+                let k = link.kind.axis_index();
+                let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+                let on_axis = |p: &Vector3<f64>| p[a] == 0.0 && p[b] == 0.0;
+                let along_axis = |e: &Vector3<f64>| e[a] == 0.0 && e[b] == 0.0;
+                let inertia_ok = link.inertia.as_ref().is_none_or(|body| {
+                    let j = &body.inertia;
+                    on_axis(&body.com)
+                        && j[(a, a)] == j[(b, b)]
+                        && [(a, b), (b, a), (a, k), (k, a), (b, k), (k, b)]
+                            .iter()
+                            .all(|&(r, c)| j[(r, c)] == 0.0)
+                });
+                let tyres_ok = self
+                    .tyres
+                    .iter()
+                    .filter(|t| t.link == i)
+                    .all(|t| on_axis(&t.centre) && along_axis(&t.spin_axis));
+                inertia_ok && tyres_ok
+            })
+            .collect()
+    }
 }

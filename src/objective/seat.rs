@@ -176,11 +176,7 @@ impl<'m> SeatObjective<'m> {
             p.validate()?;
         }
         let mut checkpoints: Vec<usize> = (0..variables.dimension())
-            .map(|j| {
-                manoeuvre
-                    .grid
-                    .step_at_or_before(variables.influence_start(j))
-            })
+            .map(|j| manoeuvre.restart_step_at_or_before(variables.influence_start(j)))
             .collect();
         checkpoints.sort_unstable();
         checkpoints.dedup();
@@ -351,8 +347,7 @@ impl<'m> SeatObjective<'m> {
             .map_err(ObjectiveError::Invalid)?;
         let start = self
             .manoeuvre
-            .grid
-            .step_at_or_before(self.variables.influence_start(j));
+            .restart_step_at_or_before(self.variables.influence_start(j));
         let state = &base
             .states
             .iter()

@@ -13,11 +13,15 @@
 //! eigenbasis (Û = Ũ V, Ĝ = G̃ V), where they are diagonal. As in `rk4-frozen-mass`, the
 //! three later stages of a step reuse the mass matrix A and its factors of the first (a lag of
 //! at most one step, ≈ 1e-5 relative on the criteria), which saves a quarter of the work.
-//! Each step depends on (t_k, y_k) alone, so a run restarted from a stored state reproduces
-//! the full run bit for bit. The step loop allocates nothing. [`Etdrk4::with_substeps`]
-//! (`etdrk4-substeps`, the default integrator) also redoes, as substeps, each step in which a
-//! tyre's contact jumps to another piece of the road (the sharp bump's corners), which keeps
-//! the criteria within 0.06 % up to 4 ms steps.
+//! Plain [`Etdrk4::new`] forms A and L at every step, so each step depends on (t_k, y_k)
+//! alone. [`Etdrk4::with_substeps`] (`etdrk4-substeps`, the default integrator) redoes, as
+//! substeps, each step in which a tyre's contact jumps to another piece of the road (the sharp
+//! bump's corners), and forms A and its factors only at every
+//! [`super::integrator::MASS_REFRESH_STEPS`]-th step of the grid and L only then or when a
+//! tyre's row of G̃ has drifted by [`LINEAR_PART_DRIFT`]: the criteria stay within 0.06 % of
+//! a fine RK4 run at 4 ms steps on both bumps. A run restarted from a stored state at a
+//! multiple of the refresh interval reproduces the full run bit for bit. The step loop
+//! allocates nothing.
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix4, OMatrix, Vector3};
@@ -67,6 +71,9 @@ struct SlipLinearPart {
     m: usize,
     /// G̃, tyre-major (m rows of length n), then Ĝ = G̃ V, mode-major.
     g: Vec<f64>,
+    /// G̃ at the last evaluation ([`Self::slip_rows`]) and as the linear part was built from.
+    g_now: Vec<f64>,
+    g_built: Vec<f64>,
     /// Ũ = A⁻¹ G̃, tyre-major, then Û = Ũ V, mode-major.
     u: Vec<f64>,
     /// S = G̃ᵀ Ũ, then its eigenvectors V (row-major, columns are eigenvectors).
@@ -101,6 +108,8 @@ impl SlipLinearPart {
             n,
             m,
             g: vec![0.0; m * n],
+            g_now: vec![0.0; m * n],
+            g_built: vec![0.0; m * n],
             u: vec![0.0; m * n],
             s: vec![0.0; m * m],
             v: vec![0.0; m * m],
@@ -112,21 +121,46 @@ impl SlipLinearPart {
         }
     }
 
-    /// Forms L from the last evaluation of `d` and its functions for step `h`.
+    /// Forms L from the last evaluation of `d` (after [`Self::slip_rows`] there) and its
+    /// functions for step `h`.
     fn build<R: RoadSurface + ?Sized>(&mut self, d: &mut VehicleDynamics<'_, R>, h: f64) {
         self.decompose(d);
         self.rotate_into_eigenbasis();
         self.functions(h);
     }
 
-    /// G̃, Ũ and S = G̃ᵀ Ũ from the last evaluation of `d`, and S's eigenvalues (`lambda`,
-    /// the slip modes' rates, 1/s) and eigenvectors (`v`).
+    /// G̃'s rows g_i √c_i (each tyre's slip direction scaled by the root of its slip damping)
+    /// at the last evaluation of `d`, into `g_now`.
+    fn slip_rows<R: RoadSurface + ?Sized>(&mut self, d: &VehicleDynamics<'_, R>) {
+        let n = self.n;
+        for i in 0..self.m {
+            let c = d.out.tyres[i].slip_damping.max(0.0);
+            d.slip_direction(i, c.sqrt(), &mut self.g_now[i * n..][..n]);
+        }
+    }
+
+    /// Whether a row of G̃ ([`Self::slip_rows`]) has moved from the one L was built from by
+    /// more than `tolerance` of the larger of the two rows' norms.
+    fn drifted(&self, tolerance: f64) -> bool {
+        let n = self.n;
+        (0..self.m).any(|i| {
+            let (now, built) = (&self.g_now[i * n..][..n], &self.g_built[i * n..][..n]);
+            let (mut diff, mut a, mut b) = (0.0, 0.0, 0.0);
+            for (x, y) in now.iter().zip(built) {
+                diff += (x - y) * (x - y);
+                a += x * x;
+                b += y * y;
+            }
+            diff > tolerance * tolerance * a.max(b)
+        })
+    }
+
+    /// G̃ (from [`Self::slip_rows`]), Ũ = A⁻¹ G̃ with the factors of `d` and S = G̃ᵀ Ũ, and
+    /// S's eigenvalues (`lambda`, the slip modes' rates, 1/s) and eigenvectors (`v`).
     fn decompose<R: RoadSurface + ?Sized>(&mut self, d: &mut VehicleDynamics<'_, R>) {
         let (n, m) = (self.n, self.m);
-        for i in 0..m {
-            let c = d.out.tyres[i].slip_damping.max(0.0);
-            d.slip_direction(i, c.sqrt(), &mut self.g[i * n..][..n]);
-        }
+        self.g_built.copy_from_slice(&self.g_now);
+        self.g.copy_from_slice(&self.g_now);
         self.u.copy_from_slice(&self.g);
         d.solve_mass_matrix_columns(&mut self.u, m);
         for i in 0..m {
@@ -198,24 +232,27 @@ impl SlipLinearPart {
         }
     }
 
-    /// out += scale · Op(r) for a full state vector r (velocities at `n..2n`).
-    fn add_apply(&mut self, which: usize, r: &[f64], scale: f64, out: &mut [f64]) {
+    /// out = Σ_j s_j · Op_j(r_j) for the terms (operator, full state vector r_j, scale s_j)
+    /// (velocities at `n..2n`): one pass over `out` for the c₀ parts, then per mode k one
+    /// projection Ĝ_kᵀ r_j per term and a single update along Û_k.
+    fn combine<const K: usize>(&self, terms: [(usize, &[f64], f64); K], out: &mut [f64]) {
         let (n, m) = (self.n, self.m);
-        let op = &self.ops[which];
-        let c0 = scale * op.c0;
-        for (o, &x) in out.iter_mut().zip(r) {
-            *o += c0 * x;
+        let mut c0 = [0.0; K];
+        for (c, &(which, _, scale)) in c0.iter_mut().zip(&terms) {
+            *c = scale * self.ops[which].c0;
         }
-        let rv = &r[n..2 * n];
-        let ov = &mut out[n..2 * n];
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = c0.iter().zip(&terms).map(|(c, (_, r, _))| c * r[i]).sum();
+        }
         for k in 0..m {
-            let z: f64 = self.g[k * n..][..n]
-                .iter()
-                .zip(rv)
-                .map(|(a, b)| a * b)
-                .sum();
-            let c = -scale * op.tau * op.psi[k] * z;
-            for (o, &ui) in ov.iter_mut().zip(&self.u[k * n..][..n]) {
+            let gk = &self.g[k * n..][..n];
+            let mut c = 0.0;
+            for &(which, r, scale) in &terms {
+                let op = &self.ops[which];
+                let z: f64 = gk.iter().zip(&r[n..2 * n]).map(|(a, b)| a * b).sum();
+                c -= scale * op.tau * op.psi[k] * z;
+            }
+            for (o, &ui) in out[n..2 * n].iter_mut().zip(&self.u[k * n..][..n]) {
                 *o += c * ui;
             }
         }
@@ -249,6 +286,7 @@ impl SlipLinearPart {
 /// manoeuvre, not in the step loop).
 pub fn slip_mode_rate<R: RoadSurface + ?Sized>(d: &mut VehicleDynamics<'_, R>) -> f64 {
     let mut lp = SlipLinearPart::new(d.model.dof(), d.model.tyres.len());
+    lp.slip_rows(d);
     lp.decompose(d);
     lp.lambda.iter().copied().fold(0.0, f64::max)
 }
@@ -372,7 +410,24 @@ pub struct Etdrk4 {
     /// The step's start state and its tyres' contact pieces, for a redo.
     y_start: Vec<f64>,
     pieces: Vec<(ContactPiece, Vector3<f64>)>,
+    /// Steps k with k % `mass_refresh` = 0 begin with a full evaluation (the mass matrix and
+    /// its factors at y_k); the others with [`VehicleDynamics::rhs_with_last_mass`].
+    mass_refresh: usize,
+    /// Whether a full evaluation came after the linear part was last built.
+    mass_refreshed: bool,
+    /// The tyres' contact pieces at the last full evaluation.
+    refresh_pieces: Vec<ContactPiece>,
+    /// The step the linear part's functions were formed for (NaN: none yet).
+    linear_step: f64,
 }
+
+/// How far a row of the linear part's G̃ (a tyre's slip direction scaled by the root of its
+/// slip damping) may move, relative to its norm, before a step between two refreshes of the
+/// mass matrix forms the linear part afresh (with the mass matrix's last factors): 1 %.
+/// Without this check a linear part four steps old left the smooth bump at 7.5 km/h 0.59 %
+/// off (the wheel-spin modes are faster at low speed); with it, 0.05 %, as with a linear part
+/// formed at every step (docs/speed.md).
+pub const LINEAR_PART_DRIFT: f64 = 0.01;
 
 /// The smallest turn of a tyre's longitudinal axis (so of its contact normal) across a step
 /// in which its contact changed piece that counts as a contact event, rad: 0.2 (11°). The
@@ -398,17 +453,57 @@ impl Etdrk4 {
             substeps: 0,
             y_start: v(),
             pieces: vec![(ContactPiece::default(), Vector3::zeros()); tyres],
+            mass_refresh: 1,
+            mass_refreshed: true,
+            refresh_pieces: vec![ContactPiece::default(); tyres],
+            linear_step: f64::NAN,
         }
     }
 
     /// The same, redoing as `substeps` equal substeps every step in which a tyre's contact
     /// moves to another piece of the road polyline ([`ContactPiece::same`]): the sharp bump's
-    /// corners, where the contact normal turns at once
-    /// ([`super::integrator::IntegratorKind::Etdrk4Substeps`]).
-    pub fn with_substeps(n: usize, tyres: usize, grid: TimeGrid, substeps: usize) -> Self {
+    /// corners, where the contact normal turns at once; and with the mass matrix, its factors
+    /// and the linear part formed at every `mass_refresh`-th step of the grid (and at each
+    /// substep of a redone step) and reused in between
+    /// ([`super::integrator::IntegratorKind::Etdrk4Substeps`]). A restart at a step k
+    /// reproduces the full run bit for bit when k is a multiple of `mass_refresh`.
+    pub fn with_substeps(
+        n: usize,
+        tyres: usize,
+        grid: TimeGrid,
+        substeps: usize,
+        mass_refresh: usize,
+    ) -> Self {
         Self {
             substeps,
+            mass_refresh: mass_refresh.max(1),
             ..Self::new(n, tyres, grid)
+        }
+    }
+
+    /// A step's first evaluation at (t_k, y_k) into `n0`: full at the refresh steps, with the
+    /// last mass matrix otherwise.
+    fn first_evaluation<R: RoadSurface + ?Sized>(
+        &mut self,
+        d: &mut VehicleDynamics<'_, R>,
+        k: usize,
+        t: f64,
+        y: &[f64],
+    ) -> Result<(), SimulationError> {
+        let moved = self
+            .refresh_pieces
+            .iter()
+            .zip(&d.out.tyres)
+            .any(|(p, o)| !p.same(&o.contact_piece));
+        if k.is_multiple_of(self.mass_refresh) || moved {
+            self.mass_refreshed = true;
+            d.rhs(t, y, &mut self.n0)?;
+            for (p, o) in self.refresh_pieces.iter_mut().zip(&d.out.tyres) {
+                *p = o.contact_piece;
+            }
+            Ok(())
+        } else {
+            d.rhs_with_last_mass(t, y, &mut self.n0)
         }
     }
 
@@ -438,7 +533,7 @@ impl Etdrk4 {
             let t = grid.time(k);
             store(k, y);
             if !evaluated {
-                d.rhs(t, y, &mut self.n0)?;
+                self.first_evaluation(d, k, t, y)?;
             }
             layout.record(signals, t, y, d);
             evaluated = false;
@@ -452,7 +547,7 @@ impl Etdrk4 {
             }
             self.step(d, t, h, y)?;
             let t_next = grid.time(k + 1);
-            d.rhs(t_next, y, &mut self.n0)?;
+            self.first_evaluation(d, k + 1, t_next, y)?;
             evaluated = true;
             let moved = self.pieces.iter().zip(&d.out.tyres).any(|((p, e), o)| {
                 let turned = e.dot(&o.slip_direction) < cos_turn;
@@ -463,10 +558,19 @@ impl Etdrk4 {
                 let hs = h / self.substeps as f64;
                 for j in 0..self.substeps {
                     let ts = t + j as f64 * hs;
-                    d.rhs(ts, y, &mut self.n0)?;
+                    if j == 0 {
+                        d.rhs(ts, y, &mut self.n0)?;
+                        self.mass_refreshed = true;
+                    } else {
+                        d.rhs_frozen_mass(ts, y, &mut self.n0)?;
+                    }
                     self.step(d, ts, hs, y)?;
                 }
                 d.rhs(t_next, y, &mut self.n0)?;
+                self.mass_refreshed = true;
+                for (p, o) in self.refresh_pieces.iter_mut().zip(&d.out.tyres) {
+                    *p = o.contact_piece;
+                }
             }
         }
         let t_end = grid.time(grid.steps);
@@ -487,39 +591,49 @@ impl Etdrk4 {
         y: &mut [f64],
     ) -> Result<(), SimulationError> {
         let lp = &mut self.linear;
-        lp.build(d, h);
+        lp.slip_rows(d);
+        if self.mass_refreshed || h != self.linear_step || lp.drifted(LINEAR_PART_DRIFT) {
+            lp.build(d, h);
+            self.linear_step = h;
+            self.mass_refreshed = false;
+        }
         lp.remainder(y, &mut self.n0);
         // a = e(h/2) y + h/2 φ1(h/2) N(y)
-        self.a.iter_mut().for_each(|v| *v = 0.0);
-        lp.add_apply(E_HALF, y, 1.0, &mut self.a);
-        lp.add_apply(P1_HALF, &self.n0, 0.5 * h, &mut self.a);
+        lp.combine(
+            [(E_HALF, &*y, 1.0), (P1_HALF, &self.n0, 0.5 * h)],
+            &mut self.a,
+        );
         d.rhs_frozen_mass(t + 0.5 * h, &self.a, &mut self.na)?;
         lp.remainder(&self.a, &mut self.na);
         // b = e(h/2) y + h/2 φ1(h/2) N(a)
-        self.b.iter_mut().for_each(|v| *v = 0.0);
-        lp.add_apply(E_HALF, y, 1.0, &mut self.b);
-        lp.add_apply(P1_HALF, &self.na, 0.5 * h, &mut self.b);
+        lp.combine(
+            [(E_HALF, &*y, 1.0), (P1_HALF, &self.na, 0.5 * h)],
+            &mut self.b,
+        );
         d.rhs_frozen_mass(t + 0.5 * h, &self.b, &mut self.nb)?;
         lp.remainder(&self.b, &mut self.nb);
         // c = e(h/2) a + h/2 φ1(h/2) (2 N(b) − N(y))
         for ((s, &nb), &n0) in self.tmp.iter_mut().zip(&self.nb).zip(&self.n0) {
             *s = 2.0 * nb - n0;
         }
-        self.c.iter_mut().for_each(|v| *v = 0.0);
-        lp.add_apply(E_HALF, &self.a, 1.0, &mut self.c);
-        lp.add_apply(P1_HALF, &self.tmp, 0.5 * h, &mut self.c);
+        lp.combine(
+            [(E_HALF, &self.a, 1.0), (P1_HALF, &self.tmp, 0.5 * h)],
+            &mut self.c,
+        );
         d.rhs_frozen_mass(t + h, &self.c, &mut self.nc)?;
         lp.remainder(&self.c, &mut self.nc);
         // y ← e(h) y + h (f1 N(y) + 2 f2 (N(a) + N(b)) + f3 N(c))
         self.tmp.copy_from_slice(y);
-        y.iter_mut().for_each(|v| *v = 0.0);
-        lp.add_apply(E_FULL, &self.tmp, 1.0, y);
-        lp.add_apply(F1, &self.n0, h, y);
-        for ((s, &na), &nb) in self.tmp.iter_mut().zip(&self.na).zip(&self.nb) {
+        for ((s, &na), &nb) in self.b.iter_mut().zip(&self.na).zip(&self.nb) {
             *s = na + nb;
         }
-        lp.add_apply(F2, &self.tmp, 2.0 * h, y);
-        lp.add_apply(F3, &self.nc, h, y);
+        let terms = [
+            (E_FULL, &self.tmp[..], 1.0),
+            (F1, &self.n0, h),
+            (F2, &self.b, 2.0 * h),
+            (F3, &self.nc, h),
+        ];
+        lp.combine(terms, y);
         if y.iter().any(|v| !v.is_finite()) {
             return Err(d.diverged(t + h, y, "non-finite state"));
         }

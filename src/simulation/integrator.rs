@@ -31,15 +31,25 @@ pub enum IntegratorKind {
     Etdrk4,
     /// ETDRK4 that redoes a step as [`ETDRK4_SUBSTEPS`] substeps when a tyre's contact moves
     /// to another piece of the road polyline within it (the sharp bump's corners, where the
-    /// contact normal turns at once), so that such events cost no accuracy at a large step.
-    /// The default, at 4 ms: Ω_ref, peak and RMS within 0.06 % of a fine RK4 run on both bumps
-    /// (docs/speed.md).
+    /// contact normal turns at once), so that such events cost no accuracy at a large step,
+    /// and that forms the mass matrix only every [`MASS_REFRESH_STEPS`] steps (its linear
+    /// part then, or when it drifts). The default, at 4 ms: Ω_ref, peak and RMS within 0.06 %
+    /// of a fine RK4 run on both bumps (docs/speed.md).
     #[default]
     Etdrk4Substeps,
 }
 
 /// Substeps of [`IntegratorKind::Etdrk4Substeps`] in a step with a contact event.
 pub const ETDRK4_SUBSTEPS: usize = 8;
+
+/// Every how many steps [`IntegratorKind::Etdrk4Substeps`] forms the mass matrix and its
+/// factors afresh: at the grid's steps 0, 4, 8, …, at a step whose first evaluation finds a
+/// tyre's contact on another piece of the road than at the last refresh, and in the first
+/// substep of a redone step. The steps between reuse them (their linear part is formed again
+/// when it drifts, [`super::exponential::LINEAR_PART_DRIFT`]), so A lags the state by at most
+/// four steps (16 ms at 4 ms). Every 8 steps the sharp bump at 5 km/h is 0.18 % off a fine
+/// run, against 0.08 % every 4 steps and 0.03 % at every step (docs/speed.md).
+pub const MASS_REFRESH_STEPS: usize = 4;
 
 impl IntegratorKind {
     /// Every integrator, for listings.
@@ -67,6 +77,16 @@ impl IntegratorKind {
         match self {
             Self::Etdrk4Substeps => super::manoeuvre::DEFAULT_STEP,
             Self::Rk4 | Self::Rk4FrozenMass | Self::Etdrk4 => super::manoeuvre::RK4_STEP,
+        }
+    }
+
+    /// The steps a run can restart from and reproduce the full run bit for bit: the multiples
+    /// of this (1 but for `etdrk4-substeps`, whose steps between two refreshes of the mass
+    /// matrix depend on the state at the last refresh: [`MASS_REFRESH_STEPS`]).
+    pub fn restart_interval(self) -> usize {
+        match self {
+            Self::Etdrk4Substeps => MASS_REFRESH_STEPS,
+            Self::Rk4 | Self::Rk4FrozenMass | Self::Etdrk4 => 1,
         }
     }
 

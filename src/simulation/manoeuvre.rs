@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::equilibrium::{solve_equilibrium, InitialState};
 use super::exponential::{slip_mode_rate, Etdrk4};
-use super::integrator::{IntegratorKind, Rk4, TimeGrid, ETDRK4_SUBSTEPS};
+use super::integrator::{IntegratorKind, Rk4, TimeGrid, ETDRK4_SUBSTEPS, MASS_REFRESH_STEPS};
 use super::road::{BumpShape, HeightProfile, Road, RoadSurface, SpeedBump, DEFAULT_DX};
 use super::seat::SeatSchedule;
 use super::signals::{SignalLayout, Signals};
@@ -229,7 +229,7 @@ impl<'m> Manoeuvre<'m> {
                 .run(d, start, y, layout, signals, store),
             IntegratorKind::Etdrk4Substeps => {
                 let (n, m) = (self.model.dof(), self.model.tyres.len());
-                Etdrk4::with_substeps(n, m, grid, ETDRK4_SUBSTEPS)
+                Etdrk4::with_substeps(n, m, grid, ETDRK4_SUBSTEPS, MASS_REFRESH_STEPS)
                     .run(d, start, y, layout, signals, store)
             }
         }
@@ -272,7 +272,18 @@ impl<'m> Manoeuvre<'m> {
         self.simulate_with(seat, |_, _| {})
     }
 
-    /// Simulates from step `start` with state `y0` (a state stored by an earlier run).
+    /// The last step at or before time `t` that a restart ([`Self::simulate_from`]) from a
+    /// stored state continues bit for bit like the full run: a multiple of the integrator's
+    /// [`IntegratorKind::restart_interval`].
+    pub fn restart_step_at_or_before(&self, t: f64) -> usize {
+        let k = self.grid.step_at_or_before(t);
+        k - k % self.integrator.restart_interval()
+    }
+
+    /// Simulates from step `start` with state `y0` (a state stored by an earlier run). The
+    /// run continues bit for bit like the one that stored `y0` when `start` is a restart step
+    /// ([`Self::restart_step_at_or_before`]); from another step, the mass matrix is refreshed
+    /// at a different step, a change of about 1e-5 relative.
     pub fn simulate_from(
         &self,
         seat: &SeatSchedule,

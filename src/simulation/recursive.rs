@@ -42,7 +42,12 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
                 w: axis,
                 v: origin.cross(&axis),
             };
-            (times_axis_rotation(&r_place, k, qi), origin, s)
+            let rot = if ws.spin_left_out[i] {
+                r_place
+            } else {
+                times_axis_rotation(&r_place, k, qi)
+            };
+            (rot, origin, s)
         } else {
             let s = Motion {
                 w: Vector3::zeros(),

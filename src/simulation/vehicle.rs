@@ -58,7 +58,7 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
     /// Buffers for `model` on `road` with the given seat schedule and preload.
     pub fn new(model: &'a Model, road: &'a R, seat: SeatSchedule, seat_preload: f64) -> Self {
         let n = model.dof();
-        let ws = Workspace::new(model);
+        let ws = Workspace::new(model).with_symmetric_spins(model);
         let reduced = ReducedSystem::new(model, &ws);
         Self {
             model,
@@ -241,6 +241,26 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         if let Some(k) = dy.iter().position(|v| !v.is_finite()) {
             return Err(self.diverged(t, y, &format!("non-finite state derivative (entry {k})")));
         }
+        Ok(())
+    }
+
+    /// [`Self::rhs_frozen_mass`] with the steering reactions updated from the same mass
+    /// matrix: for a step's first evaluation between refreshes of the mass matrix, whose
+    /// outputs are recorded.
+    pub fn rhs_with_last_mass(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), SimulationError> {
+        self.rhs_frozen_mass(t, y, dy)?;
+        self.reduced.reactions(
+            self.model,
+            &self.ws,
+            &self.q_gen,
+            &self.out.qdd,
+            &mut self.out.reactions,
+        );
         Ok(())
     }
 

@@ -50,6 +50,9 @@ pub struct Workspace {
     pub(crate) massless: Vec<bool>,
     /// Whether each link's placement rotation is the identity (the default vehicle's are).
     pub(crate) unrotated: Vec<bool>,
+    /// Whether each link's frame leaves its own joint rotation out
+    /// ([`Self::with_symmetric_spins`]; none by default).
+    pub(crate) spin_left_out: Vec<bool>,
 }
 
 impl Workspace {
@@ -90,6 +93,18 @@ impl Workspace {
             bias: DVector::zeros(n),
             massless,
             unrotated,
+            spin_left_out: vec![false; nl],
         }
+    }
+
+    /// The same, with the frames of the model's spin-symmetric links
+    /// ([`Model::spin_symmetric_links`]: the truck's wheels) left without their own spin
+    /// rotation: every quantity the vehicle's equations use (the wheel centre and spin axis,
+    /// its world-frame inertia, velocities, forces, A and the bias) is unchanged but for
+    /// rounding, and the kinematics save a sine and cosine of a growing angle per wheel.
+    /// `ws.rotation` of such a link is then not the wheel body's orientation.
+    pub fn with_symmetric_spins(mut self, model: &Model) -> Self {
+        self.spin_left_out = model.spin_symmetric_links();
+        self
     }
 }
