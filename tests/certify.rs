@@ -143,6 +143,26 @@ fn quick_certify_writes_best_known_with_nesting_and_resumes() {
     let bk3: BestKnownFile = serde_json::from_str(&std::fs::read_to_string(&m).unwrap()).unwrap();
     assert_eq!(bk3.cases, bk.cases);
 
+    // A fresh certification that replaces a best-known file starts from its optima too
+    // (after the constant-seat grid), at their stored values.
+    let again_dir = dir.path().join("again");
+    let replaced = dir.path().join("replaced.json");
+    std::fs::copy(out.join("best-known.json"), &replaced).unwrap();
+    ok(&certify(
+        &file,
+        &again_dir,
+        &["--best-known", replaced.to_str().unwrap()],
+    ));
+    let bk4: BestKnownFile =
+        serde_json::from_str(&std::fs::read_to_string(&replaced).unwrap()).unwrap();
+    for (new, old) in bk4.cases.iter().zip(&bk.cases) {
+        assert_eq!(labels(new)[3], "previous-best-known", "{:?}", labels(new));
+        let prior = new.runs.iter().find(|r| r.start == "previous-best-known");
+        let prior = prior.unwrap();
+        assert!((prior.start_value - old.f_star).abs() <= 1e-12 * old.f_star);
+        assert!(new.f_star <= old.f_star * (1.0 + 1e-12));
+    }
+
     let bad = certify(&file, &out, &["--case", "smooth-omega9-d3"]);
     assert_eq!(bad.status.code(), Some(1));
     let err = String::from_utf8_lossy(&bad.stderr);

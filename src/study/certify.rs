@@ -207,6 +207,11 @@ pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
     }
     let mut outcome = CertifyOutcome::default();
     let commit = commit();
+    // The file this run will replace, if any: its optima are starts too, so that a change of
+    // the simulation (which moves every f* a little) cannot lose a basin an earlier run found.
+    let previous: Option<BestKnownFile> = std::fs::read_to_string(&opts.best_known)
+        .ok()
+        .and_then(|text| serde_json::from_str(&text).ok());
     for (gi, group) in groups.iter().enumerate() {
         if opts.shard.is_some_and(|s| !s.contains(gi)) {
             continue;
@@ -218,6 +223,7 @@ pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
             def,
             settings: &opts.settings,
             interrupt: &opts.interrupt,
+            previous: previous.as_ref(),
         };
         certify_group(&ctx, opts, group, (&key, &commit), &mut outcome)?;
         if outcome.interrupted {
@@ -298,6 +304,8 @@ struct CaseContext<'c, 'm> {
     def: &'c StudyDefinition,
     settings: &'c CertifySettings,
     interrupt: &'c Arc<AtomicBool>,
+    /// The best-known file being replaced, whose optima are starts ("previous-best-known").
+    previous: Option<&'c BestKnownFile>,
 }
 
 /// One run of `method` on `problem` from `start`; `None` when interrupted.

@@ -1,13 +1,14 @@
 //! The starts of a case's certification (DESIGN §11): the reference, seeded Latin-hypercube
-//! points, the best constant seat of a grid, for d3 the embedded d1/d2 optima and the
+//! points, the best constant seat of a grid, the replaced best-known file's optimum, for d3 the embedded d1/d2 optima and the
 //! constant seat's optimum, and the further batches tried while too few starts reach f*.
 
 use super::*;
 use crate::objective::seat::constant_seats;
 
 /// The labelled starts of `case`: reference, Latin hypercube, the best constant seat on a
-/// grid ("constant-grid"), and for d3 the embedded d1 and d2 optima of `done` and the
-/// constant seat's optimum ("constant-seat", Hooke–Jeeves from the grid's best).
+/// grid ("constant-grid"), the optimum of the best-known file being replaced when it has
+/// this case ("previous-best-known"), and for d3 the embedded d1 and d2 optima of `done` and
+/// the constant seat's optimum ("constant-seat", Hooke–Jeeves from the grid's best).
 pub(super) fn starts(
     ctx: &CaseContext<'_, '_>,
     case: &Case,
@@ -25,6 +26,13 @@ pub(super) fn starts(
     }
     let grid = constant_grid(&obj, case.variables, ctx.settings.constant_grid)?;
     out.push(("constant-grid".to_string(), grid.clone()));
+    let inside =
+        |x: &[f64]| x.len() == lo.len() && (0..x.len()).all(|i| (lo[i]..=hi[i]).contains(&x[i]));
+    if let Some(prior) = ctx.previous.and_then(|f| f.case(&case.id())) {
+        if inside(&prior.x_star) {
+            out.push(("previous-best-known".to_string(), prior.x_star.clone()));
+        }
+    }
     if case.variables == VariableSet::D3 {
         let r = obj.start();
         let n = r.len() / 2;
