@@ -282,8 +282,8 @@ impl<'m> Manoeuvre<'m> {
 
     /// Simulates from step `start` with state `y0` (a state stored by an earlier run). The
     /// run continues bit for bit like the one that stored `y0` when `start` is a restart step
-    /// ([`Self::restart_step_at_or_before`]); from another step, the mass matrix is refreshed
-    /// at a different step, a change of about 1e-5 relative.
+    /// ([`Self::restart_step_at_or_before`]); from another step the mass matrix is formed at
+    /// other steps than in that run, so the two differ at the level of its lag.
     pub fn simulate_from(
         &self,
         seat: &SeatSchedule,
