@@ -136,13 +136,7 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         if !self.reduced.solve(&self.ws, &self.q_gen, &mut self.out.qdd) {
             return Err(self.diverged(t, y, "the mass matrix is not positive definite"));
         }
-        self.reduced.reactions(
-            self.model,
-            &self.ws,
-            &self.q_gen,
-            &self.out.qdd,
-            &mut self.out.reactions,
-        );
+        self.update_reactions();
         dy[..n].copy_from_slice(&y[n..2 * n]);
         dy[n..2 * n].copy_from_slice(&self.out.qdd);
         dy[2 * n] = match &self.model.drive {
@@ -254,6 +248,12 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         dy: &mut [f64],
     ) -> Result<(), SimulationError> {
         self.rhs_frozen_mass(t, y, dy)?;
+        self.update_reactions();
+        Ok(())
+    }
+
+    /// The steering reactions from the last evaluation's q̈ and the current mass matrix.
+    fn update_reactions(&mut self) {
         self.reduced.reactions(
             self.model,
             &self.ws,
@@ -261,7 +261,6 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
             &self.out.qdd,
             &mut self.out.reactions,
         );
-        Ok(())
     }
 
     /// An error naming the time and the body of the first non-finite coordinate (or the frame).
