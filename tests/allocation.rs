@@ -16,7 +16,7 @@ mod common;
 #[path = "common/counting_allocator.rs"]
 mod counting_allocator;
 
-use common::sharp_bump;
+use common::{reference_dynamics, sharp_bump};
 use counting_allocator::allocations_in;
 
 #[test]
@@ -31,12 +31,7 @@ fn steps_over_the_bump_allocate_nothing(integrator: IntegratorKind) {
     let model = Model::default_vehicle();
     let m = sharp_bump(&model);
     let grid = TimeGrid::new(m.grid.step, 0.6).unwrap();
-    let mut d = VehicleDynamics::new(
-        &model,
-        &m.road,
-        reference_schedule(&model),
-        m.initial.seat_preload,
-    );
+    let mut d = reference_dynamics(&m);
     let (len, n_dof, tyres) = (d.state_len(), model.dof(), model.tyres.len());
     let (layout, names) = SignalLayout::new(&model);
     let width = names.len();
@@ -101,12 +96,7 @@ fn the_default_and_etdrk4_steps_over_the_bump_allocate_nothing() {
 fn right_hand_side_evaluations_allocate_nothing() {
     let model = Model::default_vehicle();
     let m = sharp_bump(&model);
-    let mut d = VehicleDynamics::new(
-        &model,
-        &m.road,
-        reference_schedule(&model),
-        m.initial.seat_preload,
-    );
+    let mut d = reference_dynamics(&m);
     let mut dy = vec![0.0; d.state_len()];
     let mut y = m.initial.y.clone();
     let x = model.coordinate_index("x1").unwrap();

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::sharp_bump;
+use common::{reference_dynamics, sharp_bump};
 use seatopt::error::SimulationError;
 use seatopt::model::Model;
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
@@ -321,12 +321,7 @@ fn several_mass_matrix_solves_at_once_match_one_at_a_time_bit_for_bit_and_solve_
     use nalgebra::{DMatrix, DVector};
     let model = Model::default_vehicle();
     let m = sharp_bump(&model);
-    let mut d = VehicleDynamics::new(
-        &model,
-        &m.road,
-        reference_schedule(&model),
-        m.initial.seat_preload,
-    );
+    let mut d = reference_dynamics(&m);
     let n = model.dof();
     let mut dy = vec![0.0; m.initial.y.len()];
     d.rhs(0.0, &m.initial.y, &mut dy).unwrap();

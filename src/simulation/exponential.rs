@@ -496,15 +496,26 @@ impl Etdrk4 {
             .zip(&d.out.tyres)
             .any(|(p, o)| !p.same(&o.contact_piece));
         if k.is_multiple_of(self.mass_refresh) || moved {
-            self.mass_refreshed = true;
-            d.rhs(t, y, &mut self.n0)?;
-            for (p, o) in self.refresh_pieces.iter_mut().zip(&d.out.tyres) {
-                *p = o.contact_piece;
-            }
-            Ok(())
+            self.refresh_evaluation(d, t, y)
         } else {
             d.rhs_with_last_mass(t, y, &mut self.n0)
         }
+    }
+
+    /// A full evaluation at (t, y) into `n0` (the mass matrix and its factors formed there),
+    /// noted as the last refresh with the tyres' contact pieces.
+    fn refresh_evaluation<R: RoadSurface + ?Sized>(
+        &mut self,
+        d: &mut VehicleDynamics<'_, R>,
+        t: f64,
+        y: &[f64],
+    ) -> Result<(), SimulationError> {
+        d.rhs(t, y, &mut self.n0)?;
+        self.mass_refreshed = true;
+        for (p, o) in self.refresh_pieces.iter_mut().zip(&d.out.tyres) {
+            *p = o.contact_piece;
+        }
+        Ok(())
     }
 
     /// Integrates from step `start` (state `y`, overwritten) to the grid's end, recording a
@@ -559,18 +570,13 @@ impl Etdrk4 {
                 for j in 0..self.substeps {
                     let ts = t + j as f64 * hs;
                     if j == 0 {
-                        d.rhs(ts, y, &mut self.n0)?;
-                        self.mass_refreshed = true;
+                        self.refresh_evaluation(d, ts, y)?;
                     } else {
                         d.rhs_frozen_mass(ts, y, &mut self.n0)?;
                     }
                     self.step(d, ts, hs, y)?;
                 }
-                d.rhs(t_next, y, &mut self.n0)?;
-                self.mass_refreshed = true;
-                for (p, o) in self.refresh_pieces.iter_mut().zip(&d.out.tyres) {
-                    *p = o.contact_piece;
-                }
+                self.refresh_evaluation(d, t_next, y)?;
             }
         }
         let t_end = grid.time(grid.steps);

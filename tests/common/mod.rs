@@ -6,8 +6,9 @@
 use std::process::{Command, Output};
 
 use seatopt::model::Model;
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
+use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::vehicle::VehicleDynamics;
 
 /// A general tree: rotated placements, products of inertia, a body fixed to the ground, an
 /// attachment carrying a jointed body, two branches (coordinates a–f).
@@ -17,6 +18,16 @@ pub const GENERAL_TREE: &str = include_str!("general_tree.toml");
 pub fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
     Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default())
         .expect("the sharp-bump manoeuvre")
+}
+
+/// The right-hand side of manoeuvre `m` with the model's reference seat and `m`'s preload.
+pub fn reference_dynamics<'m>(m: &'m Manoeuvre<'m>) -> VehicleDynamics<'m, HeightProfile> {
+    VehicleDynamics::new(
+        m.model,
+        &m.road,
+        reference_schedule(m.model),
+        m.initial.seat_preload,
+    )
 }
 
 /// Runs the `study` binary with `args`.
