@@ -102,8 +102,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
 /// Each certified optimum's criterion, Ω_ref, peak and RMS with the default against `fine`.
 fn certified_optima(fine: &ManoeuvreSettings) -> Result<(), Box<dyn std::error::Error>> {
-    let text = std::fs::read_to_string("studies/best-known.json")?;
-    let best: BestKnownFile = serde_json::from_str(&text)?;
+    let best = BestKnownFile::read(std::path::Path::new("studies/best-known.json"))?;
     let def = StudyDefinition::default_study();
     let model = load_vehicle(None)?;
     println!("certified optima x*: criterion f, Ω_ref, peak, RMS (default), largest deviation");

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::certify::BestKnownFile;
 use super::definition::Case;
-use super::error::{Result, StudyError};
+use super::error::Result;
 use super::io::{write_json_atomic, write_text_atomic};
 use super::protocol::{
     data_profile, runtime_to_target, stale, target, Attempt, Merit, Progress, Spent, Stale, TAUS,
@@ -457,10 +457,7 @@ pub fn write_benchmark(
     out: &Path,
     figures: &Path,
 ) -> Result<(Vec<String>, StaleOptima)> {
-    let text =
-        std::fs::read_to_string(best_known).map_err(StudyError::io("cannot read", best_known))?;
-    let best: BestKnownFile = serde_json::from_str(&text)
-        .map_err(StudyError::json(best_known, "not a best-known file"))?;
+    let best = BestKnownFile::read(best_known)?;
     let bench: Vec<BenchRun> = runs
         .iter()
         .map(BenchRun::of)

@@ -209,9 +209,7 @@ pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
     let commit = commit();
     // The file this run will replace, if any: its optima are starts too, so that a change of
     // the simulation (which moves every f* a little) cannot lose a basin an earlier run found.
-    let previous: Option<BestKnownFile> = std::fs::read_to_string(&opts.best_known)
-        .ok()
-        .and_then(|text| serde_json::from_str(&text).ok());
+    let previous = BestKnownFile::read(&opts.best_known).ok();
     for (gi, group) in groups.iter().enumerate() {
         if opts.shard.is_some_and(|s| !s.contains(gi)) {
             continue;

@@ -2,12 +2,15 @@
 //! certificate and the runs behind it, and `best-known.json` with the nesting check
 //! f*(d3) ≤ min(f*(d1), f*(d2), f(best constant seat)) per bump × criterion.
 
+use std::path::Path;
+
 use serde::{Deserialize, Serialize};
 
 use super::super::definition::Case;
 use crate::objective::variables::VariableSet;
 use crate::optimise::certificate::Certificate;
 use crate::optimise::{OptimiserKind, RunRecord};
+use crate::study::error::StudyError;
 
 /// One run of the certification: its start, optimiser and result.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -167,6 +170,12 @@ pub struct BestKnownFile {
 }
 
 impl BestKnownFile {
+    /// Reads a best-known file; errors name the path (unreadable, or not a best-known file).
+    pub fn read(path: &Path) -> Result<Self, StudyError> {
+        let text = std::fs::read_to_string(path).map_err(StudyError::io("cannot read", path))?;
+        serde_json::from_str(&text).map_err(StudyError::json(path, "not a best-known file"))
+    }
+
     /// The record of case `id`.
     pub fn case(&self, id: &str) -> Option<&BestKnown> {
         self.cases.iter().find(|c| c.case == id)
