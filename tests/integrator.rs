@@ -4,6 +4,9 @@
 //! reproduce the full run bit for bit; below 8 km/h the default step is refused for RK4 and
 //! ETDRK4 takes over.
 
+mod common;
+
+use common::restarted_and_full_signals;
 use seatopt::model::Model;
 use seatopt::objective::metrics::Scoring;
 use seatopt::simulation::integrator::IntegratorKind;
@@ -208,19 +211,10 @@ fn a_run_restarted_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
             let k = m.restart_step_at_or_before(t);
             assert_eq!(k % integrator.restart_interval(), 0);
             assert!(m.grid.step_at_or_before(t) - k < integrator.restart_interval());
-            let mut stored = Vec::new();
-            let full = m
-                .simulate_with(&seat, |j, y| {
-                    if j == k {
-                        stored = y.to_vec()
-                    }
-                })
-                .unwrap();
-            let restarted = m.simulate_from(&seat, k, &stored, |_, _| {}).unwrap();
-            let w = full.signals.names.len();
+            let (restarted, full) = restarted_and_full_signals(&m, &seat, k);
             assert_eq!(
-                restarted.signals.data,
-                full.signals.data[k * w..],
+                restarted,
+                full,
                 "{}: the run restarted at step {k} differs",
                 integrator.name()
             );

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::sharp_bump;
+use common::{restarted_and_full_signals, sharp_bump};
 use seatopt::model::Model;
 use seatopt::objective::variables::{VariableSet, VariableSettings};
 use seatopt::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
@@ -15,25 +15,11 @@ fn a_restart_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
     let m = sharp_bump(&model);
     let seat = reference_schedule(&model);
     let start = m.grid.step_at_or_before(1.2);
-    let mut stored = Vec::new();
-    let full = m
-        .simulate_with(&seat, |k, y| {
-            if k == start {
-                stored = y.to_vec()
-            }
-        })
-        .unwrap();
-    let restart = m.simulate_from(&seat, start, &stored, |_, _| {}).unwrap();
-    let w = full.signals.names.len();
-    assert_eq!(
-        restart.signals.data.len(),
-        full.signals.data.len() - start * w
-    );
-    assert!(restart
-        .signals
-        .data
+    let (restarted, full) = restarted_and_full_signals(&m, &seat, start);
+    assert_eq!(restarted.len(), full.len());
+    assert!(restarted
         .iter()
-        .zip(&full.signals.data[start * w..])
+        .zip(&full)
         .all(|(a, b)| a.to_bits() == b.to_bits()));
 }
 

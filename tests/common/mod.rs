@@ -8,13 +8,15 @@ use std::process::{Command, Output};
 use seatopt::model::Model;
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
 use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::seat::SeatSchedule;
 use seatopt::simulation::vehicle::VehicleDynamics;
 
 /// A general tree: rotated placements, products of inertia, a body fixed to the ground, an
 /// attachment carrying a jointed body, two branches (coordinates a–f).
 pub const GENERAL_TREE: &str = include_str!("general_tree.toml");
 
-/// The paper's manoeuvre over the sharp bump with the default settings (1 ms, 3 s).
+/// The paper's manoeuvre over the sharp bump with the default settings (3 s; the default
+/// integrator, etdrk4-substeps, at its 4 ms step).
 pub fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
     Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default())
         .expect("the sharp-bump manoeuvre")
@@ -28,6 +30,29 @@ pub fn reference_dynamics<'m>(m: &'m Manoeuvre<'m>) -> VehicleDynamics<'m, Heigh
         reference_schedule(m.model),
         m.initial.seat_preload,
     )
+}
+
+/// The signals of `m` with `seat` restarted at step `k` from the state a full run stored
+/// there, and the full run's signals from step `k` on (rows of one step each, the same
+/// layout): equal bit for bit where a restart reproduces the full run.
+pub fn restarted_and_full_signals(
+    m: &Manoeuvre<'_>,
+    seat: &SeatSchedule,
+    k: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut stored = Vec::new();
+    let full = m
+        .simulate_with(seat, |j, y| {
+            if j == k {
+                stored = y.to_vec()
+            }
+        })
+        .expect("the full run");
+    let restarted = m
+        .simulate_from(seat, k, &stored, |_, _| {})
+        .expect("the restarted run");
+    let w = full.signals.names.len();
+    (restarted.signals.data, full.signals.data[k * w..].to_vec())
 }
 
 /// Runs the `study` binary with `args`.
