@@ -21,3 +21,35 @@ pub mod objective;
 pub mod optimise;
 pub mod simulation;
 pub mod study;
+
+/// Whether this CPU runs what the crate was compiled for: on x86-64 the repository builds for
+/// x86-64-v3 (AVX2, FMA, BMI; `.cargo/config.toml`, Intel since 2013, AMD since 2015), and a
+/// CPU without those would stop at the first such instruction with no message. `Err` names
+/// what is missing and how to build for this CPU instead. The `study` binary and the Python
+/// module call it first.
+pub fn check_cpu() -> Result<(), String> {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        let missing: Vec<&str> = [
+            ("avx2", std::arch::is_x86_feature_detected!("avx2")),
+            ("fma", std::arch::is_x86_feature_detected!("fma")),
+            ("bmi1", std::arch::is_x86_feature_detected!("bmi1")),
+            ("bmi2", std::arch::is_x86_feature_detected!("bmi2")),
+            ("lzcnt", std::arch::is_x86_feature_detected!("lzcnt")),
+            ("movbe", std::arch::is_x86_feature_detected!("movbe")),
+            ("f16c", std::arch::is_x86_feature_detected!("f16c")),
+        ]
+        .into_iter()
+        .filter_map(|(name, present)| (!present).then_some(name))
+        .collect();
+        if !missing.is_empty() {
+            return Err(format!(
+                "this build of seatopt is for x86-64-v3 CPUs (.cargo/config.toml) and this CPU \
+                 lacks {}; rebuild for it with RUSTFLAGS=\"-C target-cpu=native\" (results are \
+                 the same bit for bit)",
+                missing.join(", ")
+            ));
+        }
+    }
+    Ok(())
+}

@@ -90,6 +90,7 @@ fn run_key(study: Option<PathBuf>, budget: Option<f64>, quick: bool) -> PyResult
 /// The module `seatopt._seatopt`.
 #[pymodule]
 fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    seatopt::check_cpu().map_err(pyo3::exceptions::PyImportError::new_err)?;
     m.add("SeatoptError", m.py().get_type::<SeatoptError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;

@@ -282,6 +282,10 @@ fn optimiser_parser() -> impl clap::builder::TypedValueParser<Value = OptimiserK
 }
 
 fn main() -> ExitCode {
+    if let Err(e) = seatopt::check_cpu() {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
     let cli = Cli::parse();
     match run(cli.command) {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,7 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::spatial::{Force, Motion, SpatialInertia};
 use super::workspace::Workspace;
-use crate::model::{BodyInertia, Model};
+use crate::model::{BodyInertia, Link, Model};
 
 /// Link poses, joint subspaces and velocities from (q, q̇); the world inertias are left to
 /// [`mass_matrix_packed`], the only algorithm that needs them (Newton–Euler works from each
@@ -19,48 +19,197 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
     // before, and reading back what was just stored is slower than keeping it.
     let mut prev = (Matrix3::identity(), Vector3::zeros(), Motion::zero());
     for (i, link) in model.links.iter().enumerate() {
-        let (pr, pp, pv) = match link.parent {
+        let parent = match link.parent {
             Some(p) if p + 1 == i => prev,
             Some(p) => (ws.rotation[p], ws.position[p], ws.velocity[p]),
             None => (Matrix3::identity(), Vector3::zeros(), Motion::zero()),
         };
-        let r_place = if ws.unrotated[i] {
-            pr
-        } else {
-            pr * link.rotation
+        let k = link_kinematics(link, ws, i, &parent, q, qd);
+        ws.rotation[i] = k.rotation;
+        ws.position[i] = k.position;
+        ws.subspace[i] = k.subspace;
+        ws.velocity[i] = k.velocity;
+        prev = (k.rotation, k.position, k.velocity);
+    }
+}
+
+/// Forward kinematics and the forward sweep of Newton–Euler for the bias (q̈ = 0): what
+/// [`forward_kinematics`] and the first loop of [`inverse_dynamics`] with `qdd = None`
+/// store, bit for bit. Built for AVX2 (the default, `.cargo/config.toml`) the two run as
+/// one loop, [`fused_sweep`]: each link's pose, velocity, acceleration and body force while
+/// its parent's are still in registers, about 5 % less time for a manoeuvre than the two
+/// loops (docs/speed.md). Built without AVX2 the two loops run apart: there the fused loop
+/// is about 3 % slower (without three-operand instructions it spills). Finish with
+/// [`bias_and_external_forces`].
+pub fn kinematics_and_inertial_forces(
+    model: &Model,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    gravity: bool,
+) {
+    if cfg!(target_feature = "avx2") {
+        fused_sweep(model, ws, q, qd, gravity);
+    } else {
+        forward_kinematics(model, ws, q, qd);
+        inertial_forces(model, ws, qd, None, gravity);
+    }
+}
+
+/// [`forward_kinematics`] and [`inertial_forces`] (with q̈ = 0) as one loop over the links.
+pub(crate) fn fused_sweep(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f64], gravity: bool) {
+    assert_eq!(q.len(), model.dof(), "q has the wrong length");
+    assert_eq!(qd.len(), model.dof(), "q̇ has the wrong length");
+    let base = base_acceleration(model, gravity);
+    let root = (Matrix3::identity(), Vector3::zeros(), Motion::zero());
+    let (mut prev, mut prev_acc) = (root, base);
+    for (i, link) in model.links.iter().enumerate() {
+        let (parent, parent_acc) = match link.parent {
+            Some(p) if p + 1 == i => (prev, prev_acc),
+            Some(p) => (
+                (ws.rotation[p], ws.position[p], ws.velocity[p]),
+                ws.acceleration[p],
+            ),
+            None => (root, base),
         };
-        let origin = pp + pr * link.offset;
-        let k = link.kind.axis_index();
-        let axis = match k {
-            0 => column(&r_place, 0),
-            1 => column(&r_place, 1),
-            _ => column(&r_place, 2),
+        let k = link_kinematics(link, ws, i, &parent, q, qd);
+        let a = velocity_product_acceleration(&parent_acc, &k, link.kind.is_revolute());
+        ws.rotation[i] = k.rotation;
+        ws.position[i] = k.position;
+        ws.subspace[i] = k.subspace;
+        ws.velocity[i] = k.velocity;
+        ws.acceleration[i] = a;
+        ws.force[i] = match &link.inertia {
+            Some(b) if !ws.massless[i] => body_force(b, &k.rotation, &k.position, &k.velocity, &a),
+            _ => Force::zero(),
         };
-        let qi = q[link.coordinate];
-        let (rot, pos, s) = if link.kind.is_revolute() {
-            let s = Motion {
-                w: axis,
-                v: origin.cross(&axis),
-            };
-            let rot = if ws.spin_left_out[i] {
-                r_place
-            } else {
-                times_axis_rotation(&r_place, k, qi)
-            };
-            (rot, origin, s)
+        prev = (k.rotation, k.position, k.velocity);
+        prev_acc = a;
+    }
+}
+
+/// The backward sweeps of Newton–Euler (the bias into `ws.bias`, from the forces of
+/// [`kinematics_and_inertial_forces`]) and of [`add_external_forces`] (Q += Jᵀ F of
+/// `ws.external`, into `q_gen`) in one pass, with the same arithmetic as the two apart.
+/// Leaves the subtree sums in `ws.force` and `ws.external`.
+pub fn bias_and_external_forces(model: &Model, ws: &mut Workspace, q_gen: &mut [f64]) {
+    for i in (0..model.links.len()).rev() {
+        let link = &model.links[i];
+        let c = link.coordinate;
+        let s = ws.subspace[i];
+        let (f, e) = (ws.force[i], ws.external[i]);
+        ws.bias[c] = s.dot(&f);
+        q_gen[c] += s.dot(&e);
+        if let Some(p) = link.parent {
+            ws.force[p] += f;
+            ws.external[p] += e;
+        }
+    }
+}
+
+/// One link's frame, joint subspace S, joint velocity S q̇ and spatial velocity.
+struct LinkKinematics {
+    rotation: Matrix3<f64>,
+    position: Vector3<f64>,
+    subspace: Motion,
+    joint_velocity: Motion,
+    velocity: Motion,
+}
+
+/// [`LinkKinematics`] of link `i` from its parent's (rotation, origin, velocity).
+#[inline(always)]
+fn link_kinematics(
+    link: &Link,
+    ws: &Workspace,
+    i: usize,
+    (pr, pp, pv): &(Matrix3<f64>, Vector3<f64>, Motion),
+    q: &[f64],
+    qd: &[f64],
+) -> LinkKinematics {
+    let r_place = if ws.unrotated[i] {
+        *pr
+    } else {
+        pr * link.rotation
+    };
+    let origin = pp + pr * link.offset;
+    let k = link.kind.axis_index();
+    let axis = match k {
+        0 => column(&r_place, 0),
+        1 => column(&r_place, 1),
+        _ => column(&r_place, 2),
+    };
+    let (qi, qdi) = (q[link.coordinate], qd[link.coordinate]);
+    if link.kind.is_revolute() {
+        let subspace = Motion {
+            w: axis,
+            v: origin.cross(&axis),
+        };
+        let rotation = if ws.spin_left_out[i] {
+            r_place
         } else {
-            let s = Motion {
+            times_axis_rotation(&r_place, k, qi)
+        };
+        let joint_velocity = Motion {
+            w: subspace.w * qdi,
+            v: subspace.v * qdi,
+        };
+        LinkKinematics {
+            rotation,
+            position: origin,
+            subspace,
+            joint_velocity,
+            velocity: Motion {
+                w: pv.w + joint_velocity.w,
+                v: pv.v + joint_velocity.v,
+            },
+        }
+    } else {
+        // A translation: S = (0, axis), so S q̇ has no angular part and the link turns with
+        // its parent (the zero products a general joint would add are left out).
+        let joint_velocity = Motion {
+            w: Vector3::zeros(),
+            v: axis * qdi,
+        };
+        LinkKinematics {
+            rotation: r_place,
+            position: origin + axis * qi,
+            subspace: Motion {
                 w: Vector3::zeros(),
                 v: axis,
-            };
-            (r_place, origin + axis * qi, s)
-        };
-        let v = pv.add_scaled(&s, qd[link.coordinate]);
-        ws.rotation[i] = rot;
-        ws.position[i] = pos;
-        ws.subspace[i] = s;
-        ws.velocity[i] = v;
-        prev = (rot, pos, v);
+            },
+            joint_velocity,
+            velocity: Motion {
+                w: pv.w,
+                v: pv.v + joint_velocity.v,
+            },
+        }
+    }
+}
+
+/// A link's acceleration with q̈ = 0: its parent's plus the velocity product v × S q̇
+/// (for a translation, S q̇ has no angular part: (0, ω × S q̇)).
+#[inline(always)]
+fn velocity_product_acceleration(parent: &Motion, k: &LinkKinematics, revolute: bool) -> Motion {
+    if revolute {
+        parent.add_scaled(&k.velocity.cross_motion(&k.joint_velocity), 1.0)
+    } else {
+        Motion {
+            w: parent.w,
+            v: parent.v + k.velocity.w.cross(&k.joint_velocity.v),
+        }
+    }
+}
+
+/// The acceleration of the world frame that Newton–Euler starts from: gravity as an upward
+/// acceleration of the ground, or zero.
+fn base_acceleration(model: &Model, gravity: bool) -> Motion {
+    Motion {
+        w: Vector3::zeros(),
+        v: if gravity {
+            Vector3::new(0.0, 0.0, model.gravity)
+        } else {
+            Vector3::zeros()
+        },
     }
 }
 
@@ -79,6 +228,7 @@ fn world_inertias(model: &Model, ws: &mut Workspace) {
 /// `r · R_k(q)`, the rotation `r` followed by the elementary rotation about its local axis
 /// `k` (0 = x, 1 = y, 2 = z; [`crate::model::JointKind::rotation`]), by columns: the axis
 /// column stays, the other two turn in their plane.
+#[inline(always)]
 fn times_axis_rotation(r: &Matrix3<f64>, k: usize, q: f64) -> Matrix3<f64> {
     let (s, c) = q.sin_cos();
     let (x, y, z) = (column(r, 0), column(r, 1), column(r, 2));
@@ -150,14 +300,27 @@ pub fn inverse_dynamics(
     qdd: Option<&[f64]>,
     gravity: bool,
 ) {
-    let base = Motion {
-        w: Vector3::zeros(),
-        v: if gravity {
-            Vector3::new(0.0, 0.0, model.gravity)
-        } else {
-            Vector3::zeros()
-        },
-    };
+    inertial_forces(model, ws, qd, qdd, gravity);
+    for i in (0..model.links.len()).rev() {
+        let c = model.links[i].coordinate;
+        ws.bias[c] = ws.subspace[i].dot(&ws.force[i]);
+        if let Some(p) = model.links[i].parent {
+            let f = ws.force[i];
+            ws.force[p] += f;
+        }
+    }
+}
+
+/// Newton–Euler's forward sweep: each link's acceleration and the spatial force its body
+/// needs for it, into `ws.acceleration` and `ws.force`. Needs [`forward_kinematics`].
+pub(crate) fn inertial_forces(
+    model: &Model,
+    ws: &mut Workspace,
+    qd: &[f64],
+    qdd: Option<&[f64]>,
+    gravity: bool,
+) {
+    let base = base_acceleration(model, gravity);
     for (i, link) in model.links.iter().enumerate() {
         let c = link.coordinate;
         let parent_acc = link.parent.map_or(base, |p| ws.acceleration[p]);
@@ -177,14 +340,6 @@ pub fn inverse_dynamics(
             _ => Force::zero(),
         };
     }
-    for i in (0..model.links.len()).rev() {
-        let c = model.links[i].coordinate;
-        ws.bias[c] = ws.subspace[i].dot(&ws.force[i]);
-        if let Some(p) = model.links[i].parent {
-            let f = ws.force[i];
-            ws.force[p] += f;
-        }
-    }
 }
 
 /// The spatial force I·a + v ×* I·v that a body of inertia `b` (in its link frame, at pose
@@ -193,6 +348,7 @@ pub fn inverse_dynamics(
 /// ω_b × I_b ω_b) in body axes (ω_b = Rᵀ ω, α_b = Rᵀ α), and the moment about the origin
 /// N_c + c × F. The same force as the world-frame inertia gives, without forming R I_b Rᵀ
 /// and the parallel-axis term (the check is the trace formulation, `tests/dynamics.rs`).
+#[inline(always)]
 fn body_force(
     b: &BodyInertia,
     r: &Matrix3<f64>,
@@ -311,4 +467,37 @@ pub fn classical_point_acceleration(
     let v = &ws.velocity[link];
     let a = &ws.acceleration[link];
     a.point_velocity(&p) + v.w.cross(&v.point_velocity(&p))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fused loop and the two loops store the same kinematics, accelerations and body
+    /// forces bit for bit, whichever of them the build uses (a state with every coordinate
+    /// and rate non-zero, the wheels' spins left out as in the simulation).
+    #[test]
+    fn the_fused_sweep_is_the_two_loops_bit_for_bit() {
+        let model = Model::default_vehicle();
+        let n = model.dof();
+        let q: Vec<f64> = (0..n).map(|i| 0.1 * (1.0 + i as f64).sin()).collect();
+        let qd: Vec<f64> = (0..n).map(|i| 2.0 * (1.3 * i as f64).cos()).collect();
+        let mut fused = Workspace::new(&model).with_symmetric_spins(&model);
+        let mut apart = fused.clone();
+        fused_sweep(&model, &mut fused, &q, &qd, true);
+        forward_kinematics(&model, &mut apart, &q, &qd);
+        inertial_forces(&model, &mut apart, &qd, None, true);
+        let bits = |ws: &Workspace| -> Vec<u64> {
+            let mut v: Vec<f64> = Vec::new();
+            for i in 0..model.links.len() {
+                v.extend(ws.rotation[i].iter().chain(ws.position[i].iter()));
+                for m in [ws.subspace[i], ws.velocity[i], ws.acceleration[i]] {
+                    v.extend(m.w.iter().chain(m.v.iter()));
+                }
+                v.extend(ws.force[i].n.iter().chain(ws.force[i].f.iter()));
+            }
+            v.into_iter().map(|x| x.to_bits()).collect()
+        };
+        assert_eq!(bits(&fused), bits(&apart));
+    }
 }

@@ -105,8 +105,7 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         let n = self.model.dof();
         let (q, rest) = y.split_at(n);
         let (qd, integral) = rest.split_at(n);
-        recursive::forward_kinematics(self.model, &mut self.ws, q, qd);
-        recursive::inverse_dynamics(self.model, &mut self.ws, qd, None, true);
+        recursive::kinematics_and_inertial_forces(self.model, &mut self.ws, q, qd, true);
         self.q_gen.iter_mut().for_each(|v| *v = 0.0);
         self.ws.external.iter_mut().for_each(|f| *f = Force::zero());
         forces::add_spring_dampers(self.model, &mut self.ws, q, qd, &mut self.q_gen);
@@ -121,7 +120,7 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
             &mut self.q_gen,
         );
         forces::add_tyre_forces(self.model, &mut self.ws, self.road, t, &mut self.out.tyres)?;
-        recursive::add_external_forces(self.model, &mut self.ws, &mut self.q_gen);
+        recursive::bias_and_external_forces(self.model, &mut self.ws, &mut self.q_gen);
         self.out.drive_torque = forces::drive_torque(self.model, qd, integral[0]);
         forces::add_drive_torque(self.model, self.out.drive_torque, &mut self.q_gen);
         Ok(())
