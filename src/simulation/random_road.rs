@@ -6,7 +6,7 @@
 //!
 //!   h(x) = Σ_k a_k cos(2π n_k x) + b_k sin(2π n_k x),  a_k, b_k ~ N(0, G_d(n_k)·Δn),
 //!
-//! independent, so that E[h²] = Σ_k G_d(n_k)·Δn ≈ ∫ G_d(n) dn and the one-sided PSD of h is
+//! independent, so that `E[h²]` = Σ_k G_d(n_k)·Δn ≈ ∫ G_d(n) dn and the one-sided PSD of h is
 //! G_d(n_k) at every n_k; h is Gaussian and L-periodic. It is sampled every `dx` metres over
 //! [x_start, x_start + L] and linearly interpolated; before x_start the road is flat and over
 //! the first `ramp_in` metres it is faded in by a raised cosine, so the vehicle starts from its

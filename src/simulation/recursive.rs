@@ -11,7 +11,7 @@ use crate::model::{BodyInertia, Link, Model};
 
 /// Link poses, joint subspaces and velocities from (q, q̇); the world inertias are left to
 /// [`mass_matrix_packed`], the only algorithm that needs them (Newton–Euler works from each
-/// body's own inertia, [`body_force`]).
+/// body's own inertia, `body_force`).
 pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f64]) {
     assert_eq!(q.len(), model.dof(), "q has the wrong length");
     assert_eq!(qd.len(), model.dof(), "q̇ has the wrong length");
@@ -36,7 +36,7 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
 /// Forward kinematics and the forward sweep of Newton–Euler for the bias (q̈ = 0): what
 /// [`forward_kinematics`] and the first loop of [`inverse_dynamics`] with `qdd = None`
 /// store, bit for bit. Built for AVX2 (the default, `.cargo/config.toml`) the two run as
-/// one loop, [`fused_sweep`]: each link's pose, velocity, acceleration and body force while
+/// one loop (`fused_sweep`): each link's pose, velocity, acceleration and body force while
 /// its parent's are still in registers, about 5 % less time for a manoeuvre than the two
 /// loops (docs/speed.md). Built without AVX2 the two loops run apart: there the fused loop
 /// is about 3 % slower (without three-operand instructions it spills). Finish with

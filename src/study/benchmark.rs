@@ -446,7 +446,7 @@ pub fn one_percent_table(runs: &[BenchRun], b: &Benchmark) -> String {
 }
 
 /// Runs the protocol on a study's runs and the `external` optimisers' runs (see
-/// [`external_runs`]) against `best_known` (a `best-known.json`): writes
+/// [`super::external::external_runs`]) against `best_known` (a `best-known.json`): writes
 /// benchmark.md, benchmark.csv and benchmark.json (every run's target hits) into `out`,
 /// appends Tables 1–2 and the verdicts at f* to `out/tables.md`, and writes the figures into
 /// `figures`; returns the figure names and the stale optima.
