@@ -30,26 +30,53 @@ pub mod study;
 pub fn check_cpu() -> Result<(), String> {
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
-        let missing: Vec<&str> = [
-            ("avx2", std::arch::is_x86_feature_detected!("avx2")),
-            ("fma", std::arch::is_x86_feature_detected!("fma")),
-            ("bmi1", std::arch::is_x86_feature_detected!("bmi1")),
-            ("bmi2", std::arch::is_x86_feature_detected!("bmi2")),
-            ("lzcnt", std::arch::is_x86_feature_detected!("lzcnt")),
-            ("movbe", std::arch::is_x86_feature_detected!("movbe")),
-            ("f16c", std::arch::is_x86_feature_detected!("f16c")),
-        ]
-        .into_iter()
-        .filter_map(|(name, present)| (!present).then_some(name))
-        .collect();
-        if !missing.is_empty() {
-            return Err(format!(
-                "this build of seatopt is for x86-64-v3 CPUs (.cargo/config.toml) and this CPU \
-                 lacks {}; rebuild for it with RUSTFLAGS=\"-C target-cpu=native\" (results are \
-                 the same bit for bit)",
-                missing.join(", ")
-            ));
-        }
+        use std::arch::is_x86_feature_detected as has;
+        cpu_verdict(&[
+            ("avx2", has!("avx2")),
+            ("fma", has!("fma")),
+            ("bmi1", has!("bmi1")),
+            ("bmi2", has!("bmi2")),
+            ("lzcnt", has!("lzcnt")),
+            ("movbe", has!("movbe")),
+            ("f16c", has!("f16c")),
+        ])
     }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     Ok(())
+}
+
+/// [`check_cpu`]'s verdict from each instruction-set feature the build uses and whether the
+/// CPU has it.
+#[cfg_attr(
+    not(all(target_arch = "x86_64", target_feature = "avx2")),
+    allow(dead_code)
+)]
+fn cpu_verdict(features: &[(&str, bool)]) -> Result<(), String> {
+    let missing: Vec<&str> = features
+        .iter()
+        .filter_map(|&(name, present)| (!present).then_some(name))
+        .collect();
+    if missing.is_empty() {
+        return Ok(());
+    }
+    Err(format!(
+        "this build of seatopt is for x86-64-v3 CPUs (.cargo/config.toml) and this CPU lacks {}; \
+         rebuild for it with RUSTFLAGS=\"-C target-cpu=native\" (results are the same bit for bit)",
+        missing.join(", ")
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cpu_check_passes_here_and_names_what_a_cpu_lacks() {
+        // The tests run on the CPU they were built for, so it has everything the build uses.
+        assert_eq!(check_cpu(), Ok(()));
+        assert_eq!(cpu_verdict(&[("avx2", true), ("fma", true)]), Ok(()));
+        let e = cpu_verdict(&[("avx2", false), ("fma", true), ("bmi2", false)]).unwrap_err();
+        assert!(e.contains("lacks avx2, bmi2;"), "{e}");
+        assert!(e.contains("RUSTFLAGS=\"-C target-cpu=native\""), "{e}");
+    }
 }
