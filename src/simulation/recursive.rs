@@ -37,9 +37,9 @@ pub fn forward_kinematics(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
 /// [`forward_kinematics`] and the first loop of [`inverse_dynamics`] with `qdd = None`
 /// store, bit for bit. Built for AVX2 (the default, `.cargo/config.toml`) the two run as
 /// one loop (`fused_sweep`): each link's pose, velocity, acceleration and body force while
-/// its parent's are still in registers, about 5 % less time for a manoeuvre than the two
+/// its parent's are still in registers, about 3 % less time for a manoeuvre than the two
 /// loops (docs/speed.md). Built without AVX2 the two loops run apart: there the fused loop
-/// is about 3 % slower (without three-operand instructions it spills). Finish with
+/// made a manoeuvre 3.5 % slower (without three-operand instructions it spills). Finish with
 /// [`bias_and_external_forces`].
 pub fn kinematics_and_inertial_forces(
     model: &Model,
@@ -73,7 +73,12 @@ pub(crate) fn fused_sweep(model: &Model, ws: &mut Workspace, q: &[f64], qd: &[f6
             None => (root, base),
         };
         let k = link_kinematics(link, ws, i, &parent, q, qd);
-        let a = velocity_product_acceleration(&parent_acc, &k, link.kind.is_revolute());
+        let a = velocity_product_acceleration(
+            &parent_acc,
+            &k.velocity,
+            &k.joint_velocity,
+            link.kind.is_revolute(),
+        );
         ws.rotation[i] = k.rotation;
         ws.position[i] = k.position;
         ws.subspace[i] = k.subspace;
@@ -186,16 +191,22 @@ fn link_kinematics(
     }
 }
 
-/// A link's acceleration with q̈ = 0: its parent's plus the velocity product v × S q̇
-/// (for a translation, S q̇ has no angular part: (0, ω × S q̇)).
+/// A link's acceleration with q̈ = 0: its parent's plus the velocity product v × S q̇ of its
+/// spatial velocity `velocity` and joint velocity `joint_velocity` = S q̇ (for a translation
+/// S q̇ has no angular part: (0, ω × S q̇), the zero products left out).
 #[inline(always)]
-fn velocity_product_acceleration(parent: &Motion, k: &LinkKinematics, revolute: bool) -> Motion {
+fn velocity_product_acceleration(
+    parent: &Motion,
+    velocity: &Motion,
+    joint_velocity: &Motion,
+    revolute: bool,
+) -> Motion {
     if revolute {
-        parent.add_scaled(&k.velocity.cross_motion(&k.joint_velocity), 1.0)
+        parent.add_scaled(&velocity.cross_motion(joint_velocity), 1.0)
     } else {
         Motion {
             w: parent.w,
-            v: parent.v + k.velocity.w.cross(&k.joint_velocity.v),
+            v: parent.v + velocity.w.cross(&joint_velocity.v),
         }
     }
 }
@@ -328,7 +339,8 @@ pub(crate) fn inertial_forces(
             w: ws.subspace[i].w * qd[c],
             v: ws.subspace[i].v * qd[c],
         };
-        let mut a = parent_acc.add_scaled(&ws.velocity[i].cross_motion(&sqd), 1.0);
+        let revolute = link.kind.is_revolute();
+        let mut a = velocity_product_acceleration(&parent_acc, &ws.velocity[i], &sqd, revolute);
         if let Some(qdd) = qdd {
             a = a.add_scaled(&ws.subspace[i], qdd[c]);
         }
@@ -451,9 +463,10 @@ pub fn link_accelerations(model: &Model, ws: &mut Workspace, qd: &[f64], qdd: &[
             w: ws.subspace[i].w * qd[c],
             v: ws.subspace[i].v * qd[c],
         };
-        ws.acceleration[i] = parent_acc
-            .add_scaled(&ws.velocity[i].cross_motion(&sqd), 1.0)
-            .add_scaled(&ws.subspace[i], qdd[c]);
+        let revolute = link.kind.is_revolute();
+        ws.acceleration[i] =
+            velocity_product_acceleration(&parent_acc, &ws.velocity[i], &sqd, revolute)
+                .add_scaled(&ws.subspace[i], qdd[c]);
     }
 }
 
