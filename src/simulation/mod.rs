@@ -4,6 +4,7 @@
 pub mod any_road;
 mod bump;
 pub mod contact;
+pub mod controller;
 pub mod decoupled_seat;
 pub mod equilibrium;
 pub mod exponential;
