@@ -282,6 +282,13 @@ fn optimiser_parser() -> impl clap::builder::TypedValueParser<Value = OptimiserK
 }
 
 fn main() -> ExitCode {
+    if env!("SEATOPT_OPT_LEVEL") == "0" {
+        eprintln!(
+            "warning: this `study` was built without optimisation (opt-level 0), so each \
+             simulation takes about 100 times as long; run it as `cargo run --release --bin \
+             study -- …`, or keep `opt-level = 2` in Cargo.toml's [profile.dev]"
+        );
+    }
     if let Err(e) = seatopt::check_cpu() {
         eprintln!("error: {e}");
         return ExitCode::FAILURE;
