@@ -1,17 +1,21 @@
 //! # seatopt — ride-comfort dynamic optimisation of a driver seat
 //!
 //! A 12-body model of a rescue fire-fighting truck in joint coordinates and homogeneous
-//! transformations (the paper in `shared/seeds/`, §2), driven over a speed bump; the
+//! transformations (the paper *Driver comfort improvement by a selection of optimal springing
+//! of a seat*, §2; docs/design.md#1-multibody-formalism), driven over a speed bump; the
 //! driver-seat acceleration is scored by the paper's criteria (eq. 16, 17, 22, 23) and
 //! time-varying seat damping and stiffness are optimised by several methods behind one
 //! trait.
 //!
 //! Layers (dependencies run one way):
 //! - [`model`]: the vehicle as data — a validated kinematic tree read from TOML.
-//! - [`simulation`]: dynamics (trace and recursive formulations), road, tyres, drive, RK4.
+//! - [`simulation`]: dynamics (trace and recursive formulations), road and contact, Fiala
+//!   tyres, drive, the equilibrium, the integrators (ETDRK4 by default, the paper's RK4),
+//!   signals, the seat-decoupled model and the sampled controller interface.
 //! - [`objective`]: decision variables, criteria, penalties, the [`objective::Objective`] trait.
 //! - [`optimise`]: the optimisers behind one trait; they see only an `Objective`.
-//! - [`study`]: the paper's analysis and the optimiser comparison.
+//! - [`study`]: the commands and studies — the paper's analysis and the optimiser comparison,
+//!   certified optima, robustness, the training set, the semi-active limit.
 //! - [`figures`]: SVG plots from plain series.
 
 pub mod error;

@@ -1,6 +1,7 @@
-//! The `study` command line (DESIGN §10): one subcommand per job — `model` (inspect a
-//! vehicle), `simulate`, `evaluate`, `optimise`, `compare-optimisers` and `merge`. It only
-//! parses arguments, calls `seatopt::study::commands` and prints what they return.
+//! The `study` command line (docs/design.md#10-outputs): one subcommand per job — `model`
+//! (inspect a vehicle), `simulate`, `evaluate`, `optimise`, `compare-optimisers`, `merge`,
+//! `robustness`, `dataset`, `certify` and `limit`. It parses arguments, calls the library
+//! (`seatopt::study::commands` and the study modules) and prints what they return.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,9 @@
-//! Studies and commands (DESIGN §10): the commands of the binary, the study definition and
-//! its runner, the cases, the tables and figures. This layer ties model, simulation,
-//! objective, optimisers and figures together; the binary only parses arguments, calls
-//! [`commands`] and prints.
+//! Studies and commands (docs/design.md#10-outputs): the commands of the binary, the study
+//! definition and its runner, the cases, the tables and figures. This layer ties model,
+//! simulation, objective, optimisers and figures together. It writes result files and
+//! figures, and progress and notes on stderr; the summaries on stdout are the binary's, but
+//! for the commands whose arguments are still parsed here (`certify::cli`, `robustness::cli`,
+//! `limit::cli`, `dataset`), which print their own.
 
 pub mod benchmark;
 pub mod case;
