@@ -31,7 +31,6 @@ use crate::optimise::{
 };
 use crate::simulation::manoeuvre::Manoeuvre;
 
-pub mod cli;
 mod file;
 mod starts;
 pub use file::{assemble, BestKnown, BestKnownFile, Nesting, StartResult};

@@ -11,7 +11,6 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use crate::study::error::{Context, Result};
-use clap::Args;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -30,21 +29,26 @@ pub const ROAD_SAMPLES: usize = 121;
 /// Spacing of the road samples, m.
 pub const ROAD_DX: f64 = 0.05;
 
-/// Arguments of `study dataset`.
-#[derive(Args, Debug)]
-pub struct DatasetArgs {
-    /// Two samples with a tiny budget (tests)
-    #[arg(long)]
+/// Options of `study dataset`.
+#[derive(Clone, Debug, Default)]
+pub struct DatasetOptions {
+    /// Two samples with a tiny budget (tests).
     pub quick: bool,
-    /// Output folder (samples/, dataset/shard-k-of-N.csv, dataset/schema.json)
-    #[arg(long, value_name = "DIR", default_value = "results/dataset")]
+    /// Output folder (samples/, dataset/shard-k-of-N.csv, dataset/schema.json).
     pub out: PathBuf,
-    /// Only the k-th of N slices of the samples (job arrays)
-    #[arg(long, value_name = "k/N")]
+    /// Only the k-th of N slices of the samples (job arrays); default all.
     pub shard: Option<Shard>,
-    /// Simulation-equivalents per optimisation (default 60; quick 4)
-    #[arg(long)]
+    /// Simulation-equivalents per optimisation; default 60 (quick 4).
     pub budget: Option<f64>,
+}
+
+/// What a dataset run wrote.
+#[derive(Clone, Debug)]
+pub struct DatasetOutcome {
+    /// Samples in the shard's CSV.
+    pub samples: usize,
+    /// The shard's CSV file.
+    pub file: PathBuf,
 }
 
 /// One bump shape at one speed.
@@ -254,66 +258,66 @@ pub fn schema(nodes: usize) -> serde_json::Value {
     })
 }
 
-impl DatasetArgs {
-    /// Runs this shard of the sweep and writes its CSV and the schema.
-    pub fn run(&self) -> Result<()> {
-        let budget = self.budget.unwrap_or(if self.quick { 4.0 } else { 60.0 });
-        let shard = self.shard.unwrap_or(Shard { index: 1, count: 1 });
-        let specs: Vec<SampleSpec> = sweep(self.quick)
-            .into_iter()
-            .enumerate()
-            .filter(|(i, _)| shard.contains(*i))
-            .map(|(_, s)| s)
-            .collect();
-        let samples: Vec<Sample> = specs
-            .par_iter()
-            .map(|spec| -> Result<Sample> {
-                let path = self.out.join("samples").join(format!("{}.json", spec.id));
-                let stored = std::fs::read_to_string(&path)
-                    .ok()
-                    .and_then(|t| serde_json::from_str::<Sample>(&t).ok())
-                    .filter(|s| s.budget == budget && &s.spec == spec && simulated_as_now(s, spec));
-                if let Some(s) = stored {
-                    return Ok(s);
-                }
-                let s = run_sample(spec, budget).within(|| format!("sample {}", spec.id))?;
-                write_json_atomic(&path, &s)?;
-                eprintln!("dataset: {} done", spec.id);
-                Ok(s)
-            })
-            .collect::<Result<_>>()?;
-        let nodes = samples.first().map_or(15, |s| s.node_s.len());
-        let mut text = columns(nodes).join(",") + "\n";
-        for s in &samples {
-            let sp = &s.spec;
-            let _ = write!(
-                text,
-                "{},{},{},{},{},{},{},{}",
-                sp.id,
-                sp.family,
-                sp.height_m,
-                sp.length_m,
-                sp.speed_kmh,
-                s.budget,
-                s.omega_ref_reference,
-                s.omega_ref_optimised
-            );
-            for v in s
-                .road
-                .iter()
-                .chain(&s.node_s)
-                .chain(&s.damping)
-                .chain(&s.stiffness)
-            {
-                let _ = write!(text, ",{v}");
+/// Runs this shard of the sweep (reusing the stored samples) and writes its CSV and the schema.
+pub fn run_dataset(opts: &DatasetOptions) -> Result<DatasetOutcome> {
+    let budget = opts.budget.unwrap_or(if opts.quick { 4.0 } else { 60.0 });
+    let shard = opts.shard.unwrap_or(Shard { index: 1, count: 1 });
+    let specs: Vec<SampleSpec> = sweep(opts.quick)
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| shard.contains(*i))
+        .map(|(_, s)| s)
+        .collect();
+    let samples: Vec<Sample> = specs
+        .par_iter()
+        .map(|spec| -> Result<Sample> {
+            let path = opts.out.join("samples").join(format!("{}.json", spec.id));
+            let stored = std::fs::read_to_string(&path)
+                .ok()
+                .and_then(|t| serde_json::from_str::<Sample>(&t).ok())
+                .filter(|s| s.budget == budget && &s.spec == spec && simulated_as_now(s, spec));
+            if let Some(s) = stored {
+                return Ok(s);
             }
-            text.push('\n');
+            let s = run_sample(spec, budget).within(|| format!("sample {}", spec.id))?;
+            write_json_atomic(&path, &s)?;
+            eprintln!("dataset: {} done", spec.id);
+            Ok(s)
+        })
+        .collect::<Result<_>>()?;
+    let nodes = samples.first().map_or(15, |s| s.node_s.len());
+    let mut text = columns(nodes).join(",") + "\n";
+    for s in &samples {
+        let sp = &s.spec;
+        let _ = write!(
+            text,
+            "{},{},{},{},{},{},{},{}",
+            sp.id,
+            sp.family,
+            sp.height_m,
+            sp.length_m,
+            sp.speed_kmh,
+            s.budget,
+            s.omega_ref_reference,
+            s.omega_ref_optimised
+        );
+        for v in s
+            .road
+            .iter()
+            .chain(&s.node_s)
+            .chain(&s.damping)
+            .chain(&s.stiffness)
+        {
+            let _ = write!(text, ",{v}");
         }
-        let dir = self.out.join("dataset");
-        let file = dir.join(format!("shard-{}-of-{}.csv", shard.index, shard.count));
-        write_text_atomic(&file, &text)?;
-        write_json_atomic(&dir.join("schema.json"), &schema(nodes))?;
-        println!("dataset: {} samples in {}", samples.len(), file.display());
-        Ok(())
+        text.push('\n');
     }
+    let dir = opts.out.join("dataset");
+    let file = dir.join(format!("shard-{}-of-{}.csv", shard.index, shard.count));
+    write_text_atomic(&file, &text)?;
+    write_json_atomic(&dir.join("schema.json"), &schema(nodes))?;
+    Ok(DatasetOutcome {
+        samples: samples.len(),
+        file,
+    })
 }

@@ -101,9 +101,6 @@ pub enum StudyError {
     /// A report's text could not be formatted.
     #[error("formatting a report")]
     Format(#[from] std::fmt::Error),
-    /// The Ctrl-C handler could not be installed.
-    #[error("installing the Ctrl-C handler")]
-    Interrupt(#[source] ctrlc::Error),
     /// A study file was refused.
     #[error(transparent)]
     Definition(#[from] DefinitionError),

@@ -1,7 +1,8 @@
 //! Studies and commands (DESIGN §10): the commands of the binary, the study definition and
 //! its runner, the cases, the tables and figures. This layer ties model, simulation,
-//! objective, optimisers and figures together; the binary only parses arguments, calls
-//! [`commands`] and prints.
+//! objective, optimisers and figures together. Each command and study takes its options as
+//! plain data and returns its outcome; the binary (`src/bin/study.rs`, a file per command in
+//! `src/bin/study/`) parses the arguments, calls it and prints what it returns.
 
 pub mod benchmark;
 pub mod case;

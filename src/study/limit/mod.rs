@@ -9,7 +9,6 @@
 //! key matches, then writes `limit.md`, `limit.csv` and `limit_<bump>.svg`.
 
 pub mod cases;
-pub mod cli;
 pub mod plots;
 pub mod replay;
 pub mod report;

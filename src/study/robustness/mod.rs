@@ -8,7 +8,6 @@
 //! needs; they are deterministic); the tables and figures are written by the run that finds
 //! every scenario present, e.g. a last unsharded rerun into the shared folder.
 
-pub mod cli;
 pub mod definition;
 pub mod designs;
 pub mod objectives;
