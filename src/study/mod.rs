@@ -1,9 +1,8 @@
-//! Studies and commands (docs/design.md#10-outputs): the commands of the binary, the study
-//! definition and its runner, the cases, the tables and figures. This layer ties model,
-//! simulation, objective, optimisers and figures together. It writes result files and
-//! figures, and progress and notes on stderr; the summaries on stdout are the binary's, but
-//! for the commands whose arguments are still parsed here (`certify::cli`, `robustness::cli`,
-//! `limit::cli`, `dataset`), which print their own.
+//! Studies and commands (docs/design.md#10-outputs): the commands of the binary, the study definition and
+//! its runner, the cases, the tables and figures. This layer ties model, simulation,
+//! objective, optimisers and figures together. Each command and study takes its options as
+//! plain data and returns its outcome; the binary (`src/bin/study.rs`, a file per command in
+//! `src/bin/study/`) parses the arguments, calls it and prints what it returns.
 
 pub mod benchmark;
 pub mod case;
