@@ -57,10 +57,10 @@ fn steps_over_the_bump_allocate_nothing(integrator: IntegratorKind) {
         ),
     };
     let (n, result) = allocations_in(|| {
-        let store = |_: usize, _: &[f64]| stored += 1;
+        let mut store = |_: usize, _: &[f64]| stored += 1;
         match (&mut rk4, &mut etd) {
-            (Some(r), _) => r.run(&mut d, 0, &mut y, &layout, &mut signals, store),
-            (_, Some(e)) => e.run(&mut d, 0, &mut y, &layout, &mut signals, store),
+            (Some(r), _) => r.run(&mut d, 0, &mut y, &layout, &mut signals, &mut store),
+            (_, Some(e)) => e.run(&mut d, 0, &mut y, &layout, &mut signals, &mut store),
             _ => unreachable!(),
         }
     });

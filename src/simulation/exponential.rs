@@ -27,7 +27,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix4, OMatrix, Vector3};
 
 use super::contact::ContactPiece;
-use super::integrator::TimeGrid;
+use super::integrator::{StepHooks, TimeGrid};
 use super::road::RoadSurface;
 use super::signals::{SignalLayout, Signals};
 use super::vehicle::VehicleDynamics;
@@ -572,9 +572,8 @@ impl Etdrk4 {
     }
 
     /// Integrates from step `start` (state `y`, overwritten) to the grid's end, recording a
-    /// signal row at every step from `start` to N inclusive; `store(k, y)` is called with the
-    /// state at every step k ≥ start before it is advanced (and at N). The same contract as
-    /// [`super::integrator::Rk4::run`].
+    /// signal row at every step from `start` to N inclusive, with the hooks called as in
+    /// [`super::integrator::Rk4::run`] (the same contract).
     pub fn run<R: RoadSurface + ?Sized>(
         &mut self,
         d: &mut VehicleDynamics<'_, R>,
@@ -582,7 +581,7 @@ impl Etdrk4 {
         y: &mut [f64],
         layout: &SignalLayout,
         signals: &mut Signals,
-        mut store: impl FnMut(usize, &[f64]),
+        hooks: &mut impl StepHooks<R>,
     ) -> Result<(), SimulationError> {
         let grid = self.grid;
         signals
@@ -595,8 +594,11 @@ impl Etdrk4 {
         let cos_turn = CONTACT_EVENT_TURN.cos();
         for k in start..grid.steps {
             let t = grid.time(k);
-            store(k, y);
+            hooks.store(k, y);
             if !evaluated {
+                self.first_evaluation(d, k, t, y)?;
+            }
+            if hooks.sample(k, t, y, d)? {
                 self.first_evaluation(d, k, t, y)?;
             }
             layout.record(signals, t, y, d);
@@ -633,7 +635,7 @@ impl Etdrk4 {
             }
         }
         let t_end = grid.time(grid.steps);
-        store(grid.steps, y);
+        hooks.store(grid.steps, y);
         if !evaluated {
             d.rhs(t_end, y, &mut self.n0)?;
         }

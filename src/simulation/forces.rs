@@ -8,6 +8,7 @@
 
 use nalgebra::Vector3;
 
+use super::actuator::Actuator;
 use super::contact::{contact_point, ContactPiece};
 use super::recursive::point_position;
 use super::road::RoadSurface;
@@ -84,33 +85,58 @@ pub fn add_spring_dampers(
     }
 }
 
-/// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it. With a
-/// semi-active law, d comes from the law, fed the seat origin's vertical velocity (from the
+/// The seat element's force on the seat coordinate at one evaluation, with the realised
+/// stiffness and damping that made it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SeatForce {
+    /// Force F on the seat coordinate, N.
+    pub force: f64,
+    /// Realised stiffness c, N/m.
+    pub stiffness: f64,
+    /// Realised damping d, N·s/m.
+    pub damping: f64,
+}
+
+/// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it with the
+/// realised (c, d). With an `actuator` (a controlled run), (c, d) are its realised values at
+/// `t` and the schedule is not read; otherwise they come from the schedule, and with a
+/// semi-active law d comes from the law, fed the seat origin's vertical velocity (from the
 /// kinematics in `ws`) and ż.
 #[allow(clippy::too_many_arguments)]
 pub fn add_seat_force(
     model: &Model,
     ws: &Workspace,
     seat: &SeatSchedule,
+    actuator: Option<&Actuator>,
     preload: f64,
     t: f64,
     q: &[f64],
     qd: &[f64],
     q_gen: &mut [f64],
-) -> f64 {
-    let Some(s) = &model.seat else { return 0.0 };
+) -> SeatForce {
+    let Some(s) = &model.seat else {
+        return SeatForce::default();
+    };
     let c = s.coordinate;
-    let damping = match seat.semi_active() {
-        None => seat.damping(t),
-        Some(law) => {
+    let (stiffness, damping) = match (actuator, seat.semi_active()) {
+        (Some(a), _) => {
+            let r = a.realised(t);
+            (r.stiffness, r.damping)
+        }
+        (None, None) => (seat.stiffness(t), seat.damping(t)),
+        (None, Some(law)) => {
             let origin = &model.bodies[s.body].frame.offset;
             let v = super::recursive::point_velocity(ws, Some(s.link), origin);
-            law.damping(seat.damping(t), v.z, qd[c])
+            (seat.stiffness(t), law.damping(seat.damping(t), v.z, qd[c]))
         }
     };
-    let f = -seat.stiffness(t) * q[c] - damping * qd[c] + preload;
+    let f = -stiffness * q[c] - damping * qd[c] + preload;
     q_gen[c] += f;
-    f
+    SeatForce {
+        force: f,
+        stiffness,
+        damping,
+    }
 }
 
 /// Adds the tyre forces to `ws.external`; fills `out` (one entry per tyre). Errors on a

@@ -129,6 +129,34 @@ pub const RK4_REAL_AXIS_LIMIT: f64 = 2.7853;
 /// 2.75 (7.5 km/h, 1.25 ms), stable but barely damped, 0.2–0.4 %; beyond 2.785 the mode grows.
 pub const RK4_USABLE_LIMIT: f64 = 2.5;
 
+/// What a run does at its steps besides integrating: store states (for restarts, gradients)
+/// and sample the vehicle for a controller (docs/control.md#the-sampled-interface). A closure
+/// `FnMut(usize, &[f64])` is the hooks that only store.
+pub trait StepHooks<R: RoadSurface + ?Sized> {
+    /// Sees the state y_k at every step k ≥ start before it is advanced (and at N).
+    fn store(&mut self, k: usize, y: &[f64]);
+
+    /// Called at every step k < N once `d` holds the step's first evaluation at (t_k, y_k),
+    /// before its signal row is recorded. Returns whether it changed the right-hand side at
+    /// t_k itself (a command without actuator lag), so that the integrator evaluates there
+    /// again. The default does nothing.
+    fn sample(
+        &mut self,
+        _k: usize,
+        _t: f64,
+        _y: &[f64],
+        _d: &mut VehicleDynamics<'_, R>,
+    ) -> Result<bool, SimulationError> {
+        Ok(false)
+    }
+}
+
+impl<R: RoadSurface + ?Sized, F: FnMut(usize, &[f64])> StepHooks<R> for F {
+    fn store(&mut self, k: usize, y: &[f64]) {
+        self(k, y)
+    }
+}
+
 /// Time grid of a simulation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimeGrid {
@@ -203,8 +231,9 @@ impl Rk4 {
     }
 
     /// Integrates from step `start` (state `y`, overwritten) to the grid's end, recording a
-    /// signal row at every step from `start` to N inclusive; `store(k, y)` is called with the
-    /// state at every step k ≥ start before it is advanced (and at N).
+    /// signal row at every step from `start` to N inclusive; `hooks.store(k, y)` is called with
+    /// the state at every step k ≥ start before it is advanced (and at N), `hooks.sample` after
+    /// each step's first evaluation ([`StepHooks`]).
     pub fn run<R: RoadSurface + ?Sized>(
         &mut self,
         d: &mut VehicleDynamics<'_, R>,
@@ -212,7 +241,7 @@ impl Rk4 {
         y: &mut [f64],
         layout: &SignalLayout,
         signals: &mut Signals,
-        mut store: impl FnMut(usize, &[f64]),
+        hooks: &mut impl StepHooks<R>,
     ) -> Result<(), SimulationError> {
         let grid = self.grid;
         signals
@@ -221,8 +250,11 @@ impl Rk4 {
         let h = grid.step;
         for k in start..grid.steps {
             let t = grid.time(k);
-            store(k, y);
+            hooks.store(k, y);
             d.rhs(t, y, &mut self.k1)?;
+            if hooks.sample(k, t, y, d)? {
+                d.rhs(t, y, &mut self.k1)?;
+            }
             layout.record(signals, t, y, d);
             let f = |d: &mut VehicleDynamics<'_, R>, t: f64, y: &[f64], dy: &mut [f64]| {
                 if self.frozen_mass {
@@ -245,7 +277,7 @@ impl Rk4 {
             }
         }
         let t_end = grid.time(grid.steps);
-        store(grid.steps, y);
+        hooks.store(grid.steps, y);
         d.rhs(t_end, y, &mut self.k1)?;
         layout.record(signals, t_end, y, d);
         Ok(())

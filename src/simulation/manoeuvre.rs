@@ -8,7 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use super::equilibrium::{solve_equilibrium, InitialState};
 use super::exponential::{slip_mode_rate, Etdrk4};
-use super::integrator::{IntegratorKind, Rk4, TimeGrid, ETDRK4_SUBSTEPS, MASS_REFRESH_STEPS};
+use super::integrator::{
+    IntegratorKind, Rk4, StepHooks, TimeGrid, ETDRK4_SUBSTEPS, MASS_REFRESH_STEPS,
+};
 use super::road::{BumpShape, HeightProfile, Road, RoadSurface, SpeedBump, DEFAULT_DX};
 use super::seat::SeatSchedule;
 use super::signals::{SignalLayout, Signals};
@@ -192,15 +194,18 @@ impl<'m> Manoeuvre<'m> {
     /// Errors when the explicit integrator's step is beyond its stability limit
     /// ([`Self::max_stable_step`]), naming the step, the speed, the limit and the remedies.
     pub fn check_stable(&self) -> Result<(), SimulationError> {
-        let Some(h) = self.max_stable_step().filter(|&h| self.grid.step > h) else {
+        self.check_stable_at(self.grid.step)
+    }
+
+    fn check_stable_at(&self, step: f64) -> Result<(), SimulationError> {
+        let Some(h) = self.max_stable_step().filter(|&h| step > h) else {
             return Ok(());
         };
         let speed = self.model.drive.as_ref().map_or(0.0, |d| d.speed * 3.6);
         Err(SimulationError::Input(format!(
-            "step = {} s: {} is unstable or barely damped for the tyres' wheel-spin slip mode \
+            "step = {step} s: {} is unstable or barely damped for the tyres' wheel-spin slip mode \
              at {speed:.1} km/h (rate {:.0} 1/s; usable for steps ≤ {h:.3e} s): use a smaller \
              step or integrator = etdrk4-substeps (the default, at 4 ms)",
-            self.grid.step,
             self.integrator.name(),
             self.slip_mode_rate
         )))
@@ -215,22 +220,37 @@ impl<'m> Manoeuvre<'m> {
         start: usize,
         y: &mut [f64],
         signals: &mut Signals,
-        store: impl FnMut(usize, &[f64]),
+        mut store: impl FnMut(usize, &[f64]),
     ) -> Result<(), SimulationError> {
-        self.check_stable()?;
-        let (layout, grid) = (&self.layout, self.grid);
+        self.integrate_on(self.grid, d, start, y, signals, &mut store)
+    }
+
+    /// [`Self::integrate`] on `grid` (e.g. a controlled run's, whose step divides the control
+    /// period) with the step hooks `hooks` ([`StepHooks`]).
+    pub fn integrate_on<R: RoadSurface + ?Sized>(
+        &self,
+        grid: TimeGrid,
+        d: &mut VehicleDynamics<'_, R>,
+        start: usize,
+        y: &mut [f64],
+        signals: &mut Signals,
+        hooks: &mut impl StepHooks<R>,
+    ) -> Result<(), SimulationError> {
+        self.check_stable_at(grid.step)?;
+        let layout = &self.layout;
         let len = d.state_len();
+        let (n, m) = (self.model.dof(), self.model.tyres.len());
         match self.integrator {
-            IntegratorKind::Rk4 => Rk4::new(len, grid).run(d, start, y, layout, signals, store),
+            IntegratorKind::Rk4 => Rk4::new(len, grid).run(d, start, y, layout, signals, hooks),
             IntegratorKind::Rk4FrozenMass => {
-                Rk4::with_frozen_mass(len, grid).run(d, start, y, layout, signals, store)
+                Rk4::with_frozen_mass(len, grid).run(d, start, y, layout, signals, hooks)
             }
-            IntegratorKind::Etdrk4 => Etdrk4::new(self.model.dof(), self.model.tyres.len(), grid)
-                .run(d, start, y, layout, signals, store),
+            IntegratorKind::Etdrk4 => {
+                Etdrk4::new(n, m, grid).run(d, start, y, layout, signals, hooks)
+            }
             IntegratorKind::Etdrk4Substeps => {
-                let (n, m) = (self.model.dof(), self.model.tyres.len());
                 Etdrk4::with_substeps(n, m, grid, ETDRK4_SUBSTEPS, MASS_REFRESH_STEPS)
-                    .run(d, start, y, layout, signals, store)
+                    .run(d, start, y, layout, signals, hooks)
             }
         }
     }

@@ -1,9 +1,11 @@
 //! Simulation: multibody dynamics (trace and recursive formulations), road and contact,
 //! Fiala tyres, drive and steering, equilibrium, RK4 and exponential integrators, signals (DESIGN §1, §3–6).
 
+pub mod actuator;
 pub mod any_road;
 mod bump;
 pub mod contact;
+pub mod controlled;
 pub mod controller;
 pub mod decoupled_seat;
 pub mod equilibrium;

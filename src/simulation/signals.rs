@@ -1,6 +1,7 @@
 //! Signals recorded at every integration step (DESIGN §6, §10): time, seat acceleration,
 //! seat, cabin and frame motion, speed, tyre forces and contacts, drive torque, steering
-//! reactions, and the floor motion under the seat for the decoupled model (DESIGN §12).
+//! reactions, the floor motion under the seat for the decoupled model (DESIGN §12), and the
+//! seat's realised stiffness, damping and travel.
 //! Stored flat in one preallocated buffer; written as CSV with units in the names.
 
 use std::io::Write;
@@ -37,7 +38,17 @@ pub struct Signals {
 pub struct SignalLayout {
     coords: Vec<usize>,
     speed: Option<usize>,
+    seat: Option<usize>,
 }
+
+/// Names of the seat element's columns, the last of every run: the realised stiffness and
+/// damping (the schedule's, a semi-active law's or a controller's after its actuator) and the
+/// seat travel z relative to the cabin.
+pub const SEAT_COLUMNS: [&str; 3] = [
+    "seat_stiffness_n_per_m",
+    "seat_damping_ns_per_m",
+    "seat_travel_m",
+];
 
 impl SignalLayout {
     /// Column names and the coordinates they read, for `model`.
@@ -80,7 +91,16 @@ impl SignalLayout {
             names.push(format!("reaction_{}_Nm", model.coordinates[c]));
         }
         names.extend(FLOOR_COLUMNS.iter().map(|s| s.to_string()));
-        (Self { coords, speed }, names)
+        names.extend(SEAT_COLUMNS.iter().map(|s| s.to_string()));
+        let seat = model.seat.as_ref().map(|s| s.coordinate);
+        (
+            Self {
+                coords,
+                speed,
+                seat,
+            },
+            names,
+        )
     }
 
     /// Appends one row from the state and the last evaluation's outputs.
@@ -113,6 +133,11 @@ impl SignalLayout {
         signals.data.extend_from_slice(&out.reactions);
         let floor = floor_sample(d.model, &d.ws, &y[..n]);
         signals.data.extend_from_slice(&floor);
+        let travel = self.seat.map_or(0.0, |c| y[c]);
+        let out = &d.out;
+        signals
+            .data
+            .extend_from_slice(&[out.seat_stiffness, out.seat_damping, travel]);
     }
 }
 

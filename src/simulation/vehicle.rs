@@ -9,6 +9,7 @@
 
 use nalgebra::Vector3;
 
+use super::actuator::Actuator;
 use super::forces::{self, TyreOutput};
 use super::linalg::{
     ltdl_solve_factored, ltdl_solve_factored_block, ltdl_solve_in_place, TreeSparsity, BLOCK,
@@ -32,6 +33,10 @@ pub struct Outputs {
     pub drive_torque: f64,
     /// Seat spring force, N.
     pub seat_force: f64,
+    /// The seat's realised stiffness c, N/m.
+    pub seat_stiffness: f64,
+    /// The seat's realised damping d, N·s/m.
+    pub seat_damping: f64,
     /// Constraint reactions r of the prescribed coordinates (steering torques), N·m.
     pub reactions: Vec<f64>,
 }
@@ -46,6 +51,9 @@ pub struct VehicleDynamics<'a, R: RoadSurface + ?Sized> {
     pub seat: SeatSchedule,
     /// Seat level-control preload F₀, N.
     pub seat_preload: f64,
+    /// The seat's actuator in a controlled run: when set, the seat's (c, d) are its realised
+    /// values and `seat` is not read (docs/control.md#the-sampled-interface).
+    pub actuator: Option<Actuator>,
     /// Workspace of the recursive algorithms.
     pub ws: Workspace,
     /// Outputs of the last evaluation.
@@ -65,12 +73,15 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
             road,
             seat,
             seat_preload,
+            actuator: None,
             ws,
             out: Outputs {
                 qdd: vec![0.0; n],
                 tyres: vec![TyreOutput::default(); model.tyres.len()],
                 drive_torque: 0.0,
                 seat_force: 0.0,
+                seat_stiffness: 0.0,
+                seat_damping: 0.0,
                 reactions: vec![0.0; model.prescribed.len()],
             },
             q_gen: vec![0.0; n],
@@ -109,16 +120,20 @@ impl<'a, R: RoadSurface + ?Sized> VehicleDynamics<'a, R> {
         self.q_gen.iter_mut().for_each(|v| *v = 0.0);
         self.ws.external.iter_mut().for_each(|f| *f = Force::zero());
         forces::add_spring_dampers(self.model, &mut self.ws, q, qd, &mut self.q_gen);
-        self.out.seat_force = forces::add_seat_force(
+        let seat = forces::add_seat_force(
             self.model,
             &self.ws,
             &self.seat,
+            self.actuator.as_ref(),
             self.seat_preload,
             t,
             q,
             qd,
             &mut self.q_gen,
         );
+        self.out.seat_force = seat.force;
+        self.out.seat_stiffness = seat.stiffness;
+        self.out.seat_damping = seat.damping;
         forces::add_tyre_forces(self.model, &mut self.ws, self.road, t, &mut self.out.tyres)?;
         recursive::bias_and_external_forces(self.model, &mut self.ws, &mut self.q_gen);
         self.out.drive_torque = forces::drive_torque(self.model, qd, integral[0]);
