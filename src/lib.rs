@@ -14,10 +14,12 @@
 //!   signals, the seat-decoupled model and the sampled controller interface.
 //! - [`objective`]: decision variables, criteria, penalties, the [`objective::Objective`] trait.
 //! - [`optimise`]: the optimisers behind one trait; they see only an `Objective`.
+//! - [`control`]: seat controllers on the simulation's sampled interface.
 //! - [`study`]: the commands and studies — the paper's analysis and the optimiser comparison,
 //!   certified optima, robustness, the training set, the semi-active limit.
 //! - [`figures`]: SVG plots from plain series.
 
+pub mod control;
 pub mod error;
 pub mod figures;
 pub mod model;
