@@ -11,9 +11,11 @@
 //! - [`simulation`]: dynamics (trace and recursive formulations), road, tyres, drive, RK4.
 //! - [`objective`]: decision variables, criteria, penalties, the [`objective::Objective`] trait.
 //! - [`optimise`]: the optimisers behind one trait; they see only an `Objective`.
+//! - [`control`]: the optimal-control problem of the seat and its solver.
 //! - [`study`]: the paper's analysis and the optimiser comparison.
 //! - [`figures`]: SVG plots from plain series.
 
+pub mod control;
 pub mod error;
 pub mod figures;
 pub mod model;

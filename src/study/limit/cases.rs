@@ -12,9 +12,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use super::replay::{self, full_run, multi_fidelity, FullRun, LoopOutcome, Round};
-use super::scp;
-use super::transcription::Transcription;
 use super::LimitSettings;
+use crate::control::ocp::scp;
+use crate::control::ocp::transcription::Transcription;
 use crate::model::Model;
 use crate::objective::variables::{DecisionVariables, VariableSet};
 use crate::objective::{CriterionKind, DecoupledObjective, Metrics, Objective, SeatObjective};

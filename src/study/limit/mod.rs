@@ -13,12 +13,6 @@ pub mod cli;
 pub mod plots;
 pub mod replay;
 pub mod report;
-pub mod scp;
-mod subproblem;
-pub mod transcription;
-
-#[cfg(test)]
-mod tests;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -26,9 +20,9 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use self::cases::{run_case, CaseResult};
-use self::scp::ScpSettings;
 use super::error::{Result, StudyError};
 use super::io::write_json_atomic;
+use crate::control::ocp::scp::ScpSettings;
 use crate::objective::CriterionKind;
 use crate::study::robustness::{self, definition::Bump};
 

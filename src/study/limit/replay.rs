@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::scp::{self, criticality, ScpSettings};
-use super::transcription::Transcription;
+use crate::control::ocp::scp::{self, criticality, ScpSettings};
+use crate::control::ocp::transcription::Transcription;
 use crate::objective::{DecoupledObjective, Metrics, Objective, SeatObjective, SignalKind};
 use crate::simulation::decoupled_seat::{SeatOutput, FLOOR_COLUMNS};
 use crate::simulation::manoeuvre::Manoeuvre;
