@@ -26,6 +26,7 @@
 
 mod argmin_bridge;
 pub mod certificate;
+pub(crate) mod conic_criteria;
 mod corrected_model;
 mod error;
 mod evaluator;

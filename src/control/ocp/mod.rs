@@ -25,8 +25,9 @@
 //!
 //! [`DecoupledSeat::new`]: crate::simulation::decoupled_seat::DecoupledSeat::new
 
+pub mod controls;
 pub mod scp;
-mod subproblem;
+pub mod subproblem;
 pub mod transcription;
 
 #[cfg(test)]

@@ -15,15 +15,11 @@
 //! the iterates stay dynamically feasible (a trial is re-simulated, never taken from the
 //! subproblem's states).
 
-use clarabel::solver::SupportedConeT;
 use nalgebra::{Matrix2, SMatrix};
 
-use super::subproblem::{omega2_cones, top_sum_rows, Layout};
-use crate::objective::criteria::{lobes, mean_square, omega2};
+use super::controls::{Controls, Lag};
 use crate::objective::variables::{DecisionVariables, VariableSet};
 use crate::objective::{CriterionForm, Scoring};
-use crate::optimise::peak_model::Peaks;
-use crate::optimise::scp_model::{ClarabelLimits, Conic};
 use crate::simulation::decoupled_seat::{DecoupledSeat, SeatOutput};
 
 /// Derivatives of a state with respect to (z_k, ż_k, c₀, d₀, c_½, d_½, c₁, d₁).
@@ -34,47 +30,58 @@ type Stencil = [(usize, f64); 2];
 
 /// The problem on one recorded floor motion: model, correction, variables and criterion.
 pub struct Transcription<'a> {
-    seat: &'a DecoupledSeat,
-    output: SeatOutput,
+    pub(super) seat: &'a DecoupledSeat,
+    pub(super) output: SeatOutput,
     correction: &'a [f64],
-    variables: &'a DecisionVariables,
-    scoring: &'a Scoring,
-    form: CriterionForm,
+    pub(super) variables: &'a DecisionVariables,
+    pub(super) scoring: &'a Scoring,
+    pub(super) form: CriterionForm,
     stencils: Vec<Stencil>,
+    pub(super) lag: Option<Lag>,
+    pub(super) travel: Option<TravelBound<'a>>,
+    bounds: (Vec<f64>, Vec<f64>),
+}
+
+/// The travel bound |z_k − z_0 + δz_k| ≤ `max_travel` at every step, as the exact ℓ∞ penalty
+/// `penalty` · max(0, max_k |z_k − z_0 + δz_k| − `max_travel`) added to the criterion (exact
+/// once `penalty` exceeds the bound's multiplier: e.g. 100 f / `max_travel`).
+#[derive(Clone, Copy, Debug)]
+pub struct TravelBound<'a> {
+    /// The largest admissible travel z_max, m (e.g. the end stops' free travel).
+    pub max_travel: f64,
+    /// The zeroth-order correction δz_k (full − decoupled travel at the anchor), per step;
+    /// empty for none.
+    pub correction: &'a [f64],
+    /// Penalty weight, criterion units per metre beyond `max_travel`.
+    pub penalty: f64,
 }
 
 /// A dynamically feasible point: controls, the states and signal they give, the criterion.
 #[derive(Clone, Debug)]
 pub struct Trajectory {
-    /// Node values (d3 layout: damping then stiffness).
+    /// Decision variables: node values, or commands for lagged controls (d3 layout:
+    /// damping then stiffness).
     pub x: Vec<f64>,
+    /// The realised node values of the schedule (d3 layout; `x` itself for node controls).
+    pub nodes: Vec<f64>,
     /// (z, ż) at every step.
     pub states: Vec<[f64; 2]>,
     /// Corrected seat acceleration at every step, m/s².
     pub signal: Vec<f64>,
     /// The criterion of `signal`.
+    pub criterion: f64,
+    /// The largest corrected travel max_k |z_k − z_0 + δz_k|, m.
+    pub travel: f64,
+    /// The criterion plus the travel bound's penalty (the criterion without a bound).
     pub value: f64,
 }
 
 /// The exact linearisation of the transcription about a trajectory.
 pub struct Linearised {
     /// Per step: ∂s_{k+1}/∂s_k and ∂s_{k+1}/∂(c₀, d₀, c_½, d_½, c₁, d₁).
-    steps: Vec<(Matrix2<f64>, SMatrix<f64, 2, 6>)>,
+    pub(super) steps: Vec<(Matrix2<f64>, SMatrix<f64, 2, 6>)>,
     /// Per sample: ∂a_k/∂(z, ż) and ∂a_k/∂(c, d) at t_k.
-    outputs: Vec<([f64; 2], [f64; 2])>,
-}
-
-/// A solved subproblem.
-#[derive(Clone, Debug)]
-pub struct Step {
-    /// The new controls x + Δx (inside the box).
-    pub x: Vec<f64>,
-    /// The convex model's value at the step.
-    pub model: f64,
-    /// Whether some |Δ| reached the trust radius.
-    pub at_radius: bool,
-    /// Clarabel's note when not fully solved.
-    pub note: Option<String>,
+    pub(super) outputs: Vec<([f64; 2], [f64; 2])>,
 }
 
 impl<'a> Transcription<'a> {
@@ -111,7 +118,82 @@ impl<'a> Transcription<'a> {
             scoring,
             form,
             stencils,
+            lag: None,
+            travel: None,
+            bounds: (
+                variables.lower_bounds().to_vec(),
+                variables.upper_bounds().to_vec(),
+            ),
         })
+    }
+
+    /// With the decision variables `controls` (node values by default).
+    pub fn with_controls(mut self, controls: Controls) -> Result<Self, String> {
+        self.lag = match controls {
+            Controls::Nodes => None,
+            Controls::Lagged { period_steps, tau } => Some(Lag::new(
+                (period_steps, tau),
+                self.seat.grid.steps,
+                self.seat.grid.step,
+                self.variables.node_times().len(),
+            )?),
+        };
+        let (lo, hi) = (self.variables.lower_bounds(), self.variables.upper_bounds());
+        self.bounds = match &self.lag {
+            None => (lo.to_vec(), hi.to_vec()),
+            Some(lag) => {
+                let n = self.variables.node_times().len();
+                let per = |v: &[f64]| {
+                    let mut b = vec![v[0]; lag.commands];
+                    b.extend(std::iter::repeat_n(v[n], lag.commands));
+                    b
+                };
+                (per(lo), per(hi))
+            }
+        };
+        Ok(self)
+    }
+
+    /// With the travel bound `bound` (none by default).
+    pub fn with_travel_bound(mut self, bound: TravelBound<'a>) -> Result<Self, String> {
+        let n = self.seat.grid.steps + 1;
+        if !bound.correction.is_empty() && bound.correction.len() != n {
+            return Err(format!(
+                "the travel correction has {} samples, the grid {n}",
+                bound.correction.len()
+            ));
+        }
+        if !(bound.max_travel > 0.0 && bound.penalty >= 0.0) {
+            return Err(format!(
+                "travel bound {} m with penalty {}: need a positive bound, a penalty >= 0",
+                bound.max_travel, bound.penalty
+            ));
+        }
+        self.travel = Some(bound);
+        Ok(self)
+    }
+
+    /// Number of decision variables.
+    pub fn dimension(&self) -> usize {
+        self.bounds.0.len()
+    }
+
+    /// Lower bounds of the decision variables.
+    pub fn lower_bounds(&self) -> &[f64] {
+        &self.bounds.0
+    }
+
+    /// Upper bounds of the decision variables.
+    pub fn upper_bounds(&self) -> &[f64] {
+        &self.bounds.1
+    }
+
+    /// The realised node values (d3 layout) of decision variables `x`.
+    pub fn nodes(&self, x: &[f64]) -> Vec<f64> {
+        match &self.lag {
+            None => x.to_vec(),
+            Some(lag) => lag.realise(x),
+        }
     }
 
     /// The criterion of a signal.
@@ -120,14 +202,22 @@ impl<'a> Transcription<'a> {
             .evaluate(a, self.scoring.weights(), &self.scoring.extrema(a))
     }
 
-    /// The decision variables.
+    /// The schedule's d3 variables (the realised node values).
     pub fn variables(&self) -> &DecisionVariables {
         self.variables
     }
 
-    /// Integrates the decoupled model (its own RK4) at controls `x`.
+    /// Integrates the decoupled model (its own RK4) at decision variables `x`.
     pub fn trajectory(&self, x: &[f64]) -> Result<Trajectory, String> {
-        let schedule = self.variables.schedule(x)?;
+        if x.len() != self.dimension() {
+            return Err(format!(
+                "{} decision variables, the problem has {}",
+                x.len(),
+                self.dimension()
+            ));
+        }
+        let nodes = self.nodes(x);
+        let schedule = self.variables.schedule(&nodes)?;
         let run = self
             .seat
             .simulate(&schedule, self.output, 0, self.seat.initial);
@@ -137,15 +227,34 @@ impl<'a> Transcription<'a> {
             .zip(self.correction)
             .map(|(a, c)| a + c)
             .collect();
+        let criterion = self.criterion(&signal);
+        let travel = self.travel_of(&run.states, |k| run.states[k][0]);
         Ok(Trajectory {
             x: x.to_vec(),
-            value: self.criterion(&signal),
+            nodes,
+            value: criterion + self.penalty(travel),
+            criterion,
+            travel,
             states: run.states,
             signal,
         })
     }
 
-    /// [c, d] of half-step sample i at controls x.
+    /// max_k |z_k − z_0 + δz_k| with z_k = `z(k)`.
+    pub(super) fn travel_of(&self, states: &[[f64; 2]], z: impl Fn(usize) -> f64) -> f64 {
+        let dz = self.travel.map_or(&[][..], |b| b.correction);
+        (0..states.len()).fold(0.0_f64, |m, k| {
+            m.max((z(k) - states[0][0] + dz.get(k).copied().unwrap_or(0.0)).abs())
+        })
+    }
+
+    /// The travel bound's penalty at travel `travel` (0 without a bound).
+    pub(super) fn penalty(&self, travel: f64) -> f64 {
+        self.travel
+            .map_or(0.0, |b| b.penalty * (travel - b.max_travel).max(0.0))
+    }
+
+    /// [c, d] of half-step sample i at node values x.
     fn sample(&self, x: &[f64], i: usize) -> [f64; 2] {
         let n = self.variables.node_times().len();
         let mut cd = [0.0; 2];
@@ -213,7 +322,7 @@ impl<'a> Transcription<'a> {
     /// The next state of the transcription's RK4 step k at the trajectory's controls (for
     /// the consistency check against [`DecoupledSeat::simulate`]).
     pub fn next_state(&self, traj: &Trajectory, k: usize) -> [f64; 2] {
-        let cd = [0, 1, 2].map(|o| self.sample(&traj.x, 2 * k + o));
+        let cd = [0, 1, 2].map(|o| self.sample(&traj.nodes, 2 * k + o));
         self.step_map(k, traj.states[k], cd).0
     }
 
@@ -242,7 +351,7 @@ impl<'a> Transcription<'a> {
         let steps = self.seat.grid.steps;
         let lin_steps = (0..steps)
             .map(|k| {
-                let cd = [0, 1, 2].map(|o| self.sample(&traj.x, 2 * k + o));
+                let cd = [0, 1, 2].map(|o| self.sample(&traj.nodes, 2 * k + o));
                 let (_, t) = self.step_map(k, traj.states[k], cd);
                 (
                     t.fixed_view::<2, 2>(0, 0).into_owned(),
@@ -251,7 +360,7 @@ impl<'a> Transcription<'a> {
             })
             .collect();
         let outputs = (0..=steps)
-            .map(|k| self.output_gradient(k, traj.states[k], self.sample(&traj.x, 2 * k)))
+            .map(|k| self.output_gradient(k, traj.states[k], self.sample(&traj.nodes, 2 * k)))
             .collect();
         Linearised {
             steps: lin_steps,
@@ -260,7 +369,7 @@ impl<'a> Transcription<'a> {
     }
 
     /// Node-variable coefficients of Σ_o g_o·[c, d](sample i_o): merged (variable, value).
-    fn control_row(&self, terms: &[(usize, [f64; 2])]) -> Vec<(usize, f64)> {
+    pub(super) fn control_row(&self, terms: &[(usize, [f64; 2])]) -> Vec<(usize, f64)> {
         let n = self.variables.node_times().len();
         let mut row: Vec<(usize, f64)> = Vec::with_capacity(8);
         let mut add = |var: usize, v: f64| match row.iter_mut().find(|(j, _)| *j == var) {
@@ -276,165 +385,6 @@ impl<'a> Transcription<'a> {
             }
         }
         row
-    }
-
-    /// Solves the convex subproblem about `traj` with control radius `radius` and state
-    /// radius `state_radius` (scaled units: the box width, the trajectory's largest |z − z₀|
-    /// and |ż|).
-    pub(crate) fn step(
-        &self,
-        traj: &Trajectory,
-        lin: &Linearised,
-        (radius, state_radius): (f64, f64),
-        limits: ClarabelLimits,
-    ) -> Result<Step, String> {
-        let layout = Layout::new(self, traj);
-        let mut conic = Conic::default();
-        conic.q = vec![0.0; layout.criterion_start];
-        self.dynamics_rows(&mut conic, &layout, lin);
-        conic
-            .cones
-            .push(SupportedConeT::ZeroConeT(layout.zero_rows));
-        let mut nonneg = self.bound_rows(&mut conic, &layout, traj, (radius, state_radius));
-        let peaks = self.criterion_rows(&mut conic, &mut nonneg, &layout, traj);
-        let total = conic.q.len();
-        let lean = matches!(self.form, CriterionForm::Omega2 { .. });
-        let (sol, note) = conic.solve(total, limits, lean)?;
-        if sol.iter().any(|v| !v.is_finite()) {
-            return Err("Clarabel returned a non-finite step".into());
-        }
-        let (lo, hi) = (self.variables.lower_bounds(), self.variables.upper_bounds());
-        let mut at_radius = false;
-        let x = (0..layout.controls)
-            .map(|j| {
-                at_radius |= sol[j].abs() >= 0.999 * radius;
-                (traj.x[j] + sol[j] * (hi[j] - lo[j])).clamp(lo[j], hi[j])
-            })
-            .collect();
-        let y: Vec<f64> = (0..layout.samples)
-            .map(|k| layout.sigma_a * sol[layout.output(k)])
-            .collect();
-        let model = self.model_value(&y, &peaks);
-        Ok(Step {
-            x,
-            model,
-            at_radius,
-            note,
-        })
-    }
-
-    /// The convex model of the criterion at the linearised signal y (lobes of the base).
-    fn model_value(&self, y: &[f64], peaks: &(Vec<std::ops::Range<usize>>, usize)) -> f64 {
-        let p = Peaks {
-            lobes: &peaks.0,
-            count: peaks.1,
-        };
-        let w = self.scoring.weights();
-        match self.form {
-            CriterionForm::Omega1 { c } => c * p.top_sum(y, |v| v * v),
-            CriterionForm::OmegaRef { duration } => {
-                mean_square(y, w, duration) + p.top_sum(y, |v| v)
-            }
-            CriterionForm::Omega2 { c, duration } => omega2(y, w, c, duration),
-            CriterionForm::MeanSquare { duration } => mean_square(y, w, duration),
-        }
-    }
-
-    /// The linearised step maps and outputs as equality rows.
-    fn dynamics_rows(&self, conic: &mut Conic, l: &Layout, lin: &Linearised) {
-        let sigma = [l.sigma_z, l.sigma_v];
-        let widths = &l.widths;
-        for (k, (a, b)) in lin.steps.iter().enumerate() {
-            for i in 0..2 {
-                let mut row: Vec<(usize, f64)> = vec![(l.state(k + 1, i), 1.0)];
-                if k > 0 {
-                    for m in 0..2 {
-                        row.push((l.state(k, m), -a[(i, m)] * sigma[m] / sigma[i]));
-                    }
-                }
-                let terms: Vec<(usize, [f64; 2])> = (0..3)
-                    .map(|o| (2 * k + o, [b[(i, 2 * o)], b[(i, 2 * o + 1)]]))
-                    .collect();
-                for (j, v) in self.control_row(&terms) {
-                    row.push((j, -v * widths[j] / sigma[i]));
-                }
-                conic.row(row, 0.0);
-            }
-        }
-        for (k, (gs, gcd)) in lin.outputs.iter().enumerate() {
-            let mut row: Vec<(usize, f64)> = vec![(l.output(k), 1.0)];
-            if k > 0 {
-                for m in 0..2 {
-                    row.push((l.state(k, m), -gs[m] * sigma[m] / l.sigma_a));
-                }
-            }
-            for (j, v) in self.control_row(&[(2 * k, *gcd)]) {
-                row.push((j, -v * widths[j] / l.sigma_a));
-            }
-            conic.row(row, l.base[k] / l.sigma_a);
-        }
-    }
-
-    /// Box ∩ trust region on the controls, trust region on the states; the row count.
-    fn bound_rows(&self, conic: &mut Conic, l: &Layout, traj: &Trajectory, r: (f64, f64)) -> usize {
-        let (lo, hi) = (self.variables.lower_bounds(), self.variables.upper_bounds());
-        for j in 0..l.controls {
-            let w = hi[j] - lo[j];
-            conic.row([(j, 1.0)], ((hi[j] - traj.x[j]) / w).min(r.0));
-            conic.row([(j, -1.0)], ((traj.x[j] - lo[j]) / w).min(r.0));
-        }
-        for k in 1..l.samples {
-            for i in 0..2 {
-                conic.row([(l.state(k, i), 1.0)], r.1);
-                conic.row([(l.state(k, i), -1.0)], r.1);
-            }
-        }
-        2 * l.controls + 4 * (l.samples - 1)
-    }
-
-    /// The criterion's convex form on the output variables; returns the lobes and count
-    /// of the peak terms (empty for Ω2). Pushes the nonnegative cone and then the SOCs.
-    fn criterion_rows(
-        &self,
-        conic: &mut Conic,
-        nonneg: &mut usize,
-        l: &Layout,
-        traj: &Trajectory,
-    ) -> (Vec<std::ops::Range<usize>>, usize) {
-        let scale = 1.0 / traj.value.abs().max(f64::MIN_POSITIVE);
-        let w = self.scoring.weights();
-        let y0: Vec<f64> = l.base.iter().map(|a| a / l.sigma_a).collect();
-        match self.form {
-            CriterionForm::Omega2 { .. } => {
-                conic.cones.push(SupportedConeT::NonnegativeConeT(*nonneg));
-                omega2_cones(conic, l, &y0, w);
-                (Vec::new(), 0)
-            }
-            form => {
-                let (squared, weight, ms) = match form {
-                    CriterionForm::Omega1 { c } => (true, c * l.sigma_a * l.sigma_a * scale, None),
-                    CriterionForm::OmegaRef { duration } => {
-                        (false, l.sigma_a * scale, Some(duration))
-                    }
-                    CriterionForm::MeanSquare { duration } => (false, 0.0, Some(duration)),
-                    CriterionForm::Omega2 { .. } => unreachable!("handled above"),
-                };
-                if let Some(duration) = ms {
-                    for (k, wk) in w.iter().enumerate().take(l.samples) {
-                        let v = 2.0 * wk * l.sigma_a * l.sigma_a / duration * scale;
-                        conic.p_entry(l.output(k), l.output(k), v);
-                    }
-                }
-                let lb = lobes(&traj.signal);
-                let count = if weight > 0.0 {
-                    self.scoring.extrema(&traj.signal).len()
-                } else {
-                    0
-                };
-                top_sum_rows(conic, nonneg, l, (&lb, count), (&y0, squared, weight));
-                (lb, count)
-            }
-        }
     }
 }
 
