@@ -44,6 +44,7 @@ mod registry;
 mod scaling;
 mod scp;
 pub(crate) mod scp_model;
+pub mod trust_region;
 
 pub use error::OptimiseError;
 pub use evaluator::{Evaluator, Halt};

@@ -21,8 +21,9 @@
 //! falls below `min_radius`. Every reported value is a full simulation's.
 
 use super::corrected_model::{CorrectedModel, Shift};
-use super::error::{positive, unit_open};
+use super::error::positive;
 use super::inner_newton::{self, InnerLimits};
+use super::trust_region::TrustRegion;
 use super::{
     Budget, Evaluator, Executor, Halt, OptimiseError, Optimiser, Scp, Solver, Termination,
 };
@@ -34,23 +35,9 @@ const NAME: &str = "multi-fidelity";
 /// units (1 = the whole box).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MultiFidelity {
-    /// Initial trust radius. Default 1: the cheap model holds over the whole box far better
-    /// than a linearisation.
-    pub initial_radius: f64,
-    /// Largest trust radius. Default 1.
-    pub max_radius: f64,
-    /// The run stops when the radius falls below this. Default 1e-3.
-    pub min_radius: f64,
-    /// A step is accepted when ρ exceeds this (η1). Default 0.1.
-    pub accept_ratio: f64,
-    /// The radius shrinks when ρ is below this. Default 0.25.
-    pub shrink_ratio: f64,
-    /// The radius grows when ρ exceeds this and the step reached the trust region. Default 0.75.
-    pub grow_ratio: f64,
-    /// Factor on the radius when it shrinks, in (0, 1). Default 0.5.
-    pub shrink_factor: f64,
-    /// Factor on the radius when it grows, > 1. Default 2.
-    pub grow_factor: f64,
+    /// The trust region (its defaults; an initial radius of 1, the whole box: the cheap
+    /// model holds over it far better than a linearisation).
+    pub trust_region: TrustRegion,
     /// The zeroth-order phase ends at a step that decreases f by less than this times |f|.
     /// Default 1e-3.
     pub stall_tolerance: f64,
@@ -71,14 +58,7 @@ pub struct MultiFidelity {
 impl Default for MultiFidelity {
     fn default() -> Self {
         MultiFidelity {
-            initial_radius: 1.0,
-            max_radius: 1.0,
-            min_radius: 1e-3,
-            accept_ratio: 0.1,
-            shrink_ratio: 0.25,
-            grow_ratio: 0.75,
-            shrink_factor: 0.5,
-            grow_factor: 2.0,
+            trust_region: TrustRegion::default(),
             stall_tolerance: 1e-3,
             relative_decrease_tolerance: 1e-6,
             inner_iterations: 25,
@@ -91,31 +71,7 @@ impl Default for MultiFidelity {
 impl MultiFidelity {
     /// Checks every setting and their order (min ≤ initial ≤ max radius, η1 ≤ shrink < grow).
     pub fn validate(&self) -> Result<(), OptimiseError> {
-        positive(NAME, "min_radius", self.min_radius)?;
-        positive(NAME, "max_radius", self.max_radius)?;
-        if !(self.min_radius <= self.initial_radius && self.initial_radius <= self.max_radius) {
-            let why = "must lie in [min_radius, max_radius]";
-            let r = self.initial_radius;
-            return Err(OptimiseError::setting(NAME, "initial_radius", r, why));
-        }
-        unit_open(NAME, "accept_ratio", self.accept_ratio)?;
-        unit_open(NAME, "shrink_ratio", self.shrink_ratio)?;
-        unit_open(NAME, "grow_ratio", self.grow_ratio)?;
-        if !(self.accept_ratio <= self.shrink_ratio && self.shrink_ratio < self.grow_ratio) {
-            let why = "need accept_ratio <= shrink_ratio < grow_ratio";
-            let v = self.shrink_ratio;
-            return Err(OptimiseError::setting(NAME, "shrink_ratio", v, why));
-        }
-        unit_open(NAME, "shrink_factor", self.shrink_factor)?;
-        if !(self.grow_factor > 1.0 && self.grow_factor.is_finite()) {
-            let v = self.grow_factor;
-            return Err(OptimiseError::setting(
-                NAME,
-                "grow_factor",
-                v,
-                "must be > 1",
-            ));
-        }
+        self.trust_region.validate(NAME)?;
         positive(NAME, "stall_tolerance", self.stall_tolerance)?;
         let tol = self.relative_decrease_tolerance;
         positive(NAME, "relative_decrease_tolerance", tol)?;
@@ -144,7 +100,7 @@ impl MultiFidelity {
 
     /// With initial trust radius `r` (scaled units).
     pub fn with_initial_radius(mut self, r: f64) -> Result<Self, OptimiseError> {
-        self.initial_radius = r;
+        self.trust_region.initial_radius = r;
         self.validate().map(|()| self)
     }
 
@@ -169,7 +125,7 @@ impl Optimiser for MultiFidelity {
     fn solver(&self) -> Result<Box<dyn Solver>, OptimiseError> {
         self.validate()?;
         Ok(Box::new(MultiFidelityState {
-            radius: self.initial_radius,
+            radius: self.trust_region.initial_radius,
             settings: self.clone(),
             first_order: false,
             screened: !self.screen_candidates,
@@ -230,7 +186,7 @@ impl MultiFidelityState {
             let widths = ev.scaling().widths();
             let limits = InnerLimits {
                 iterations: s.inner_iterations,
-                min_radius: 1e-2 * s.min_radius,
+                min_radius: 1e-2 * s.trust_region.min_radius,
             };
             return ev.counted(|| inner_newton::minimise(model, &widths, limits));
         }
@@ -277,19 +233,6 @@ impl MultiFidelityState {
         let (u, ut) = (ev.scaling().to_u(x), ev.scaling().to_u(trial));
         let r = self.radius * (1.0 - 1e-6);
         u.iter().zip(&ut).any(|(a, b)| (a - b).abs() >= r)
-    }
-
-    /// Radius update after a trial with ratio `rho`; the termination once it collapses.
-    fn update_radius(&mut self, rho: f64, hit: bool) -> Option<Termination> {
-        let s = &self.settings;
-        if rho < s.shrink_ratio {
-            self.radius *= s.shrink_factor;
-            return (self.radius < s.min_radius).then_some(Termination::StepTolerance);
-        }
-        if rho > s.grow_ratio && hit {
-            self.radius = (self.radius * s.grow_factor).min(s.max_radius);
-        }
-        None
     }
 }
 
@@ -345,15 +288,16 @@ impl Solver for MultiFidelityState {
                 Err(h) if h.is_simulation_failure() => f64::INFINITY,
                 other => other?,
             };
-            let rho = (f - value) / predicted;
-            let rho = if rho.is_nan() { f64::NEG_INFINITY } else { rho };
+            let rho = TrustRegion::ratio(f, value, predicted);
             if !self.first_order && f - value < self.settings.stall_tolerance * f.abs() {
                 ev.note(format!("zeroth-order step stalled at f = {f:.6e} (rho = {rho:.3}); first order from here"));
                 self.first_order = true;
             }
             let hit = self.hit(ev, &x, &trial);
-            let stop = self.update_radius(rho, hit);
-            if rho > self.settings.accept_ratio {
+            let update = self.settings.trust_region.update(self.radius, rho, hit);
+            self.radius = update.radius;
+            let stop = update.collapsed.then_some(Termination::StepTolerance);
+            if update.accepted {
                 self.current = Some((trial, value));
                 return Ok(stop);
             }

@@ -14,6 +14,7 @@ use nalgebra::DMatrix;
 use super::error::{positive, unit_open};
 use super::peak_model::Peaks;
 use super::scp_model::{self, ClarabelLimits, Subproblem};
+use super::trust_region::TrustRegion;
 use super::{Evaluator, Halt, OptimiseError, Optimiser, Solver, Termination};
 use crate::objective::criteria::lobes;
 use crate::objective::{CriterionForm, Linearisation};
@@ -23,25 +24,11 @@ const NAME: &str = "SCP";
 /// SCP settings (the method itself: it implements [`Optimiser`]). Radii in scaled units.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scp {
-    /// Initial trust radius. Default 1 (the whole box): a rejected trial costs one
-    /// simulation and keeps the linearisation, while each accepted step costs a Jacobian
-    /// (0.53·n simulation-equivalents on the seat), so starting small only spends
-    /// linearisations on steps the radius cut short.
-    pub initial_radius: f64,
-    /// Largest trust radius (1 covers the whole box). Default 1.
-    pub max_radius: f64,
-    /// The run stops when the radius falls below this. Default 1e-3.
-    pub min_radius: f64,
-    /// A step is accepted when ρ exceeds this (η1). Default 0.1.
-    pub accept_ratio: f64,
-    /// The radius shrinks when ρ is below this. Default 0.25.
-    pub shrink_ratio: f64,
-    /// The radius grows when ρ exceeds this and the step reached the trust region. Default 0.75.
-    pub grow_ratio: f64,
-    /// Factor on the radius when it shrinks, in (0, 1). Default 0.5.
-    pub shrink_factor: f64,
-    /// Factor on the radius when it grows, > 1. Default 2.
-    pub grow_factor: f64,
+    /// The trust region (its defaults: initial radius 1, the whole box — a rejected trial
+    /// costs one simulation and keeps the linearisation, while each accepted step costs a
+    /// Jacobian, 0.53·n simulation-equivalents on the seat, so starting small only spends
+    /// linearisations on steps the radius cut short).
+    pub trust_region: TrustRegion,
     /// The run stops when the predicted decrease is below this times |Ω(x_k)|. Default 1e-9.
     pub relative_decrease_tolerance: f64,
     /// Clarabel's iteration limit per subproblem. Default 200.
@@ -54,14 +41,7 @@ pub struct Scp {
 impl Default for Scp {
     fn default() -> Self {
         Scp {
-            initial_radius: 1.0,
-            max_radius: 1.0,
-            min_radius: 1e-3,
-            accept_ratio: 0.1,
-            shrink_ratio: 0.25,
-            grow_ratio: 0.75,
-            shrink_factor: 0.5,
-            grow_factor: 2.0,
+            trust_region: TrustRegion::default(),
             relative_decrease_tolerance: 1e-9,
             subproblem_max_iter: 200,
             subproblem_tolerance: 1e-10,
@@ -72,38 +52,7 @@ impl Default for Scp {
 impl Scp {
     /// Checks every setting and their order (min ≤ initial ≤ max radius, η1 ≤ shrink < grow).
     pub fn validate(&self) -> Result<(), OptimiseError> {
-        positive(NAME, "min_radius", self.min_radius)?;
-        positive(NAME, "max_radius", self.max_radius)?;
-        if !(self.min_radius <= self.initial_radius && self.initial_radius <= self.max_radius) {
-            let why = "must lie in [min_radius, max_radius]";
-            return Err(OptimiseError::setting(
-                NAME,
-                "initial_radius",
-                self.initial_radius,
-                why,
-            ));
-        }
-        unit_open(NAME, "accept_ratio", self.accept_ratio)?;
-        unit_open(NAME, "shrink_ratio", self.shrink_ratio)?;
-        unit_open(NAME, "grow_ratio", self.grow_ratio)?;
-        if !(self.accept_ratio <= self.shrink_ratio && self.shrink_ratio < self.grow_ratio) {
-            let why = "need accept_ratio <= shrink_ratio < grow_ratio";
-            return Err(OptimiseError::setting(
-                NAME,
-                "shrink_ratio",
-                self.shrink_ratio,
-                why,
-            ));
-        }
-        unit_open(NAME, "shrink_factor", self.shrink_factor)?;
-        if !(self.grow_factor > 1.0 && self.grow_factor.is_finite()) {
-            return Err(OptimiseError::setting(
-                NAME,
-                "grow_factor",
-                self.grow_factor,
-                "must be > 1",
-            ));
-        }
+        self.trust_region.validate(NAME)?;
         positive(
             NAME,
             "relative_decrease_tolerance",
@@ -123,20 +72,20 @@ impl Scp {
 
     /// With initial trust radius `r` (scaled units).
     pub fn with_initial_radius(mut self, r: f64) -> Result<Self, OptimiseError> {
-        self.initial_radius = r;
+        self.trust_region.initial_radius = r;
         self.validate().map(|()| self)
     }
 
     /// With trust radius limits [`min`, `max`] (scaled units).
     pub fn with_radius_limits(mut self, min: f64, max: f64) -> Result<Self, OptimiseError> {
-        self.min_radius = min;
-        self.max_radius = max;
+        self.trust_region.min_radius = min;
+        self.trust_region.max_radius = max;
         self.validate().map(|()| self)
     }
 
     /// With acceptance threshold η1 = `eta1`.
     pub fn with_accept_ratio(mut self, eta1: f64) -> Result<Self, OptimiseError> {
-        self.accept_ratio = eta1;
+        self.trust_region.accept_ratio = eta1;
         self.validate().map(|()| self)
     }
 
@@ -155,7 +104,7 @@ impl Optimiser for Scp {
     fn solver(&self) -> Result<Box<dyn Solver>, OptimiseError> {
         self.validate()?;
         Ok(Box::new(ScpState {
-            radius: self.initial_radius,
+            radius: self.trust_region.initial_radius,
             settings: self.clone(),
             model: None,
             start_value: 0.0,
@@ -230,8 +179,9 @@ impl ScpState {
 
     /// Shrinks the radius; the termination once it is below the minimum.
     fn shrink(&mut self, why: impl FnOnce() -> Termination) -> Option<Termination> {
-        self.radius *= self.settings.shrink_factor;
-        (self.radius < self.settings.min_radius).then(why)
+        let tr = &self.settings.trust_region;
+        self.radius = tr.shrunk(self.radius);
+        tr.collapsed(self.radius).then(why)
     }
 
     /// The ratio test ρ = actual / predicted decrease, acceptance and radius update.
@@ -243,18 +193,16 @@ impl ScpState {
         let Some(it) = self.model.as_ref() else {
             return Ok(Some(Termination::SolverFailed("not initialised".into())));
         };
-        let rho = (it.value - trial.value) / trial.predicted;
-        let rho = if rho.is_nan() { f64::NEG_INFINITY } else { rho };
-        if rho > self.settings.accept_ratio {
+        let rho = TrustRegion::ratio(it.value, trial.value, trial.predicted);
+        let update = self
+            .settings
+            .trust_region
+            .update(self.radius, rho, trial.hit);
+        if update.accepted {
             self.model = Some(Self::linearise(ev, trial.u)?);
         }
-        if rho < self.settings.shrink_ratio {
-            return Ok(self.shrink(|| Termination::StepTolerance));
-        }
-        if rho > self.settings.grow_ratio && trial.hit {
-            self.radius = (self.radius * self.settings.grow_factor).min(self.settings.max_radius);
-        }
-        Ok(None)
+        self.radius = update.radius;
+        Ok(update.collapsed.then_some(Termination::StepTolerance))
     }
 }
 

@@ -23,6 +23,39 @@ pub enum Controls {
     },
 }
 
+impl Controls {
+    /// Decision variables per parameter on a grid of `steps` steps with `n_d` nodes.
+    pub fn per_parameter(&self, steps: usize, n_d: usize) -> usize {
+        match *self {
+            Controls::Nodes => n_d,
+            Controls::Lagged { period_steps, .. } => steps.div_ceil(period_steps.max(1)),
+        }
+    }
+
+    /// The realised node values (d3 layout) of decision variables `x` on a grid of `steps`
+    /// steps of `step` s with `n_d` nodes per parameter.
+    pub fn realise(
+        &self,
+        x: &[f64],
+        (steps, step): (usize, f64),
+        n_d: usize,
+    ) -> Result<Vec<f64>, String> {
+        let expected = 2 * self.per_parameter(steps, n_d);
+        if x.len() != expected {
+            return Err(format!(
+                "{} decision variables, the controls have {expected}",
+                x.len()
+            ));
+        }
+        Ok(match *self {
+            Controls::Nodes => x.to_vec(),
+            Controls::Lagged { period_steps, tau } => {
+                Lag::new((period_steps, tau), steps, step, n_d)?.realise(x)
+            }
+        })
+    }
+}
+
 /// The lag's bookkeeping on one grid: commands per parameter, nodes per parameter, the
 /// per-half-step decay α = exp(−h/(2τ)).
 #[derive(Clone, Copy, Debug)]

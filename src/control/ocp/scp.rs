@@ -13,45 +13,38 @@ use serde::{Deserialize, Serialize};
 
 use super::transcription::{Trajectory, Transcription};
 use crate::optimise::scp_model::ClarabelLimits;
+use crate::optimise::trust_region::TrustRegion;
 
-/// SCP settings; radii in scaled units (controls: the box width; states: the trajectory's
-/// largest |z − z₀| and |ż|).
+/// SCP settings (defaults in brackets); radii in scaled units (controls: the box width;
+/// states: the trajectory's largest |z − z₀| and |ż|).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct ScpSettings {
-    /// Initial control radius.
-    pub initial_radius: f64,
-    /// Largest control radius.
-    pub max_radius: f64,
-    /// The run stops when the radius falls below this.
-    pub min_radius: f64,
-    /// State radius per unit of control radius.
+    /// The trust region on the controls (initial radius 0.1, largest 1, smallest 1e-4; the
+    /// shared ratio test and radius update otherwise).
+    pub trust_region: TrustRegion,
+    /// State radius per unit of control radius (2).
     pub state_radius_factor: f64,
-    /// A trial is accepted when ρ exceeds this.
-    pub accept_ratio: f64,
-    /// The radius halves when ρ is below this, and doubles above `grow_ratio` at the radius.
-    pub shrink_ratio: f64,
-    /// See `shrink_ratio`.
-    pub grow_ratio: f64,
-    /// Iteration limit (subproblems solved).
+    /// Iteration limit: subproblems solved (60).
     pub max_iterations: usize,
-    /// The run stops when the model predicts less than this times f.
+    /// The run stops when the model predicts less than this times f (1e-6).
     pub relative_tolerance: f64,
-    /// Clarabel's iteration limit per subproblem.
+    /// Clarabel's iteration limit per subproblem (200).
     pub clarabel_max_iter: u32,
-    /// Clarabel's gap and feasibility tolerance.
+    /// Clarabel's gap and feasibility tolerance (1e-9).
     pub clarabel_tolerance: f64,
 }
 
 impl Default for ScpSettings {
     fn default() -> Self {
         ScpSettings {
-            initial_radius: 0.1,
-            max_radius: 1.0,
-            min_radius: 1e-4,
+            trust_region: TrustRegion {
+                initial_radius: 0.1,
+                max_radius: 1.0,
+                min_radius: 1e-4,
+                ..TrustRegion::default()
+            },
             state_radius_factor: 2.0,
-            accept_ratio: 0.1,
-            shrink_ratio: 0.25,
-            grow_ratio: 0.75,
             max_iterations: 60,
             relative_tolerance: 1e-6,
             clarabel_max_iter: 200,
@@ -66,6 +59,39 @@ impl ScpSettings {
             max_iter: self.clarabel_max_iter,
             tolerance: self.clarabel_tolerance,
         }
+    }
+
+    /// Checks every field, naming it and its value.
+    pub fn validate(&self) -> Result<(), String> {
+        const NAME: &str = "optimal-control SCP";
+        self.trust_region
+            .validate(NAME)
+            .map_err(|e| e.to_string())?;
+        let bad = |field: &str, v: f64, why: &str| Err(format!("{NAME}: {field} = {v}: {why}"));
+        if !(self.state_radius_factor > 0.0 && self.state_radius_factor.is_finite()) {
+            return bad(
+                "state_radius_factor",
+                self.state_radius_factor,
+                "must be > 0",
+            );
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", 0.0, "must be >= 1");
+        }
+        if !(self.relative_tolerance > 0.0) {
+            return bad("relative_tolerance", self.relative_tolerance, "must be > 0");
+        }
+        if self.clarabel_max_iter == 0 {
+            return bad("clarabel_max_iter", 0.0, "must be >= 1");
+        }
+        if !(self.clarabel_tolerance > 0.0 && self.clarabel_tolerance < 1.0) {
+            return bad(
+                "clarabel_tolerance",
+                self.clarabel_tolerance,
+                "must lie in (0, 1)",
+            );
+        }
+        Ok(())
     }
 }
 
@@ -98,11 +124,13 @@ pub struct ScpOutcome {
 
 /// Runs SCP on `problem` from controls `x0`.
 pub fn run(problem: &Transcription<'_>, x0: &[f64], s: &ScpSettings) -> Result<ScpOutcome, String> {
+    s.validate()?;
+    let tr = &s.trust_region;
     let mut traj = problem.trajectory(x0)?;
     let mut lin = problem.linearise(&traj);
     let mut history = vec![traj.value];
     let mut notes = Vec::new();
-    let mut radius = s.initial_radius;
+    let mut radius = tr.initial_radius;
     let mut stop = Stop::Iterations;
     let mut iterations = 0;
     while iterations < s.max_iterations {
@@ -120,18 +148,15 @@ pub fn run(problem: &Transcription<'_>, x0: &[f64], s: &ScpSettings) -> Result<S
             break;
         }
         let trial = problem.trajectory(&step.x)?;
-        let rho = (traj.value - trial.value) / predicted;
-        if rho > s.accept_ratio {
+        let rho = TrustRegion::ratio(traj.value, trial.value, predicted);
+        let update = tr.update(radius, rho, step.at_radius);
+        if update.accepted {
             traj = trial;
             lin = problem.linearise(&traj);
             history.push(traj.value);
         }
-        if rho < s.shrink_ratio {
-            radius *= 0.5;
-        } else if rho > s.grow_ratio && step.at_radius {
-            radius = (2.0 * radius).min(s.max_radius);
-        }
-        if radius < s.min_radius {
+        radius = update.radius;
+        if update.collapsed {
             stop = Stop::Radius;
             break;
         }

@@ -8,6 +8,7 @@
 //! atomically when it finishes; a rerun into the same folder reuses the files whose inputs
 //! key matches, then writes `limit.md`, `limit.csv` and `limit_<bump>.svg`.
 
+pub mod admissible;
 pub mod cases;
 pub mod cli;
 pub mod plots;
