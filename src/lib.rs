@@ -14,7 +14,8 @@
 //!   signals, the seat-decoupled model and the sampled controller interface.
 //! - [`objective`]: decision variables, criteria, penalties, the [`objective::Objective`] trait.
 //! - [`optimise`]: the optimisers behind one trait; they see only an `Objective`.
-//! - [`control`]: seat controllers on the simulation's sampled interface.
+//! - [`control`]: seat controllers on the simulation's sampled interface, the optimal-control
+//!   problem of the seat and its solver.
 //! - [`study`]: the commands and studies — the paper's analysis and the optimiser comparison,
 //!   certified optima, robustness, the training set, the semi-active limit.
 //! - [`figures`]: SVG plots from plain series.
