@@ -1,15 +1,54 @@
 //! Scoring of one sampled seat acceleration (paper eq. 16, 17, 22; ISO 2631-1; DESIGN §8):
 //! the [`Scoring`] of a time grid (n_e, C, duration, quadrature) turns a recorded signal into
-//! every criterion at once, the [`Metrics`] that `study evaluate` prints and the tables report.
+//! every criterion at once, the [`Metrics`] that `study evaluate` prints and the tables report;
+//! [`CriterionKind`] names the criterion one of its forms minimises.
+
+use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
 use super::criteria::{dominant_extrema, omega1, omega2, omega_ref, trapezoid_weights};
 use super::iso2631::{vibration_dose_value, weighted_rms};
 use super::problem::{CriterionForm, SampledSignal};
-use super::seat::CriterionKind;
 use crate::error::SettingsError;
 use crate::simulation::integrator::TimeGrid;
+
+/// Which criterion is minimised.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CriterionKind {
+    /// Ω1: squares of the dominant extrema (eq. 16).
+    Omega1,
+    /// Ω2: root mean quad as the paper writes it (eq. 17).
+    Omega2,
+    /// Ω_ref: the common yardstick (eq. 22).
+    OmegaRef,
+}
+
+impl FromStr for CriterionKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "omega1" => Ok(Self::Omega1),
+            "omega2" => Ok(Self::Omega2),
+            "omega-ref" => Ok(Self::OmegaRef),
+            _ => Err(format!(
+                "unknown criterion '{s}' (expected omega1, omega2 or omega-ref)"
+            )),
+        }
+    }
+}
+
+impl CriterionKind {
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Omega1 => "omega1",
+            Self::Omega2 => "omega2",
+            Self::OmegaRef => "omega-ref",
+        }
+    }
+}
 
 /// The criteria of one signal.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

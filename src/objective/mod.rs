@@ -12,7 +12,7 @@ pub mod variables;
 
 pub use crate::error::SettingsError;
 pub use decoupled::{DecoupledObjective, LOW_FIDELITY_COST};
-pub use metrics::{Metrics, Scoring};
+pub use metrics::{CriterionKind, Metrics, Scoring};
 pub use penalty::PenaltySettings;
 pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal};
-pub use seat::{CriterionKind, SeatObjective, SeatObjectiveSettings, SignalKind};
+pub use seat::{SeatObjective, SeatObjectiveSettings, SignalKind};

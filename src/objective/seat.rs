@@ -4,7 +4,6 @@
 //! (DESIGN §9): node i only changes the spline on (t_{i−1}, t_{i+1}), so a perturbed run
 //! restarts from the base run's stored state at t_{i−1}; columns run in parallel (rayon).
 
-use std::str::FromStr;
 use std::sync::Mutex;
 
 use nalgebra::DMatrix;
@@ -12,7 +11,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::decoupled::DecoupledObjective;
-use super::metrics::{Metrics, Scoring, DEFAULT_C, DEFAULT_N_E};
+use super::metrics::{CriterionKind, Metrics, Scoring, DEFAULT_C, DEFAULT_N_E};
 use super::penalty::PenaltySettings;
 use super::problem::{
     Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal,
@@ -22,43 +21,6 @@ use crate::error::SettingsError;
 use crate::simulation::decoupled_seat::{DecoupledSeat, SeatOutput, Slider};
 use crate::simulation::manoeuvre::{Manoeuvre, Run};
 use crate::simulation::signals::col;
-
-/// Which criterion is minimised.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum CriterionKind {
-    /// Ω1: squares of the dominant extrema (eq. 16).
-    Omega1,
-    /// Ω2: root mean quad as the paper writes it (eq. 17).
-    Omega2,
-    /// Ω_ref: the common yardstick (eq. 22).
-    OmegaRef,
-}
-
-impl FromStr for CriterionKind {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "omega1" => Ok(Self::Omega1),
-            "omega2" => Ok(Self::Omega2),
-            "omega-ref" => Ok(Self::OmegaRef),
-            _ => Err(format!(
-                "unknown criterion '{s}' (expected omega1, omega2 or omega-ref)"
-            )),
-        }
-    }
-}
-
-impl CriterionKind {
-    /// The command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Omega1 => "omega1",
-            Self::Omega2 => "omega2",
-            Self::OmegaRef => "omega-ref",
-        }
-    }
-}
 
 /// Which acceleration the criteria score.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
