@@ -17,14 +17,14 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::model::Model;
 use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings, RK4_STEP};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 use seatopt::simulation::vehicle::VehicleDynamics;
 
 /// Time at which the front tyres are on the sharp bump's top (edge reached at ≈ 0.36 s).
 const ON_BUMP: f64 = 0.42;
 
 fn sharp_bump_with(model: &Model, settings: ManoeuvreSettings) -> Manoeuvre<'_> {
-    Manoeuvre::new(model, &Road::SharpBump, &settings).expect("sharp-bump manoeuvre")
+    Manoeuvre::new(model, &Road::Bump(Bump::Sharp), &settings).expect("sharp-bump manoeuvre")
 }
 
 /// The state of the reference run at `t`, from its stored states.

@@ -15,7 +15,7 @@ use seatopt::objective::{
 };
 use seatopt::simulation::decoupled_seat::SeatOutput;
 use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 
 fn rms(a: &[f64]) -> f64 {
     (a.iter().map(|v| v * v).sum::<f64>() / a.len() as f64).sqrt()
@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         PathBuf::from,
     );
     let model = Model::default_vehicle();
-    let road = Road::SharpBump;
+    let road = Road::Bump(Bump::Sharp);
     let m = Manoeuvre::new(&model, &road, &ManoeuvreSettings::default())?;
     let settings = SeatObjectiveSettings::new(
         CriterionKind::Omega2,

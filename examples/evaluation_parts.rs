@@ -19,7 +19,7 @@ use seatopt::simulation::forces;
 use seatopt::simulation::linalg::{ltdl_solve_factored, ltdl_solve_in_place};
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
 use seatopt::simulation::recursive;
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 use seatopt::simulation::tyre::{fiala, longitudinal_slip_stiffness, TyreKinematics};
 use seatopt::simulation::vehicle::VehicleDynamics;
 
@@ -38,7 +38,11 @@ fn time(calls: usize, mut f: impl FnMut()) -> f64 {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let calls: usize = std::env::args().nth(1).map_or(Ok(20_000), |s| s.parse())?;
     let model = Model::default_vehicle();
-    let m = Manoeuvre::new(&model, &Road::SharpBump, &ManoeuvreSettings::default())?;
+    let m = Manoeuvre::new(
+        &model,
+        &Road::Bump(Bump::Sharp),
+        &ManoeuvreSettings::default(),
+    )?;
     let seat = reference_schedule(&model);
     let n = model.dof();
     // The state with the front tyres on the bump, from the reference run's stored states.

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use seatopt::model::Model;
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let runs: usize = std::env::args().nth(1).map_or(Ok(100), |s| s.parse())?;
@@ -20,7 +20,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let model = Model::default_vehicle();
     let seat = reference_schedule(&model);
-    let m = Manoeuvre::new(&model, &Road::SharpBump, &ManoeuvreSettings::default())?;
+    let m = Manoeuvre::new(
+        &model,
+        &Road::Bump(Bump::Sharp),
+        &ManoeuvreSettings::default(),
+    )?;
     let mut ms = Vec::with_capacity(runs);
     for _ in 0..runs {
         let start = Instant::now();

@@ -10,7 +10,7 @@
 use seatopt::objective::Scoring;
 use seatopt::simulation::integrator::{IntegratorKind, TimeGrid};
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 use seatopt::simulation::signals::col;
 use seatopt::study::inputs::load_vehicle;
 
@@ -24,7 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..Default::default()
     };
     println!("read every   bump    Ω_ref %   peak %    RMS %    Ω1 %     Ω2 %");
-    for road in [Road::SmoothBump, Road::SharpBump] {
+    for road in [Road::Bump(Bump::Smooth), Road::Bump(Bump::Sharp)] {
         let m = Manoeuvre::new(&model, &road, &settings)?;
         let a = m.simulate(&seat)?.signals.column(col::SEAT_ACC);
         let full = Scoring::paper(&m.grid).metrics(&a);

@@ -15,7 +15,7 @@ use seatopt::simulation::manoeuvre::{
     front_contact_x, reference_schedule, step_for_speed, Manoeuvre, ManoeuvreSettings,
 };
 use seatopt::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
-use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::road::{Bump, HeightProfile, Road};
 use seatopt::simulation::signals::{col, Signals};
 use seatopt::study::case::case_settings;
 use seatopt::study::certify::BestKnownFile;
@@ -50,7 +50,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for kmh in [5.0, 7.5, 15.0, 20.0] {
         let model = scenario_model(kmh, 80.0, 80.0)?;
         let seat = reference_schedule(&model);
-        for road in [Road::SmoothBump, Road::SharpBump] {
+        for road in [Road::Bump(Bump::Smooth), Road::Bump(Bump::Sharp)] {
             let mut r = [[0.0; 3]; 2];
             for (i, s) in [&fine, &default].into_iter().enumerate() {
                 let m = Manoeuvre::new(&model, &road, s)?;

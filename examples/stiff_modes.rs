@@ -11,7 +11,7 @@
 use nalgebra::DMatrix;
 use seatopt::model::Model;
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 use seatopt::simulation::vehicle::VehicleDynamics;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -30,7 +30,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .coordinate_springs
         .iter_mut()
         .for_each(|e| e.damping *= coordinate_damping);
-    let m = Manoeuvre::new(&model, &Road::SharpBump, &ManoeuvreSettings::default())?;
+    let m = Manoeuvre::new(
+        &model,
+        &Road::Bump(Bump::Sharp),
+        &ManoeuvreSettings::default(),
+    )?;
     let seat = reference_schedule(&model);
     let mut y = m.initial.y.clone();
     m.simulate_with(&seat, |j, s| {

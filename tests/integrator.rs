@@ -11,7 +11,7 @@ use seatopt::model::Model;
 use seatopt::objective::metrics::Scoring;
 use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings, RK4_STEP};
-use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::road::{Bump, HeightProfile, Road};
 use seatopt::simulation::seat::SeatSchedule;
 use seatopt::simulation::signals::col;
 
@@ -116,7 +116,7 @@ fn default_etdrk4_and_frozen_mass_rk4_match_a_quarter_millisecond_rk4_run_within
     // The default, etdrk4-substeps at 4 ms, resolves the contact events by substeps (plain
     // ETDRK4 at 4 ms: 0.23 % off on the sharp bump, docs/speed.md).
     assert_eq!(ManoeuvreSettings::default().step, 4e-3);
-    for shape in [Road::SmoothBump, Road::SharpBump] {
+    for shape in [Road::Bump(Bump::Smooth), Road::Bump(Bump::Sharp)] {
         let exact = criteria(&model, &shape, &reference);
         for settings in [
             ManoeuvreSettings::default(),
@@ -203,7 +203,7 @@ fn a_run_restarted_from_a_stored_state_reproduces_the_full_run_bit_for_bit() {
             integrator,
             ..Default::default()
         };
-        let m = Manoeuvre::new(&model, &Road::SharpBump, &settings).unwrap();
+        let m = Manoeuvre::new(&model, &Road::Bump(Bump::Sharp), &settings).unwrap();
         let seat = reference_schedule(&model);
         // 0.2 s is step 50 at 4 ms, between two refreshes of etdrk4-substeps' mass matrix
         // (every 4 steps): its restart step is 48. 0.42 s has the front tyres on the bump.
@@ -232,8 +232,8 @@ fn below_8_km_h_the_default_step_is_refused_for_rk4_and_etdrk4_takes_over_within
         integrator: IntegratorKind::Rk4FrozenMass,
         ..Default::default()
     };
-    let m = Manoeuvre::new(&slow, &Road::SharpBump, &rk4).unwrap();
-    let m10 = Manoeuvre::new(&design, &Road::SharpBump, &rk4).unwrap();
+    let m = Manoeuvre::new(&slow, &Road::Bump(Bump::Sharp), &rk4).unwrap();
+    let m10 = Manoeuvre::new(&design, &Road::Bump(Bump::Sharp), &rk4).unwrap();
     // The wheel-spin rate C_slip R² / (I V) doubles when the speed halves.
     assert!(
         (m.slip_mode_rate / m10.slip_mode_rate - 2.0).abs() < 0.02,
@@ -276,7 +276,7 @@ fn below_8_km_h_the_default_step_is_refused_for_rk4_and_etdrk4_takes_over_within
         integrator: IntegratorKind::Rk4,
         ..Default::default()
     };
-    let exact = criteria(&slow, &Road::SharpBump, &fine);
+    let exact = criteria(&slow, &Road::Bump(Bump::Sharp), &fine);
     let a = s.column(col::SEAT_ACC);
     let c = Scoring::paper(&m.grid).metrics(&a);
     for (name, (g, e)) in ["Ω_ref", "peak", "RMS"]

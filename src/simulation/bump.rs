@@ -1,10 +1,56 @@
-//! Full-width speed bumps (DESIGN §4; paper §4): the smooth sin² and the sharp trapezoid
-//! shapes as settings, and a bump placed on a flat road sampled into a [`HeightProfile`].
+//! Full-width speed bumps (DESIGN §4; paper §4): which of the paper's two bumps ([`Bump`]),
+//! the smooth sin² and the sharp trapezoid shapes as settings ([`BumpShape`]), and a bump
+//! placed on a flat road sampled into a [`HeightProfile`].
+
+use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
 use super::road::HeightProfile;
 use crate::error::{SettingsError, SimulationError};
+
+/// Which of the paper's two speed bumps (DESIGN §4): the one type that says "which bump", in
+/// roads, studies, tables and file names. Written and read as `smooth` or `sharp`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Bump {
+    /// 0.06 m sin², 0.5 m long ([`BumpShape::smooth`]).
+    Smooth,
+    /// 0.10 m trapezoid ([`BumpShape::sharp`]).
+    Sharp,
+}
+
+impl Bump {
+    /// Both bumps, smooth first.
+    pub const ALL: [Bump; 2] = [Bump::Smooth, Bump::Sharp];
+
+    /// The name in files and tables: `smooth` or `sharp`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Smooth => "smooth",
+            Self::Sharp => "sharp",
+        }
+    }
+
+    /// Its shape.
+    pub fn shape(self) -> BumpShape {
+        match self {
+            Self::Smooth => BumpShape::smooth(),
+            Self::Sharp => BumpShape::sharp(),
+        }
+    }
+}
+
+impl FromStr for Bump {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "smooth" => Ok(Self::Smooth),
+            "sharp" => Ok(Self::Sharp),
+            _ => Err(format!("unknown bump '{s}' (expected smooth or sharp)")),
+        }
+    }
+}
 
 /// Shape of a full-width speed bump, as a function of the distance s from its leading edge.
 ///

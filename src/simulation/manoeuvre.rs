@@ -120,8 +120,7 @@ impl<'m> Manoeuvre<'m> {
         settings: &ManoeuvreSettings,
     ) -> Result<Self, SimulationError> {
         let shape = match road {
-            Road::SmoothBump => BumpShape::smooth(),
-            Road::SharpBump => BumpShape::sharp(),
+            Road::Bump(bump) => bump.shape(),
             Road::ProfileFile(path) => {
                 return Self::on_profile(model, &HeightProfile::from_csv(path)?, settings)
             }

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use nalgebra::Vector2;
 
-pub use super::bump::{BumpShape, SpeedBump};
+pub use super::bump::{Bump, BumpShape, SpeedBump};
 pub use super::roads::Road;
 use crate::error::SimulationError;
 

@@ -6,7 +6,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use super::road::BumpShape;
+use super::bump::{Bump, BumpShape};
 
 /// The road of a manoeuvre, from the command line to the contact search (DESIGN §4): a
 /// built-in speed bump, placed ahead of the vehicle's front contact points, or a CSV height
@@ -15,10 +15,8 @@ use super::road::BumpShape;
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(try_from = "String", into = "String")]
 pub enum Road {
-    /// The smooth bump ([`BumpShape::smooth`]: 0.06 m sin², 0.5 m).
-    SmoothBump,
-    /// The sharp bump ([`BumpShape::sharp`]: 0.10 m trapezoid).
-    SharpBump,
+    /// One of the paper's two bumps.
+    Bump(Bump),
     /// A CSV height profile (x, h) in world coordinates ([`crate::simulation::road::HeightProfile::from_csv`]).
     ProfileFile(PathBuf),
 }
@@ -27,8 +25,8 @@ impl FromStr for Road {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
-            "smooth" => Ok(Self::SmoothBump),
-            "sharp" => Ok(Self::SharpBump),
+            "smooth" => Ok(Self::Bump(Bump::Smooth)),
+            "sharp" => Ok(Self::Bump(Bump::Sharp)),
             p if p.ends_with(".csv") => Ok(Self::ProfileFile(PathBuf::from(p))),
             other => Err(format!(
                 "unknown bump '{other}' (expected smooth, sharp or a .csv file)"
@@ -54,8 +52,7 @@ impl Road {
     /// Its name: `smooth`, `sharp` or the file's path.
     pub fn name(&self) -> String {
         match self {
-            Self::SmoothBump => "smooth".into(),
-            Self::SharpBump => "sharp".into(),
+            Self::Bump(b) => b.name().into(),
             Self::ProfileFile(p) => p.display().to_string(),
         }
     }
@@ -73,8 +70,7 @@ impl Road {
     /// The bump's shape, for a built-in bump.
     pub fn bump_shape(&self) -> Option<BumpShape> {
         match self {
-            Self::SmoothBump => Some(BumpShape::smooth()),
-            Self::SharpBump => Some(BumpShape::sharp()),
+            Self::Bump(b) => Some(b.shape()),
             Self::ProfileFile(_) => None,
         }
     }

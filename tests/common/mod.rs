@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 
 use seatopt::model::Model;
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::road::{Bump, HeightProfile, Road};
 use seatopt::simulation::seat::SeatSchedule;
 use seatopt::simulation::vehicle::VehicleDynamics;
 
@@ -18,8 +18,12 @@ pub const GENERAL_TREE: &str = include_str!("general_tree.toml");
 /// The paper's manoeuvre over the sharp bump with the default settings (3 s; the default
 /// integrator, etdrk4-substeps, at its 4 ms step).
 pub fn sharp_bump(model: &Model) -> Manoeuvre<'_> {
-    Manoeuvre::new(model, &Road::SharpBump, &ManoeuvreSettings::default())
-        .expect("the sharp-bump manoeuvre")
+    Manoeuvre::new(
+        model,
+        &Road::Bump(Bump::Sharp),
+        &ManoeuvreSettings::default(),
+    )
+    .expect("the sharp-bump manoeuvre")
 }
 
 /// The right-hand side of manoeuvre `m` with the model's reference seat and `m`'s preload.

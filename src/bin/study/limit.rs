@@ -6,7 +6,7 @@ use anyhow::Result;
 use clap::Args;
 use seatopt::objective::CriterionKind;
 use seatopt::study::limit::{run_limit, LimitSettings};
-use seatopt::study::robustness::definition::Bump;
+use seatopt::simulation::road::Bump;
 
 /// Arguments of `study limit`.
 #[derive(Args, Debug)]
