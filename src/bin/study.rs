@@ -73,7 +73,7 @@ fn main() -> ExitCode {
     if env!("SEATOPT_OPT_LEVEL") == "0" {
         eprintln!(
             "warning: this `study` was built without optimisation (opt-level 0), so each \
-             simulation takes about 100 times as long; run it as `cargo run --release --bin \
+             simulation takes over 100 times as long; run it as `cargo run --release --bin \
              study -- …`, or keep `opt-level = 2` in Cargo.toml's [profile.dev]"
         );
     }
