@@ -140,3 +140,65 @@ fn semi_active_seat_on_a_two_track_road_allocates_nothing() {
     result.unwrap();
     assert_eq!(n, 0, "{n} allocations in 200 right-hand sides");
 }
+
+/// The allocations of one controlled run of `duration` over the sharp bump with `integrator`
+/// and the controller `name` (preview noise on, so that its generator draws every sample).
+fn controlled_run_allocations(integrator: IntegratorKind, name: &str, duration: f64) -> usize {
+    use seatopt::control::laws::{by_name, LawDesign};
+    use seatopt::simulation::controlled::ControlSettings;
+    use seatopt::simulation::controller::SeatCommand;
+    use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
+    use seatopt::simulation::road::Road;
+    use seatopt::simulation::seat::SeatSchedule;
+    let model = Model::default_vehicle();
+    let settings = ManoeuvreSettings {
+        duration,
+        integrator,
+        step: integrator.default_step(),
+        ..ManoeuvreSettings::default()
+    };
+    let m = Manoeuvre::new(&model, &Road::SharpBump, &settings).unwrap();
+    let schedule =
+        SeatSchedule::from_nodes(vec![0.2, 0.6], vec![3e4, 1.2e5], vec![300.0, 3000.0]).unwrap();
+    let design = LawDesign {
+        passive: SeatCommand {
+            stiffness: 6e4,
+            damping: 900.0,
+        },
+        schedule: Some(schedule),
+        design_arrival: 0.36,
+        design_speed: 10.0 / 3.6,
+        skyhook: 2500.0,
+        groundhook: 400.0,
+        hybrid: (2000.0, 300.0),
+        damping_bounds: (10.0, 4000.0),
+    };
+    let mut controller = by_name(name, &design).unwrap();
+    let control = ControlSettings {
+        preview_noise_std: 0.002,
+        ..ControlSettings::default()
+    };
+    let (n, run) = allocations_in(|| m.simulate_controlled(controller.as_mut(), &control));
+    let run = run.unwrap();
+    assert_eq!(run.command_seconds.len(), run.sample_times.len());
+    n
+}
+
+/// A controlled run allocates its buffers up front: as many allocations for 0.9 s as for
+/// 0.6 s (both over the bump), for every integrator and every controller of the layer.
+#[test]
+fn controlled_runs_allocate_nothing_per_step() {
+    use seatopt::control::laws::NAMES;
+    for integrator in IntegratorKind::ALL {
+        for name in NAMES {
+            let short = controlled_run_allocations(integrator, name, 0.6);
+            let long = controlled_run_allocations(integrator, name, 0.9);
+            assert_eq!(
+                short,
+                long,
+                "{} {name}: {short} vs {long}",
+                integrator.name()
+            );
+        }
+    }
+}

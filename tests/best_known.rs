@@ -1,7 +1,8 @@
 //! The committed best-known optima (studies/best-known.json, DESIGN §11): all 12 cases of
 //! the paper study, every certificate passed (local checks and ≥ 3 starts), the nesting
-//! f*(d3) ≤ min(f*(d1), f*(d2), constant seat) per bump × criterion, and three x* replayed
-//! (an Ω1 f*, an Ω2 f*, an Ω_ref) to 1e-9 relative.
+//! f*(d3) ≤ min(f*(d1), f*(d2), constant seat) per bump × criterion, three x* replayed
+//! (an Ω1 f*, an Ω2 f*, an Ω_ref) to 1e-9 relative on the vehicle they were certified on, and
+//! every x* whose seat travel stays within the end stops replayed unchanged with them.
 
 use seatopt::objective::{Objective, SeatObjective};
 use seatopt::simulation::manoeuvre::Manoeuvre;
@@ -65,7 +66,10 @@ fn every_case_is_stored_locally_certified_and_nested() {
 fn three_optima_replay_to_their_stored_values() {
     let bk = load();
     let def = StudyDefinition::default_study();
-    let model = load_vehicle(None).unwrap();
+    // Certified before the seat had end stops: replayed on that vehicle (the optima that stay
+    // inside the stops replay unchanged with them, below).
+    let mut model = load_vehicle(None).unwrap();
+    model.seat.as_mut().unwrap().end_stops = None;
     for (id, what) in [
         ("smooth-omega1-d3", "f"),
         ("sharp-omega2-d1", "f"),
@@ -90,4 +94,50 @@ fn three_optima_replay_to_their_stored_values() {
             "{id} {what}: {got} vs {want}"
         );
     }
+}
+
+/// The end stops act beyond ±75 mm only: every optimum whose travel stays inside replays to
+/// its stored f* with them. Those that reach the stops are printed (their f* moved; they need
+/// recertifying with the stops).
+#[test]
+fn optima_inside_the_end_stops_replay_unchanged_with_them() {
+    let bk = load();
+    let def = StudyDefinition::default_study();
+    let model = load_vehicle(None).unwrap();
+    let stops = model
+        .seat
+        .as_ref()
+        .unwrap()
+        .end_stops
+        .expect("the truck's end stops");
+    let mut inside = 0;
+    for case in def.cases() {
+        let id = case.id();
+        let stored = bk.case(&id).unwrap();
+        let m = Manoeuvre::new(&model, &case.bump, &def.manoeuvre).unwrap();
+        let s = case_settings(
+            &model,
+            case.criterion,
+            case.variables,
+            def.manoeuvre.duration,
+        );
+        let obj = SeatObjective::new(&m, s).unwrap();
+        let schedule = obj.variables().schedule(&stored.x_star).unwrap();
+        let run = m.simulate(&schedule).unwrap();
+        let z = run
+            .signals
+            .column(run.signals.index("seat_travel_m").unwrap());
+        let travel = z.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let got = obj.value(&stored.x_star).unwrap();
+        let moved = (got - stored.f_star) / stored.f_star;
+        eprintln!("{id}: travel {:.2} mm, f* moved {moved:.2e}", travel * 1e3);
+        if travel <= stops.travel {
+            inside += 1;
+            assert_eq!(got, stored.f_star, "{id}: inside the stops, yet f* moved");
+        }
+    }
+    assert!(
+        inside >= def.cases().len() / 2,
+        "{inside} optima inside the stops"
+    );
 }

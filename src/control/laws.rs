@@ -223,3 +223,95 @@ impl Controller for DistanceSchedule {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn design() -> LawDesign {
+        LawDesign {
+            passive: SeatCommand {
+                stiffness: 6e4,
+                damping: 900.0,
+            },
+            schedule: Some(
+                SeatSchedule::from_nodes(vec![0.2, 0.6], vec![2e4, 1e5], vec![200.0, 3000.0])
+                    .unwrap(),
+            ),
+            design_arrival: 0.36,
+            design_speed: 2.5,
+            skyhook: 2000.0,
+            groundhook: 500.0,
+            hybrid: (1500.0, 300.0),
+            damping_bounds: (10.0, 4000.0),
+        }
+    }
+
+    fn measurement(time: f64, speed: f64, preview: &[f64]) -> Measurement<'_> {
+        Measurement {
+            time,
+            speed,
+            travel: 0.0,
+            relative_velocity: 0.2,
+            seat_velocity: 0.1,
+            seat_acceleration: 0.0,
+            floor_acceleration: 0.0,
+            preview,
+            preview_spacing: 0.05,
+        }
+    }
+
+    #[test]
+    fn every_name_builds_its_controller_and_others_are_refused() {
+        let d = design();
+        for name in NAMES {
+            assert_eq!(by_name(name, &d).unwrap().name(), name);
+        }
+        let e = by_name("lqr", &d).err().unwrap();
+        assert!(e.contains("'lqr'") && e.contains("skyhook"), "{e}");
+        let without = LawDesign {
+            schedule: None,
+            ..d
+        };
+        assert!(by_name("time-schedule", &without).is_err());
+        assert!(by_name("passive", &without).is_ok());
+    }
+
+    #[test]
+    fn the_laws_give_their_hand_computed_commands() {
+        let d = design();
+        let m = measurement(0.4, 2.5, &[]);
+        // Skyhook: d = 900 + 2000·0.1/0.2 = 1900; groundhook: v_b = −0.1, 900 + 500·0.1/0.2.
+        let sky = by_name("skyhook", &d).unwrap().command(&m);
+        assert_eq!((sky.stiffness, sky.damping), (6e4, 1900.0));
+        let ground = by_name("groundhook", &d).unwrap().command(&m);
+        assert_eq!(ground.damping, 1150.0);
+        // Hybrid: 900 + (1500·0.1 + 300·0.1)/0.2 = 1800.
+        assert!((by_name("hybrid", &d).unwrap().command(&m).damping - 1800.0).abs() < 1e-9);
+        // Time schedule at 0.4 s: halfway between the nodes.
+        let t = by_name("time-schedule", &d).unwrap().command(&m);
+        assert!((t.stiffness - 6e4).abs() < 1e-6 && (t.damping - 1600.0).abs() < 1e-9);
+        assert_eq!(by_name("passive", &d).unwrap().command(&m), d.passive);
+    }
+
+    #[test]
+    fn the_distance_schedule_finds_the_edge_and_counts_the_distance_past_it() {
+        let d = design();
+        let mut c = by_name("distance-schedule", &d).unwrap();
+        // A ramp rising 0.1 m per 0.05 m from 1.0 m ahead: the edge, 1.0 m, is found.
+        let preview: Vec<f64> = (0..41)
+            .map(|i| (0.1 * (i as f64 - 20.0)).max(0.0))
+            .collect();
+        // At t = 0, 1 m ahead: design time 0.36 − 1/2.5 = −0.04 s, the first node's values.
+        let first = c.command(&measurement(0.0, 2.0, &preview));
+        assert_eq!(first.damping, 200.0);
+        // 0.5 s at 2 m/s later: 1 m travelled, at the edge: design time 0.36 s.
+        let _ = c.command(&measurement(0.25, 2.0, &preview));
+        let at = c.command(&measurement(0.5, 2.0, &preview));
+        assert!((at.damping - (200.0 + 2800.0 * 0.4)).abs() < 1e-6, "{at:?}");
+        // A reset forgets the edge: without a bump in view it holds the value at t = 0.
+        c.reset();
+        let flat = vec![0.0; 41];
+        assert_eq!(c.command(&measurement(0.5, 2.0, &flat)).damping, 200.0);
+    }
+}

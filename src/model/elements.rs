@@ -1,6 +1,7 @@
 //! Force elements, tyres, seat, drive and steering resolved to link indices (DESIGN §2, §5).
 
 use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 use super::tyre::TyreParams;
 
@@ -74,6 +75,8 @@ pub struct Seat {
     pub reference_stiffness: f64,
     /// Reference damping, N·s/m.
     pub reference_damping: f64,
+    /// The seat's end stops, if the vehicle has them (a force element of the seat).
+    pub end_stops: Option<EndStops>,
 }
 
 /// PID speed control with an open symmetric differential.
@@ -93,4 +96,68 @@ pub struct Drive {
     pub kd: f64,
     /// Total torque limit, N·m.
     pub torque_limit: f64,
+}
+
+/// The seat's end stops: a stiff progressive bump stop beyond ±`travel`, zero inside. Its force
+/// on the seat coordinate is F = −sign(z)·(k₁·δ + k₃·δ³) with δ = |z| − travel > 0
+/// (docs/control.md#end-stops; the fire truck's: `[seat.end_stops]` of its vehicle file).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EndStops {
+    /// Free travel either side of the static position, m (the fire truck's 0.075).
+    pub travel: f64,
+    /// Linear stiffness k₁ of the stop, N/m (the fire truck's 2e5).
+    pub stiffness: f64,
+    /// Cubic (progressive) stiffness k₃ of the stop, N/m³ (the fire truck's 1e9).
+    pub progressive_stiffness: f64,
+}
+
+impl EndStops {
+    /// The stops' force on the seat coordinate at travel `z`, N: zero for |z| ≤ travel.
+    pub fn force(&self, z: f64) -> f64 {
+        let delta = z.abs() - self.travel;
+        if delta <= 0.0 {
+            return 0.0;
+        }
+        -z.signum() * (self.stiffness * delta + self.progressive_stiffness * delta.powi(3))
+    }
+
+    /// dF/dz at travel `z`, N/m (≤ 0): zero inside the free travel, −(k₁ + 3 k₃ δ²) beyond it.
+    pub fn force_slope(&self, z: f64) -> f64 {
+        let delta = z.abs() - self.travel;
+        if delta <= 0.0 {
+            return 0.0;
+        }
+        -(self.stiffness + 3.0 * self.progressive_stiffness * delta * delta)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn end_stop_force_by_hand() {
+        let stops = EndStops {
+            travel: 0.075,
+            stiffness: 2e5,
+            progressive_stiffness: 1e9,
+        };
+        assert_eq!(stops.force(0.0), 0.0);
+        assert_eq!(stops.force(0.075), 0.0);
+        assert_eq!(stops.force(-0.0749), 0.0);
+        // δ = 0.01: 2e5·0.01 + 1e9·1e-6 = 2000 + 1000, against the travel.
+        assert!((stops.force(0.085) + 3000.0).abs() < 1e-6);
+        assert!((stops.force(-0.085) - 3000.0).abs() < 1e-6);
+        // dF/dz = −(2e5 + 3·1e9·1e-4) = −5e5 either side, 0 inside; and a central difference.
+        assert_eq!(stops.force_slope(0.07), 0.0);
+        assert!((stops.force_slope(0.085) + 5e5).abs() < 1e-6);
+        assert!((stops.force_slope(-0.085) + 5e5).abs() < 1e-6);
+        let dz = 1e-7;
+        let numeric = (stops.force(0.09 + dz) - stops.force(0.09 - dz)) / (2.0 * dz);
+        assert!(
+            (numeric - stops.force_slope(0.09)).abs() < 1e-2 * 5e5,
+            "{numeric}"
+        );
+    }
 }

@@ -143,6 +143,10 @@ pub struct SeatSpec {
     pub reference_stiffness: f64,
     /// Reference damping, N·s/m.
     pub reference_damping: f64,
+    /// The seat's end stops (optional): `[seat.end_stops]` with `travel` (m), `stiffness`
+    /// (N/m) and `progressive_stiffness` (N/m³).
+    #[serde(default)]
+    pub end_stops: Option<super::elements::EndStops>,
 }
 
 /// PID speed control and an open symmetric differential (DESIGN §5).

@@ -3,9 +3,11 @@
 //! returns the seat's (c, d), which the simulation clips to the bounds, holds until the next
 //! sample and realises through a first-order actuator lag. It never sees the simulation's
 //! state, only its [`Measurement`]. The end stops, a force element of the seat, are
-//! [`EndStops`].
+//! [`EndStops`] (the vehicle's data, re-exported here).
 
 use serde::{Deserialize, Serialize};
+
+pub use crate::model::elements::EndStops;
 
 /// What a controller is given at one sample (time t_k = k·T_c). Every field is the value at
 /// t_k, never later.
@@ -52,48 +54,4 @@ pub trait Controller: Send {
     fn reset(&mut self) {}
     /// The command for the period that starts at `m.time`.
     fn command(&mut self, m: &Measurement<'_>) -> SeatCommand;
-}
-
-/// The seat's end stops: a stiff progressive bump stop beyond ±`travel`, zero inside. Its force
-/// on the seat coordinate is F = −sign(z)·(k₁·δ + k₃·δ³) with δ = |z| − travel > 0.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EndStops {
-    /// Free travel either side of the static position, m (default 0.075).
-    pub travel: f64,
-    /// Linear stiffness k₁ of the stop, N/m.
-    pub stiffness: f64,
-    /// Cubic (progressive) stiffness k₃ of the stop, N/m³.
-    pub progressive_stiffness: f64,
-}
-
-impl EndStops {
-    /// The stops' force on the seat coordinate at travel `z`, N: zero for |z| ≤ travel.
-    pub fn force(&self, z: f64) -> f64 {
-        let delta = z.abs() - self.travel;
-        if delta <= 0.0 {
-            return 0.0;
-        }
-        -z.signum() * (self.stiffness * delta + self.progressive_stiffness * delta.powi(3))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn end_stop_force_by_hand() {
-        let stops = EndStops {
-            travel: 0.075,
-            stiffness: 2e5,
-            progressive_stiffness: 1e9,
-        };
-        assert_eq!(stops.force(0.0), 0.0);
-        assert_eq!(stops.force(0.075), 0.0);
-        assert_eq!(stops.force(-0.0749), 0.0);
-        // δ = 0.01: 2e5·0.01 + 1e9·1e-6 = 2000 + 1000, against the travel.
-        assert!((stops.force(0.085) + 3000.0).abs() < 1e-6);
-        assert!((stops.force(-0.085) - 3000.0).abs() < 1e-6);
-    }
 }

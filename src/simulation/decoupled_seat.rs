@@ -13,7 +13,9 @@
 //! Every full run records the floor terms u = g⃗·e − e·a_P, κ, a_Q,z, e_z, ė_z, ë_z at each
 //! step ([`floor_sample`], columns [`FLOOR_COLUMNS`]); given them, only (z, ż) is integrated
 //! (RK4 on the same grid, floor terms at the half steps by 4-point cubic interpolation).
-//! The model is exact but for the seat's reaction on the cabin, which it leaves out.
+//! The seat's end stops ([`EndStops`], when the vehicle has them) join F beyond their travel,
+//! as in the full model. The model is exact but for the seat's reaction on the cabin, which it
+//! leaves out.
 
 use nalgebra::Vector3;
 
@@ -21,6 +23,7 @@ use super::integrator::TimeGrid;
 use super::seat::SeatSchedule;
 use super::signals::Signals;
 use super::workspace::Workspace;
+use crate::model::elements::EndStops;
 use crate::model::{JointKind, Model};
 
 /// Names of the floor-motion columns every full run records (after the other signals).
@@ -45,6 +48,8 @@ pub struct Slider {
     pub coordinate: usize,
     /// Seat + driver mass m, kg.
     pub mass: f64,
+    /// The seat's end stops, if the vehicle has them.
+    pub end_stops: Option<EndStops>,
 }
 
 impl Slider {
@@ -62,6 +67,7 @@ impl Slider {
             parent: l.parent?,
             coordinate: seat.coordinate,
             mass,
+            end_stops: seat.end_stops,
         })
     }
 }
@@ -123,6 +129,8 @@ pub struct DecoupledSeat {
     pub initial: [f64; 2],
     /// The floor terms, one vector per [`FLOOR_COLUMNS`] entry, one value per step.
     pub floor: [Vec<f64>; 6],
+    /// The seat's end stops, whose force joins F beyond their travel (none: a free slider).
+    pub end_stops: Option<EndStops>,
     /// u and κ at the half steps t_k + h/2 (cubic interpolation), one value per step.
     midpoints: [Vec<f64>; 2],
 }
@@ -153,12 +161,31 @@ impl DecoupledSeat {
             preload,
             initial,
             floor,
+            end_stops: None,
             midpoints,
         }
     }
 
-    /// The model from a full run's signals (rows from t = 0) on `grid`; `None` when the
-    /// floor columns are missing or the row count does not match the grid.
+    /// The same with the seat's end stops `stops` (e.g. the model's, `model.seat.end_stops`).
+    pub fn with_end_stops(mut self, stops: Option<EndStops>) -> Self {
+        self.end_stops = stops;
+        self
+    }
+
+    /// The end stops' force at travel `z`, N (0 inside their travel or without stops).
+    pub fn end_stop_force(&self, z: f64) -> f64 {
+        self.end_stops.map_or(0.0, |e| e.force(z))
+    }
+
+    /// dF/dz of the end stops at travel `z`, N/m (0 inside their travel or without stops):
+    /// the term a linearisation of [`Self::simulate`]'s dynamics adds to −c.
+    pub fn end_stop_slope(&self, z: f64) -> f64 {
+        self.end_stops.map_or(0.0, |e| e.force_slope(z))
+    }
+
+    /// The model from a full run's signals (rows from t = 0) on `grid`, with the slider's end
+    /// stops; `None` when the floor columns are missing or the row count does not match the
+    /// grid.
     pub fn from_signals(
         signals: &Signals,
         grid: TimeGrid,
@@ -178,13 +205,10 @@ impl DecoupledSeat {
             column(FLOOR_COLUMNS[4])?,
             column(FLOOR_COLUMNS[5])?,
         ];
-        Some(DecoupledSeat::new(
-            grid,
-            slider.mass,
-            preload,
-            initial,
-            floor,
-        ))
+        Some(
+            DecoupledSeat::new(grid, slider.mass, preload, initial, floor)
+                .with_end_stops(slider.end_stops),
+        )
     }
 
     /// u and κ at the half steps t_k + h/2, one value per step (the cubic interpolation
@@ -197,7 +221,12 @@ impl DecoupledSeat {
     fn acceleration(&self, cd: [f64; 2], u: f64, kappa: f64, s: [f64; 2]) -> f64 {
         // 1/m is taken once per run: a division per stage would lengthen the serial chain.
         let inv_mass = 1.0 / self.mass;
-        (self.preload - cd[0] * s[0] - cd[1] * s[1]) * inv_mass + u - kappa * s[0]
+        let mut f = self.preload - cd[0] * s[0] - cd[1] * s[1];
+        let stop = self.end_stop_force(s[0]);
+        if stop != 0.0 {
+            f += stop;
+        }
+        f * inv_mass + u - kappa * s[0]
     }
 
     /// The seat signal at step k for state `s` with z̈ = `zdd`.

@@ -97,7 +97,8 @@ pub struct SeatForce {
     pub damping: f64,
 }
 
-/// The seat force F = −c(t)·z − d(t)·ż + F₀ on the seat coordinate; returns it with the
+/// The seat force F = −c(t)·z − d(t)·ż + F₀ (+ the end stops' force beyond their travel,
+/// [`crate::model::elements::EndStops`]) on the seat coordinate; returns it with the
 /// realised (c, d). With an `actuator` (a controlled run), (c, d) are its realised values at
 /// `t` and the schedule is not read; otherwise they come from the schedule, and with a
 /// semi-active law d comes from the law, fed the seat origin's vertical velocity (from the
@@ -130,7 +131,13 @@ pub fn add_seat_force(
             (seat.stiffness(t), law.damping(seat.damping(t), v.z, qd[c]))
         }
     };
-    let f = -stiffness * q[c] - damping * qd[c] + preload;
+    let mut f = -stiffness * q[c] - damping * qd[c] + preload;
+    if let Some(stops) = &s.end_stops {
+        let stop = stops.force(q[c]);
+        if stop != 0.0 {
+            f += stop;
+        }
+    }
     q_gen[c] += f;
     SeatForce {
         force: f,

@@ -31,7 +31,7 @@ pub struct Outputs {
     pub tyres: Vec<TyreOutput>,
     /// Drive torque, N·m.
     pub drive_torque: f64,
-    /// Seat spring force, N.
+    /// The seat element's force (spring, damper, preload and end stops), N.
     pub seat_force: f64,
     /// The seat's realised stiffness c, N/m.
     pub seat_stiffness: f64,

@@ -4,7 +4,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::super::elements::{CoordinateSpring, Drive, PointRef, Seat, SpringDamper, Tyre};
+use super::super::elements::{
+    CoordinateSpring, Drive, EndStops, PointRef, Seat, SpringDamper, Tyre,
+};
 use super::super::tree::Model;
 use super::Builder;
 use crate::error::ModelError;
@@ -30,6 +32,24 @@ impl Builder<'_> {
         } else {
             Err(self.err(owner, field, format!("{v} is not a finite value ≥ 0")))
         }
+    }
+
+    /// The seat's end stops with every field checked: a travel > 0, stiffnesses ≥ 0.
+    fn end_stops(&self, e: EndStops) -> Result<EndStops, ModelError> {
+        let field = |name: &str| format!("end_stops.{name}");
+        if !(e.travel.is_finite() && e.travel > 0.0) {
+            let message = format!("{} is not a finite value > 0", e.travel);
+            return Err(self.err("seat", &field("travel"), message));
+        }
+        Ok(EndStops {
+            travel: e.travel,
+            stiffness: self.finite_nonneg("seat", &field("stiffness"), e.stiffness)?,
+            progressive_stiffness: self.finite_nonneg(
+                "seat",
+                &field("progressive_stiffness"),
+                e.progressive_stiffness,
+            )?,
+        })
     }
 
     /// A body index, or None for "ground".
@@ -155,6 +175,7 @@ impl Builder<'_> {
                     "reference_damping",
                     s.reference_damping,
                 )?,
+                end_stops: s.end_stops.map(|e| self.end_stops(e)).transpose()?,
             });
         }
         Ok(())
