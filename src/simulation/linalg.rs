@@ -1,7 +1,11 @@
 //! Allocation-free factorisations and solves on preallocated buffers for the reduced mass
 //! matrix of the constrained equations (paper eq. 12) in the hot loop: the tree-sparse LᵀDL
 //! factorisation that exploits the branch-induced sparsity of a kinematic tree's mass matrix
-//! (Featherstone, *Rigid Body Dynamics Algorithms*, §6.5).
+//! (Featherstone, *Rigid Body Dynamics Algorithms*, §6.5), and the cyclic Jacobi
+//! eigensolver of the small symmetric matrices of the exponential integrator's linear part.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{DMatrix, DefaultAllocator, Dim, Matrix4, OMatrix};
 
 /// The sparsity of a mass matrix of a kinematic tree: for each index, its ancestors in a
 /// parents-first numbering (every ancestor's index is smaller), nearest first. Entry (i, j)
@@ -169,10 +173,112 @@ pub fn ltdl_solve_factored_block(
     }
 }
 
+/// Cyclic Jacobi eigendecomposition of the symmetric m × m `a` (row-major, destroyed):
+/// eigenvalues into `lambda`, eigenvectors as the columns of `v`. Four tyres (the default
+/// vehicle) take a fixed-size 4 × 4 path on the stack, which the compiler unrolls; other
+/// counts the same algorithm on the m × m matrices `dynamic` (resized only when m changes).
+/// Both give the same result, bit for bit.
+pub fn jacobi_eigen(
+    a: &mut [f64],
+    v: &mut [f64],
+    lambda: &mut [f64],
+    m: usize,
+    dynamic: &mut [DMatrix<f64>; 2],
+) {
+    if m == 4 {
+        let (mut work, mut vectors) = (Matrix4::zeros(), Matrix4::zeros());
+        jacobi_eigen_in(a, v, lambda, &mut work, &mut vectors);
+    } else {
+        let [work, vectors] = dynamic;
+        if work.nrows() != m {
+            *work = DMatrix::zeros(m, m);
+            *vectors = DMatrix::zeros(m, m);
+        }
+        jacobi_eigen_in(a, v, lambda, work, vectors);
+    }
+}
+
+/// [`jacobi_eigen`] with the square matrices `work` and `vectors` of its dimension as buffers.
+fn jacobi_eigen_in<D: Dim>(
+    a: &mut [f64],
+    v: &mut [f64],
+    lambda: &mut [f64],
+    work: &mut OMatrix<f64, D, D>,
+    vectors: &mut OMatrix<f64, D, D>,
+) where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let m = work.nrows();
+    for i in 0..m {
+        for j in 0..m {
+            work[(i, j)] = a[i * m + j];
+        }
+    }
+    vectors.fill_with_identity();
+    jacobi_sweeps(work, vectors);
+    for i in 0..m {
+        lambda[i] = work[(i, i)];
+        for j in 0..m {
+            v[i * m + j] = vectors[(i, j)];
+            a[i * m + j] = work[(i, j)];
+        }
+    }
+}
+
+/// The Jacobi sweeps on `a` (symmetric, destroyed: diagonal on return), accumulating the
+/// rotations into `v` (identity on entry): at most 20 cyclic sweeps, until the off-diagonal
+/// mass is below 1e-30 of the squared trace norm.
+fn jacobi_sweeps<D: Dim>(a: &mut OMatrix<f64, D, D>, v: &mut OMatrix<f64, D, D>)
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let m = a.nrows();
+    let scale: f64 = (0..m).map(|i| a[(i, i)].abs()).sum::<f64>();
+    for _sweep in 0..20 {
+        let mut off = 0.0;
+        for i in 0..m {
+            for j in i + 1..m {
+                off += 2.0 * a[(i, j)] * a[(i, j)];
+            }
+        }
+        if off.is_nan() || off <= 1e-30 * scale * scale {
+            break;
+        }
+        for p in 0..m {
+            for q in p + 1..m {
+                let apq = a[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for k in 0..m {
+                    let (akp, akq) = (a[(k, p)], a[(k, q)]);
+                    a[(k, p)] = c * akp - s * akq;
+                    a[(k, q)] = s * akp + c * akq;
+                }
+                for k in 0..m {
+                    let (apk, aqk) = (a[(p, k)], a[(q, k)]);
+                    a[(p, k)] = c * apk - s * aqk;
+                    a[(q, k)] = s * apk + c * aqk;
+                }
+                for k in 0..m {
+                    let (vkp, vkq) = (v[(k, p)], v[(k, q)]);
+                    v[(k, p)] = c * vkp - s * vkq;
+                    v[(k, q)] = s * vkp + c * vkq;
+                }
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{DMatrix, DVector};
+    use nalgebra::DVector;
 
     fn tree() -> Vec<Option<usize>> {
         vec![None, Some(0), Some(1), Some(1), Some(0), Some(4)]
@@ -256,5 +362,49 @@ mod tests {
             &t,
             &mut vec![0.0; n]
         ));
+    }
+
+    #[test]
+    fn jacobi_diagonalises_a_symmetric_matrix() {
+        let a = [4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 1.0];
+        let (mut work, mut v, mut lambda) = (a, [0.0; 9], [0.0; 3]);
+        let mut dynamic = [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)];
+        jacobi_eigen(&mut work, &mut v, &mut lambda, 3, &mut dynamic);
+        // A v_k = λ_k v_k for every column k.
+        for k in 0..3 {
+            for i in 0..3 {
+                let av: f64 = (0..3).map(|j| a[i * 3 + j] * v[j * 3 + k]).sum();
+                assert!((av - lambda[k] * v[i * 3 + k]).abs() < 1e-12);
+            }
+        }
+        let trace: f64 = lambda.iter().sum();
+        assert!((trace - 8.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn jacobi_fixed_size_path_matches_the_dynamic_one_bit_for_bit() {
+        let a = [
+            5.0, 0.3, -0.2, 0.01, 0.3, 4.0, 0.5, 0.0, -0.2, 0.5, 3.0, 0.7, 0.01, 0.0, 0.7, 2.5,
+        ];
+        let (mut fixed, mut v_fixed, mut l_fixed) = (a, [0.0; 16], [0.0; 4]);
+        let mut unused = [DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)];
+        jacobi_eigen(&mut fixed, &mut v_fixed, &mut l_fixed, 4, &mut unused);
+        let (mut dynamic, mut v_dyn, mut l_dyn) = (a, [0.0; 16], [0.0; 4]);
+        let (mut work, mut vectors) = (DMatrix::zeros(4, 4), DMatrix::zeros(4, 4));
+        jacobi_eigen_in(
+            &mut dynamic,
+            &mut v_dyn,
+            &mut l_dyn,
+            &mut work,
+            &mut vectors,
+        );
+        assert_eq!(l_fixed, l_dyn);
+        assert_eq!(v_fixed, v_dyn);
+        for k in 0..4 {
+            for i in 0..4 {
+                let av: f64 = (0..4).map(|j| a[i * 4 + j] * v_fixed[j * 4 + k]).sum();
+                assert!((av - l_fixed[k] * v_fixed[i * 4 + k]).abs() < 1e-12);
+            }
+        }
     }
 }
