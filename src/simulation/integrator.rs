@@ -11,6 +11,18 @@ use super::signals::{SignalLayout, Signals};
 use super::vehicle::VehicleDynamics;
 use crate::error::SimulationError;
 
+/// Default integration step, s, of the default integrator (`etdrk4-substeps`), from the
+/// convergence study in the README: Ω_ref, peak and RMS within 0.06 % of a fine RK4 run on
+/// both bumps. It divides the seat schedule's 0.2 s breakpoints; beyond about 4.5 ms the
+/// suspension's overdamped axle modes (≈ 600 1/s, integrated explicitly) go unstable, and
+/// sampling the seat acceleration every 6 ms alone moves the sharp bump's peak by 0.3 %
+/// (docs/speed.md).
+pub const DEFAULT_STEP: f64 = 4e-3;
+
+/// The step of the previous default integrator (`rk4-frozen-mass`), s: RK4's wheel-spin
+/// slip mode needs it (h/τ ≈ 2 against RK4's limit 2.8; unstable at 1.75 ms).
+pub const RK4_STEP: f64 = 1.25e-3;
+
 /// The fixed-step integrator of a simulation (README, "Step size").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -71,12 +83,12 @@ impl IntegratorKind {
     }
 
     /// The step this integrator is used at unless one is given, s: 4 ms for
-    /// `etdrk4-substeps` ([`super::manoeuvre::DEFAULT_STEP`]), 1.25 ms for the others
-    /// ([`super::manoeuvre::RK4_STEP`]: RK4's wheel-spin limit; plain ETDRK4's contact events).
+    /// `etdrk4-substeps` ([`DEFAULT_STEP`]), 1.25 ms for the others
+    /// ([`RK4_STEP`]: RK4's wheel-spin limit; plain ETDRK4's contact events).
     pub fn default_step(self) -> f64 {
         match self {
-            Self::Etdrk4Substeps => super::manoeuvre::DEFAULT_STEP,
-            Self::Rk4 | Self::Rk4FrozenMass | Self::Etdrk4 => super::manoeuvre::RK4_STEP,
+            Self::Etdrk4Substeps => DEFAULT_STEP,
+            Self::Rk4 | Self::Rk4FrozenMass | Self::Etdrk4 => RK4_STEP,
         }
     }
 
@@ -296,7 +308,7 @@ mod tests {
 
     #[test]
     fn the_default_integrator_runs_at_the_default_step_and_rk4_below_its_limit() {
-        use super::super::manoeuvre::{ManoeuvreSettings, DEFAULT_STEP, RK4_STEP};
+        use super::super::manoeuvre::ManoeuvreSettings;
         let settings = ManoeuvreSettings::default();
         assert_eq!(settings.integrator, IntegratorKind::Etdrk4Substeps);
         assert_eq!(settings.integrator.default_step(), DEFAULT_STEP);

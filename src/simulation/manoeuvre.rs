@@ -18,17 +18,7 @@ use super::vehicle::VehicleDynamics;
 use crate::error::SimulationError;
 use crate::model::Model;
 
-/// Default integration step, s, of the default integrator (`etdrk4-substeps`), from the
-/// convergence study in the README: Ω_ref, peak and RMS within 0.06 % of a fine RK4 run on
-/// both bumps. It divides the seat schedule's 0.2 s breakpoints; beyond about 4.5 ms the
-/// suspension's overdamped axle modes (≈ 600 1/s, integrated explicitly) go unstable, and
-/// sampling the seat acceleration every 6 ms alone moves the sharp bump's peak by 0.3 %
-/// (docs/speed.md).
-pub const DEFAULT_STEP: f64 = 4e-3;
-
-/// The step of the previous default integrator (`rk4-frozen-mass`), s: RK4's wheel-spin
-/// slip mode needs it (h/τ ≈ 2 against RK4's limit 2.8; unstable at 1.75 ms).
-pub const RK4_STEP: f64 = 1.25e-3;
+pub use super::integrator::{DEFAULT_STEP, RK4_STEP};
 
 /// The speed, km/h, up to which [`step_for_speed`] keeps [`DEFAULT_STEP`]: the design speed.
 pub const DEFAULT_STEP_SPEED_KMH: f64 = 10.0;
