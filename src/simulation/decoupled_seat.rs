@@ -17,95 +17,12 @@
 //! as in the full model. The model is exact but for the seat's reaction on the cabin, which it
 //! leaves out.
 
-use nalgebra::Vector3;
-
 use super::integrator::TimeGrid;
 use super::seat::SeatSchedule;
 use super::signals::Signals;
-use super::workspace::Workspace;
+pub use super::signals::{floor_sample, FLOOR_COLUMNS};
+pub use super::slider::Slider;
 use crate::model::elements::EndStops;
-use crate::model::{JointKind, Model};
-
-/// Names of the floor-motion columns every full run records (after the other signals).
-pub const FLOOR_COLUMNS: [&str; 6] = [
-    "floor_axis_load_mps2",
-    "floor_axis_curvature_1ps2",
-    "floor_acc_z_mps2",
-    "slider_axis_z",
-    "slider_axis_rate_z_1ps",
-    "slider_axis_acc_z_1ps2",
-];
-
-/// The seat's slider, when the model's seat can be decoupled: a prismatic link with the
-/// seat's inertia and no child links.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Slider {
-    /// Link of the seat coordinate.
-    pub link: usize,
-    /// Its parent (the cabin) link.
-    pub parent: usize,
-    /// Seat coordinate index in q.
-    pub coordinate: usize,
-    /// Seat + driver mass m, kg.
-    pub mass: f64,
-    /// The seat's end stops, if the vehicle has them.
-    pub end_stops: Option<EndStops>,
-}
-
-impl Slider {
-    /// The slider of `model`'s seat, or `None` when the seat is absent or not a childless
-    /// prismatic link carrying the seat body's inertia.
-    pub fn of(model: &Model) -> Option<Slider> {
-        let seat = model.seat.as_ref()?;
-        let link = model.coordinate_link[seat.coordinate];
-        let l = &model.links[link];
-        let prismatic = matches!(l.kind, JointKind::Tx | JointKind::Ty | JointKind::Tz);
-        let childless = !model.links.iter().any(|k| k.parent == Some(link));
-        let mass = l.inertia.as_ref().map_or(0.0, |b| b.mass);
-        (prismatic && childless && link == seat.link && mass > 0.0).then_some(Slider {
-            link,
-            parent: l.parent?,
-            coordinate: seat.coordinate,
-            mass,
-            end_stops: seat.end_stops,
-        })
-    }
-}
-
-/// The floor terms at the current state, from the workspace after the link accelerations
-/// (`recursive::link_accelerations`); zeros when the seat cannot be decoupled.
-/// Order as [`FLOOR_COLUMNS`].
-pub fn floor_sample(model: &Model, ws: &Workspace, q: &[f64]) -> [f64; 6] {
-    let Some(s) = Slider::of(model) else {
-        return [0.0; 6];
-    };
-    let z = q[s.coordinate];
-    let e = ws.subspace[s.link].v;
-    let (v, a) = (&ws.velocity[s.parent], &ws.acceleration[s.parent]);
-    let accel = |p: Vector3<f64>| a.point_velocity(&p) + v.w.cross(&v.point_velocity(&p));
-    let (rot, pos) = (&ws.rotation[s.link], &ws.position[s.link]);
-    let com = model.links[s.link]
-        .inertia
-        .map_or(Vector3::zeros(), |b| b.com);
-    let origin = model.seat.as_ref().map_or(Vector3::zeros(), |seat| {
-        model.bodies[seat.body].frame.offset
-    });
-    let p = rot * com + pos - e * z;
-    let q0 = rot * origin + pos - e * z;
-    let gravity = Vector3::new(0.0, 0.0, -model.gravity);
-    let w = v.w;
-    let e_dot = w.cross(&e);
-    let centripetal = w.cross(&e_dot);
-    let e_ddot = a.w.cross(&e) + centripetal;
-    [
-        gravity.dot(&e) - e.dot(&accel(p)),
-        e.dot(&centripetal),
-        accel(q0).z,
-        e.z,
-        e_dot.z,
-        e_ddot.z,
-    ]
-}
 
 /// Which seat signal the decoupled model returns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

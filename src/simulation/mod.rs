@@ -20,6 +20,7 @@ pub mod road;
 pub mod roads;
 pub mod seat;
 pub mod signals;
+pub mod slider;
 pub mod spatial;
 pub mod trace;
 pub mod tyre;

@@ -7,9 +7,12 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::decoupled_seat::{floor_sample, FLOOR_COLUMNS};
+use nalgebra::Vector3;
+
 use super::road::RoadSurface;
+use super::slider::Slider;
 use super::vehicle::{Outputs, VehicleDynamics};
+use super::workspace::Workspace;
 use crate::model::{JointKind, Model};
 
 /// Column indices of the fixed (model-independent) signals.
@@ -22,6 +25,51 @@ pub mod col {
     pub const SEAT_REL_ACC: usize = 2;
     /// Vertical acceleration of the cabin point under the seat, m/s².
     pub const CABIN_ACC: usize = 3;
+}
+
+/// Names of the floor-motion columns every full run records (after the other signals).
+pub const FLOOR_COLUMNS: [&str; 6] = [
+    "floor_axis_load_mps2",
+    "floor_axis_curvature_1ps2",
+    "floor_acc_z_mps2",
+    "slider_axis_z",
+    "slider_axis_rate_z_1ps",
+    "slider_axis_acc_z_1ps2",
+];
+
+/// The floor terms at the current state, from the workspace after the link accelerations
+/// (`recursive::link_accelerations`); zeros when the seat cannot be decoupled.
+/// Order as [`FLOOR_COLUMNS`].
+pub fn floor_sample(model: &Model, ws: &Workspace, q: &[f64]) -> [f64; 6] {
+    let Some(s) = Slider::of(model) else {
+        return [0.0; 6];
+    };
+    let z = q[s.coordinate];
+    let e = ws.subspace[s.link].v;
+    let (v, a) = (&ws.velocity[s.parent], &ws.acceleration[s.parent]);
+    let accel = |p: Vector3<f64>| a.point_velocity(&p) + v.w.cross(&v.point_velocity(&p));
+    let (rot, pos) = (&ws.rotation[s.link], &ws.position[s.link]);
+    let com = model.links[s.link]
+        .inertia
+        .map_or(Vector3::zeros(), |b| b.com);
+    let origin = model.seat.as_ref().map_or(Vector3::zeros(), |seat| {
+        model.bodies[seat.body].frame.offset
+    });
+    let p = rot * com + pos - e * z;
+    let q0 = rot * origin + pos - e * z;
+    let gravity = Vector3::new(0.0, 0.0, -model.gravity);
+    let w = v.w;
+    let e_dot = w.cross(&e);
+    let centripetal = w.cross(&e_dot);
+    let e_ddot = a.w.cross(&e) + centripetal;
+    [
+        gravity.dot(&e) - e.dot(&accel(p)),
+        e.dot(&centripetal),
+        accel(q0).z,
+        e.z,
+        e_dot.z,
+        e_ddot.z,
+    ]
 }
 
 /// Recorded signals: `names.len()` columns, one row per recorded step.
