@@ -9,7 +9,7 @@ use seatopt::simulation::controlled::ControlSettings;
 use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
 use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 use seatopt::simulation::seat::{SeatSchedule, SemiActiveDamping};
 use seatopt::simulation::signals::Signals;
 
@@ -22,7 +22,7 @@ fn manoeuvre(model: &Model, integrator: IntegratorKind, step: f64) -> Manoeuvre<
         integrator,
         ..ManoeuvreSettings::default()
     };
-    Manoeuvre::new(model, &Road::SharpBump, &settings).expect("the sharp-bump manoeuvre")
+    Manoeuvre::new(model, &Road::Bump(Bump::Sharp), &settings).expect("the sharp-bump manoeuvre")
 }
 
 /// Peak |a| and RMS of the seat acceleration.

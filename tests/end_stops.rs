@@ -5,7 +5,7 @@
 use seatopt::model::Model;
 use seatopt::simulation::decoupled_seat::{DecoupledSeat, SeatOutput, Slider};
 use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 use seatopt::simulation::seat::SeatSchedule;
 use seatopt::simulation::signals::Signals;
 
@@ -35,11 +35,11 @@ fn a_soft_seat_is_stopped_by_the_end_stops_and_the_decoupled_model_follows() {
     };
     // The softest seat the bounds allow.
     let soft = SeatSchedule::constant(1e4, 10.0);
-    let free_run = Manoeuvre::new(&without, &Road::SharpBump, &settings)
+    let free_run = Manoeuvre::new(&without, &Road::Bump(Bump::Sharp), &settings)
         .unwrap()
         .simulate(&soft)
         .unwrap();
-    let m = Manoeuvre::new(&with, &Road::SharpBump, &settings).unwrap();
+    let m = Manoeuvre::new(&with, &Road::Bump(Bump::Sharp), &settings).unwrap();
     let stopped = m.simulate(&soft).unwrap();
     let (free, held) = (
         largest(&column(&free_run.signals, "seat_travel_m")),
