@@ -14,6 +14,7 @@
 //! - [`study`]: the paper's analysis and the optimiser comparison.
 //! - [`figures`]: SVG plots from plain series.
 
+pub mod control;
 pub mod error;
 pub mod figures;
 pub mod model;

@@ -1,0 +1,301 @@
+//! Forecasts of the cabin floor's vertical acceleration under the seat over a controller's
+//! horizon, from the measurement and the road preview only ([`FirForecast`]: the identified
+//! linear truck of [`super::identify`] driven by the remembered and previewed road), or
+//! handed the true floor motion ([`RecordedFloor`], the oracle: an upper bound, not causal).
+
+use super::identify::FloorModel;
+use crate::simulation::controller::Measurement;
+
+/// A forecast of the floor acceleration a_f at t + iΔ, i = 0 … out.len() − 1.
+pub trait FloorForecast: Send {
+    /// Clears the state before a run.
+    fn reset(&mut self);
+    /// The grid step Δ, s.
+    fn step(&self) -> f64;
+    /// Fills `out[i]` with the forecast of a_f(m.time + iΔ), m/s². Allocates nothing.
+    fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]);
+}
+
+/// The road heights seen so far on a distance grid of the preview's spacing: the newest
+/// reading of each point kept (the preview overwrites as the truck approaches), a ring
+/// buffer long enough for the model's memory behind the front axle and the preview ahead.
+#[derive(Clone, Debug)]
+pub struct RoadHistory {
+    heights: Vec<f64>,
+    spacing: f64,
+    /// Distance travelled by the front axle since the start, m.
+    distance: f64,
+    /// Lowest and highest absolute grid index written (None before the first preview).
+    written: Option<(i64, i64)>,
+    last_time: Option<f64>,
+}
+
+impl RoadHistory {
+    /// A history holding `capacity` samples.
+    pub fn new(capacity: usize) -> RoadHistory {
+        RoadHistory {
+            heights: vec![0.0; capacity.max(2)],
+            spacing: 0.05,
+            distance: 0.0,
+            written: None,
+            last_time: None,
+        }
+    }
+
+    /// Forgets everything.
+    pub fn reset(&mut self) {
+        self.heights.fill(0.0);
+        self.distance = 0.0;
+        self.written = None;
+        self.last_time = None;
+    }
+
+    /// Distance travelled by the front axle, m.
+    pub fn distance(&self) -> f64 {
+        self.distance
+    }
+
+    /// Advances the distance to `m.time` at the measured speed and stores the preview,
+    /// interpolated onto the distance grid.
+    pub fn update(&mut self, m: &Measurement<'_>) {
+        if let Some(t0) = self.last_time {
+            self.distance += m.speed * (m.time - t0).max(0.0);
+        }
+        self.last_time = Some(m.time);
+        let n = m.preview.len();
+        if n == 0 || m.preview_spacing <= 0.0 {
+            return;
+        }
+        self.spacing = m.preview_spacing;
+        let cap = self.heights.len() as i64;
+        let start = self.distance / self.spacing;
+        let first = start.ceil() as i64;
+        let last = ((start + (n - 1) as f64).floor() as i64).min(first + cap - 1);
+        for g in first..=last {
+            let p = g as f64 - start;
+            let i = (p.floor() as usize).min(n.saturating_sub(2));
+            let r = p - i as f64;
+            let h = if n == 1 {
+                m.preview[0]
+            } else {
+                m.preview[i] + r * (m.preview[i + 1] - m.preview[i])
+            };
+            self.heights[g.rem_euclid(cap) as usize] = h;
+        }
+        self.written = Some(match self.written {
+            None => (first, last),
+            Some((lo, hi)) => (lo.max(last - cap + 1), hi.max(last)),
+        });
+    }
+
+    /// The road height at distance `x` (m from the front axle's start): linear between grid
+    /// points, held at the oldest and newest points beyond them; 0 before any preview.
+    pub fn height(&self, x: f64) -> f64 {
+        let Some((lo, hi)) = self.written else {
+            return 0.0;
+        };
+        let p = (x / self.spacing).clamp(lo as f64, hi as f64);
+        let g = (p.floor() as i64).min(hi - 1).max(lo);
+        let cap = self.heights.len() as i64;
+        let at = |g: i64| self.heights[g.rem_euclid(cap) as usize];
+        if hi == lo {
+            return at(lo);
+        }
+        let r = p - g as f64;
+        at(g) + r * (at(g + 1) - at(g))
+    }
+}
+
+/// The causal forecast: a_f(t + iΔ) = Σ_j h_j r(t + (i − j)Δ) with the identified taps h_j
+/// and the road r under the front axle (remembered behind, previewed ahead, held beyond the
+/// preview), plus the present error a_f,measured − a_f,model decaying as e^{−iΔ/τ_c}.
+#[derive(Clone, Debug)]
+pub struct FirForecast {
+    model: FloorModel,
+    road: RoadHistory,
+    correction_time: f64,
+    samples: Vec<f64>,
+}
+
+impl FirForecast {
+    /// A forecast from the identified `model` for horizons up to `max_len` points,
+    /// correcting with time constant `correction_time` (s; 0: no correction).
+    pub fn new(model: FloorModel, max_len: usize, correction_time: f64) -> FirForecast {
+        let taps = model.taps.len();
+        let reach = model.speed * model.step * (taps + max_len) as f64 + 10.0;
+        let capacity = (reach / 0.01).ceil() as usize;
+        FirForecast {
+            samples: vec![0.0; taps + max_len],
+            road: RoadHistory::new(capacity),
+            model,
+            correction_time,
+        }
+    }
+
+    /// The identified model.
+    pub fn model(&self) -> &FloorModel {
+        &self.model
+    }
+}
+
+impl FloorForecast for FirForecast {
+    fn reset(&mut self) {
+        self.road.reset();
+    }
+
+    fn step(&self) -> f64 {
+        self.model.step
+    }
+
+    fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]) {
+        self.road.update(m);
+        let (taps, dt) = (&self.model.taps, self.model.step);
+        let m_len = taps.len();
+        let n = out.len().min(self.samples.len() - m_len + 1);
+        // samples[q] = r(t + (q − (M − 1))Δ), q = 0 … M + n − 2.
+        let x0 = self.road.distance();
+        let ds = m.speed * dt;
+        for (q, s) in self.samples[..m_len + n - 1].iter_mut().enumerate() {
+            *s = self.road.height(x0 + (q as f64 - (m_len - 1) as f64) * ds);
+        }
+        for (i, o) in out[..n].iter_mut().enumerate() {
+            // r at i − j ↔ samples[i − j + M − 1].
+            let window = &self.samples[i..i + m_len];
+            *o = taps
+                .iter()
+                .zip(window.iter().rev())
+                .map(|(h, r)| h * r)
+                .sum();
+        }
+        let error = m.floor_acceleration - out[0];
+        let decay = if self.correction_time > 0.0 {
+            (-dt / self.correction_time).exp()
+        } else {
+            0.0
+        };
+        let mut weight = 1.0;
+        for o in out[..n].iter_mut() {
+            *o += weight * error;
+            weight *= decay;
+        }
+        let last = out[n - 1];
+        out[n..].fill(last);
+    }
+}
+
+/// The oracle: the true floor acceleration, recorded on a uniform grid from t = 0 (e.g. a
+/// full run of the same scenario), read ahead. Not causal: an upper bound for the forecast.
+#[derive(Clone, Debug)]
+pub struct RecordedFloor {
+    /// Step of the record, s.
+    pub record_step: f64,
+    /// a_f at t = k · record_step, m/s².
+    pub values: Vec<f64>,
+    /// Step Δ of the forecast, s.
+    pub step: f64,
+}
+
+impl RecordedFloor {
+    /// a_f(t) by linear interpolation, held beyond the record.
+    pub fn at(&self, t: f64) -> f64 {
+        let n = self.values.len();
+        let p = (t / self.record_step).clamp(0.0, (n - 1) as f64);
+        let k = (p.floor() as usize).min(n.saturating_sub(2));
+        if n < 2 {
+            return self.values.first().copied().unwrap_or(0.0);
+        }
+        let r = p - k as f64;
+        self.values[k] + r * (self.values[k + 1] - self.values[k])
+    }
+}
+
+impl FloorForecast for RecordedFloor {
+    fn reset(&mut self) {}
+
+    fn step(&self) -> f64 {
+        self.step
+    }
+
+    fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]) {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self.at(m.time + i as f64 * self.step);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn measurement<'a>(t: f64, speed: f64, preview: &'a [f64], af: f64) -> Measurement<'a> {
+        Measurement {
+            time: t,
+            speed,
+            travel: 0.0,
+            relative_velocity: 0.0,
+            seat_velocity: 0.0,
+            seat_acceleration: 0.0,
+            floor_acceleration: af,
+            preview,
+            preview_spacing: 0.05,
+        }
+    }
+
+    /// A ramp road h(x) = 0.1 x read through a moving preview is remembered exactly
+    /// behind the axle and seen exactly ahead, and held beyond the preview's range.
+    #[test]
+    fn road_history_remembers_a_ramp() {
+        let mut road = RoadHistory::new(2000);
+        let speed = 2.0;
+        let mut preview = vec![0.0; 41];
+        for k in 0..100 {
+            let t = k as f64 * 0.005;
+            let x = speed * t;
+            for (i, p) in preview.iter_mut().enumerate() {
+                *p = 0.1 * (x + i as f64 * 0.05);
+            }
+            road.update(&measurement(t, speed, &preview, 0.0));
+        }
+        let x = road.distance();
+        for dx in [-0.9, -0.5, 0.0, 0.3, 1.9] {
+            assert!((road.height(x + dx) - 0.1 * (x + dx)).abs() < 1e-12, "{dx}");
+        }
+        // Beyond the preview's 2 m: held at its last value.
+        let end = 0.1 * (x + 2.0);
+        assert!((road.height(x + 3.0) - end).abs() < 0.1 * 0.05 + 1e-12);
+    }
+
+    /// A one-tap model a_f = h₀ r(t) forecasts the previewed road scaled by h₀, plus the
+    /// measured error decaying with the correction's time constant.
+    #[test]
+    fn fir_forecast_reads_the_preview_and_decays_the_error() {
+        let model = FloorModel {
+            speed: 1.0,
+            step: 0.01,
+            taps: vec![2.0],
+        };
+        let mut f = FirForecast::new(model, 10, 0.02);
+        let preview: Vec<f64> = (0..21).map(|i| 0.01 * i as f64 * 0.05).collect();
+        let mut out = [0.0; 10];
+        // Measured floor acceleration 1 where the model says 0 (road height 0 at x = 0).
+        f.forecast(&measurement(0.0, 1.0, &preview, 1.0), &mut out);
+        for (i, o) in out.iter().enumerate() {
+            let road = 0.01 * (i as f64 * 0.01);
+            let want = 2.0 * road + (-(i as f64) * 0.01 / 0.02).exp();
+            assert!((o - want).abs() < 1e-12, "{i}: {o} vs {want}");
+        }
+    }
+
+    #[test]
+    fn recorded_floor_interpolates_and_holds() {
+        let r = RecordedFloor {
+            record_step: 0.1,
+            values: vec![0.0, 1.0, 3.0],
+            step: 0.05,
+        };
+        assert!((r.at(0.05) - 0.5).abs() < 1e-12);
+        assert!((r.at(0.15) - 2.0).abs() < 1e-12);
+        assert_eq!(r.at(5.0), 3.0);
+        assert_eq!(r.at(-1.0), 0.0);
+    }
+}

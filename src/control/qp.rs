@@ -1,0 +1,345 @@
+//! A dense convex quadratic program solved by a primal–dual interior point (Mehrotra's
+//! predictor–corrector): min ½ xᵀHx + gᵀx subject to lb ≤ x ≤ ub and rl ≤ G x ≤ ru. Sized
+//! once; `solve` allocates nothing. Made for the condensed MPC subproblem (tens of variables,
+//! a hundred rows), where a dense factorisation beats a sparse conic solver's set-up.
+
+use nalgebra::{DMatrix, DVector};
+
+/// Outcome of one solve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum QpStatus {
+    /// Residuals and complementarity below the tolerance.
+    Solved,
+    /// The iteration cap was reached; `x` is the last (interior) iterate.
+    IterationLimit,
+    /// The reduced system lost positive definiteness; `x` is the last iterate.
+    Failed,
+}
+
+/// The problem data (fill `h`, `g`, bounds, `rows`, row bounds) and the solver's workspace.
+#[derive(Clone, Debug)]
+pub struct DenseQp {
+    /// Hessian H (n × n, symmetric positive semidefinite; only read, never changed).
+    pub h: DMatrix<f64>,
+    /// Linear term g.
+    pub g: DVector<f64>,
+    /// Lower bounds lb (finite).
+    pub lb: DVector<f64>,
+    /// Upper bounds ub (finite, > lb).
+    pub ub: DVector<f64>,
+    /// Constraint rows G (r × n).
+    pub rows: DMatrix<f64>,
+    /// Row lower bounds rl (finite).
+    pub rl: DVector<f64>,
+    /// Row upper bounds ru (finite, > rl).
+    pub ru: DVector<f64>,
+    /// The solution (after `solve`).
+    pub x: DVector<f64>,
+    /// Iterations of the last solve.
+    pub iterations: usize,
+    work: Work,
+}
+
+/// Slacks, duals, residuals and the reduced system.
+#[derive(Clone, Debug)]
+struct Work {
+    /// Slacks and duals in the order [x ≤ ub, x ≥ lb, Gx ≤ ru, Gx ≥ rl].
+    s: DVector<f64>,
+    lam: DVector<f64>,
+    ds: DVector<f64>,
+    dlam: DVector<f64>,
+    rp: DVector<f64>,
+    rc: DVector<f64>,
+    rd: DVector<f64>,
+    gx: DVector<f64>,
+    dx: DVector<f64>,
+    rhs: DVector<f64>,
+    m: DMatrix<f64>,
+    scaled_rows: DMatrix<f64>,
+    row_t: DVector<f64>,
+}
+
+impl DenseQp {
+    /// A problem with `n` variables and `r` rows, all data zero.
+    pub fn new(n: usize, r: usize) -> DenseQp {
+        let m = 2 * (n + r);
+        let v = |k| DVector::zeros(k);
+        DenseQp {
+            h: DMatrix::zeros(n, n),
+            g: v(n),
+            lb: v(n),
+            ub: v(n),
+            rows: DMatrix::zeros(r, n),
+            rl: v(r),
+            ru: v(r),
+            x: v(n),
+            iterations: 0,
+            work: Work {
+                s: v(m),
+                lam: v(m),
+                ds: v(m),
+                dlam: v(m),
+                rp: v(m),
+                rc: v(m),
+                rd: v(n),
+                gx: v(r),
+                dx: v(n),
+                rhs: v(n),
+                m: DMatrix::zeros(n, n),
+                scaled_rows: DMatrix::zeros(r, n),
+                row_t: v(r),
+            },
+        }
+    }
+
+    /// Solves from the centre of the box; stops when every residual and the mean
+    /// complementarity are below `tolerance` (on the problem's own scale) or after
+    /// `max_iterations`.
+    pub fn solve(&mut self, tolerance: f64, max_iterations: usize) -> QpStatus {
+        self.start();
+        let scale = 1.0 + self.g.amax();
+        for it in 0..max_iterations {
+            self.iterations = it + 1;
+            self.residuals();
+            let mu = self.work.s.dot(&self.work.lam) / self.work.s.len().max(1) as f64;
+            if self.work.rd.amax() <= tolerance * scale
+                && self.work.rp.amax() <= tolerance
+                && mu <= tolerance
+            {
+                return QpStatus::Solved;
+            }
+            if !self.factor() {
+                return QpStatus::Failed;
+            }
+            // Predictor: the affine-scaling direction.
+            self.work
+                .rc
+                .copy_from(&self.work.s.component_mul(&self.work.lam));
+            self.direction();
+            let alpha = self.step_length(1.0);
+            let mut mu_aff = 0.0;
+            for i in 0..self.work.s.len() {
+                let w = &self.work;
+                mu_aff += (w.s[i] + alpha * w.ds[i]) * (w.lam[i] + alpha * w.dlam[i]);
+            }
+            mu_aff /= self.work.s.len().max(1) as f64;
+            let sigma = (mu_aff / mu).powi(3).min(1.0);
+            // Corrector: centring plus the second-order term.
+            for i in 0..self.work.s.len() {
+                let w = &mut self.work;
+                w.rc[i] = w.s[i] * w.lam[i] + w.ds[i] * w.dlam[i] - sigma * mu;
+            }
+            self.direction();
+            let alpha = self.step_length(0.99);
+            self.x.axpy(alpha, &self.work.dx, 1.0);
+            self.work.s.axpy(alpha, &self.work.ds, 1.0);
+            self.work.lam.axpy(alpha, &self.work.dlam, 1.0);
+        }
+        self.residuals();
+        QpStatus::IterationLimit
+    }
+
+    /// x at the box centre; slacks at their distance to the bounds (at least a tenth of
+    /// the range), duals at 1.
+    fn start(&mut self) {
+        let (n, r) = (self.x.len(), self.rl.len());
+        for i in 0..n {
+            self.x[i] = 0.5 * (self.lb[i] + self.ub[i]);
+        }
+        self.rows.mul_to(&self.x, &mut self.work.gx);
+        let w = &mut self.work;
+        for i in 0..n {
+            let half = 0.5 * (self.ub[i] - self.lb[i]);
+            w.s[i] = half;
+            w.s[n + i] = half;
+        }
+        for j in 0..r {
+            let floor = 0.1 * (self.ru[j] - self.rl[j]);
+            w.s[2 * n + j] = (self.ru[j] - w.gx[j]).max(floor);
+            w.s[2 * n + r + j] = (w.gx[j] - self.rl[j]).max(floor);
+        }
+        w.lam.fill(1.0);
+    }
+
+    /// Dual residual rd = Hx + g + Aᵀλ and primal residuals rp = A x + s − b.
+    fn residuals(&mut self) {
+        let (n, r) = (self.x.len(), self.rl.len());
+        let w = &mut self.work;
+        self.h.mul_to(&self.x, &mut w.rd);
+        w.rd += &self.g;
+        for i in 0..n {
+            w.rd[i] += w.lam[i] - w.lam[n + i];
+            w.rp[i] = self.x[i] + w.s[i] - self.ub[i];
+            w.rp[n + i] = -self.x[i] + w.s[n + i] + self.lb[i];
+        }
+        for j in 0..r {
+            w.row_t[j] = w.lam[2 * n + j] - w.lam[2 * n + r + j];
+        }
+        self.rows.tr_mul_to(&w.row_t, &mut w.dx);
+        w.rd += &w.dx;
+        self.rows.mul_to(&self.x, &mut w.gx);
+        for j in 0..r {
+            w.rp[2 * n + j] = w.gx[j] + w.s[2 * n + j] - self.ru[j];
+            w.rp[2 * n + r + j] = -w.gx[j] + w.s[2 * n + r + j] + self.rl[j];
+        }
+    }
+
+    /// Forms and factors M = H + Σ aᵢ (λᵢ/sᵢ) aᵢᵀ (Cholesky in place, lower triangle).
+    fn factor(&mut self) -> bool {
+        let (n, r) = (self.x.len(), self.rl.len());
+        let w = &mut self.work;
+        for j in 0..r {
+            let d = w.lam[2 * n + j] / w.s[2 * n + j] + w.lam[2 * n + r + j] / w.s[2 * n + r + j];
+            let root = d.sqrt();
+            for i in 0..n {
+                w.scaled_rows[(j, i)] = root * self.rows[(j, i)];
+            }
+        }
+        w.scaled_rows.tr_mul_to(&w.scaled_rows, &mut w.m);
+        w.m += &self.h;
+        for i in 0..n {
+            w.m[(i, i)] += w.lam[i] / w.s[i] + w.lam[n + i] / w.s[n + i];
+        }
+        cholesky_in_place(&mut w.m)
+    }
+
+    /// The Newton direction for the current complementarity target rc (ds, dλ, dx).
+    fn direction(&mut self) {
+        let (n, r) = (self.x.len(), self.rl.len());
+        let w = &mut self.work;
+        // t_i = (−rc_i + λ_i rp_i)/s_i; rhs = −rd − Σ a_i t_i.
+        let t = |w: &Work, i: usize| (-w.rc[i] + w.lam[i] * w.rp[i]) / w.s[i];
+        for i in 0..n {
+            w.rhs[i] = -w.rd[i] - t(w, i) + t(w, n + i);
+        }
+        for j in 0..r {
+            w.row_t[j] = t(w, 2 * n + j) - t(w, 2 * n + r + j);
+        }
+        self.rows.tr_mul_to(&w.row_t, &mut w.dx);
+        w.rhs -= &w.dx;
+        w.dx.copy_from(&w.rhs);
+        cholesky_solve(&w.m, &mut w.dx);
+        // a_i Δx per constraint, then Δs = −rp − aΔx, Δλ = (−rc − λΔs)/s.
+        self.rows.mul_to(&w.dx, &mut w.gx);
+        for i in 0..w.s.len() {
+            let a_dx = if i < n {
+                w.dx[i]
+            } else if i < 2 * n {
+                -w.dx[i - n]
+            } else if i < 2 * n + r {
+                w.gx[i - 2 * n]
+            } else {
+                -w.gx[i - 2 * n - r]
+            };
+            w.ds[i] = -w.rp[i] - a_dx;
+            w.dlam[i] = (-w.rc[i] - w.lam[i] * w.ds[i]) / w.s[i];
+        }
+    }
+
+    /// The largest step ≤ 1 keeping s and λ positive, times `fraction`.
+    fn step_length(&self, fraction: f64) -> f64 {
+        let w = &self.work;
+        let mut alpha: f64 = 1.0;
+        for i in 0..w.s.len() {
+            if w.ds[i] < 0.0 {
+                alpha = alpha.min(-fraction * w.s[i] / w.ds[i]);
+            }
+            if w.dlam[i] < 0.0 {
+                alpha = alpha.min(-fraction * w.lam[i] / w.dlam[i]);
+            }
+        }
+        alpha
+    }
+}
+
+/// Cholesky factorisation M = L Lᵀ in place (L in the lower triangle); false when M is not
+/// positive definite.
+pub fn cholesky_in_place(m: &mut DMatrix<f64>) -> bool {
+    let n = m.nrows();
+    for j in 0..n {
+        let mut d = m[(j, j)];
+        for k in 0..j {
+            d -= m[(j, k)] * m[(j, k)];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        m[(j, j)] = d;
+        for i in j + 1..n {
+            let mut v = m[(i, j)];
+            for k in 0..j {
+                v -= m[(i, k)] * m[(j, k)];
+            }
+            m[(i, j)] = v / d;
+        }
+    }
+    true
+}
+
+/// Solves L Lᵀ x = b in place with the factor of [`cholesky_in_place`].
+pub fn cholesky_solve(l: &DMatrix<f64>, b: &mut DVector<f64>) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[(i, k)] * b[k];
+        }
+        b[i] = v / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i];
+        for k in i + 1..n {
+            v -= l[(k, i)] * b[k];
+        }
+        b[i] = v / l[(i, i)];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// min ½‖x − p‖² over a box and one row: the projection, known by hand.
+    #[test]
+    fn projection_onto_a_box_and_a_halfspace() {
+        let mut qp = DenseQp::new(2, 1);
+        qp.h.fill_with_identity();
+        // p = (2, 2): g = −p. Box [−1, 1.5]², row x0 + x1 ∈ [−10, 2].
+        qp.g.copy_from_slice(&[-2.0, -2.0]);
+        qp.lb.fill(-1.0);
+        qp.ub.fill(1.5);
+        qp.rows.copy_from_slice(&[1.0, 1.0]);
+        qp.rl[0] = -10.0;
+        qp.ru[0] = 2.0;
+        assert_eq!(qp.solve(1e-10, 50), QpStatus::Solved);
+        // The box clips to (1.5, 1.5); the row then binds: (1, 1).
+        assert!((qp.x[0] - 1.0).abs() < 1e-8 && (qp.x[1] - 1.0).abs() < 1e-8);
+    }
+
+    /// An unconstrained-interior problem gives the Newton solution H⁻¹(−g).
+    #[test]
+    fn interior_solution_is_the_linear_solve() {
+        let mut qp = DenseQp::new(3, 2);
+        let a = DMatrix::from_row_slice(3, 3, &[4.0, 1.0, 0.0, 1.0, 3.0, 0.5, 0.0, 0.5, 2.0]);
+        qp.h.copy_from(&a);
+        qp.g.copy_from_slice(&[1.0, -2.0, 0.5]);
+        qp.lb.fill(-10.0);
+        qp.ub.fill(10.0);
+        qp.rows.copy_from(&DMatrix::from_row_slice(
+            2,
+            3,
+            &[1.0, 0.0, 1.0, 0.0, 1.0, -1.0],
+        ));
+        qp.rl.fill(-10.0);
+        qp.ru.fill(10.0);
+        assert_eq!(qp.solve(1e-11, 60), QpStatus::Solved);
+        let want = a.clone().cholesky().unwrap().solve(&(-&qp.g));
+        assert!((&qp.x - want).amax() < 1e-8, "{}", qp.x);
+        let mut l = a.clone();
+        assert!(cholesky_in_place(&mut l));
+        let mut b = DVector::from_row_slice(&[1.0, 2.0, 3.0]);
+        cholesky_solve(&l, &mut b);
+        assert!((&a * &b - DVector::from_row_slice(&[1.0, 2.0, 3.0])).amax() < 1e-12);
+    }
+}
