@@ -73,6 +73,8 @@ pub struct ControlSettings {
     pub qp_tolerance: f64,
     /// QP iteration cap [30].
     pub qp_max_iterations: usize,
+    /// MPC trust region per iteration, as a fraction of each control's range [0.3].
+    pub trust_radius: f64,
     /// Correction time τ_c of the forecast's measured error, s [0.05].
     pub correction_time: f64,
     /// LQR travel weight frequency f_z, Hz [1.0].
@@ -105,6 +107,7 @@ impl Default for ControlSettings {
             regularisation: 1e-4,
             qp_tolerance: 1e-6,
             qp_max_iterations: 30,
+            trust_radius: 0.3,
             correction_time: 0.05,
             lqr_travel_frequency: 1.0,
             lqr_velocity_frequency: 0.5,
@@ -125,6 +128,7 @@ impl ControlSettings {
             ("peak_power", self.peak_power),
             ("weight_floor", self.weight_floor),
             ("qp_tolerance", self.qp_tolerance),
+            ("trust_radius", self.trust_radius),
             ("lqr_floor_velocity_time", self.lqr_floor_velocity_time),
             ("identification_settling", self.identification_settling),
             ("identification_duration", self.identification_duration),
@@ -323,5 +327,6 @@ fn mpc_setup(name: &str, ctx: &ControlContext<'_>, s: &ControlSettings) -> MpcSe
         regularisation: s.regularisation,
         tolerance: s.qp_tolerance,
         max_iterations: s.qp_max_iterations,
+        trust_radius: s.trust_radius,
     }
 }

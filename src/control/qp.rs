@@ -37,6 +37,8 @@ pub struct DenseQp {
     pub x: DVector<f64>,
     /// Iterations of the last solve.
     pub iterations: usize,
+    /// Rows in use: the first `active_rows` of `rows` (default all).
+    pub active_rows: usize,
     work: Work,
 }
 
@@ -74,6 +76,7 @@ impl DenseQp {
             ru: v(r),
             x: v(n),
             iterations: 0,
+            active_rows: r,
             work: Work {
                 s: v(m),
                 lam: v(m),
@@ -101,9 +104,10 @@ impl DenseQp {
         for it in 0..max_iterations {
             self.iterations = it + 1;
             self.residuals();
-            let mu = self.work.s.dot(&self.work.lam) / self.work.s.len().max(1) as f64;
+            let m = self.constraints();
+            let mu = self.work.s.rows(0, m).dot(&self.work.lam.rows(0, m)) / m.max(1) as f64;
             if self.work.rd.amax() <= tolerance * scale
-                && self.work.rp.amax() <= tolerance
+                && self.work.rp.rows(0, self.constraints()).amax() <= tolerance
                 && mu <= tolerance
             {
                 return QpStatus::Solved;
@@ -112,41 +116,48 @@ impl DenseQp {
                 return QpStatus::Failed;
             }
             // Predictor: the affine-scaling direction.
-            self.work
-                .rc
-                .copy_from(&self.work.s.component_mul(&self.work.lam));
+            for i in 0..m {
+                self.work.rc[i] = self.work.s[i] * self.work.lam[i];
+            }
             self.direction();
             let alpha = self.step_length(1.0);
             let mut mu_aff = 0.0;
-            for i in 0..self.work.s.len() {
+            for i in 0..m {
                 let w = &self.work;
                 mu_aff += (w.s[i] + alpha * w.ds[i]) * (w.lam[i] + alpha * w.dlam[i]);
             }
-            mu_aff /= self.work.s.len().max(1) as f64;
+            mu_aff /= m.max(1) as f64;
             let sigma = (mu_aff / mu).powi(3).min(1.0);
             // Corrector: centring plus the second-order term.
-            for i in 0..self.work.s.len() {
+            for i in 0..m {
                 let w = &mut self.work;
                 w.rc[i] = w.s[i] * w.lam[i] + w.ds[i] * w.dlam[i] - sigma * mu;
             }
             self.direction();
             let alpha = self.step_length(0.99);
             self.x.axpy(alpha, &self.work.dx, 1.0);
-            self.work.s.axpy(alpha, &self.work.ds, 1.0);
-            self.work.lam.axpy(alpha, &self.work.dlam, 1.0);
+            let w = &mut self.work;
+            w.s.rows_mut(0, m).axpy(alpha, &w.ds.rows(0, m), 1.0);
+            w.lam.rows_mut(0, m).axpy(alpha, &w.dlam.rows(0, m), 1.0);
         }
         self.residuals();
         QpStatus::IterationLimit
     }
 
+    /// Slack–dual pairs in use: 2 (n + active rows).
+    fn constraints(&self) -> usize {
+        2 * (self.x.len() + self.active_rows)
+    }
+
     /// x at the box centre; slacks at their distance to the bounds (at least a tenth of
     /// the range), duals at 1.
     fn start(&mut self) {
-        let (n, r) = (self.x.len(), self.rl.len());
+        let (n, r) = (self.x.len(), self.active_rows);
         for i in 0..n {
             self.x[i] = 0.5 * (self.lb[i] + self.ub[i]);
         }
-        self.rows.mul_to(&self.x, &mut self.work.gx);
+        let rows = self.rows.rows(0, r);
+        rows.mul_to(&self.x, &mut self.work.gx.rows_mut(0, r));
         let w = &mut self.work;
         for i in 0..n {
             let half = 0.5 * (self.ub[i] - self.lb[i]);
@@ -163,7 +174,7 @@ impl DenseQp {
 
     /// Dual residual rd = Hx + g + Aᵀλ and primal residuals rp = A x + s − b.
     fn residuals(&mut self) {
-        let (n, r) = (self.x.len(), self.rl.len());
+        let (n, r) = (self.x.len(), self.active_rows);
         let w = &mut self.work;
         self.h.mul_to(&self.x, &mut w.rd);
         w.rd += &self.g;
@@ -175,9 +186,10 @@ impl DenseQp {
         for j in 0..r {
             w.row_t[j] = w.lam[2 * n + j] - w.lam[2 * n + r + j];
         }
-        self.rows.tr_mul_to(&w.row_t, &mut w.dx);
+        let rows = self.rows.rows(0, r);
+        rows.tr_mul_to(&w.row_t.rows(0, r), &mut w.dx);
         w.rd += &w.dx;
-        self.rows.mul_to(&self.x, &mut w.gx);
+        rows.mul_to(&self.x, &mut w.gx.rows_mut(0, r));
         for j in 0..r {
             w.rp[2 * n + j] = w.gx[j] + w.s[2 * n + j] - self.ru[j];
             w.rp[2 * n + r + j] = -w.gx[j] + w.s[2 * n + r + j] + self.rl[j];
@@ -186,7 +198,7 @@ impl DenseQp {
 
     /// Forms and factors M = H + Σ aᵢ (λᵢ/sᵢ) aᵢᵀ (Cholesky in place, lower triangle).
     fn factor(&mut self) -> bool {
-        let (n, r) = (self.x.len(), self.rl.len());
+        let (n, r) = (self.x.len(), self.active_rows);
         let w = &mut self.work;
         for j in 0..r {
             let d = w.lam[2 * n + j] / w.s[2 * n + j] + w.lam[2 * n + r + j] / w.s[2 * n + r + j];
@@ -195,7 +207,8 @@ impl DenseQp {
                 w.scaled_rows[(j, i)] = root * self.rows[(j, i)];
             }
         }
-        w.scaled_rows.tr_mul_to(&w.scaled_rows, &mut w.m);
+        let scaled = w.scaled_rows.rows(0, r);
+        scaled.tr_mul_to(&scaled, &mut w.m);
         w.m += &self.h;
         for i in 0..n {
             w.m[(i, i)] += w.lam[i] / w.s[i] + w.lam[n + i] / w.s[n + i];
@@ -205,7 +218,7 @@ impl DenseQp {
 
     /// The Newton direction for the current complementarity target rc (ds, dλ, dx).
     fn direction(&mut self) {
-        let (n, r) = (self.x.len(), self.rl.len());
+        let (n, r) = (self.x.len(), self.active_rows);
         let w = &mut self.work;
         // t_i = (−rc_i + λ_i rp_i)/s_i; rhs = −rd − Σ a_i t_i.
         let t = |w: &Work, i: usize| (-w.rc[i] + w.lam[i] * w.rp[i]) / w.s[i];
@@ -215,13 +228,14 @@ impl DenseQp {
         for j in 0..r {
             w.row_t[j] = t(w, 2 * n + j) - t(w, 2 * n + r + j);
         }
-        self.rows.tr_mul_to(&w.row_t, &mut w.dx);
+        let rows = self.rows.rows(0, r);
+        rows.tr_mul_to(&w.row_t.rows(0, r), &mut w.dx);
         w.rhs -= &w.dx;
         w.dx.copy_from(&w.rhs);
         cholesky_solve(&w.m, &mut w.dx);
         // a_i Δx per constraint, then Δs = −rp − aΔx, Δλ = (−rc − λΔs)/s.
-        self.rows.mul_to(&w.dx, &mut w.gx);
-        for i in 0..w.s.len() {
+        rows.mul_to(&w.dx, &mut w.gx.rows_mut(0, r));
+        for i in 0..2 * (n + r) {
             let a_dx = if i < n {
                 w.dx[i]
             } else if i < 2 * n {
@@ -240,7 +254,7 @@ impl DenseQp {
     fn step_length(&self, fraction: f64) -> f64 {
         let w = &self.work;
         let mut alpha: f64 = 1.0;
-        for i in 0..w.s.len() {
+        for i in 0..self.constraints() {
             if w.ds[i] < 0.0 {
                 alpha = alpha.min(-fraction * w.s[i] / w.ds[i]);
             }
@@ -315,6 +329,10 @@ mod tests {
         assert_eq!(qp.solve(1e-10, 50), QpStatus::Solved);
         // The box clips to (1.5, 1.5); the row then binds: (1, 1).
         assert!((qp.x[0] - 1.0).abs() < 1e-8 && (qp.x[1] - 1.0).abs() < 1e-8);
+        // Without the row: the box's corner.
+        qp.active_rows = 0;
+        assert_eq!(qp.solve(1e-10, 50), QpStatus::Solved);
+        assert!((qp.x[0] - 1.5).abs() < 1e-8 && (qp.x[1] - 1.5).abs() < 1e-8);
     }
 
     /// An unconstrained-interior problem gives the Newton solution H⁻¹(−g).

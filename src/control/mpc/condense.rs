@@ -80,6 +80,8 @@ pub struct CostTerms {
     pub terminal: [f64; 2],
     /// Levenberg weight ρ on ‖x‖², relative to the Hessian's mean diagonal.
     pub regularisation: f64,
+    /// Trust region: the largest change of a scaled control in one iteration.
+    pub trust_radius: f64,
 }
 
 impl Condensed {
@@ -204,20 +206,62 @@ impl Condensed {
         for b in 0..layout.blocks {
             for c in 0..2 {
                 let u = self.controls[b][c];
-                qp.lb[2 * b + c] = (terms.lower[c] - u) / terms.scale[c];
-                qp.ub[2 * b + c] = (terms.upper[c] - u) / terms.scale[c];
+                let r = terms.trust_radius;
+                qp.lb[2 * b + c] = ((terms.lower[c] - u) / terms.scale[c]).max(-r);
+                qp.ub[2 * b + c] = ((terms.upper[c] - u) / terms.scale[c]).min(r);
+                if qp.ub[2 * b + c] - qp.lb[2 * b + c] < 1e-9 {
+                    // At a bound with the trust region on the other side: a sliver inside.
+                    qp.ub[2 * b + c] = qp.lb[2 * b + c] + 1e-9;
+                }
             }
         }
+        // Travel rows only where the trust region can reach the bound (screening: the rest
+        // cannot become active), in units of the travel bound.
+        let mut rows = 0;
         for k in 0..n {
             let z = self.states[k + 1][0];
-            let limit = terms.travel.max(z.abs() + 1e-3);
-            // Rows in units of the travel bound.
-            for v in 0..nv {
-                qp.rows[(k, v)] = self.grad_z[k * nv + v] / terms.travel;
+            let grad = &self.grad_z[k * nv..(k + 1) * nv];
+            let reach: f64 = grad.iter().map(|g| g.abs()).sum::<f64>() * terms.trust_radius;
+            if z.abs() + reach < terms.travel {
+                continue;
             }
-            qp.rl[k] = (-limit - z) / terms.travel;
-            qp.ru[k] = (limit - z) / terms.travel;
+            let limit = terms.travel.max(z.abs() + 1e-3);
+            for v in 0..nv {
+                qp.rows[(rows, v)] = grad[v] / terms.travel;
+            }
+            qp.rl[rows] = (-limit - z) / terms.travel;
+            qp.ru[rows] = (limit - z) / terms.travel;
+            rows += 1;
         }
+        qp.active_rows = rows;
+    }
+
+    /// The merit of a simulated plan: Σ_k w_k a_k² + the terminal terms + a quadratic
+    /// penalty (weight `penalty` per m²) on travel beyond the bound. Simulates without
+    /// tangents and changes nothing.
+    pub fn merit(
+        &self,
+        model: &SeatPredictor,
+        layout: &Layout,
+        x0: SeatState,
+        floor: &[f64],
+        weights: &[f64],
+        terms: &CostTerms,
+        penalty: f64,
+    ) -> f64 {
+        let mut x = x0;
+        let mut sum = 0.0;
+        for k in 0..layout.steps {
+            x = model.step(
+                &x,
+                &self.controls[layout.block_of[k]],
+                floor[k],
+                floor[k + 1],
+            );
+            sum += weights[k + 1] * model.acceleration(&x).0.powi(2);
+            sum += penalty * (x[0].abs() - terms.travel).max(0.0).powi(2);
+        }
+        sum + terms.terminal[0] * x[0] * x[0] + terms.terminal[1] * x[1] * x[1]
     }
 }
 
@@ -248,6 +292,7 @@ mod tests {
             travel: 0.075,
             terminal: [0.0, 0.0],
             regularisation: 0.0,
+            trust_radius: 1.0,
         };
         let mut qp = DenseQp::new(layout.variables(), layout.steps);
         let weights = vec![1.0; 31];

@@ -53,7 +53,14 @@ pub struct MpcSetup {
     pub tolerance: f64,
     /// QP iteration cap.
     pub max_iterations: usize,
+    /// Trust region of one iteration (scaled controls, box widths = 1).
+    pub trust_radius: f64,
 }
+
+/// Weight of the merit's penalty on travel beyond the bound, per m² and prediction step
+/// (the weights of the squared acceleration are at most Δ: 1 mm beyond for one step costs
+/// as much as 1 (m/s²)² for a tenth of a second at the heaviest weight).
+const TRAVEL_PENALTY: f64 = 1e6;
 
 /// The MPC controller.
 pub struct Mpc {
@@ -68,6 +75,7 @@ pub struct Mpc {
     /// The plan per prediction step and the time of its first step.
     plan: Vec<Vector2<f64>>,
     shifted: Vec<Vector2<f64>>,
+    base: Vec<Vector2<f64>>,
     plan_time: Option<f64>,
     realised: Vector2<f64>,
     /// QP iterations and failures of the run (diagnostics).
@@ -95,6 +103,7 @@ impl Mpc {
             weights: vec![0.0; steps + 1],
             plan: vec![nominal; steps],
             shifted: vec![nominal; steps],
+            base: vec![nominal; layout.blocks],
             plan_time: None,
             realised: nominal,
             qp_iterations: 0,
@@ -148,6 +157,37 @@ impl Mpc {
         }
     }
 
+    /// Backtracking on the merit of the simulated plan: the QP's step, or half, or a
+    /// quarter of it, whichever first improves on the shifted plan; else the shifted plan.
+    /// Leaves the accepted block values in `condensed.controls`.
+    fn line_search(&mut self, x0: Vector4<f64>, terms: &CostTerms) {
+        self.base.copy_from_slice(&self.condensed.controls);
+        let merit = |c: &Condensed, s: &Self| {
+            c.merit(
+                &s.predictor,
+                &s.layout,
+                x0,
+                &s.floor,
+                &s.weights,
+                terms,
+                TRAVEL_PENALTY,
+            )
+        };
+        let f0 = merit(&self.condensed, self);
+        for alpha in [1.0, 0.5, 0.25] {
+            for b in 0..self.layout.blocks {
+                for c in 0..2 {
+                    let u = self.base[b][c] + alpha * self.qp.x[2 * b + c] * terms.scale[c];
+                    self.condensed.controls[b][c] = u.clamp(terms.lower[c], terms.upper[c]);
+                }
+            }
+            if merit(&self.condensed, self) < f0 {
+                return;
+            }
+        }
+        self.condensed.controls.copy_from_slice(&self.base);
+    }
+
     fn cost_terms(&self) -> CostTerms {
         let [(c0, c1), (d0, d1)] = self.setup.bounds;
         let m = self.setup.mass;
@@ -161,6 +201,7 @@ impl Mpc {
             travel: self.setup.travel,
             terminal: [w_end * (c / m).powi(2), w_end * (d / m).powi(2)],
             regularisation: self.setup.regularisation,
+            trust_radius: self.setup.trust_radius,
         }
     }
 }
@@ -208,13 +249,10 @@ impl Controller for Mpc {
             self.qp_unsolved += 1;
         }
         if status != QpStatus::Failed {
-            for k in 0..self.plan.len() {
-                let b = self.layout.block_of[k];
-                for c in 0..2 {
-                    let u = self.condensed.controls[b][c] + self.qp.x[2 * b + c] * terms.scale[c];
-                    self.plan[k][c] = u.clamp(terms.lower[c], terms.upper[c]);
-                }
-            }
+            self.line_search(x0, &terms);
+        }
+        for k in 0..self.plan.len() {
+            self.plan[k] = self.condensed.controls[self.layout.block_of[k]];
         }
         self.plan_time = Some(m.time);
         let u = self.plan[0];
