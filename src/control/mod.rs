@@ -1,10 +1,12 @@
-//! The control layer (docs/control.md): controllers on the sampled interface of
-//! `simulation::controller` that use the road preview, and what they are built from.
+//! Control: seat controllers on the sampled interface of [`crate::simulation::controller`]
+//! (docs/control.md): the causal laws, and the controllers that use the road preview with
+//! what they are built from.
 
 pub mod build;
 pub mod decoupled_loop;
 pub mod floor;
 pub mod identify;
+pub mod laws;
 pub mod lqr;
 pub mod mpc;
 pub mod qp;
