@@ -8,6 +8,7 @@
 
 use seatopt::control::build::{build_controller, ControlContext, ControlSettings};
 use seatopt::control::decoupled_loop::{run_decoupled, LoopSettings};
+use seatopt::control::laws::{by_name, LawDesign};
 use seatopt::objective::criteria::{dominant_extrema, omega1};
 use seatopt::objective::CriterionKind;
 use seatopt::simulation::controller::{Controller, EndStops, Measurement, SeatCommand};
@@ -118,6 +119,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .into_iter()
             .enumerate()
         {
+            // The limit study's passive optimum (c, d) and skyhook gain of this design case
+            // (studies/limit/cases/<bump>_<criterion>.json).
+            let (d0, gain) = match (bump, ci) {
+                ("smooth", 0) => (1284.2, 938.0),
+                ("smooth", _) => (1537.9, 1475.0),
+                (_, 0) => (3264.9, 4013.0),
+                _ => (4000.0, 6650.0),
+            };
+            let design = LawDesign {
+                passive: SeatCommand {
+                    stiffness: 1e4,
+                    damping: d0,
+                },
+                schedule: None,
+                design_arrival: 0.36,
+                design_speed: speed,
+                skyhook: gain,
+                groundhook: 0.0,
+                hybrid: (0.0, 0.0),
+                damping_bounds: (10.0, 4000.0),
+            };
+            let mut sky = by_name("skyhook", &design)?;
+            let out = run_decoupled(sky.as_mut(), &rec, &height, &ls);
+            let j = criteria(&out.acceleration, m.grid.step);
+            let travel = out.travel.iter().fold(0.0_f64, |a, z| a.max(z.abs()));
+            println!(
+                "{bump} {} {:20} ratio {:.4}  travel {:5.1} mm",
+                criterion.name(),
+                "skyhook",
+                j[ci] / j_ref[ci],
+                1e3 * travel
+            );
+            let nominal = if std::env::var("SOFT").is_ok() {
+                design.passive
+            } else {
+                nominal
+            };
             for name in &names {
                 let ctx = ControlContext {
                     model: &model,
@@ -139,7 +177,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     idx.sort_by(|&a, &b| out.step_seconds[b].total_cmp(&out.step_seconds[a]));
                     let worst: Vec<String> = idx[..8]
                         .iter()
-                        .map(|&i| format!("{:.3}s:{:.0}us", i as f64 * 0.005, 1e6 * out.step_seconds[i]))
+                        .map(|&i| {
+                            format!(
+                                "{:.3}s:{:.0}us",
+                                i as f64 * 0.005,
+                                1e6 * out.step_seconds[i]
+                            )
+                        })
                         .collect();
                     println!("  worst {}", worst.join(" "));
                 }

@@ -61,11 +61,15 @@ pub struct ControlSettings {
     pub coarse_block_steps: usize,
     /// Margin kept inside the end stops' travel, m [0.005].
     pub travel_margin: f64,
-    /// Power p of Ω1's peak weighting, weights ∝ |ā|^{p−2} [8].
-    pub peak_power: f64,
+    /// Weight β of the mean square beside Ω1's peak terms [0.1].
+    pub mean_square_weight: f64,
+    /// Peak rows only where |ā_k| ≥ this fraction of its lobe's peak [0.5].
+    pub peak_row_fraction: f64,
+    /// Peak variables of the MPC (lobes in the horizon; later ones share the last) [6].
+    pub lobes: usize,
     /// Acceleration floor ε of the weights, m/s² [0.3].
     pub weight_floor: f64,
-    /// Terminal weight, seconds of squared acceleration [0.1].
+    /// Terminal weight on the travel and relative velocity at the horizon's end [0].
     pub terminal_time: f64,
     /// Levenberg weight of the subproblem, relative to the Hessian's mean diagonal [1e-4].
     pub regularisation: f64,
@@ -101,9 +105,11 @@ impl Default for ControlSettings {
             fine_blocks: 4,
             coarse_block_steps: 4,
             travel_margin: 0.005,
-            peak_power: 8.0,
+            mean_square_weight: 0.1,
+            peak_row_fraction: 0.5,
+            lobes: 6,
             weight_floor: 0.3,
-            terminal_time: 0.1,
+            terminal_time: 0.0,
             regularisation: 1e-4,
             qp_tolerance: 1e-6,
             qp_max_iterations: 30,
@@ -125,7 +131,7 @@ impl ControlSettings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         let positive = [
             ("prediction_step", self.prediction_step),
-            ("peak_power", self.peak_power),
+            ("mean_square_weight", self.mean_square_weight),
             ("weight_floor", self.weight_floor),
             ("qp_tolerance", self.qp_tolerance),
             ("trust_radius", self.trust_radius),
@@ -144,6 +150,7 @@ impl ControlSettings {
         }
         let non_negative = [
             ("travel_margin", self.travel_margin),
+            ("peak_row_fraction", self.peak_row_fraction),
             ("terminal_time", self.terminal_time),
             ("regularisation", self.regularisation),
             ("correction_time", self.correction_time),
@@ -321,7 +328,9 @@ fn mpc_setup(name: &str, ctx: &ControlContext<'_>, s: &ControlSettings) -> MpcSe
         horizon: s.horizon,
         fine_blocks: s.fine_blocks,
         coarse_block_steps: s.coarse_block_steps,
-        peak_power: s.peak_power,
+        mean_square_weight: s.mean_square_weight,
+        peak_row_fraction: s.peak_row_fraction,
+        lobes: s.lobes,
         weight_floor: s.weight_floor,
         terminal_time: s.terminal_time,
         regularisation: s.regularisation,

@@ -9,7 +9,7 @@ pub mod condense;
 
 use nalgebra::{Vector2, Vector4};
 
-use self::condense::{Condensed, CostTerms, Layout};
+use self::condense::{Condensed, Cost, CostTerms, Layout, NO_LOBE};
 use super::floor::FloorForecast;
 use super::qp::{DenseQp, QpStatus};
 use super::seat_prediction::SeatPredictor;
@@ -41,8 +41,12 @@ pub struct MpcSetup {
     pub fine_blocks: usize,
     /// Prediction steps per block after them.
     pub coarse_block_steps: usize,
-    /// Power p of the peak weighting for Ω1 (weights ∝ |ā|^{p−2}).
-    pub peak_power: f64,
+    /// Weight β of the mean square beside Ω1's peak terms.
+    pub mean_square_weight: f64,
+    /// Peak rows only where |ā_k| is at least this fraction of its lobe's peak.
+    pub peak_row_fraction: f64,
+    /// Peak variables (lobes in the horizon; later lobes share the last).
+    pub lobes: usize,
     /// Acceleration floor ε of the weights, m/s².
     pub weight_floor: f64,
     /// Terminal weight, as seconds of squared acceleration.
@@ -71,7 +75,10 @@ pub struct Mpc {
     condensed: Condensed,
     qp: DenseQp,
     floor: Vec<f64>,
-    weights: Vec<f64>,
+    cost: Cost,
+    trial: Vec<f64>,
+    /// Sign and peak so far of the measured seat acceleration's current lobe.
+    lobe: (f64, f64),
     /// The plan per prediction step and the time of its first step.
     plan: Vec<Vector2<f64>>,
     shifted: Vec<Vector2<f64>>,
@@ -89,7 +96,11 @@ impl Mpc {
     pub fn new(setup: MpcSetup, forecast: Box<dyn FloorForecast>) -> Mpc {
         let step = forecast.step();
         let steps = ((setup.horizon / step).round() as usize).max(2);
-        let layout = Layout::new(steps, setup.fine_blocks, setup.coarse_block_steps);
+        let lobes = match setup.criterion {
+            CriterionKind::Omega2 => 0,
+            _ => setup.lobes.max(1),
+        };
+        let layout = Layout::new(steps, setup.fine_blocks, setup.coarse_block_steps, lobes);
         let predictor = SeatPredictor {
             mass: setup.mass,
             lag: setup.lag,
@@ -98,9 +109,11 @@ impl Mpc {
         let nominal = Vector2::new(setup.nominal[0], setup.nominal[1]);
         Mpc {
             condensed: Condensed::new(&layout),
-            qp: DenseQp::new(layout.variables(), steps),
+            qp: DenseQp::new(layout.variables(), layout.rows()),
             floor: vec![0.0; steps + 1],
-            weights: vec![0.0; steps + 1],
+            cost: Cost::new(&layout),
+            trial: vec![0.0; steps + 1],
+            lobe: (0.0, 0.0),
             plan: vec![nominal; steps],
             shifted: vec![nominal; steps],
             base: vec![nominal; layout.blocks],
@@ -136,25 +149,78 @@ impl Mpc {
         }
     }
 
-    /// The weights w_k of the squared seat acceleration for the criterion, from the
-    /// linearisation trajectory ā: Ω2 (∫a⁴) by iteratively reweighted least squares,
-    /// w ∝ ā² + ε²; Ω1 (peaks) with a higher power, w ∝ (ā² + ε²)^{(p−2)/2}, normalised.
-    fn fill_weights(&mut self) {
-        let eps2 = self.setup.weight_floor.powi(2);
-        let power = match self.setup.criterion {
-            CriterionKind::Omega1 => self.setup.peak_power,
-            CriterionKind::Omega2 => 4.0,
-            CriterionKind::OmegaRef => 3.0,
-        };
+    /// The subproblem's cost for the criterion about the linearisation trajectory ā.
+    /// Ω2 (∫a⁴): Newton's model of Σ Δ a_k⁴ in a (w = 12(ā² + ε²)Δ, r = ā³/(3(ā² + ε²))).
+    /// Ω1 and Ω_ref (peaks): Σ_l t_l² over the lobes of ā with |a_k| ≤ t_l, the lobe in
+    /// progress at least its measured peak so far, plus β Σ Δ a_k².
+    fn fill_cost(&mut self) {
         let step = self.predictor.step;
-        let mut max: f64 = 0.0;
-        for (w, a) in self.weights.iter_mut().zip(&self.condensed.accel) {
-            *w = (a * a + eps2).powf(0.5 * (power - 2.0));
-            max = max.max(*w);
+        let eps2 = self.setup.weight_floor.powi(2);
+        let accel = &self.condensed.accel;
+        let c = &mut self.cost;
+        if self.layout.lobes == 0 {
+            let mut max: f64 = 0.0;
+            for k in 0..accel.len() {
+                let a = accel[k];
+                c.weights[k] = 12.0 * (a * a + eps2) * step;
+                c.residuals[k] = a * a * a / (3.0 * (a * a + eps2));
+                max = max.max(c.weights[k]);
+            }
+            c.weights.iter_mut().for_each(|w| *w *= step / max);
+            c.lobes = 0;
+            return;
         }
-        for w in self.weights.iter_mut() {
-            *w *= step / max;
+        let beta = 2.0 * self.setup.mean_square_weight * step;
+        let last = self.layout.lobes - 1;
+        let (mut lobe, mut sign) = (0, 0.0);
+        let mut peaks = [0.0_f64; 64];
+        for k in 1..accel.len() {
+            let a = accel[k];
+            c.weights[k] = beta;
+            c.residuals[k] = a;
+            let s = if a >= 0.0 { 1.0 } else { -1.0 };
+            if sign != 0.0 && s != sign {
+                lobe = (lobe + 1).min(last);
+            }
+            sign = s;
+            c.lobe_of[k] = lobe;
+            c.sign[k] = s;
+            peaks[lobe.min(63)] = peaks[lobe.min(63)].max(a.abs());
         }
+        c.lobes = lobe + 1;
+        let continuing = accel.len() > 1 && self.lobe.0 * c.sign[1] > 0.0;
+        c.first_floor = if continuing { self.lobe.1 } else { 0.0 };
+        let fraction = self.setup.peak_row_fraction;
+        for k in 1..accel.len() {
+            let l = c.lobe_of[k];
+            if accel[k].abs() < fraction * peaks[l.min(63)] {
+                c.lobe_of[k] = NO_LOBE;
+            }
+        }
+    }
+
+    /// The criterion's merit of the trial accelerations `self.trial` (k = 1 … N): Σ Δ a⁴
+    /// for Ω2, the squared lobe peaks plus β Σ Δ a² otherwise (the lobe in progress at
+    /// least its measured peak).
+    fn merit_of_trial(&self) -> f64 {
+        let step = self.predictor.step;
+        let a = &self.trial[1..];
+        if self.layout.lobes == 0 {
+            return a.iter().map(|v| step * v.powi(4)).sum();
+        }
+        let beta = self.setup.mean_square_weight * step;
+        let mut sum: f64 = a.iter().map(|v| beta * v * v).sum();
+        let (mut sign, mut peak) = (self.lobe.0, self.lobe.1);
+        for &v in a {
+            let s = if v >= 0.0 { 1.0 } else { -1.0 };
+            if s != sign {
+                sum += peak * peak;
+                sign = s;
+                peak = 0.0;
+            }
+            peak = peak.max(v.abs());
+        }
+        sum + peak * peak
     }
 
     /// Backtracking on the merit of the simulated plan: the QP's step, or half, or a
@@ -162,18 +228,7 @@ impl Mpc {
     /// Leaves the accepted block values in `condensed.controls`.
     fn line_search(&mut self, x0: Vector4<f64>, terms: &CostTerms) {
         self.base.copy_from_slice(&self.condensed.controls);
-        let merit = |c: &Condensed, s: &Self| {
-            c.merit(
-                &s.predictor,
-                &s.layout,
-                x0,
-                &s.floor,
-                &s.weights,
-                terms,
-                TRAVEL_PENALTY,
-            )
-        };
-        let f0 = merit(&self.condensed, self);
+        let f0 = self.merit(x0, terms);
         for alpha in [1.0, 0.5, 0.25] {
             for b in 0..self.layout.blocks {
                 for c in 0..2 {
@@ -181,18 +236,31 @@ impl Mpc {
                     self.condensed.controls[b][c] = u.clamp(terms.lower[c], terms.upper[c]);
                 }
             }
-            if merit(&self.condensed, self) < f0 {
+            if self.merit(x0, terms) < f0 {
                 return;
             }
         }
         self.condensed.controls.copy_from_slice(&self.base);
     }
 
+    /// The merit of the plan in `condensed.controls`: the criterion's, the terminal terms
+    /// and the travel penalty.
+    fn merit(&mut self, x0: Vector4<f64>, terms: &CostTerms) -> f64 {
+        let (excess, terminal) = self.condensed.rollout(
+            &self.predictor,
+            &self.layout,
+            x0,
+            &self.floor,
+            terms,
+            &mut self.trial,
+        );
+        self.merit_of_trial() + terminal + TRAVEL_PENALTY * excess
+    }
+
     fn cost_terms(&self) -> CostTerms {
         let [(c0, c1), (d0, d1)] = self.setup.bounds;
         let m = self.setup.mass;
-        let w_end =
-            self.setup.terminal_time * self.weights[self.layout.steps] / self.predictor.step;
+        let w_end = self.setup.terminal_time;
         let (c, d) = (self.setup.nominal[0], self.setup.nominal[1]);
         CostTerms {
             scale: [c1 - c0, d1 - d0],
@@ -216,12 +284,20 @@ impl Controller for Mpc {
         self.plan.fill(nominal);
         self.plan_time = None;
         self.realised = nominal;
+        self.lobe = (0.0, 0.0);
         self.forecast.reset();
         self.qp_iterations = 0;
         self.qp_unsolved = 0;
     }
 
     fn command(&mut self, m: &Measurement<'_>) -> SeatCommand {
+        let a = m.seat_acceleration;
+        let sign = if a >= 0.0 { 1.0 } else { -1.0 };
+        self.lobe = if sign == self.lobe.0 {
+            (sign, self.lobe.1.max(a.abs()))
+        } else {
+            (sign, a.abs())
+        };
         self.forecast.forecast(m, &mut self.floor);
         self.shift_plan(m.time);
         let x0 = Vector4::new(
@@ -232,12 +308,12 @@ impl Controller for Mpc {
         );
         self.condensed
             .simulate(&self.predictor, &self.layout, x0, &self.floor);
-        self.fill_weights();
+        self.fill_cost();
         let terms = self.cost_terms();
         self.condensed.build(
             &self.predictor,
             &self.layout,
-            &self.weights,
+            &self.cost,
             &terms,
             &mut self.qp,
         );
