@@ -189,13 +189,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }
                 let travel = out.travel.iter().fold(0.0_f64, |a, z| a.max(z.abs()));
                 println!(
-                    "{bump} {} {name:20} ratio {:.4}  travel {:5.1} mm  step median {:6.0} us p99 {:6.0} us max {:6.0} us",
+                    "{bump} {} {name:20} ratio {:.4}  travel {:5.1} mm  step median {:6.0} us p99 {:6.0} us max {:6.0} us; cpu median {:6.0} us p99 {:6.0} us max {:6.0} us",
                     criterion.name(),
                     j[ci] / j_ref[ci],
                     1e3 * travel,
                     1e6 * percentile(&out.step_seconds, 0.5),
                     1e6 * percentile(&out.step_seconds, 0.99),
                     1e6 * percentile(&out.step_seconds, 1.0),
+                    1e6 * percentile(&out.step_cpu_seconds, 0.5),
+                    1e6 * percentile(&out.step_cpu_seconds, 0.99),
+                    1e6 * percentile(&out.step_cpu_seconds, 1.0),
                 );
             }
         }

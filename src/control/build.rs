@@ -53,7 +53,7 @@ pub struct ControlContext<'a> {
 pub struct ControlSettings {
     /// Prediction / forecast step Δ, s [0.01].
     pub prediction_step: f64,
-    /// MPC horizon, s [1.0] (0.5–1.5 s).
+    /// MPC horizon, s [0.6] (0.5–1.5 s).
     pub horizon: f64,
     /// MPC blocks of one step at the start of the horizon [4].
     pub fine_blocks: usize,
@@ -73,9 +73,9 @@ pub struct ControlSettings {
     pub terminal_time: f64,
     /// Levenberg weight of the subproblem, relative to the Hessian's mean diagonal [1e-4].
     pub regularisation: f64,
-    /// QP tolerance [1e-6].
+    /// QP tolerance [1e-4].
     pub qp_tolerance: f64,
-    /// QP iteration cap [30].
+    /// QP iteration cap [15].
     pub qp_max_iterations: usize,
     /// MPC trust region per iteration, as a fraction of each control's range [0.3].
     pub trust_radius: f64,
@@ -101,7 +101,7 @@ impl Default for ControlSettings {
     fn default() -> Self {
         ControlSettings {
             prediction_step: 0.01,
-            horizon: 1.0,
+            horizon: 0.6,
             fine_blocks: 4,
             coarse_block_steps: 4,
             travel_margin: 0.005,
@@ -111,8 +111,8 @@ impl Default for ControlSettings {
             weight_floor: 0.3,
             terminal_time: 0.0,
             regularisation: 1e-4,
-            qp_tolerance: 1e-6,
-            qp_max_iterations: 30,
+            qp_tolerance: 1e-4,
+            qp_max_iterations: 15,
             trust_radius: 0.3,
             correction_time: 0.05,
             lqr_travel_frequency: 1.0,

@@ -37,8 +37,11 @@ pub struct LoopRun {
     pub travel: Vec<f64>,
     /// Realised (c, d) at every step.
     pub realised: Vec<[f64; 2]>,
-    /// The controller's compute per call, s.
+    /// The controller's compute per call, wall seconds.
     pub step_seconds: Vec<f64>,
+    /// The controller's compute per call, CPU seconds of the calling thread (what the wall
+    /// time is without the machine's other load).
+    pub step_cpu_seconds: Vec<f64>,
 }
 
 /// Runs `controller` on `seat`'s record; `road(x)` is the road height at distance x travelled
@@ -93,8 +96,9 @@ pub fn run_decoupled(
                 preview: &preview,
                 preview_spacing: s.preview.1,
             };
-            let clock = Instant::now();
+            let (clock, cpu) = (Instant::now(), cpu_time::ThreadTime::now());
             let c = controller.command(&m);
+            run.step_cpu_seconds.push(cpu.elapsed().as_secs_f64());
             run.step_seconds.push(clock.elapsed().as_secs_f64());
             command = [
                 c.stiffness.clamp(s.bounds[0].0, s.bounds[0].1),
