@@ -1,0 +1,95 @@
+//! Cost of one control period of the preview controllers (docs/control.md#the-mpc): the
+//! causal floor forecast alone (the identified FIR over the remembered and previewed road),
+//! one MPC step for Ω2 and for Ω1 (forecast, shifted-plan simulation with tangents, condensed
+//! QP, interior point, line search), and one preview-LQR step. The controllers are primed by
+//! 0.5 s of calls on the smooth bump's preview at 10 km/h, so the bump is in the horizon.
+//!
+//! Run: `cargo bench --bench control`.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use seatopt::control::build::{
+    build_controller, identified_floor, ControlContext, ControlSettings,
+};
+use seatopt::control::floor::{FirForecast, FloorForecast};
+use seatopt::objective::CriterionKind;
+use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
+use seatopt::simulation::decoupled_seat::Slider;
+use seatopt::simulation::road::BumpShape;
+use seatopt::study::robustness::scenario::scenario_model;
+
+/// The measurement at time `t` on the smooth bump 1 m ahead at t = 0, a seat 1 cm down.
+fn measurement<'a>(t: f64, speed: f64, preview: &'a mut Vec<f64>) -> Measurement<'a> {
+    let bump = BumpShape::smooth();
+    for (i, p) in preview.iter_mut().enumerate() {
+        *p = bump.height_at(speed * t + i as f64 * 0.05 - 1.0);
+    }
+    Measurement {
+        time: t,
+        speed,
+        travel: -0.01,
+        relative_velocity: 0.05,
+        seat_velocity: 0.02,
+        seat_acceleration: 0.5,
+        floor_acceleration: 1.0,
+        preview,
+        preview_spacing: 0.05,
+    }
+}
+
+fn primed(c: &mut dyn Controller, speed: f64) -> f64 {
+    let mut preview = vec![0.0; 161];
+    for k in 0..100 {
+        c.command(&measurement(k as f64 * 0.005, speed, &mut preview));
+    }
+    0.5
+}
+
+fn bench(cr: &mut Criterion) {
+    let model = scenario_model(10.0, 80.0, 80.0).expect("model");
+    let slider = Slider::of(&model).expect("seat");
+    let speed = model.drive.as_ref().expect("drive").speed;
+    let settings = ControlSettings::default();
+    let context = |criterion| ControlContext {
+        model: &model,
+        seat_mass: slider.mass,
+        stiffness_bounds: (1e4, 1.5e5),
+        damping_bounds: (10.0, 4000.0),
+        nominal: SeatCommand {
+            stiffness: 1e4,
+            damping: 1500.0,
+        },
+        travel: 0.075,
+        control_period: 0.005,
+        actuator_lag: 0.01,
+        criterion,
+        true_floor: None,
+    };
+    let floor = identified_floor(&model, &settings, slider.mass).expect("floor model");
+    let points = (settings.horizon / settings.prediction_step).round() as usize + 1;
+    let mut forecast = FirForecast::new((*floor).clone(), points, settings.correction_time);
+    let mut out = vec![0.0; points];
+    let mut preview = vec![0.0; 161];
+    cr.bench_function("floor forecast (FIR, 0.6 s)", |b| {
+        b.iter(|| forecast.forecast(black_box(&measurement(0.5, speed, &mut preview)), &mut out))
+    });
+    for (label, criterion, name) in [
+        ("mpc step, omega2", CriterionKind::Omega2, "mpc"),
+        ("mpc step, omega1", CriterionKind::Omega1, "mpc"),
+        (
+            "lqr-preview-clipped step",
+            CriterionKind::Omega1,
+            "lqr-preview-clipped",
+        ),
+        ("lqr-clipped step", CriterionKind::Omega1, "lqr-clipped"),
+    ] {
+        let mut c = build_controller(name, &context(criterion), &settings).expect(name);
+        let t = primed(c.as_mut(), speed);
+        let mut preview = vec![0.0; 161];
+        cr.bench_function(label, |b| {
+            b.iter(|| c.command(black_box(&measurement(t, speed, &mut preview))))
+        });
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
