@@ -1,6 +1,8 @@
-//! Control: seat controllers on the sampled interface of [`crate::simulation::controller`]
-//! (docs/control.md): the causal laws, and the controllers that use the road preview with
-//! what they are built from.
+//! The control layer (docs/design.md#15-real-time-control): between `optimise` and `study`,
+//! what decides the seat's damping and stiffness over time — the controllers on the
+//! simulation's sampled interface ([`laws`], and the preview controllers [`lqr`] and [`mpc`]
+//! with their floor forecast, built by name in [`build`]) and the optimal-control problem
+//! with its solver ([`ocp`]).
 
 pub mod build;
 pub mod decoupled_loop;
@@ -9,5 +11,6 @@ pub mod identify;
 pub mod laws;
 pub mod lqr;
 pub mod mpc;
+pub mod ocp;
 pub mod qp;
 pub mod seat_prediction;
