@@ -37,17 +37,48 @@ fn quick_limit_study() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "case,design,criterion,criterion_ratio,delta_percent,fraction_of_limit,travel_mm"
+        "case,design,criterion,criterion_ratio,delta_percent,fraction_of_limit,travel_mm,\
+         half_step_shift_percent"
     );
     assert_eq!(lines.count(), case.designs.len());
 
     let designs = &case.designs;
-    let (reference, limit) = (&designs[0], designs.last().unwrap());
+    let (reference, admissible) = (&designs[0], designs.last().unwrap());
+    let limit = &designs[designs.len() - 2];
     assert_eq!(reference.design, "reference");
-    assert_eq!(limit.design, "limit");
-    // The limit is at least as good as every parametrised design (full model, Ω1), and
-    // the nested schedules improve on the passive optimum, which improves on the reference.
-    for d in designs.iter().filter(|d| d.n_d.is_some()) {
+    assert_eq!(limit.design, "limit, unconstrained");
+    assert_eq!(admissible.design, "admissible limit");
+    // The admissible limit: within the end stops, better than the passive optimum (a
+    // constant command is a constant seat through the lag), its own row the table's
+    // fraction 1, and its criterion resolved: half the output step moves it by < 0.5 %.
+    assert!(
+        admissible.travel_m <= 0.075,
+        "travel {}",
+        admissible.travel_m
+    );
+    assert!(
+        (admissible.criterion - case.admissible.criterion).abs() < 1e-12 * admissible.criterion
+    );
+    let last_row = csv.lines().last().unwrap();
+    assert!(
+        last_row.contains("admissible limit,") && last_row.contains(",1.0000,"),
+        "{last_row}"
+    );
+    assert!(
+        case.admissible.resolution_shift() < 5e-3,
+        "half step: {} vs {}",
+        case.admissible.criterion_at_half_step,
+        case.admissible.criterion
+    );
+    let kept = case.admissible.rounds.iter().filter(|r| r.accepted);
+    assert!(kept.clone().all(|r| r.travel_m.unwrap() <= 0.075));
+    // The unconstrained limit is at least as good as every parametrised design (full
+    // model, Ω1), and the nested schedules improve on the passive optimum, which improves
+    // on the reference.
+    for d in designs
+        .iter()
+        .filter(|d| d.n_d.is_some() && d.design != "admissible limit")
+    {
         assert!(
             limit.criterion <= d.criterion * (1.0 + 1e-12),
             "limit {} vs {} {}",
@@ -59,6 +90,7 @@ fn quick_limit_study() {
     let by = |name: &str| designs.iter().find(|d| d.design.starts_with(name)).unwrap();
     // ... and than the causal skyhook law.
     assert!(limit.criterion < by("skyhook").criterion);
+    assert!(admissible.criterion < by("passive").criterion);
     assert!(by("passive").criterion < reference.criterion);
     assert!(by("d3, 30").criterion <= by("d3, 15").criterion.min(by("passive").criterion));
     // Each criterion is the full run's own Ω1.

@@ -16,8 +16,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::definition::Shard;
+use super::design_case::{design_manoeuvre_settings, scenario_model};
 use super::io::{write_json_atomic, write_text_atomic};
-use super::robustness::scenario::{design_manoeuvre_settings, scenario_model};
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{CriterionKind, Objective, SeatObjective, SeatObjectiveSettings};
 use crate::optimise::{Budget, Optimiser, Scp};

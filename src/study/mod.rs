@@ -10,6 +10,7 @@ pub mod certify;
 pub mod commands;
 pub mod dataset;
 pub mod definition;
+pub mod design_case;
 pub mod error;
 pub mod external;
 pub mod inputs;

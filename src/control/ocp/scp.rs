@@ -135,12 +135,24 @@ pub fn run(problem: &Transcription<'_>, x0: &[f64], s: &ScpSettings) -> Result<S
     let mut iterations = 0;
     while iterations < s.max_iterations {
         iterations += 1;
-        let step = problem.step(
+        let step = match problem.step(
             &traj,
             &lin,
             (radius, radius * s.state_radius_factor),
             s.limits(),
-        )?;
+        ) {
+            Ok(step) => step,
+            Err(why) => {
+                // A subproblem Clarabel does not solve shrinks the radius, as a rejected trial.
+                notes.push(format!("radius {radius:.3e}: {why}; radius shrunk"));
+                radius = tr.shrunk(radius);
+                if tr.collapsed(radius) {
+                    stop = Stop::Radius;
+                    break;
+                }
+                continue;
+            }
+        };
         notes.extend(step.note.clone());
         let predicted = traj.value - step.model;
         if predicted <= s.relative_tolerance * traj.value.abs() {

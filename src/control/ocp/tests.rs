@@ -5,8 +5,9 @@
 
 use nalgebra::DMatrix;
 
+use super::controls::Controls;
 use super::scp::{self, criticality, ScpSettings};
-use super::transcription::{Trajectory, Transcription};
+use super::transcription::{Trajectory, Transcription, TravelBound};
 use crate::objective::criteria::lobes;
 use crate::objective::variables::{DecisionVariables, VariableSet, VariableSettings};
 use crate::objective::{CriterionForm, CriterionKind, Scoring};
@@ -60,9 +61,8 @@ fn forms(scoring: &Scoring) -> [CriterionForm; 3] {
 /// The dense condensed reference: the signal's Jacobian in scaled variables by central
 /// differences of the decoupled model itself.
 fn dense_jacobian(p: &Transcription<'_>, traj: &Trajectory) -> DMatrix<f64> {
-    let v = p.variables();
-    let (lo, hi) = (v.lower_bounds(), v.upper_bounds());
-    let cols: Vec<Vec<f64>> = (0..v.dimension())
+    let (lo, hi) = (p.lower_bounds(), p.upper_bounds());
+    let cols: Vec<Vec<f64>> = (0..p.dimension())
         .map(|j| {
             let h = 1e-6 * (hi[j] - lo[j]);
             let mut xp = traj.x.clone();
@@ -280,4 +280,120 @@ fn converged_point_satisfies_first_order_conditions() {
             }
         }
     }
+}
+
+/// The dense condensed subproblem of `scp_model` at `traj` within `radius` (the reference of
+/// the sparse one).
+fn dense_minimum(
+    p: &Transcription<'_>,
+    traj: &Trajectory,
+    scoring: &Scoring,
+    form: CriterionForm,
+    radius: f64,
+) -> f64 {
+    let jac = dense_jacobian(p, traj);
+    let (lo, hi) = (p.lower_bounds(), p.upper_bounds());
+    let lower: Vec<f64> = (0..lo.len())
+        .map(|j| (-(traj.x[j] - lo[j]) / (hi[j] - lo[j])).max(-radius))
+        .collect();
+    let upper: Vec<f64> = (0..lo.len())
+        .map(|j| ((hi[j] - traj.x[j]) / (hi[j] - lo[j])).min(radius))
+        .collect();
+    let lb = lobes(&traj.signal);
+    let sp = Subproblem {
+        form,
+        signal: &traj.signal,
+        jacobian: &jac,
+        weights: scoring.weights(),
+        peaks: Peaks {
+            lobes: &lb,
+            count: scoring.extrema(&traj.signal).len(),
+        },
+        lower: &lower,
+        upper: &upper,
+        value: traj.value,
+    };
+    scp_model::solve(&sp, LIMITS).unwrap().model
+}
+
+/// With lagged commands (three per parameter through a 20 ms lag, the realised values as
+/// lag states in equality rows) the sparse subproblem has the same minimum as the dense
+/// condensed one built from a finite-difference Jacobian with respect to the commands.
+#[test]
+fn lagged_subproblem_matches_the_dense_reference() {
+    let seat = synthetic(0.005, 0.6);
+    let scoring = Scoring::new(4, 1.0, &seat.grid).unwrap();
+    let corr = vec![0.0; seat.grid.steps + 1];
+    let vars = variables(2 * seat.grid.steps, 0.6);
+    let lagged = Controls::Lagged {
+        period_steps: 40,
+        tau: 0.02,
+    };
+    let x = [800.0, 2500.0, 1200.0, 5e4, 1.1e5, 7e4];
+    for form in forms(&scoring) {
+        let p = Transcription::new(&seat, SeatOutput::Absolute, &corr, &vars, (&scoring, form))
+            .unwrap()
+            .with_controls(lagged)
+            .unwrap();
+        assert_eq!(p.dimension(), 6);
+        let traj = p.trajectory(&x).unwrap();
+        let lin = p.linearise(&traj);
+        let sparse = p.step(&traj, &lin, (0.3, 1e6), LIMITS).unwrap();
+        let dense = dense_minimum(&p, &traj, &scoring, form, 0.3);
+        assert!(
+            (sparse.model - dense).abs() < 1e-6 * traj.value,
+            "{form:?}: sparse {} dense {dense}",
+            sparse.model
+        );
+        assert!(
+            sparse.model < 0.99 * traj.value,
+            "{form:?}: the step must help"
+        );
+    }
+}
+
+/// A travel bound at 80 % of the unconstrained optimum's travel holds at SCP's solution
+/// (to 1e-4 of the bound), costs criterion rather than gaining any, and is exact: ten
+/// times the penalty weight gives the same point.
+#[test]
+fn travel_bound_holds_at_the_solution() {
+    let seat = synthetic(0.005, 1.0);
+    let scoring = Scoring::new(4, 1.0, &seat.grid).unwrap();
+    let corr = vec![0.0; seat.grid.steps + 1];
+    let vars = variables(6, 1.0);
+    let form = scoring.form(CriterionKind::Omega1);
+    let s = ScpSettings {
+        max_iterations: 200,
+        relative_tolerance: 1e-9,
+        ..ScpSettings::default()
+    };
+    let free =
+        Transcription::new(&seat, SeatOutput::Absolute, &corr, &vars, (&scoring, form)).unwrap();
+    let free_best = scp::run(&free, &vars.start(), &s).unwrap().best;
+    let bound = 0.8 * free_best.travel;
+    let bounded = |weight: f64| {
+        let p = Transcription::new(&seat, SeatOutput::Absolute, &corr, &vars, (&scoring, form))
+            .unwrap()
+            .with_travel_bound(TravelBound {
+                max_travel: bound,
+                correction: &[],
+                penalty: weight * free_best.criterion / bound,
+            })
+            .unwrap();
+        scp::run(&p, &vars.start(), &s).unwrap().best
+    };
+    let best = bounded(100.0);
+    assert!(
+        best.travel <= bound * (1.0 + 1e-4),
+        "travel {} bound {bound}",
+        best.travel
+    );
+    assert!(best.criterion >= free_best.criterion * (1.0 - 1e-6));
+    let stiffer = bounded(1000.0);
+    assert!(
+        (stiffer.criterion - best.criterion).abs() < 1e-3 * best.criterion,
+        "penalty 100: {}, 1000: {}",
+        best.criterion,
+        stiffer.criterion
+    );
 }

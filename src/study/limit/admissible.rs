@@ -175,6 +175,9 @@ pub struct AdmissibleLimit {
     pub criterion_at_half_step: f64,
     /// Wall seconds.
     pub seconds: f64,
+    /// The full vehicle's seat acceleration at the limit, m/s² (not stored).
+    #[serde(skip)]
+    pub seat_acceleration: Vec<f64>,
 }
 
 impl AdmissibleLimit {
@@ -266,6 +269,7 @@ pub fn admissible_limit(
         criticality: lp.criticality,
         criterion_at_half_step,
         seconds: clock.elapsed().as_secs_f64(),
+        seat_acceleration: run.signal,
     })
 }
 

@@ -11,6 +11,9 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use super::admissible::{
+    admissible_limit, at_half_step, limit_manoeuvre_settings, AdmissibleLimit, AdmissibleSettings,
+};
 use super::replay::{self, full_run, multi_fidelity, FullRun, LoopOutcome, Round};
 use super::LimitSettings;
 use crate::control::ocp::scp;
@@ -19,14 +22,11 @@ use crate::model::Model;
 use crate::objective::variables::{DecisionVariables, VariableSet};
 use crate::objective::{CriterionKind, DecoupledObjective, Metrics, Objective, SeatObjective};
 use crate::optimise::{Budget, HookeJeeves, Optimiser, Scp};
-use crate::simulation::integrator::IntegratorKind;
-use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings, RK4_STEP};
+use crate::simulation::manoeuvre::Manoeuvre;
 use crate::simulation::seat::SeatSchedule;
 use crate::study::case::case_settings;
+use crate::study::design_case::{best_known, bump_shape, Bump, BEST_KNOWN_FILE};
 use crate::study::error::{Context, Result, StudyError};
-use crate::study::robustness::definition::Bump;
-use crate::study::robustness::definition::RobustnessStudy;
-use crate::study::robustness::designs::{best_known, bump_shape, BEST_KNOWN_FILE};
 use crate::study::robustness::objectives::{GainObjective, GainSet};
 use crate::study::starts::StartedAt;
 
@@ -66,6 +66,13 @@ pub struct CaseResult {
     pub designs: Vec<DesignResult>,
     /// The limit's multi-fidelity rounds.
     pub limit_rounds: Vec<Round>,
+    /// The unconstrained limit's criterion replayed at half the integration (output) step.
+    pub limit_at_half_step: f64,
+    /// The admissible limit (commands every T_c through the actuator lag, travel within
+    /// the end stops); its row is the table's last.
+    pub admissible: AdmissibleLimit,
+    /// Seat acceleration at the admissible limit, m/s² (decimated).
+    pub admissible_acc: Vec<f64>,
     /// First-order measure at the limit (its last SCP point).
     pub limit_criticality: f64,
     /// The model's own decoupling error (uncorrected, on its own floor) at the reference
@@ -104,15 +111,67 @@ fn passive_optimum(
     Ok((lp.x, source, t.elapsed().as_secs_f64()))
 }
 
-/// Moves the limit's row to the end of the table (skyhook is computed after it).
-fn put_limit_last(designs: &mut Vec<DesignResult>) -> Result<()> {
-    let limit = designs
-        .iter()
-        .position(|d| d.design == "limit")
-        .ok_or_else(|| StudyError::Limit("limit row".into()))?;
-    let row = designs.remove(limit);
-    designs.push(row);
+/// The unconstrained limit's row label.
+pub const LIMIT: &str = "limit, unconstrained";
+/// The admissible limit's row label.
+pub const ADMISSIBLE: &str = "admissible limit";
+
+/// Moves the limits' rows to the end of the table, the admissible limit last (skyhook is
+/// computed after them).
+fn put_limits_last(designs: &mut Vec<DesignResult>) -> Result<()> {
+    for label in [LIMIT, ADMISSIBLE] {
+        let at = designs
+            .iter()
+            .position(|d| d.design == label)
+            .ok_or_else(|| StudyError::Limit(format!("no {label} row")))?;
+        let row = designs.remove(at);
+        designs.push(row);
+    }
     Ok(())
+}
+
+/// The admissible limit from the best design so far whose travel is within the end stops
+/// (the reference seat's always is), and its table row.
+fn admissible_case(
+    designs: &[DesignResult],
+    manoeuvre: &Manoeuvre<'_>,
+    criterion: CriterionKind,
+    settings: &AdmissibleSettings,
+) -> Result<(AdmissibleLimit, DesignResult)> {
+    let start = designs
+        .iter()
+        .filter(|d| d.travel_m <= settings.end_stop_travel && !d.schedule.0.is_empty())
+        .min_by(|a, b| a.criterion.total_cmp(&b.criterion))
+        .ok_or_else(|| StudyError::Limit("no admissible start".into()))?;
+    let (t, d, c) = &start.schedule;
+    let seat =
+        SeatSchedule::from_nodes(t.clone(), c.clone(), d.clone()).map_err(StudyError::Design)?;
+    let limit = admissible_limit(manoeuvre, criterion, &seat, settings)?;
+    let s = &limit.schedule;
+    let row = DesignResult {
+        design: ADMISSIBLE.into(),
+        n_d: Some(s.damping.len()),
+        criterion: limit.criterion,
+        metrics: limit.metrics,
+        travel_m: limit.travel_m,
+        predicted_at_reference_floor: None,
+        schedule: (
+            (0..s.damping.len()).map(|j| j as f64 * s.period).collect(),
+            s.damping.clone(),
+            s.stiffness.clone(),
+        ),
+        source: format!(
+            "transcription SCP + multi-fidelity from {}, {} rounds; commands every {:.0} ms \
+             through a {:.0} ms lag, travel ≤ {:.0} mm",
+            start.design,
+            limit.rounds.len(),
+            1e3 * s.period,
+            1e3 * s.time_constant,
+            1e3 * settings.end_stop_travel
+        ),
+        seconds: limit.seconds,
+    };
+    Ok((limit, row))
 }
 
 /// Every fourth sample for the figures.
@@ -129,12 +188,7 @@ pub fn run_case(
     // The limit's controls and collocation live on the integration grid (one node every
     // `control_stride` steps), so it keeps the 1.25 ms grid of frozen-mass RK4 it was built
     // and measured on (docs/limit.md) rather than the default's 4 ms.
-    let ms = ManoeuvreSettings {
-        duration: settings.duration,
-        step: RK4_STEP,
-        integrator: IntegratorKind::Rk4FrozenMass,
-        ..ManoeuvreSettings::default()
-    };
+    let ms = limit_manoeuvre_settings(settings.duration);
     let manoeuvre = Manoeuvre::with_bump(&model, bump_shape(bump), &ms)
         .within(|| format!("preparing the {} bump", bump.name()))?;
     let steps = manoeuvre.grid.steps;
@@ -183,10 +237,14 @@ pub fn run_case(
         replay::own_floor_error(&limit_obj, &limit_loop.x)?,
     );
 
+    let limit_at_half_step = at_half_step(&manoeuvre, criterion, &limit_loop.x)?;
+    let (admissible, row) = admissible_case(&designs, &manoeuvre, criterion, &settings.admissible)?;
+    designs.push(row);
+
     // Skyhook on the passive optimum (gain by Hooke–Jeeves on the full model).
     let passive = (chain[0].1[1], chain[0].1[0]);
     designs.push(skyhook(&reference_obj, &manoeuvre, passive, settings)?);
-    put_limit_last(&mut designs)?;
+    put_limits_last(&mut designs)?;
     let dec = |v: &[f64]| v.iter().step_by(DECIMATE).copied().collect::<Vec<f64>>();
     let times: Vec<f64> = (0..=steps).map(|k| manoeuvre.grid.time(k)).collect();
     Ok(CaseResult {
@@ -195,6 +253,9 @@ pub fn run_case(
         criterion,
         designs,
         limit_rounds: limit_loop.rounds,
+        limit_at_half_step,
+        admissible_acc: dec(&admissible.seat_acceleration),
+        admissible,
         limit_criticality: limit_loop.criticality,
         model_error,
         times: dec(&times),
@@ -227,7 +288,7 @@ fn refine<'m>(
         let lp = multi_fidelity(&obj, &x0, &settings.scp, settings.rounds, 1e-4)?;
         let is_limit = n_d == limit_nodes;
         let label = if is_limit {
-            "limit".to_string()
+            LIMIT.to_string()
         } else {
             format!("d3, {n_d} nodes")
         };
@@ -418,12 +479,10 @@ fn best_start(chain: &[(DecisionVariables, Vec<f64>)], to: &SeatObjective<'_>) -
 }
 
 /// The certified 15-node d3 optimum of this case from `studies/best-known.json`, if the file
-/// has one (read as the robustness study reads it); only for the paper's t_e = 3 s.
+/// has one; only for the paper's t_e = 3 s.
 fn certified_d3(bump: Bump, criterion: CriterionKind, duration: f64) -> Result<Option<Vec<f64>>> {
-    if (duration - 3.0).abs() > 1e-12 || !std::path::Path::new(BEST_KNOWN_FILE).exists() {
+    if (duration - 3.0).abs() > 1e-12 {
         return Ok(None);
     }
-    let mut study = RobustnessStudy::default_study(false)?;
-    study.criterion = criterion;
-    Ok(best_known(bump, &study))
+    Ok(best_known(bump, criterion))
 }

@@ -20,12 +20,13 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
+use self::admissible::AdmissibleSettings;
 use self::cases::{run_case, CaseResult};
 use super::error::{Result, StudyError};
 use super::io::write_json_atomic;
 use crate::control::ocp::scp::ScpSettings;
 use crate::objective::CriterionKind;
-use crate::study::robustness::{self, definition::Bump};
+use crate::study::design_case::{Bump, BEST_KNOWN_FILE};
 
 /// The study's settings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -48,6 +49,8 @@ pub struct LimitSettings {
     pub paper_budget: f64,
     /// Simulation budget of the skyhook gain's Hooke–Jeeves.
     pub skyhook_budget: f64,
+    /// The admissible limit.
+    pub admissible: AdmissibleSettings,
 }
 
 impl LimitSettings {
@@ -63,6 +66,7 @@ impl LimitSettings {
             rounds: 4,
             paper_budget: 400.0,
             skyhook_budget: 40.0,
+            admissible: AdmissibleSettings::default(),
         }
     }
 
@@ -81,6 +85,14 @@ impl LimitSettings {
             rounds: 2,
             paper_budget: 60.0,
             skyhook_budget: 15.0,
+            admissible: AdmissibleSettings {
+                scp: ScpSettings {
+                    max_iterations: 25,
+                    ..ScpSettings::default()
+                },
+                rounds: 2,
+                ..AdmissibleSettings::default()
+            },
         }
     }
 
@@ -98,7 +110,7 @@ impl LimitSettings {
             bump.name(),
             criterion.name(),
             serde_json::to_string(&own).unwrap_or_default(),
-            Path::new(robustness::designs::BEST_KNOWN_FILE).exists()
+            Path::new(BEST_KNOWN_FILE).exists()
         )
     }
 }
@@ -128,6 +140,7 @@ pub fn run_limit(settings: &LimitSettings, out: &Path) -> Result<LimitOutcome> {
     if settings.control_stride < 1 {
         return Err(StudyError::Input("control_stride must be >= 1".into()));
     }
+    settings.admissible.validate()?;
     let clock = Instant::now();
     let mut outcome = LimitOutcome::default();
     for &bump in &settings.bumps {

@@ -1,6 +1,7 @@
 //! The limit study's figure (DESIGN §10): per bump, the cabin-floor acceleration under the
-//! seat, the limit's damping d(t) and stiffness c(t) for each criterion beside the paper's
-//! 15-node schedule, and the seat acceleration of the reference seat and of the limit.
+//! seat, the two limits' damping d(t) and stiffness c(t) (the admissible one's commands) for
+//! each criterion beside the paper's 15-node schedule, and the seat acceleration of the
+//! reference seat and of both limits.
 
 use std::path::Path;
 
@@ -40,7 +41,7 @@ pub fn write_figures(cases: &[CaseResult], out: &Path) -> Result<Vec<String>> {
             for d in case
                 .designs
                 .iter()
-                .filter(|d| d.design == "limit" || d.design.contains("paper"))
+                .filter(|d| d.design.contains("limit") || d.design.contains("paper"))
             {
                 let (t, dv, cv) = &d.schedule;
                 let label = format!("{}, {name}", d.design);
@@ -53,8 +54,13 @@ pub fn write_figures(cases: &[CaseResult], out: &Path) -> Result<Vec<String>> {
                 stiffness = stiffness.with_series(Series::new(label, c, SeriesStyle::Line));
             }
             seat = seat.with_series(Series::new(
-                format!("limit, {name}"),
+                format!("unconstrained limit, {name}"),
                 pts(&case.seat_acc.1),
+                SeriesStyle::Line,
+            ));
+            seat = seat.with_series(Series::new(
+                format!("admissible limit, {name}"),
+                pts(&case.admissible_acc),
                 SeriesStyle::Line,
             ));
         }

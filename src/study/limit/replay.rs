@@ -218,7 +218,8 @@ pub fn posed_loop(
             accepted,
             travel_m: trial_travel,
         });
-        chi = criticality(&problem, &out.best, 1e-3, settings).map_err(StudyError::Limit)?;
+        // NaN where Clarabel cannot solve the small-ball model (reported as such).
+        chi = criticality(&problem, &out.best, 1e-3, settings).unwrap_or(f64::NAN);
         if !accepted {
             break;
         }

@@ -89,36 +89,7 @@ impl FromStr for Design {
     }
 }
 
-/// One of the paper's two bumps (DESIGN §4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Bump {
-    /// 6 cm sin², 0.5 m.
-    Smooth,
-    /// 10 cm trapezoid.
-    Sharp,
-}
-
-impl Bump {
-    /// The name in files and tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Smooth => "smooth",
-            Self::Sharp => "sharp",
-        }
-    }
-}
-
-impl FromStr for Bump {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "smooth" => Ok(Self::Smooth),
-            "sharp" => Ok(Self::Sharp),
-            _ => Err(format!("unknown bump '{s}' (expected smooth or sharp)")),
-        }
-    }
-}
+pub use crate::study::design_case::Bump;
 
 /// Optimisation budgets, simulation-equivalents per run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -13,17 +13,15 @@ use serde::{Deserialize, Serialize};
 
 use super::definition::{Bump, Design, RobustnessStudy};
 use super::objectives::{GainObjective, GainSet};
-use super::scenario::{design_manoeuvre_settings, scenario_model};
 use crate::objective::variables::{DecisionVariables, VariableSet, VariableSettings};
 use crate::objective::{Objective, SeatObjective, SeatObjectiveSettings};
 use crate::optimise::{Budget, HookeJeeves, Optimiser};
 use crate::simulation::manoeuvre::Manoeuvre;
-use crate::simulation::road::BumpShape;
 use crate::simulation::seat::{SeatSchedule, SemiActiveDamping};
+use crate::study::design_case::{best_known, design_manoeuvre_settings, scenario_model};
 use crate::study::starts::StartedAt;
 
-/// Where a certified optimum may be found (written by the benchmark protocol, DESIGN §11).
-pub const BEST_KNOWN_FILE: &str = "studies/best-known.json";
+pub use crate::study::design_case::{bump_shape, BEST_KNOWN_FILE};
 
 /// The optimised parameters of every design for one design case.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -83,14 +81,6 @@ impl DesignSet {
             bounds: damping_bounds(),
         };
         Some(SeatSchedule::constant(self.passive.0, self.passive.1).with_semi_active(law))
-    }
-}
-
-/// The bump shape of a design case.
-pub fn bump_shape(bump: Bump) -> BumpShape {
-    match bump {
-        Bump::Smooth => BumpShape::smooth(),
-        Bump::Sharp => BumpShape::sharp(),
     }
 }
 
@@ -200,7 +190,7 @@ fn optimise_schedule(
         method.name(),
         budget
     );
-    if let Some(x) = best_known(bump, study) {
+    if let Some(x) = best_known(bump, study.criterion) {
         if x.len() == schedule.len() {
             let v = schedule_obj.value(&x)?;
             if v < schedule_value {
@@ -237,38 +227,4 @@ fn optimise_gains(
         gains.push(rec.x_best);
     }
     Ok(gains)
-}
-
-/// The certified d3 optimum for this bump and criterion from [`BEST_KNOWN_FILE`], if any.
-///
-/// Read leniently, as the file's schema belongs to the benchmark protocol: any JSON object
-/// (at any depth) with string fields naming the bump ("bump" or "case" containing it), the
-/// criterion ("criterion") and the variables ("variables" = "d3"), and a number array "x".
-pub fn best_known(bump: Bump, study: &RobustnessStudy) -> Option<Vec<f64>> {
-    let text = std::fs::read_to_string(BEST_KNOWN_FILE).ok()?;
-    let value: serde_json::Value = serde_json::from_str(&text).ok()?;
-    find_entry(&value, bump.name(), study.criterion.name())
-}
-
-fn find_entry(v: &serde_json::Value, bump: &str, criterion: &str) -> Option<Vec<f64>> {
-    use serde_json::Value;
-    match v {
-        Value::Object(map) => {
-            let text = |k: &str| map.get(k).and_then(Value::as_str).unwrap_or("");
-            let matches = (text("bump").contains(bump) || text("case").contains(bump))
-                && text("criterion") == criterion
-                && (text("variables") == "d3" || text("case").contains("d3"));
-            if matches {
-                if let Some(x) = map.get("x").and_then(Value::as_array) {
-                    let xs: Option<Vec<f64>> = x.iter().map(Value::as_f64).collect();
-                    if xs.is_some() {
-                        return xs;
-                    }
-                }
-            }
-            map.values().find_map(|c| find_entry(c, bump, criterion))
-        }
-        Value::Array(items) => items.iter().find_map(|c| find_entry(c, bump, criterion)),
-        _ => None,
-    }
 }

@@ -3,15 +3,12 @@
 //! random roads; metrics Ω_ref, Ω2, a_w, VDV, peak and the relative seat travel against the
 //! end stops.
 
-use crate::error::ModelError;
 use crate::study::error::{Result, StudyError};
 use serde::{Deserialize, Serialize};
 
 use super::definition::{Bump, Design, RobustnessStudy};
-use super::designs::{bump_shape, DesignSet};
-use crate::model::spec::VehicleSpec;
+use super::designs::DesignSet;
 use crate::model::Model;
-use crate::model::{DEFAULT_VEHICLE_NAME, DEFAULT_VEHICLE_TOML};
 use crate::objective::{Metrics, Scoring};
 use crate::simulation::any_road::simulate_on_road;
 use crate::simulation::integrator::TimeGrid;
@@ -20,9 +17,9 @@ use crate::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
 use crate::simulation::road::{BumpShape, HeightProfile};
 use crate::simulation::seat::SeatSchedule;
 use crate::simulation::signals::{col, Signals};
+use crate::study::design_case::bump_shape;
 
-/// Duration of the design case, s (DESIGN §6).
-pub const DESIGN_DURATION: f64 = 3.0;
+pub use crate::study::design_case::{design_manoeuvre_settings, scenario_model, DESIGN_DURATION};
 
 /// The group a scenario belongs to (one table and figure each).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -116,45 +113,6 @@ pub fn scenarios(study: &RobustnessStudy) -> Vec<Scenario> {
         }
     }
     out
-}
-
-/// The built-in vehicle at `speed_kmh` with a driver of `driver_mass_kg` (the seat body's mass
-/// changed by the difference to the `nominal_driver_kg` the vehicle file includes, its inertia
-/// scaled with the mass).
-pub fn scenario_model(
-    speed_kmh: f64,
-    driver_mass_kg: f64,
-    nominal_driver_kg: f64,
-) -> Result<Model> {
-    let mut spec: VehicleSpec =
-        toml::from_str(DEFAULT_VEHICLE_TOML).map_err(|e| ModelError::Parse {
-            file: "the built-in vehicle".into(),
-            message: e.to_string(),
-        })?;
-    if let Some(d) = spec.drive.as_mut() {
-        d.speed_kmh = speed_kmh;
-    }
-    let seat_body = spec
-        .seat
-        .as_ref()
-        .map(|s| s.body.clone())
-        .unwrap_or_default();
-    if let Some(body) = spec.bodies.iter_mut().find(|b| b.name == seat_body) {
-        let mass = body.mass + driver_mass_kg - nominal_driver_kg;
-        let scale = mass / body.mass;
-        body.mass = mass;
-        body.inertia.iter_mut().for_each(|i| *i *= scale);
-    }
-    Ok(Model::from_spec(&spec, DEFAULT_VEHICLE_NAME)?)
-}
-
-/// The design case's manoeuvre settings (the default integrator and step, 3 s, bump 1 m
-/// ahead); a scenario at another speed takes [`step_for_speed`]'s step.
-pub fn design_manoeuvre_settings() -> ManoeuvreSettings {
-    ManoeuvreSettings {
-        duration: DESIGN_DURATION,
-        ..ManoeuvreSettings::default()
-    }
 }
 
 /// One design's result on one scenario.
