@@ -4,11 +4,6 @@
 //! (docs/design.md#11-certified-optima-and-the-benchmark-protocol), read through
 //! [`BestKnownFile::read`].
 
-use std::path::Path;
-use std::str::FromStr;
-
-use serde::{Deserialize, Serialize};
-
 use crate::error::ModelError;
 use crate::model::spec::VehicleSpec;
 use crate::model::Model;
@@ -19,6 +14,7 @@ use crate::simulation::manoeuvre::ManoeuvreSettings;
 use crate::simulation::road::BumpShape;
 use crate::study::certify::BestKnownFile;
 use crate::study::error::Result;
+use std::path::Path;
 
 /// Duration of the design case, s (DESIGN §6).
 pub const DESIGN_DURATION: f64 = 3.0;
@@ -26,43 +22,11 @@ pub const DESIGN_DURATION: f64 = 3.0;
 /// Where a certified optimum may be found (written by the benchmark protocol, DESIGN §11).
 pub const BEST_KNOWN_FILE: &str = "studies/best-known.json";
 
-/// One of the paper's two bumps (DESIGN §4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Bump {
-    /// 6 cm sin², 0.5 m.
-    Smooth,
-    /// 10 cm trapezoid.
-    Sharp,
-}
-
-impl Bump {
-    /// The name in files and tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Smooth => "smooth",
-            Self::Sharp => "sharp",
-        }
-    }
-}
-
-impl FromStr for Bump {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "smooth" => Ok(Self::Smooth),
-            "sharp" => Ok(Self::Sharp),
-            _ => Err(format!("unknown bump '{s}' (expected smooth or sharp)")),
-        }
-    }
-}
+pub use crate::simulation::road::Bump;
 
 /// The bump shape of a design case.
 pub fn bump_shape(bump: Bump) -> BumpShape {
-    match bump {
-        Bump::Smooth => BumpShape::smooth(),
-        Bump::Sharp => BumpShape::sharp(),
-    }
+    bump.shape()
 }
 
 /// The built-in vehicle at `speed_kmh` with a driver of `driver_mass_kg` (the seat body's mass

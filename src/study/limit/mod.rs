@@ -10,7 +10,6 @@
 
 pub mod admissible;
 pub mod cases;
-pub mod cli;
 pub mod plots;
 pub mod replay;
 pub mod report;

@@ -89,7 +89,9 @@ impl FromStr for Design {
     }
 }
 
-pub use crate::study::design_case::Bump;
+/// The bump of a design case: the simulation's [`Bump`], named here for the studies that
+/// import it from the robustness study.
+pub use crate::simulation::road::Bump;
 
 /// Optimisation budgets, simulation-equivalents per run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
