@@ -157,7 +157,12 @@ fn controlled_run_allocations(integrator: IntegratorKind, name: &str, duration: 
         step: integrator.default_step(),
         ..ManoeuvreSettings::default()
     };
-    let m = Manoeuvre::new(&model, &Road::SharpBump, &settings).unwrap();
+    let m = Manoeuvre::new(
+        &model,
+        &Road::Bump(seatopt::simulation::road::Bump::Sharp),
+        &settings,
+    )
+    .unwrap();
     let schedule =
         SeatSchedule::from_nodes(vec![0.2, 0.6], vec![3e4, 1.2e5], vec![300.0, 3000.0]).unwrap();
     let design = LawDesign {

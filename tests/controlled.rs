@@ -22,7 +22,12 @@ fn manoeuvre(model: &Model, integrator: IntegratorKind, step: f64) -> Manoeuvre<
         integrator,
         ..ManoeuvreSettings::default()
     };
-    Manoeuvre::new(model, &Road::SharpBump, &settings).expect("the sharp-bump manoeuvre")
+    Manoeuvre::new(
+        model,
+        &Road::Bump(seatopt::simulation::road::Bump::Sharp),
+        &settings,
+    )
+    .expect("the sharp-bump manoeuvre")
 }
 
 /// Peak |a| and RMS of the seat acceleration.

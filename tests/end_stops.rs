@@ -35,11 +35,20 @@ fn a_soft_seat_is_stopped_by_the_end_stops_and_the_decoupled_model_follows() {
     };
     // The softest seat the bounds allow.
     let soft = SeatSchedule::constant(1e4, 10.0);
-    let free_run = Manoeuvre::new(&without, &Road::SharpBump, &settings)
-        .unwrap()
-        .simulate(&soft)
-        .unwrap();
-    let m = Manoeuvre::new(&with, &Road::SharpBump, &settings).unwrap();
+    let free_run = Manoeuvre::new(
+        &without,
+        &Road::Bump(seatopt::simulation::road::Bump::Sharp),
+        &settings,
+    )
+    .unwrap()
+    .simulate(&soft)
+    .unwrap();
+    let m = Manoeuvre::new(
+        &with,
+        &Road::Bump(seatopt::simulation::road::Bump::Sharp),
+        &settings,
+    )
+    .unwrap();
     let stopped = m.simulate(&soft).unwrap();
     let (free, held) = (
         largest(&column(&free_run.signals, "seat_travel_m")),

@@ -8,7 +8,8 @@
 //!
 //! The step map s_{k+1} = Φ_k(s_k, cd(t_k), cd(t_k + h/2), cd(t_{k+1})) is the decoupled
 //! model's classical RK4 with the floor terms at the half steps; it is bilinear in controls
-//! and states through z̈ = (F₀ − c z − d ż)/m + u − κ z, and so is the output
+//! and states through z̈ = (F₀ − c z − d ż + F_stop(z))/m + u − κ z (F_stop: the seat's end
+//! stops, when the model has them, zero inside their travel), and so is the output
 //! a_k = a_Q,z + z̈ e_z + 2 ż ė_z + z ë_z. Each convex subproblem linearises Φ_k and a_k
 //! exactly (forward tangents through the four stages) about a trajectory that
 //! [`DecoupledSeat::simulate`] integrated, so the constraints are the integrator's own and
@@ -268,8 +269,9 @@ impl<'a> Transcription<'a> {
     /// ṡ = (ż, z̈) for [c, d], floor terms u, κ and state s.
     fn rhs(&self, cd: [f64; 2], u: f64, kappa: f64, s: [f64; 2]) -> [f64; 2] {
         let inv_mass = 1.0 / self.seat.mass;
-        let zdd = (self.seat.preload - cd[0] * s[0] - cd[1] * s[1]) * inv_mass + u - kappa * s[0];
-        [s[1], zdd]
+        let force =
+            self.seat.preload - cd[0] * s[0] - cd[1] * s[1] + self.seat.end_stop_force(s[0]);
+        [s[1], force * inv_mass + u - kappa * s[0]]
     }
 
     /// Tangent of ṡ: ∂ṡ = ∂f/∂s·ds + ∂f/∂(c, d) at columns `col`, `col + 1`.
@@ -284,7 +286,8 @@ impl<'a> Transcription<'a> {
         let inv_mass = 1.0 / self.seat.mass;
         let mut t = Tangent::zeros();
         t.set_row(0, &ds.row(1));
-        let row = ds.row(0) * (-cd[0] * inv_mass - kappa) + ds.row(1) * (-cd[1] * inv_mass);
+        let stiffness = cd[0] - self.seat.end_stop_slope(s[0]);
+        let row = ds.row(0) * (-stiffness * inv_mass - kappa) + ds.row(1) * (-cd[1] * inv_mass);
         t.set_row(1, &row);
         t[(1, col)] -= s[0] * inv_mass;
         t[(1, col + 1)] -= s[1] * inv_mass;
@@ -337,9 +340,10 @@ impl<'a> Transcription<'a> {
                 (f[3][k], f[4][k], f[5][k])
             }
         };
+        let stiffness = cd[0] - self.seat.end_stop_slope(s[0]);
         (
             [
-                ez * (-cd[0] * inv_mass - kappa) + ez_ddot,
+                ez * (-stiffness * inv_mass - kappa) + ez_ddot,
                 -ez * cd[1] * inv_mass + 2.0 * ez_dot,
             ],
             [-ez * s[0] * inv_mass, -ez * s[1] * inv_mass],
