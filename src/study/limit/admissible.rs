@@ -18,6 +18,7 @@ use super::cases::pick;
 use super::replay::{full_run, posed_loop, Posing, Round, TravelLimit};
 use crate::control::ocp::controls::Controls;
 use crate::control::ocp::scp::ScpSettings;
+use crate::model::Model;
 use crate::objective::variables::VariableSet;
 use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective};
 use crate::simulation::controller::SeatCommand;
@@ -31,8 +32,8 @@ use crate::study::error::{Result, StudyError};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AdmissibleSettings {
-    /// The end stops' free travel, m (0.075): no kept schedule's full-model travel exceeds
-    /// it. (A setting until the vehicle file carries its end stops.)
+    /// The end stops' free travel, m, where the vehicle has none (0.075; a vehicle with
+    /// `[seat.end_stops]` gives its own): no kept schedule's full-model travel exceeds it.
     pub end_stop_travel: f64,
     /// The transcription's travel bound lies this far inside the end stops, m (0.0005): room
     /// for the decoupled model's travel error.
@@ -100,10 +101,19 @@ impl AdmissibleSettings {
         self.scp.validate().map_err(StudyError::Input)
     }
 
-    /// The travel bound of the loop.
-    pub fn travel(&self) -> TravelLimit {
+    /// The end stops' free travel on `model`, m: its own stops', else `end_stop_travel`.
+    pub fn end_stops(&self, model: &Model) -> f64 {
+        model
+            .seat
+            .as_ref()
+            .and_then(|s| s.end_stops)
+            .map_or(self.end_stop_travel, |e| e.travel)
+    }
+
+    /// The travel bound of the loop on `model`.
+    pub fn travel(&self, model: &Model) -> TravelLimit {
         TravelLimit {
-            end_stops: self.end_stop_travel,
+            end_stops: self.end_stops(model),
             margin: self.travel_margin,
             penalty_weight: self.travel_penalty,
         }
@@ -240,7 +250,7 @@ pub fn admissible_limit(
     x0.extend((0..commands).map(|j| start.stiffness(mid(j)).clamp(lo[n], hi[n])));
     let posing = Posing {
         controls,
-        travel: Some(settings.travel()),
+        travel: Some(settings.travel(manoeuvre.model)),
     };
     let lp = posed_loop(
         &objective,

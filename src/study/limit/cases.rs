@@ -138,9 +138,10 @@ fn admissible_case(
     criterion: CriterionKind,
     settings: &AdmissibleSettings,
 ) -> Result<(AdmissibleLimit, DesignResult)> {
+    let travel = settings.end_stops(manoeuvre.model);
     let start = designs
         .iter()
-        .filter(|d| d.travel_m <= settings.end_stop_travel && !d.schedule.0.is_empty())
+        .filter(|d| d.travel_m <= travel && !d.schedule.0.is_empty())
         .min_by(|a, b| a.criterion.total_cmp(&b.criterion))
         .ok_or_else(|| StudyError::Limit("no admissible start".into()))?;
     let (t, d, c) = &start.schedule;
@@ -167,7 +168,7 @@ fn admissible_case(
             limit.rounds.len(),
             1e3 * s.period,
             1e3 * s.time_constant,
-            1e3 * settings.end_stop_travel
+            1e3 * travel
         ),
         seconds: limit.seconds,
     };
