@@ -21,6 +21,7 @@ use std::ops::Range;
 use clarabel::solver::SupportedConeT;
 use nalgebra::{DMatrix, DVector};
 
+use super::conic_criteria;
 use super::scp_model::Conic;
 
 /// The lobe structure of one subproblem and the number of peaks that count.
@@ -128,43 +129,28 @@ pub(crate) fn add_top_sum(
     weight: f64,
 ) -> Vec<SupportedConeT<f64>> {
     let kept = prune(peaks, a, jac, lower, upper);
-    let nl = kept.lobes.len();
-    let u = conic.q.len();
-    let s0 = u + 1;
-    let p0 = s0 + nl;
-    conic.q.resize(p0 + if squared { nl } else { 0 }, 0.0);
-    conic.q[u] = weight * peaks.count.min(nl) as f64;
     let inv = 1.0 / sigma;
-    for (l, samples) in kept.lobes.iter().enumerate() {
-        conic.q[s0 + l] = weight;
-        conic.row([(s0 + l, -1.0)], 0.0);
-        // The peak variable: p_l (squared) or s_l + u (linear).
-        let peak: Vec<(usize, f64)> = if squared {
-            vec![(p0 + l, -1.0)]
+    // ỹ_j = (a_j + J_j Δ)/σ: f·ỹ_j has coefficients J_j·(f/σ) and constant a_j·(f/σ).
+    let signal = |j: usize, f: f64| {
+        let g = if f == 1.0 {
+            inv
+        } else if f == -1.0 {
+            -inv
         } else {
-            vec![(s0 + l, -1.0), (u, -1.0)]
+            f * inv
         };
-        for &j in samples {
-            let plus = jac_row(jac, j, inv).chain(peak.iter().copied());
-            conic.row(plus, -a[j] * inv);
-            let minus = jac_row(jac, j, -inv).chain(peak.iter().copied());
-            conic.row(minus, a[j] * inv);
-        }
-        *nonneg += 1 + 2 * samples.len();
-    }
-    let mut cones = Vec::new();
-    if squared {
-        // p_l² ≤ s_l + u as (s + u + c, s + u − c, 2√c p) ∈ SOC(3), c the typical p̃².
-        let c = (peaks.top_sum(a, |p| p * p) * inv * inv / peaks.count.max(1) as f64)
-            .max(f64::MIN_POSITIVE);
-        for l in 0..nl {
-            conic.row([(s0 + l, -1.0), (u, -1.0)], c);
-            conic.row([(s0 + l, -1.0), (u, -1.0)], -c);
-            conic.row([(p0 + l, -2.0 * c.sqrt())], 0.0);
-            cones.push(SupportedConeT::SecondOrderConeT(3));
-        }
-    }
-    cones
+        (jac_row(jac, j, g).collect(), a[j] * g)
+    };
+    // The cones' constant: the typical p̃², from the base signal.
+    let c = (peaks.top_sum(a, |p| p * p) * inv * inv / peaks.count.max(1) as f64)
+        .max(f64::MIN_POSITIVE);
+    conic_criteria::top_sum(
+        conic,
+        nonneg,
+        (&kept.lobes, peaks.count),
+        &signal,
+        (squared, weight, c),
+    )
 }
 
 /// y = a + JΔ.

@@ -25,6 +25,7 @@ use clarabel::solver::{
 };
 use nalgebra::DMatrix;
 
+use super::conic_criteria;
 use super::peak_model::{self, Peaks};
 use crate::objective::CriterionForm;
 
@@ -280,36 +281,23 @@ fn omega2_conic(sp: &Subproblem<'_>) -> Conic {
     let (n, m, j) = (sp.jacobian.ncols(), sp.signal.len(), sp.jacobian);
     let sigma = sp.signal.iter().fold(0.0_f64, |s, a| s.max(a.abs()));
     let sigma = if sigma > 0.0 { sigma } else { 1.0 };
-    let wsum: f64 = sp.weights.iter().sum::<f64>().max(f64::MIN_POSITIVE);
-    let s0: f64 = sp
-        .signal
-        .iter()
-        .zip(sp.weights)
-        .map(|(a, w)| w / wsum * (a / sigma).powi(4))
-        .sum::<f64>()
-        .max(f64::MIN_POSITIVE);
-    let c = s0.sqrt();
+    let s0 = conic_criteria::omega2_scale(sp.signal.iter().map(|a| a / sigma), sp.weights);
     let mut conic = Conic {
         q: vec![0.0; n + m],
         ..Conic::default()
     };
-    for k in 0..m {
-        conic.p_entry(n + k, n + k, 2.0 * sp.weights[k] / wsum / s0);
-    }
     let nonneg = bound_rows(&mut conic, sp);
     conic.cones.push(SupportedConeT::NonnegativeConeT(nonneg));
-    let y_scale = 2.0 * c.sqrt() / sigma;
-    for k in 0..m {
-        conic.row([(n + k, -1.0)], c);
-        conic.row([(n + k, -1.0)], -c);
-        conic.row(
-            (0..n)
-                .map(|col| (col, -y_scale * j[(k, col)]))
-                .filter(|(_, v)| *v != 0.0),
-            y_scale * sp.signal[k],
-        );
-        conic.cones.push(SupportedConeT::SecondOrderConeT(3));
-    }
+    // f·ỹ_k = f·(a_k + J_k Δ)/σ.
+    let signal = |k: usize, f: f64| {
+        let g = f / sigma;
+        let entries = (0..n)
+            .map(|col| (col, j[(k, col)] * g))
+            .filter(|(_, v)| *v != 0.0)
+            .collect();
+        (entries, sp.signal[k] * g)
+    };
+    conic_criteria::omega2_cones(&mut conic, n, sp.weights, s0, &signal);
     conic
 }
 

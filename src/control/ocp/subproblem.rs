@@ -11,7 +11,7 @@ use clarabel::solver::SupportedConeT;
 use super::transcription::{Linearised, Trajectory, Transcription};
 use crate::objective::criteria::{lobes, mean_square, omega2};
 use crate::objective::CriterionForm;
-use crate::optimise::conic_criteria::{omega2_cones, top_sum_rows};
+use crate::optimise::conic_criteria::{omega2_cones, omega2_scale, top_sum};
 use crate::optimise::peak_model::Peaks;
 use crate::optimise::scp_model::{ClarabelLimits, Conic};
 
@@ -244,7 +244,11 @@ impl Transcription<'_> {
         match self.form {
             CriterionForm::Omega2 { .. } => {
                 conic.cones.push(SupportedConeT::NonnegativeConeT(*nonneg));
-                omega2_cones(conic, (l.samples, |k| l.output(k)), &y0, w);
+                let s0 = omega2_scale(y0.iter().copied(), w);
+                let v0 = conic.q.len();
+                conic.q.resize(v0 + l.samples, 0.0);
+                let signal = |k: usize, f: f64| (vec![(l.output(k), f)], 0.0);
+                omega2_cones(conic, v0, w, s0, &signal);
                 (Vec::new(), 0)
             }
             form => {
@@ -268,13 +272,18 @@ impl Transcription<'_> {
                 } else {
                     0
                 };
-                top_sum_rows(
-                    conic,
-                    nonneg,
-                    |k| l.output(k),
-                    (&lb, count),
-                    (&y0, squared, weight),
-                );
+                let kept: Vec<Vec<usize>> = if count > 0 {
+                    lb.iter().map(|r| r.clone().collect()).collect()
+                } else {
+                    Vec::new()
+                };
+                let peaks = Peaks { lobes: &lb, count };
+                let c =
+                    (peaks.top_sum(&y0, |p| p * p) / count.max(1) as f64).max(f64::MIN_POSITIVE);
+                let signal = |k: usize, f: f64| (vec![(l.output(k), f)], 0.0);
+                let cones = top_sum(conic, nonneg, (&kept, count), &signal, (squared, weight, c));
+                conic.cones.push(SupportedConeT::NonnegativeConeT(*nonneg));
+                conic.cones.extend(cones);
                 (lb, count)
             }
         }
