@@ -14,7 +14,7 @@ use super::runner::{read_reference, read_run, run_path, ReferenceFile, RunFile};
 use super::spectrum::{mean_square_share_below, natural_frequency};
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
-use crate::optimise::OptimiserKind;
+use crate::optimise::{OptimiserKind, Termination};
 use crate::simulation::road::Road;
 
 /// The paper's values (its Tables 1–2): Ω_ref before, and (after, Δ %) for Ω1 then Ω2 × d1–d3.
@@ -163,6 +163,7 @@ pub fn write_tables(
     writeln!(md, "Program version {}; budget {budget} simulation-equivalents per run; integrator {}, step {} s. Regenerate with {regenerate}.\n", env!("CARGO_PKG_VERSION"), manoeuvre.integrator.name(), manoeuvre.step)?;
     paper_tables(results, &mut md)?;
     optimiser_table(results, &mut md)?;
+    stopping_table(results, &mut md)?;
     patterns(results, &mut md)?;
     if let Some(w) = wall_seconds {
         writeln!(
@@ -261,6 +262,56 @@ fn optimiser_table(results: &StudyResults, md: &mut String) -> Result<()> {
             r.record.cpu_seconds
         )?;
     }
+    writeln!(md)?;
+    Ok(())
+}
+
+/// How a run stopped: on the method's own rule (its step or convergence test), the method
+/// giving up (a failed line search or subproblem, a failed objective), or the budget.
+fn stopped_by(t: &Termination) -> usize {
+    match t {
+        Termination::StepTolerance | Termination::Converged(_) => 0,
+        Termination::SolverFailed(_)
+        | Termination::SubproblemFailed(_)
+        | Termination::ObjectiveFailed(_) => 1,
+        _ => 2,
+    }
+}
+
+/// Per optimiser, over every run (all starts): how many stopped on their own rule, how many
+/// the method itself ended otherwise, how many the budget stopped; the total in the last row.
+fn stopping_table(results: &StudyResults, md: &mut String) -> Result<()> {
+    writeln!(md, "## How the runs stopped (every start)\n")?;
+    writeln!(md, "\"Own rule\": the method's step or convergence test; \"method gave up\": a line search or convex subproblem that failed; \"budget\": the simulation budget (or an iteration limit) ended the run.\n")?;
+    writeln!(md, "| optimiser | runs | own rule | method gave up | budget | share on own rule | median simulations |")?;
+    writeln!(md, "|---|---|---|---|---|---|---|")?;
+    let mut total = [0usize; 3];
+    let row = |md: &mut String, name: &str, counts: [usize; 3], sims: &mut Vec<f64>| {
+        let n: usize = counts.iter().sum();
+        sims.sort_by(f64::total_cmp);
+        let median = sims.get(sims.len() / 2).copied().unwrap_or(0.0);
+        writeln!(
+            md,
+            "| {name} | {n} | {} | {} | {} | {:.0} % | {median:.0} |",
+            counts[0],
+            counts[1],
+            counts[2],
+            100.0 * counts[0] as f64 / n.max(1) as f64
+        )
+    };
+    let mut all_sims = Vec::new();
+    for &o in &results.definition.optimisers {
+        let mut counts = [0usize; 3];
+        let mut sims = Vec::new();
+        for r in results.all_runs.iter().filter(|r| r.spec.optimiser == o) {
+            counts[stopped_by(&r.record.termination)] += 1;
+            sims.push(r.record.evaluations);
+        }
+        (0..3).for_each(|k| total[k] += counts[k]);
+        all_sims.extend_from_slice(&sims);
+        row(md, o.name(), counts, &mut sims)?;
+    }
+    row(md, "all", total, &mut all_sims)?;
     writeln!(md)?;
     Ok(())
 }
