@@ -476,5 +476,4 @@ pub fn write_benchmark(
 }
 
 #[cfg(test)]
-#[path = "benchmark_tests.rs"]
 mod tests;

@@ -15,7 +15,7 @@ use crate::error::ModelError;
 mod elements;
 
 /// The default vehicle of DESIGN §2, embedded so that the binary works anywhere.
-pub const DEFAULT_VEHICLE_TOML: &str = include_str!("../../studies/vehicles/fire-truck.toml");
+pub const DEFAULT_VEHICLE_TOML: &str = include_str!("../../../studies/vehicles/fire-truck.toml");
 
 /// Name under which the embedded default vehicle reports errors.
 pub const DEFAULT_VEHICLE_NAME: &str = "studies/vehicles/fire-truck.toml (built in)";

@@ -399,5 +399,4 @@ impl DecisionVariables {
 }
 
 #[cfg(test)]
-#[path = "variables_tests.rs"]
 mod tests;
