@@ -25,7 +25,10 @@ pub fn load_vehicle_at_speed(path: Option<&Path>, speed_kmh: f64) -> Result<Mode
         return Err(StudyError::Input(refused));
     }
     let (text, file) = match path {
-        None => (DEFAULT_VEHICLE_TOML.to_string(), DEFAULT_VEHICLE_NAME.to_string()),
+        None => (
+            DEFAULT_VEHICLE_TOML.to_string(),
+            DEFAULT_VEHICLE_NAME.to_string(),
+        ),
         Some(p) => {
             let file = p.display().to_string();
             let text = std::fs::read_to_string(p).map_err(|source| ModelError::Io {
@@ -39,9 +42,10 @@ pub fn load_vehicle_at_speed(path: Option<&Path>, speed_kmh: f64) -> Result<Mode
         file: file.clone(),
         message: e.to_string(),
     })?;
-    let drive = spec.drive.as_mut().ok_or_else(|| {
-        StudyError::Input(format!("--speed: the vehicle of {file} has no drive"))
-    })?;
+    let drive = spec
+        .drive
+        .as_mut()
+        .ok_or_else(|| StudyError::Input(format!("--speed: the vehicle of {file} has no drive")))?;
     drive.speed_kmh = speed_kmh;
     Ok(Model::from_spec(&spec, &file)?)
 }
@@ -123,9 +127,10 @@ pub fn read_schedule_csv(path: &Path) -> Result<crate::simulation::seat::SeatSch
         let row = k + 2;
         let record = record.map_err(|e| bad(format!("row {row}: {e}")))?;
         let mut values = [0.0; 3];
-        for (v, (&i, name)) in values
-            .iter_mut()
-            .zip(fields.iter().zip(["time", "damping", "stiffness"]))
+        for (v, (&i, name)) in
+            values
+                .iter_mut()
+                .zip(fields.iter().zip(["time", "damping", "stiffness"]))
         {
             let text = record.get(i).unwrap_or("");
             *v = match text.parse::<f64>() {
@@ -155,4 +160,56 @@ pub fn read_schedule_csv(path: &Path) -> Result<crate::simulation::seat::SeatSch
         return Err(bad("no rows after the header".into()));
     }
     crate::simulation::seat::SeatSchedule::from_nodes(times, stiffness, damping).map_err(bad)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn schedule_file(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("schedule.csv");
+        std::fs::write(&path, text).unwrap();
+        (dir, path)
+    }
+
+    #[test]
+    fn a_schedule_csv_gives_its_nodes_in_any_column_order() {
+        let (_dir, path) =
+            schedule_file("stiffness,time,damping\n90000,0,1500\n# comment\n30000,1.5,500\n");
+        let s = read_schedule_csv(&path).unwrap();
+        assert_eq!(s.node_times(), [0.0, 1.5]);
+        // Linear between the rows, held outside.
+        assert_eq!(s.stiffness(0.75), 60000.0);
+        assert_eq!(s.damping(0.75), 1000.0);
+        assert_eq!((s.stiffness(9.0), s.damping(-1.0)), (30000.0, 1500.0));
+    }
+
+    #[test]
+    fn bad_schedules_name_the_file_row_field_and_value() {
+        let cases = [
+            ("time,damping\n0,1\n", "row 1: no column 'stiffness'"),
+            ("time,damping,stiffness\n0,1,x\n", "row 2: stiffness = 'x'"),
+            ("time,damping,stiffness\n0,-1,5\n", "row 2: damping = '-1'"),
+            (
+                "time,damping,stiffness\n0,1,5\n0,1,5\n",
+                "row 3: time = 0 does not increase",
+            ),
+            ("time,damping,stiffness\n", "no rows"),
+        ];
+        for (text, expected) in cases {
+            let (_dir, path) = schedule_file(text);
+            let e = read_schedule_csv(&path).unwrap_err().to_string();
+            assert!(e.contains(expected) && e.contains("schedule.csv"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_speed_is_set_on_the_drive_and_a_bad_one_refused() {
+        let model = load_vehicle_at_speed(None, 30.0).unwrap();
+        let speed = model.drive.as_ref().map(|d| d.speed).unwrap();
+        assert!((speed - 30.0 / 3.6).abs() < 1e-12);
+        let e = load_vehicle_at_speed(None, -1.0).unwrap_err().to_string();
+        assert!(e.contains("--speed = -1"), "{e}");
+    }
 }
