@@ -16,10 +16,18 @@ fn read(p: &Path) -> String {
 }
 
 #[test]
-fn the_default_study_has_the_papers_twelve_cases_times_five_optimisers_times_three_starts() {
-    let def = StudyDefinition::default_study();
+fn the_default_study_has_the_papers_twelve_cases_times_five_optimisers() {
+    let default = StudyDefinition::default_study();
+    assert_eq!(default.cases().len(), 12);
+    // One start (the reference seat), so that the budget carries every run to its own rule.
+    assert_eq!(default.runs().len(), 60);
+    assert!(default.runs().iter().all(|r| r.start == 0));
+    // With 3 starts: the reference and two Latin-hypercube points per case and optimiser.
+    let def = StudyDefinition {
+        starts: 3,
+        ..default
+    };
     let runs = def.runs();
-    assert_eq!(def.cases().len(), 12);
     assert_eq!(runs.len(), 180);
     assert_eq!(runs[0].id(), "smooth-omega1-d1-hooke-jeeves");
     assert_eq!(runs[1].id(), "smooth-omega1-d1-hooke-jeeves-lhs1");
@@ -301,7 +309,7 @@ fn the_committed_study_files_load_and_agree_with_the_built_in_study() {
     let paper = StudyDefinition::from_file(&dir.join("paper.toml")).unwrap();
     let builtin = StudyDefinition::default_study();
     assert_eq!(paper.runs(), builtin.runs());
-    assert_eq!((paper.starts, paper.quick_starts), (3, 1));
+    assert_eq!((paper.starts, paper.quick_starts), (1, 1));
     // Hooke–Jeeves to its own step rule: the paper's cases, the paper's method alone, and a
     // budget that is only a safety net.
     let hj = StudyDefinition::from_file(&dir.join("hooke-jeeves-converged.toml")).unwrap();

@@ -206,8 +206,13 @@ def test_scipy_lbfgsb_improves_the_reference_seat(sharp_d1):
 
 
 def test_external_writes_run_files_of_the_study(tmp_path, capsys):
-    args = ["--budget", "2", "--cases", "smooth-omega2-d1", "--methods", "scipy-powell",
-            "--out", str(tmp_path)]
+    # The paper study with the protocol's 3 starts (the built-in one runs from the reference).
+    paper = (ROOT / "studies" / "paper.toml").read_text()
+    assert "\nstarts = 1\n" in paper
+    study = tmp_path / "paper-3-starts.toml"
+    study.write_text(paper.replace("\nstarts = 1\n", "\nstarts = 3\n"))
+    args = ["--study", str(study), "--budget", "2", "--cases", "smooth-omega2-d1",
+            "--methods", "scipy-powell", "--out", str(tmp_path)]
     external.main(args)
     path = tmp_path / "runs" / "smooth-omega2-d1-scipy-powell.json"
     text = path.read_text()
@@ -216,10 +221,11 @@ def test_external_writes_run_files_of_the_study(tmp_path, capsys):
     assert run["id"] == "smooth-omega2-d1-scipy-powell"
     assert run["spec"] == {"case": {"bump": "smooth", "criterion": "omega2", "variables": "d1"},
                            "optimiser": "scipy-powell", "start": 0}
-    assert run["key"] == seatopt.run_key(None, 2.0) and "budget=2 " in run["key"]
+    assert run["key"] == seatopt.run_key(str(study), 2.0) and "budget=2 " in run["key"]
     # The key names the integrator and the starts, whose hypercube points differ with --quick.
     assert "integrator=etdrk4-substeps" in run["key"] and run["key"].endswith("starts=3")
-    assert seatopt.run_key(None, 2.0, quick=True).endswith("starts=1")
+    assert seatopt.run_key(str(study), 2.0, quick=True).endswith("starts=1")
+    assert seatopt.run_key(None, 2.0).endswith("starts=1")
     case = seatopt.Case("smooth", "omega2", "d1")
     x = np.asarray(run["record"]["x_best"])
     assert run["record"]["criterion_best"] == case.value(x)
@@ -228,7 +234,7 @@ def test_external_writes_run_files_of_the_study(tmp_path, capsys):
     assert len(run["omega_ref_trajectory"]) == len(run["record"]["history"])
     with pytest.raises(seatopt.SeatoptError, match="not a run file"):
         seatopt.check_run_file(text.replace('"metrics_after"', '"metrics_later"'))
-    # The protocol's other starts (the paper study has 3): the case's Latin-hypercube points.
+    # The protocol's other starts (this study has 3): the case's Latin-hypercube points.
     case = seatopt.Case("smooth", "omega2", "d1")
     lo, hi = case.bounds
     points = []

@@ -386,7 +386,10 @@ mod tests {
 
     #[test]
     fn a_run_is_keyed_by_its_integrator_and_the_studys_starts() {
-        let def = StudyDefinition::default_study();
+        let def = StudyDefinition {
+            starts: 3,
+            ..StudyDefinition::default_study()
+        };
         let key = inputs_key(&def, 150.0);
         assert!(key.contains("integrator=etdrk4-substeps") && key.ends_with("starts=3"));
         let mut other = def.clone();
