@@ -1,4 +1,4 @@
-//! The `study` command line (DESIGN §10): one subcommand per job, each in its own file under
+//! The `study` command line (docs/design.md#10-outputs): one subcommand per job, each in its own file under
 //! `src/bin/study/` with its arguments and what it prints — `model` (inspect a vehicle),
 //! `simulate`, `evaluate`, `optimise`, `compare-optimisers`, `merge`, `robustness`, `dataset`,
 //! `certify` and `limit`. The library (`seatopt::study`) takes options and returns outcomes;
@@ -70,6 +70,13 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    if env!("SEATOPT_OPT_LEVEL") == "0" {
+        eprintln!(
+            "warning: this `study` was built without optimisation (opt-level 0), so each \
+             simulation takes over 100 times as long; run it as `cargo run --release --bin \
+             study -- …`, or keep `opt-level = 2` in Cargo.toml's [profile.dev]"
+        );
+    }
     if let Err(e) = seatopt::check_cpu() {
         eprintln!("error: {e}");
         return ExitCode::FAILURE;
