@@ -370,6 +370,12 @@ fn evaluate(args: &EvaluateArgs) -> Result<()> {
         ("omega_ref", r.metrics.omega_ref, ""),
         ("a_w", r.metrics.a_w, "m/s² (ISO 2631-1 W_k)"),
         ("vdv", r.metrics.vdv, "m/s^1.75"),
+        ("s_ed", r.metrics.s_ed, "MPa (ISO 2631-5, one passage)"),
+        (
+            "seat_value",
+            r.seat_value.unwrap_or(f64::NAN),
+            "(ISO 10326-1 SEAT, 1 = no isolation)",
+        ),
         ("peak_acc", r.metrics.peak_acc, "m/s²"),
         ("evaluations", r.evaluations, "simulations"),
         ("cpu_seconds", r.cpu_seconds, "s"),

@@ -34,11 +34,13 @@ pub const WK_K: f64 = 1.0;
 
 /// An analogue section H(s) = (n0 s² + n1 s + n2) / (d0 s² + d1 s + d2).
 #[derive(Clone, Copy, Debug)]
-struct AnalogSection {
-    num: [f64; 3],
-    den: [f64; 3],
+pub(crate) struct AnalogSection {
+    /// Numerator coefficients (n0, n1, n2).
+    pub(crate) num: [f64; 3],
+    /// Denominator coefficients (d0, d1, d2).
+    pub(crate) den: [f64; 3],
     /// Frequency (Hz) at which the digital section is made to match exactly.
-    match_hz: f64,
+    pub(crate) match_hz: f64,
 }
 
 impl AnalogSection {
@@ -97,7 +99,7 @@ pub fn wk_gain(frequency_hz: f64) -> f64 {
 
 /// A digital biquad y = (b0 + b1 z⁻¹ + b2 z⁻²)/(1 + a1 z⁻¹ + a2 z⁻²) x, transposed direct form II.
 #[derive(Clone, Copy, Debug)]
-struct DigitalSection {
+pub(crate) struct DigitalSection {
     b: [f64; 3],
     a: [f64; 2],
 }
@@ -108,7 +110,7 @@ impl DigitalSection {
     /// c = ω_m / tan(ω_m dt/2) makes the digital response equal the analogue one at the
     /// section's match frequency ω_m; for ω_m ≥ π/(2 dt) (a quarter of the sampling rate, where
     /// pre-warping would move the section far off) plain c = 2/dt is used.
-    fn bilinear(sec: &AnalogSection, dt: f64) -> Self {
+    pub(crate) fn bilinear(sec: &AnalogSection, dt: f64) -> Self {
         let wm = 2.0 * PI * sec.match_hz;
         let half = 0.5 * wm * dt;
         let c = if half < 0.25 * PI {
@@ -136,7 +138,7 @@ impl DigitalSection {
     }
 
     /// Filters `x` in place from rest.
-    fn apply(&self, x: &mut [f64]) {
+    pub(crate) fn apply(&self, x: &mut [f64]) {
         let (mut s1, mut s2) = (0.0, 0.0);
         for v in x.iter_mut() {
             let u = *v;

@@ -1,4 +1,4 @@
-//! Scoring of one sampled seat acceleration (paper eq. 16, 17, 22; ISO 2631-1; DESIGN §8):
+//! Scoring of one sampled seat acceleration (paper eq. 16, 17, 22; ISO 2631-1 and -5; DESIGN §8):
 //! the [`Scoring`] of a time grid (n_e, C, duration, quadrature) turns a recorded signal into
 //! every criterion at once, the [`Metrics`] that `study evaluate` prints and the tables report.
 
@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::criteria::{dominant_extrema, omega1, omega2, omega_ref, trapezoid_weights};
 use super::iso2631::{vibration_dose_value, weighted_rms};
+use super::iso2631_5::spinal_dose;
 use super::problem::{CriterionForm, SampledSignal};
 use super::seat::CriterionKind;
 use crate::error::SettingsError;
@@ -24,6 +25,10 @@ pub struct Metrics {
     pub a_w: f64,
     /// Vibration dose value, m/s^1.75.
     pub vdv: f64,
+    /// ISO 2631-5 equivalent static spinal compressive stress of the record as one exposure,
+    /// S_ed = m_z·D_z, MPa (0 in records written before it was scored).
+    #[serde(default)]
+    pub s_ed: f64,
     /// Largest |a|, m/s².
     pub peak_acc: f64,
     /// RMS of a, m/s².
@@ -135,6 +140,7 @@ impl Scoring {
             omega_ref: omega_ref(a, w, &extrema, duration),
             a_w: weighted_rms(a, self.step),
             vdv: vibration_dose_value(a, self.step),
+            s_ed: spinal_dose(a, self.step).s_ed,
             peak_acc: a.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
             rms_acc: ms.sqrt(),
         }

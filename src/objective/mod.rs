@@ -4,10 +4,12 @@
 pub mod criteria;
 pub mod decoupled;
 pub mod iso2631;
+pub mod iso2631_5;
 pub mod metrics;
 pub mod penalty;
 pub mod problem;
 pub mod seat;
+pub mod seat_value;
 pub mod variables;
 
 pub use crate::error::SettingsError;
@@ -15,4 +17,5 @@ pub use decoupled::{DecoupledObjective, LOW_FIDELITY_COST};
 pub use metrics::{Metrics, Scoring};
 pub use penalty::PenaltySettings;
 pub use problem::{Cost, CriterionForm, Linearisation, Objective, ObjectiveError, SampledSignal};
+pub use seat_value::{seat_value, seat_value_of_signals};
 pub use seat::{CriterionKind, SeatObjective, SeatObjectiveSettings, SignalKind};

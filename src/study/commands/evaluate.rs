@@ -7,7 +7,7 @@ use crate::study::error::{Result, StudyError};
 use serde::{Deserialize, Serialize};
 
 use crate::objective::variables::{VariableSet, VariableSettings};
-use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
+use crate::objective::{seat_value_of_signals, CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 use crate::simulation::road::Road;
 use crate::study::inputs::load_vehicle;
@@ -41,6 +41,9 @@ pub struct EvaluateReport {
     /// Every criterion at x.
     #[serde(flatten)]
     pub metrics: Metrics,
+    /// SEAT value (ISO 10326-1) of the run: a_w on the seat over a_w on the floor under it, on
+    /// the floor motion the run recorded (1 = no isolation; None where the floor did not move).
+    pub seat_value: Option<f64>,
     /// Simulation-equivalents spent.
     pub evaluations: f64,
     /// CPU seconds spent.
@@ -97,10 +100,18 @@ pub fn evaluate(opts: &EvaluateOptions) -> Result<EvaluateReport> {
         .map_err(StudyError::Design)?;
     let m = objective.evaluate_metrics(&x)?;
     let cost = objective.cost();
+    // The run once more, for the floor's record (not counted in `evaluations`).
+    let schedule = objective
+        .variables()
+        .schedule(&x)
+        .map_err(StudyError::Design)?;
+    let run = manoeuvre.simulate(&schedule)?;
+    let seat_value = seat_value_of_signals(&run.signals, 0).filter(|v| v.is_finite());
     Ok(EvaluateReport {
         criterion: opts.criterion.name().into(),
         value: objective.value(&x)?,
         metrics: m,
+        seat_value,
         evaluations: cost.simulation_equivalents,
         cpu_seconds: cost.cpu_seconds,
     })

@@ -1,5 +1,6 @@
 //! Tables of the robustness study (DESIGN §13): `robustness.md` (designs, then one table per
-//! scenario group with Ω_ref, Ω2, a_w, VDV, peak and seat travel, end-stop hits flagged) and
+//! scenario group with Ω_ref, Ω2, a_w, VDV, ISO 2631-5 S_ed, SEAT, peak and seat travel,
+//! end-stop hits flagged) and
 //! `robustness.csv` (one row per scenario and design), plus the figures.
 
 use std::fmt::Write as _;
@@ -108,7 +109,7 @@ fn scenario_table(s: &mut String, title: &str, rows: &[&ScenarioResult]) {
     let _ = writeln!(
         s,
         "## {title}\n\n| scenario | design | Ω_ref | ΔΩ_ref % | Ω2 | a_w m/s² | Δa_w % | VDV | \
-         peak m/s² | travel mm |\n|---|---|---|---|---|---|---|---|---|---|"
+         S_ed MPa | SEAT | peak m/s² | travel mm |\n|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in rows {
         let reference = reference_outcome(r);
@@ -123,13 +124,15 @@ fn scenario_table(s: &mut String, title: &str, rows: &[&ScenarioResult]) {
             let flag = if o.end_stop_hit { " **HIT**" } else { "" };
             let _ = writeln!(
                 s,
-                "| {} | {} | {:.3} | {dr:+.1} | {:.4} | {:.3} | {da:+.1} | {:.3} | {:.2} | {:.1}{flag} |",
+                "| {} | {} | {:.3} | {dr:+.1} | {:.4} | {:.3} | {da:+.1} | {:.3} | {:.4} | {:.3} | {:.2} | {:.1}{flag} |",
                 r.scenario.id,
                 o.design,
                 m.omega_ref,
                 m.omega2,
                 m.a_w,
                 m.vdv,
+                m.s_ed,
+                o.seat_value.unwrap_or(f64::NAN),
                 m.peak_acc,
                 o.travel_m * 1e3
             );
@@ -141,7 +144,8 @@ fn scenario_table(s: &mut String, title: &str, rows: &[&ScenarioResult]) {
 fn csv(results: &[ScenarioResult]) -> String {
     let mut s = String::from(
         "scenario,group,bump,speed_kmh,arrival_shift_s,height_factor,driver_mass_kg,road_class,\
-         design,omega_ref,omega2,a_w,vdv,peak_acc,travel_m,end_stop_hit,d_omega_ref_pct,d_a_w_pct\n",
+         design,omega_ref,omega2,a_w,vdv,peak_acc,travel_m,end_stop_hit,d_omega_ref_pct,d_a_w_pct,\
+         s_ed_mpa,seat_value\n",
     );
     for r in results {
         let sc = &r.scenario;
@@ -156,7 +160,7 @@ fn csv(results: &[ScenarioResult]) -> String {
             });
             let _ = writeln!(
                 s,
-                "{},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{dr:.4},{da:.4}",
+                "{},{:?},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{dr:.4},{da:.4},{},{}",
                 sc.id,
                 sc.group,
                 sc.bump.map_or("", |b| b.name()),
@@ -172,7 +176,9 @@ fn csv(results: &[ScenarioResult]) -> String {
                 m.vdv,
                 m.peak_acc,
                 o.travel_m,
-                o.end_stop_hit
+                o.end_stop_hit,
+                m.s_ed,
+                o.seat_value.map_or(String::new(), |v| v.to_string())
             );
         }
     }

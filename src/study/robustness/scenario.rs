@@ -1,7 +1,7 @@
 //! The scenarios of the robustness study (DESIGN §13) and one design's run on one of them:
 //! speed, bump arrival time, bump height and driver mass off the design case, and ISO 8608
-//! random roads; metrics Ω_ref, Ω2, a_w, VDV, peak and the relative seat travel against the
-//! end stops.
+//! random roads; metrics Ω_ref, Ω2, a_w, VDV, ISO 2631-5 S_ed, SEAT, peak and the relative seat
+//! travel against the end stops.
 
 use crate::error::ModelError;
 use crate::study::error::{Result, StudyError};
@@ -12,7 +12,7 @@ use super::designs::{bump_shape, DesignSet};
 use crate::model::spec::VehicleSpec;
 use crate::model::Model;
 use crate::model::{DEFAULT_VEHICLE_NAME, DEFAULT_VEHICLE_TOML};
-use crate::objective::{Metrics, Scoring};
+use crate::objective::{seat_value_of_signals, Metrics, Scoring};
 use crate::simulation::any_road::simulate_on_road;
 use crate::simulation::integrator::TimeGrid;
 use crate::simulation::manoeuvre::{front_contact_x, step_for_speed, Manoeuvre, ManoeuvreSettings};
@@ -168,6 +168,10 @@ pub struct Outcome {
     pub travel_m: f64,
     /// Whether the travel exceeds the end stops.
     pub end_stop_hit: bool,
+    /// SEAT value (ISO 10326-1) over the scored window, on the floor motion the run recorded
+    /// (None where the floor did not move or in records written before it was scored).
+    #[serde(default)]
+    pub seat_value: Option<f64>,
 }
 
 /// A scenario's outcomes for every applicable design.
@@ -330,5 +334,6 @@ fn outcome(
         metrics,
         travel_m,
         end_stop_hit: travel_m > study.end_stop_m,
+        seat_value: seat_value_of_signals(s, first).filter(|v| v.is_finite()),
     }
 }
