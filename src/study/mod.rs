@@ -20,6 +20,7 @@ pub mod protocol;
 pub mod report;
 pub mod robustness;
 pub mod runner;
+pub mod seat_test;
 pub mod spectrum;
 pub mod starts;
 pub mod tracking;

@@ -1,0 +1,71 @@
+//! `study seat-test`: its arguments and what it prints; the rig, the inputs and the outputs are
+//! the library's (`seatopt::study::seat_test`).
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use seatopt::study::seat_test::spectra::TestClass;
+use seatopt::study::seat_test::{run, write_all, SeatTestSettings};
+
+/// Arguments of `study seat-test`.
+#[derive(Args)]
+pub struct SeatTestArgs {
+    /// Short signals (8.2 s periods, one analysed) and the smooth bump alone (tests)
+    #[arg(long)]
+    pub quick: bool,
+    /// Only these classes, comma-separated as the standards write them (EM6,IT2,AG1); default all
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub classes: Vec<String>,
+    /// Leave out the cabin-floor motions recorded on the study roads
+    #[arg(long)]
+    pub no_roads: bool,
+    /// Results folder (seat-test.md, seat-test.csv, figures/)
+    #[arg(long, value_name = "DIR", default_value = "results/seat-test")]
+    pub out: PathBuf,
+}
+
+impl SeatTestArgs {
+    /// Runs the seat test and prints the SEAT values and what it wrote.
+    pub fn run(&self) -> Result<()> {
+        let mut settings = if self.quick {
+            SeatTestSettings::quick()
+        } else {
+            SeatTestSettings::default()
+        };
+        if !self.classes.is_empty() {
+            settings.classes = self
+                .classes
+                .iter()
+                .map(|c| {
+                    TestClass::parse(c).ok_or_else(|| {
+                        anyhow::anyhow!("--classes: unknown class {c:?} (EM1–EM9, IT1–IT4, AG1–AG3)")
+                    })
+                })
+                .collect::<Result<_>>()?;
+        }
+        settings.roads = !self.no_roads;
+        let outcome = run(&settings)?;
+        let outside: Vec<&str> = outcome
+            .tolerance
+            .iter()
+            .filter(|c| !c.within)
+            .map(|c| c.class.as_str())
+            .collect();
+        if !outside.is_empty() {
+            println!("inputs outside their tolerance band: {}", outside.join(", "));
+        }
+        for r in &outcome.rows {
+            println!(
+                "{:<12} {:>4.0} kg {:<11} SEAT {:.3}  resonance {:>5.2} Hz  peak {:.3}  hits {}",
+                r.class, r.driver_mass_kg, r.controller, r.seat_value, r.resonance_hz, r.peak_transmissibility, r.end_stop_hits
+            );
+        }
+        let command = std::env::args().collect::<Vec<_>>().join(" ");
+        std::fs::create_dir_all(&self.out)?;
+        for name in write_all(&outcome, &command, &self.out)? {
+            println!("wrote {}", self.out.join(name).display());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,87 @@
+//! Cabin-floor motions recorded on the study roads, as rig inputs: the default vehicle with its
+//! reference seat over the smooth and sharp bumps (10 km/h, 3 s, the design case of
+//! docs/design.md#13-robustness-and-real-time-alternatives) and an ISO 8608 class C road at
+//! 40 km/h; the floor's vertical acceleration under the seat (the column every full run records)
+//! with its velocity by the trapezoidal rule from rest.
+
+use super::spectra::FloorMotion;
+use crate::model::Model;
+use crate::objective::seat_value::FLOOR_ACCELERATION_COLUMN;
+use crate::simulation::any_road::simulate_on_road;
+use crate::simulation::manoeuvre::{
+    front_contact_x, reference_schedule, step_for_speed, Manoeuvre, ManoeuvreSettings,
+};
+use crate::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
+use crate::simulation::road::{HeightProfile, Road};
+use crate::simulation::signals::{col, Signals};
+use crate::study::error::{Result, StudyError};
+use crate::study::robustness::scenario::scenario_model;
+
+/// The floor motion of a run's signals.
+fn floor_of(signals: &Signals) -> Result<FloorMotion> {
+    let column = signals
+        .index(FLOOR_ACCELERATION_COLUMN)
+        .ok_or_else(|| StudyError::Results(format!("no {FLOOR_ACCELERATION_COLUMN} column")))?;
+    let a = signals.column(column);
+    let step = signals.get(1, col::TIME) - signals.get(0, col::TIME);
+    let mut velocity = Vec::with_capacity(a.len());
+    let mut v = 0.0;
+    for (k, &ak) in a.iter().enumerate() {
+        if k > 0 {
+            v += 0.5 * step * (a[k - 1] + ak);
+        }
+        velocity.push(v);
+    }
+    Ok(FloorMotion {
+        step,
+        acceleration: a,
+        velocity,
+    })
+}
+
+/// The recorded floor motions, named (`smooth-bump`, `sharp-bump`, `road-C-40`); `quick` keeps
+/// the smooth bump alone. `road_length_m` is the random road's length.
+pub fn recorded_floor_motions(quick: bool, road_length_m: f64) -> Result<Vec<(String, FloorMotion)>> {
+    let model = Model::default_vehicle();
+    let seat = reference_schedule(&model);
+    // A 1 ms step, so that the rig (2 ms) samples W_k well below its Nyquist frequency.
+    let settings = ManoeuvreSettings {
+        duration: 3.0,
+        step: 1e-3,
+        ..ManoeuvreSettings::default()
+    };
+    let mut out = Vec::new();
+    let bumps: &[(Road, &str)] = if quick {
+        &[(Road::SmoothBump, "smooth-bump")]
+    } else {
+        &[(Road::SmoothBump, "smooth-bump"), (Road::SharpBump, "sharp-bump")]
+    };
+    for (road, name) in bumps {
+        let run = Manoeuvre::new(&model, road, &settings)?.simulate(&seat)?;
+        out.push((name.to_string(), floor_of(&run.signals)?));
+    }
+    if !quick {
+        out.push(("road-C-40".into(), random_road(road_length_m)?));
+    }
+    Ok(out)
+}
+
+/// The floor motion over an ISO 8608 class C road at 40 km/h (two uncorrelated tracks, seed 1).
+fn random_road(length: f64) -> Result<FloorMotion> {
+    let speed_kmh = 40.0;
+    let driver = 80.0; // the built-in vehicle's driver, unchanged
+    let spec = scenario_model(speed_kmh, driver, driver)?;
+    let v = speed_kmh / 3.6;
+    let flat = HeightProfile::flat(-20.0, 20.0)?;
+    let lead = 2.0;
+    let settings = ManoeuvreSettings {
+        duration: (lead + length - 1.0) / v,
+        step: step_for_speed(speed_kmh),
+        ..ManoeuvreSettings::default()
+    };
+    let m = Manoeuvre::on_profile(&spec, &flat, &settings)?.with_stable_integrator();
+    let x0 = front_contact_x(&spec, &flat, &m.initial)? + lead;
+    let road = TwoTrackRoad::iso8608(&IsoRoadSettings::new(RoadClass::C, 1, x0, length))?;
+    let run = simulate_on_road(&m, &road, &reference_schedule(&spec))?;
+    floor_of(&run.signals)
+}
