@@ -74,7 +74,7 @@ fn passive_transmissibility_matches_the_transfer_function() {
 
 /// Every class's generated input, Welch-estimated (boxcar segments of one period, averaged over
 /// two periods), lies inside G ± 10 % of the peak on every line up to 40 Hz, and its r.m.s.
-/// is the target's √∫G df within 1 %.
+/// is the target's √∫G df (to 40 Hz) within 1 %.
 #[test]
 fn every_generated_input_is_inside_its_tolerance_band() {
     let (step, n) = (0.002, 4096);
@@ -89,7 +89,7 @@ fn every_generated_input_is_inside_its_tolerance_band() {
             }
         }
         let rms = (m.acceleration.iter().map(|a| a * a).sum::<f64>() / m.acceleration.len() as f64).sqrt();
-        assert!((rms / class.target_rms() - 1.0).abs() < 0.01, "{}: {rms}", class.name());
+        assert!((rms / class.target_rms(40.0) - 1.0).abs() < 0.01, "{}: {rms}", class.name());
     }
 }
 

@@ -217,7 +217,7 @@ pub struct ToleranceCheck {
     pub within: bool,
     /// Largest |G_welch − G| over the lines, in units of the band's half-width (10 % of the peak).
     pub worst_deviation: f64,
-    /// Target r.m.s. √∫G df and that of the generated record, m/s².
+    /// Target r.m.s. √∫G df up to f_max and that of the generated record, m/s².
     pub rms: (f64, f64),
 }
 
@@ -324,7 +324,7 @@ pub fn tolerance_check(class: TestClass, floor: &[f64], step: f64, segment: usiz
         class: class.name(),
         within,
         worst_deviation: worst,
-        rms: (class.target_rms(), rms),
+        rms: (class.target_rms(f_max), rms),
     }
 }
 

@@ -167,10 +167,11 @@ impl TestClass {
         ((g - 0.1 * peak).max(0.0), g + 0.1 * peak)
     }
 
-    /// The r.m.s. acceleration of the target spectrum, √∫G df on 0.005–100 Hz, m/s².
-    pub fn target_rms(self) -> f64 {
+    /// The r.m.s. acceleration of the target spectrum up to `f_max` Hz, √∫G df, m/s².
+    pub fn target_rms(self, f_max: f64) -> f64 {
         let df = 0.005;
-        ((1..20_000).map(|i| self.target_psd(i as f64 * df)).sum::<f64>() * df).sqrt()
+        let lines = (f_max / df) as usize;
+        ((1..=lines).map(|i| self.target_psd(i as f64 * df)).sum::<f64>() * df).sqrt()
     }
 }
 
