@@ -20,6 +20,12 @@ pub struct SeatTestArgs {
     /// Leave out the cabin-floor motions recorded on the study roads
     #[arg(long)]
     pub no_roads: bool,
+    /// Passive stiffness c₀ of the seat, N/m (default 9e4, the reference seat)
+    #[arg(long, value_name = "N/m")]
+    pub stiffness: Option<f64>,
+    /// Passive damping d₀ of the seat, N·s/m (default 1500, the reference seat)
+    #[arg(long, value_name = "N*s/m")]
+    pub damping: Option<f64>,
     /// Results folder (seat-test.md, seat-test.csv, figures/)
     #[arg(long, value_name = "DIR", default_value = "results/seat-test")]
     pub out: PathBuf,
@@ -45,6 +51,8 @@ impl SeatTestArgs {
                 .collect::<Result<_>>()?;
         }
         settings.roads = !self.no_roads;
+        settings.stiffness = self.stiffness.unwrap_or(settings.stiffness);
+        settings.damping = self.damping.unwrap_or(settings.damping);
         let outcome = run(&settings)?;
         let outside: Vec<&str> = outcome
             .tolerance

@@ -196,7 +196,8 @@ pub struct SeatTestRow {
     pub controller: String,
     /// SEAT value (ISO 10326-1) over the analysed record.
     pub seat_value: f64,
-    /// Frequency of the largest transmissibility on 0.5 Hz … f_max, Hz.
+    /// Frequency of the largest transmissibility on the excited lines of 0.5 Hz … f_max
+    /// ([`EXCITED_SHARE`]), Hz.
     pub resonance_hz: f64,
     /// The largest transmissibility |H|.
     pub peak_transmissibility: f64,
@@ -263,17 +264,31 @@ struct Analysis {
     floor_rms: f64,
 }
 
-/// SEAT, |H| (Welch H1 on 0.5 Hz … `f_max`) and the end stops of `run` over samples `from..to`.
+/// Lines whose input PSD is below this share of its largest value (on 0.5 Hz … f_max) are left
+/// out of the transmissibility curve: there the H1 estimate of a nonlinear law measures its own
+/// distortion products, not a transfer (−30 dB).
+pub const EXCITED_SHARE: f64 = 1e-3;
+
+/// SEAT, |H| (Welch H1 on the excited lines of 0.5 Hz … `f_max`) and the end stops of `run`
+/// over samples `from..to`.
 fn analyse(run: &RigRun, window: (usize, usize), segment: usize, kind: Window, f_max: f64) -> Analysis {
     let (from, to) = window;
     let (floor, seat) = (&run.floor[from..to], &run.seat[from..to]);
     let spectra = cross_spectra(floor, seat, run.step, segment, kind);
+    let in_range = |f: f64| (0.5..=f_max).contains(&f);
+    let strongest = spectra
+        .frequency
+        .iter()
+        .zip(&spectra.pxx)
+        .filter(|(f, _)| in_range(**f))
+        .fold(0.0, |m: f64, (_, p)| m.max(*p));
     let curve = spectra
         .frequency
         .iter()
         .zip(spectra.transmissibility())
-        .filter(|(f, h)| **f >= 0.5 && **f <= f_max && h.is_finite())
-        .map(|(f, h)| (*f, h))
+        .zip(&spectra.pxx)
+        .filter(|((f, h), p)| in_range(**f) && h.is_finite() && **p >= EXCITED_SHARE * strongest)
+        .map(|((f, h), _)| (*f, h))
         .collect();
     Analysis {
         seat_value: seat_value(seat, floor, run.step),
