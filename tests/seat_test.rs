@@ -78,7 +78,7 @@ fn passive_transmissibility_matches_the_transfer_function() {
 #[test]
 fn every_generated_input_is_inside_its_tolerance_band() {
     let (step, n) = (0.002, 4096);
-    for class in TestClass::ALL {
+    for class in TestClass::ALL.into_iter().chain([TestClass::Broadband]) {
         let m = multisine(class, step, n, 2, 40.0, 11);
         let spectra = cross_spectra(&m.acceleration, &m.acceleration, step, n, Window::Boxcar);
         let peak = class.peak_psd();
@@ -125,7 +125,8 @@ fn passive_seat_value_matches_its_spectral_prediction() {
     }
 }
 
-/// `study seat-test --quick`: every class × two drivers × four laws plus the smooth bump, the
+/// `study seat-test --quick`: every class and the broadband input × two drivers × four laws
+/// plus the smooth bump, the
 /// CSV's columns, every input inside its band, and the figures written.
 #[test]
 fn seat_test_quick_end_to_end() {
@@ -138,7 +139,7 @@ fn seat_test_quick_end_to_end() {
     for column in ["class", "driver_mass_kg", "controller", "seat_value", "resonance_hz", "peak_transmissibility", "end_stop_hits"] {
         assert!(header.split(',').any(|c| c == column), "{column} in {header}");
     }
-    assert_eq!(csv.lines().count(), 1 + (16 + 1) * 2 * 4);
+    assert_eq!(csv.lines().count(), 1 + (16 + 1 + 1) * 2 * 4);
     assert!(csv.lines().any(|l| l.starts_with("EM6,ISO 7096,55,skyhook,")));
     assert!(csv.lines().any(|l| l.starts_with("smooth-bump,recorded,98,hybrid,")));
     let md = std::fs::read_to_string(out.join("seat-test.md")).unwrap();

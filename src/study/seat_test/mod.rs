@@ -66,7 +66,7 @@ pub struct SeatTestSettings {
     pub f_max_hz: f64,
     /// Seed of the signals' phases (default 1).
     pub seed: u64,
-    /// The classes run (default all sixteen).
+    /// The classes run (default all sixteen, then the broadband transmissibility input).
     pub classes: Vec<TestClass>,
     /// Whether the recorded road floor motions run too (default true).
     pub roads: bool,
@@ -74,7 +74,7 @@ pub struct SeatTestSettings {
     pub quick_roads: bool,
     /// Length of the ISO 8608 road, m (default 250).
     pub road_length_m: f64,
-    /// Class whose transmissibility curves the figure draws (default EM6).
+    /// Class whose transmissibility curves the figure draws (default broadband).
     pub figure_class: TestClass,
 }
 
@@ -99,11 +99,11 @@ impl Default for SeatTestSettings {
             periods: 2,
             f_max_hz: 40.0,
             seed: 1,
-            classes: TestClass::ALL.to_vec(),
+            classes: TestClass::ALL.into_iter().chain([TestClass::Broadband]).collect(),
             roads: true,
             quick_roads: false,
             road_length_m: 250.0,
-            figure_class: TestClass::Em(6),
+            figure_class: TestClass::Broadband,
         }
     }
 }
@@ -266,8 +266,9 @@ struct Analysis {
 
 /// Lines whose input PSD is below this share of its largest value (on 0.5 Hz … f_max) are left
 /// out of the transmissibility curve: there the H1 estimate of a nonlinear law measures its own
-/// distortion products, not a transfer (−30 dB).
-pub const EXCITED_SHARE: f64 = 1e-3;
+/// distortion products, not a transfer (−20 dB). The resonance of a standard class is thus
+/// the largest |H| on its excited band; the `broadband` input measures every law's own.
+pub const EXCITED_SHARE: f64 = 1e-2;
 
 /// SEAT, |H| (Welch H1 on the excited lines of 0.5 Hz … `f_max`) and the end stops of `run`
 /// over samples `from..to`.

@@ -24,6 +24,9 @@ pub enum TestClass {
     It(u8),
     /// ISO 5007 classes AG1 … AG3 (index 1–3).
     Ag(u8),
+    /// The rig's own transmissibility input: a flat PSD on 0.5–20 Hz of r.m.s. 1 m/s², so that
+    /// every law's |H(f)| and resonance are measured where the input excites them all.
+    Broadband,
 }
 
 /// One analogue stage of a class's shaping filter.
@@ -73,6 +76,7 @@ impl TestClass {
             TestClass::Em(i) => format!("EM{i}"),
             TestClass::It(i) => format!("IT{i}"),
             TestClass::Ag(i) => format!("AG{i}"),
+            TestClass::Broadband => "broadband".into(),
         }
     }
 
@@ -82,6 +86,7 @@ impl TestClass {
             TestClass::Em(_) => "ISO 7096",
             TestClass::It(_) => "EN 13490",
             TestClass::Ag(_) => "ISO 5007",
+            TestClass::Broadband => "flat 0.5-20 Hz",
         }
     }
 
@@ -89,6 +94,7 @@ impl TestClass {
     pub fn parse(name: &str) -> Option<TestClass> {
         TestClass::ALL
             .into_iter()
+            .chain([TestClass::Broadband])
             .find(|c| c.name().eq_ignore_ascii_case(name.trim()))
     }
 
@@ -132,6 +138,9 @@ impl TestClass {
 
     /// The target PSD G(f) of the floor's vertical acceleration at `f` Hz, (m/s²)²/Hz.
     pub fn target_psd(self, f: f64) -> f64 {
+        if self == TestClass::Broadband {
+            return if (0.5..=20.0).contains(&f) { 1.0 / 19.5 } else { 0.0 };
+        }
         let (stages, k) = self.definition();
         let s = Complex::new(0.0, 2.0 * PI * f);
         let h = stages.iter().fold(Complex::new(1.0, 0.0), |h, st| {
