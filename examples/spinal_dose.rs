@@ -9,7 +9,7 @@
 use seatopt::model::Model;
 use seatopt::objective::iso2631_5::{peak_dose, resample_to_160, spinal_response, M_Z};
 use seatopt::simulation::manoeuvre::{reference_schedule, Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 use seatopt::simulation::signals::col;
 
 /// `v` to 6 significant digits, as C++'s default stream output writes it.
@@ -27,7 +27,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         step: 1e-3,
         ..ManoeuvreSettings::default()
     };
-    let run = Manoeuvre::new(&model, &Road::SharpBump, &settings)?.simulate(&reference_schedule(&model))?;
+    let run = Manoeuvre::new(&model, &Road::Bump(Bump::Sharp), &settings)?
+        .simulate(&reference_schedule(&model))?;
     let a = run.signals.column(col::SEAT_ACC);
     let a160 = resample_to_160(&a, settings.step);
     let text: String = a160.iter().map(|v| format!("{v:.17e}\n")).collect();

@@ -34,7 +34,10 @@ fn seat_value_by_hand_from_a_runs_signals() {
     };
     let by_hand = (mean_square(&seat) / mean_square(&floor)).sqrt();
     let got = seat_value_of_signals(s, 0).unwrap();
-    assert!((got - by_hand).abs() < 1e-12 * by_hand, "{got} vs {by_hand}");
+    assert!(
+        (got - by_hand).abs() < 1e-12 * by_hand,
+        "{got} vs {by_hand}"
+    );
     // The floor moves and the seat isolates part of it: a ratio, not a copy of either signal.
     assert!(by_hand > 0.05 && by_hand < 5.0, "{by_hand}");
     assert_ne!(floor, seat);
@@ -48,7 +51,14 @@ fn passive_transmissibility_matches_the_transfer_function() {
     let (mass, driver) = (s.seat_frame_mass_kg + 98.0, 98.0);
     let rig = s.rig(driver);
     let floor = {
-        let mut m = multisine(TestClass::Em(6), 0.5 * s.step_s, 2 * s.period_steps, 2, 40.0, 3);
+        let mut m = multisine(
+            TestClass::Em(6),
+            0.5 * s.step_s,
+            2 * s.period_steps,
+            2,
+            40.0,
+            3,
+        );
         m.acceleration.push(m.acceleration[0]);
         m.velocity.push(m.velocity[0]);
         m
@@ -58,7 +68,13 @@ fn passive_transmissibility_matches_the_transfer_function() {
     let run = rig.run(&floor, passive.as_mut());
     assert!(run.end_stop_entries.is_empty());
     let n = s.period_steps;
-    let spectra = cross_spectra(&run.floor[n..2 * n], &run.seat[n..2 * n], run.step, n, Window::Boxcar);
+    let spectra = cross_spectra(
+        &run.floor[n..2 * n],
+        &run.seat[n..2 * n],
+        run.step,
+        n,
+        Window::Boxcar,
+    );
     let f_n = (s.stiffness / mass).sqrt() / (2.0 * std::f64::consts::PI);
     let mut checked = 0;
     for (f, h) in spectra.frequency.iter().zip(spectra.transmissibility()) {
@@ -85,11 +101,20 @@ fn every_generated_input_is_inside_its_tolerance_band() {
         for (&f, &p) in spectra.frequency.iter().zip(&spectra.pxx) {
             if f > 0.0 && f <= 40.0 {
                 let (lo, hi) = class.tolerance(f, peak);
-                assert!(p >= lo && p <= hi, "{} at {f} Hz: {p} not in [{lo}, {hi}]", class.name());
+                assert!(
+                    p >= lo && p <= hi,
+                    "{} at {f} Hz: {p} not in [{lo}, {hi}]",
+                    class.name()
+                );
             }
         }
-        let rms = (m.acceleration.iter().map(|a| a * a).sum::<f64>() / m.acceleration.len() as f64).sqrt();
-        assert!((rms / class.target_rms(40.0) - 1.0).abs() < 0.01, "{}: {rms}", class.name());
+        let rms = (m.acceleration.iter().map(|a| a * a).sum::<f64>() / m.acceleration.len() as f64)
+            .sqrt();
+        assert!(
+            (rms / class.target_rms(40.0) - 1.0).abs() < 0.01,
+            "{}: {rms}",
+            class.name()
+        );
     }
 }
 
@@ -118,9 +143,18 @@ fn passive_seat_value_matches_its_spectral_prediction() {
             let row = outcome
                 .rows
                 .iter()
-                .find(|r| r.class == class.name() && r.driver_mass_kg == driver && r.controller == "passive")
+                .find(|r| {
+                    r.class == class.name()
+                        && r.driver_mass_kg == driver
+                        && r.controller == "passive"
+                })
                 .unwrap();
-            assert!((row.seat_value / predicted - 1.0).abs() < 0.02, "{}: {} vs {predicted}", class.name(), row.seat_value);
+            assert!(
+                (row.seat_value / predicted - 1.0).abs() < 0.02,
+                "{}: {} vs {predicted}",
+                class.name(),
+                row.seat_value
+            );
         }
     }
 }
@@ -132,19 +166,42 @@ fn passive_seat_value_matches_its_spectral_prediction() {
 fn seat_test_quick_end_to_end() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("seat-test");
-    let text = common::ok(&common::study(&["seat-test", "--quick", "--out", out.to_str().unwrap()]));
+    let text = common::ok(&common::study(&[
+        "seat-test",
+        "--quick",
+        "--out",
+        out.to_str().unwrap(),
+    ]));
     assert!(!text.contains("outside their tolerance"), "{text}");
     let csv = std::fs::read_to_string(out.join("seat-test.csv")).unwrap();
     let header = csv.lines().next().unwrap();
-    for column in ["class", "driver_mass_kg", "controller", "seat_value", "resonance_hz", "peak_transmissibility", "end_stop_hits"] {
-        assert!(header.split(',').any(|c| c == column), "{column} in {header}");
+    for column in [
+        "class",
+        "driver_mass_kg",
+        "controller",
+        "seat_value",
+        "resonance_hz",
+        "peak_transmissibility",
+        "end_stop_hits",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == column),
+            "{column} in {header}"
+        );
     }
     assert_eq!(csv.lines().count(), 1 + (16 + 1 + 1) * 2 * 4);
-    assert!(csv.lines().any(|l| l.starts_with("EM6,ISO 7096,55,skyhook,")));
-    assert!(csv.lines().any(|l| l.starts_with("smooth-bump,recorded,98,hybrid,")));
+    assert!(csv
+        .lines()
+        .any(|l| l.starts_with("EM6,ISO 7096,55,skyhook,")));
+    assert!(csv
+        .lines()
+        .any(|l| l.starts_with("smooth-bump,recorded,98,hybrid,")));
     let md = std::fs::read_to_string(out.join("seat-test.md")).unwrap();
     assert!(md.contains("## SEAT, driver 55 kg") && md.contains("| EM9 |"));
-    for f in ["seat_test_transmissibility.svg", "seat_test_seat_values.svg"] {
+    for f in [
+        "seat_test_transmissibility.svg",
+        "seat_test_seat_values.svg",
+    ] {
         assert!(out.join("figures").join(f).exists(), "{f}");
     }
 }

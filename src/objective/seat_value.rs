@@ -52,7 +52,10 @@ mod tests {
     fn scaled_floor_motion_gives_the_scale() {
         let dt = 1e-3;
         let floor: Vec<f64> = (0..20_000)
-            .map(|k| (2.0 * PI * 3.0 * k as f64 * dt).sin() + 0.3 * (2.0 * PI * 11.0 * k as f64 * dt).cos())
+            .map(|k| {
+                (2.0 * PI * 3.0 * k as f64 * dt).sin()
+                    + 0.3 * (2.0 * PI * 11.0 * k as f64 * dt).cos()
+            })
             .collect();
         let seat: Vec<f64> = floor.iter().map(|a| 0.6 * a).collect();
         assert!((seat_value(&seat, &floor, dt) - 0.6).abs() < 1e-12);
@@ -73,6 +76,9 @@ mod tests {
         };
         let ratio = seat_value(&sine(2.0), &sine(8.0), dt);
         let expected = wk_gain(2.0) / wk_gain(8.0);
-        assert!((ratio / expected - 1.0).abs() < 5e-3, "{ratio} vs {expected}");
+        assert!(
+            (ratio / expected - 1.0).abs() < 5e-3,
+            "{ratio} vs {expected}"
+        );
     }
 }

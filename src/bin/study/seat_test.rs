@@ -45,7 +45,9 @@ impl SeatTestArgs {
                 .iter()
                 .map(|c| {
                     TestClass::parse(c).ok_or_else(|| {
-                        anyhow::anyhow!("--classes: unknown class {c:?} (EM1–EM9, IT1–IT4, AG1–AG3)")
+                        anyhow::anyhow!(
+                            "--classes: unknown class {c:?} (EM1–EM9, IT1–IT4, AG1–AG3)"
+                        )
                     })
                 })
                 .collect::<Result<_>>()?;
@@ -61,12 +63,21 @@ impl SeatTestArgs {
             .map(|c| c.class.as_str())
             .collect();
         if !outside.is_empty() {
-            println!("inputs outside their tolerance band: {}", outside.join(", "));
+            println!(
+                "inputs outside their tolerance band: {}",
+                outside.join(", ")
+            );
         }
         for r in &outcome.rows {
             println!(
                 "{:<12} {:>4.0} kg {:<11} SEAT {:.3}  resonance {:>5.2} Hz  peak {:.3}  hits {}",
-                r.class, r.driver_mass_kg, r.controller, r.seat_value, r.resonance_hz, r.peak_transmissibility, r.end_stop_hits
+                r.class,
+                r.driver_mass_kg,
+                r.controller,
+                r.seat_value,
+                r.resonance_hz,
+                r.peak_transmissibility,
+                r.end_stop_hits
             );
         }
         let command = std::env::args().collect::<Vec<_>>().join(" ");

@@ -7,7 +7,9 @@ use crate::study::error::{Result, StudyError};
 use serde::{Deserialize, Serialize};
 
 use crate::objective::variables::{VariableSet, VariableSettings};
-use crate::objective::{seat_value_of_signals, CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
+use crate::objective::{
+    seat_value_of_signals, CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings,
+};
 use crate::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
 use crate::simulation::road::Road;
 use crate::study::inputs::load_vehicle;

@@ -2,11 +2,11 @@
 //! (docs/design.md#16-what-seat-laboratories-measure). Every standard input class (ISO 7096
 //! EM1–EM9, EN 13490 IT1–IT4, ISO 5007 AG1–AG3) and the cabin-floor motions recorded on the
 //! study roads drive the 1-DOF seat with its end stops, for two driver masses and every seat
-//! law on the [`Controller`](crate::simulation::controller::Controller) interface; the outcome
+//! law on the [`Controller`](crate::simulation::controller::Controller) interface (those of
+//! `control::laws`); the outcome
 //! holds the SEAT value, the transmissibility |H(f)| with its resonance and peak, and the
 //! end-stop hits of each, and checks each generated input against its class's tolerance band.
 
-pub mod controllers;
 mod report;
 pub mod rig;
 pub mod roads;
@@ -17,12 +17,11 @@ use serde::Serialize;
 
 pub use report::write_all;
 
+use crate::control::laws::{by_name, LawDesign};
 use crate::error::SettingsError;
 use crate::objective::seat_value;
-use crate::simulation::controller::{Controller, EndStops};
-use crate::simulation::seat::SemiActiveDamping;
+use crate::simulation::controller::{Controller, EndStops, SeatCommand};
 use crate::study::error::Result;
-use controllers::DampingLaw;
 use rig::{passive_transmissibility, Rig, RigRun};
 use spectra::{multisine, FloorMotion, TestClass};
 use welch::{cross_spectra, Window};
@@ -99,7 +98,10 @@ impl Default for SeatTestSettings {
             periods: 2,
             f_max_hz: 40.0,
             seed: 1,
-            classes: TestClass::ALL.into_iter().chain([TestClass::Broadband]).collect(),
+            classes: TestClass::ALL
+                .into_iter()
+                .chain([TestClass::Broadband])
+                .collect(),
             roads: true,
             quick_roads: false,
             road_length_m: 250.0,
@@ -129,7 +131,11 @@ impl SeatTestSettings {
             }
         };
         if self.driver_masses_kg.is_empty() {
-            return Err(SettingsError::new("driver_masses_kg", "[]", "needs at least one mass"));
+            return Err(SettingsError::new(
+                "driver_masses_kg",
+                "[]",
+                "needs at least one mass",
+            ));
         }
         for &m in &self.driver_masses_kg {
             positive("driver_masses_kg", m)?;
@@ -140,13 +146,25 @@ impl SeatTestSettings {
         positive("step_s", self.step_s)?;
         positive("f_max_hz", self.f_max_hz)?;
         if self.f_max_hz >= 0.25 / self.step_s {
-            return Err(SettingsError::new("f_max_hz", self.f_max_hz, "must be below a quarter of the rig's sample rate"));
+            return Err(SettingsError::new(
+                "f_max_hz",
+                self.f_max_hz,
+                "must be below a quarter of the rig's sample rate",
+            ));
         }
         if self.period_steps < 64 || !self.period_steps.is_power_of_two() {
-            return Err(SettingsError::new("period_steps", self.period_steps, "must be a power of two ≥ 64"));
+            return Err(SettingsError::new(
+                "period_steps",
+                self.period_steps,
+                "must be a power of two ≥ 64",
+            ));
         }
         if self.periods == 0 || self.control_every == 0 {
-            return Err(SettingsError::new("periods", self.periods, "periods and control_every must be ≥ 1"));
+            return Err(SettingsError::new(
+                "periods",
+                self.periods,
+                "periods and control_every must be ≥ 1",
+            ));
         }
         Ok(())
     }
@@ -166,22 +184,32 @@ impl SeatTestSettings {
         }
     }
 
-    /// Every seat law on the rig: passive, skyhook, groundhook, hybrid.
+    /// Every seat law on the rig, built by `control::laws::by_name`: passive, skyhook,
+    /// groundhook, hybrid (the time and distance schedules need a bump's timing, which a shaker
+    /// has not).
     pub fn controllers(&self) -> Vec<Box<dyn Controller>> {
-        let (c, d) = (self.stiffness, self.damping);
-        let law = |sky_gain, ground_gain| SemiActiveDamping {
-            sky_gain,
-            ground_gain,
-            bounds: self.damping_bounds,
+        let design = LawDesign {
+            passive: SeatCommand {
+                stiffness: self.stiffness,
+                damping: self.damping,
+            },
+            schedule: None,
+            design_arrival: 0.0,
+            design_speed: 0.0,
+            skyhook: self.sky_gain,
+            groundhook: self.ground_gain,
+            hybrid: self.hybrid_gains,
+            damping_bounds: self.damping_bounds,
         };
-        vec![
-            Box::new(DampingLaw::passive(c, d)),
-            Box::new(DampingLaw::semi_active("skyhook", c, d, law(self.sky_gain, 0.0))),
-            Box::new(DampingLaw::semi_active("groundhook", c, d, law(0.0, self.ground_gain))),
-            Box::new(DampingLaw::semi_active("hybrid", c, d, law(self.hybrid_gains.0, self.hybrid_gains.1))),
-        ]
+        RIG_LAWS
+            .iter()
+            .map(|name| by_name(name, &design).expect("the rig's laws need no schedule"))
+            .collect()
     }
 }
+
+/// The laws the rig runs, in table order.
+pub const RIG_LAWS: [&str; 4] = ["passive", "skyhook", "groundhook", "hybrid"];
 
 /// One seat law with one driver on one input.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -249,7 +277,14 @@ pub struct SeatTestOutcome {
 /// sample.
 fn class_floor(s: &SeatTestSettings, class: TestClass) -> FloorMotion {
     let samples = 2 * s.period_steps;
-    let mut m = multisine(class, 0.5 * s.step_s, samples, s.periods + 1, s.f_max_hz, s.seed);
+    let mut m = multisine(
+        class,
+        0.5 * s.step_s,
+        samples,
+        s.periods + 1,
+        s.f_max_hz,
+        s.seed,
+    );
     m.acceleration.push(m.acceleration[0]);
     m.velocity.push(m.velocity[0]);
     m
@@ -272,7 +307,13 @@ pub const EXCITED_SHARE: f64 = 1e-2;
 
 /// SEAT, |H| (Welch H1 on the excited lines of 0.5 Hz … `f_max`) and the end stops of `run`
 /// over samples `from..to`.
-fn analyse(run: &RigRun, window: (usize, usize), segment: usize, kind: Window, f_max: f64) -> Analysis {
+fn analyse(
+    run: &RigRun,
+    window: (usize, usize),
+    segment: usize,
+    kind: Window,
+    f_max: f64,
+) -> Analysis {
     let (from, to) = window;
     let (floor, seat) = (&run.floor[from..to], &run.seat[from..to]);
     let spectra = cross_spectra(floor, seat, run.step, segment, kind);
@@ -294,18 +335,25 @@ fn analyse(run: &RigRun, window: (usize, usize), segment: usize, kind: Window, f
     Analysis {
         seat_value: seat_value(seat, floor, run.step),
         curve,
-        end_stop_hits: run.end_stop_entries.iter().filter(|&&k| k >= from && k < to).count(),
-        max_travel_m: run.travel[from..to].iter().fold(0.0, |m: f64, z| m.max(z.abs())),
+        end_stop_hits: run
+            .end_stop_entries
+            .iter()
+            .filter(|&&k| k >= from && k < to)
+            .count(),
+        max_travel_m: run.travel[from..to]
+            .iter()
+            .fold(0.0, |m: f64, z| m.max(z.abs())),
         floor_rms: (floor.iter().map(|a| a * a).sum::<f64>() / floor.len() as f64).sqrt(),
     }
 }
 
 /// The row of an analysis.
 fn row(class: String, standard: &str, mass: f64, controller: &str, a: &Analysis) -> SeatTestRow {
-    let (resonance_hz, peak) = a
-        .curve
-        .iter()
-        .fold((f64::NAN, 0.0), |best, &(f, h)| if h > best.1 { (f, h) } else { best });
+    let (resonance_hz, peak) =
+        a.curve.iter().fold(
+            (f64::NAN, 0.0),
+            |best, &(f, h)| if h > best.1 { (f, h) } else { best },
+        );
     SeatTestRow {
         class,
         standard: standard.into(),
@@ -322,7 +370,13 @@ fn row(class: String, standard: &str, mass: f64, controller: &str, a: &Analysis)
 
 /// The generated input `floor` (step `step`) of `class` against its tolerance band: a boxcar
 /// Welch estimate over segments of `segment` samples (one period) on every line to `f_max`.
-pub fn tolerance_check(class: TestClass, floor: &[f64], step: f64, segment: usize, f_max: f64) -> ToleranceCheck {
+pub fn tolerance_check(
+    class: TestClass,
+    floor: &[f64],
+    step: f64,
+    segment: usize,
+    f_max: f64,
+) -> ToleranceCheck {
     let spectra = cross_spectra(floor, floor, step, segment, Window::Boxcar);
     let peak = class.peak_psd();
     let mut within = true;
@@ -356,7 +410,13 @@ pub fn run(settings: &SeatTestSettings) -> Result<SeatTestOutcome> {
         let floor = class_floor(s, class);
         let sampled: Vec<f64> = floor.acceleration.iter().step_by(2).copied().collect();
         let analysed = &sampled[window.0..window.1];
-        tolerance.push(tolerance_check(class, analysed, s.step_s, s.period_steps, s.f_max_hz));
+        tolerance.push(tolerance_check(
+            class,
+            analysed,
+            s.step_s,
+            s.period_steps,
+            s.f_max_hz,
+        ));
         for &mass in &s.driver_masses_kg {
             let rig = s.rig(mass);
             for mut law in s.controllers() {

@@ -16,9 +16,18 @@ pub fn write_all(outcome: &SeatTestOutcome, command: &str, out: &Path) -> Result
     write_text_atomic(&out.join("seat-test.md"), &markdown(outcome, command))?;
     write_text_atomic(&out.join("seat-test.csv"), &csv(&outcome.rows))?;
     let figures = out.join("figures");
-    std::fs::create_dir_all(&figures).map_err(crate::study::error::StudyError::io("cannot create", &figures))?;
-    write_svg(&transmissibility_figure(outcome), &figures.join("seat_test_transmissibility.svg"))?;
-    write_svg(&seat_value_figure(outcome), &figures.join("seat_test_seat_values.svg"))?;
+    std::fs::create_dir_all(&figures).map_err(crate::study::error::StudyError::io(
+        "cannot create",
+        &figures,
+    ))?;
+    write_svg(
+        &transmissibility_figure(outcome),
+        &figures.join("seat_test_transmissibility.svg"),
+    )?;
+    write_svg(
+        &seat_value_figure(outcome),
+        &figures.join("seat_test_seat_values.svg"),
+    )?;
     Ok(vec![
         "seat-test.md".into(),
         "seat-test.csv".into(),
@@ -140,7 +149,11 @@ fn seat_value_table(t: &mut String, rows: &[SeatTestRow], mass: f64) {
                 None => "–".into(),
                 Some(r) => {
                     let v = format!("{:.3}", r.seat_value);
-                    let v = if r.seat_value == best { format!("**{v}**") } else { v };
+                    let v = if r.seat_value == best {
+                        format!("**{v}**")
+                    } else {
+                        v
+                    };
                     if r.end_stop_hits > 0 {
                         format!("{v} ({} hits)", r.end_stop_hits)
                     } else {
@@ -181,7 +194,10 @@ fn csv(rows: &[SeatTestRow]) -> String {
 /// |H(f)| of every law and driver on the figure class, with the passive analytic curves.
 fn transmissibility_figure(o: &SeatTestOutcome) -> Figure {
     let mut fig = Figure::new(
-        format!("Seat transmissibility on the rig, input {}", o.settings.figure_class.name()),
+        format!(
+            "Seat transmissibility on the rig, input {}",
+            o.settings.figure_class.name()
+        ),
         "frequency f [Hz]",
         "transmissibility |a_seat / a_floor| [-]",
     );
@@ -193,11 +209,17 @@ fn transmissibility_figure(o: &SeatTestOutcome) -> Figure {
             SeriesStyle::Line
         };
         let points: Vec<(f64, f64)> = if c.label.contains("analytic") {
-            c.points.iter().step_by(10).copied().filter(|p| p.0 <= 20.0).collect()
+            c.points
+                .iter()
+                .step_by(10)
+                .copied()
+                .filter(|p| p.0 <= 20.0)
+                .collect()
         } else {
             c.points.iter().copied().filter(|p| p.0 <= 20.0).collect()
         };
-        fig.series.push(Series::new(c.label.clone(), points, style).with_colour(i));
+        fig.series
+            .push(Series::new(c.label.clone(), points, style).with_colour(i));
     }
     fig
 }
@@ -216,12 +238,18 @@ fn seat_value_figure(o: &SeatTestOutcome) -> Figure {
             let points: Vec<(f64, f64)> = o
                 .rows
                 .iter()
-                .filter(|r| r.driver_mass_kg == mass && r.controller == law && r.standard == "ISO 7096")
+                .filter(|r| {
+                    r.driver_mass_kg == mass && r.controller == law && r.standard == "ISO 7096"
+                })
                 .filter_map(|r| r.class[2..].parse::<f64>().ok().map(|i| (i, r.seat_value)))
                 .collect();
             fig.series.push(
-                Series::new(format!("{law}, {mass:.0} kg"), points, SeriesStyle::LineWithMarkers)
-                    .with_colour(colour),
+                Series::new(
+                    format!("{law}, {mass:.0} kg"),
+                    points,
+                    SeriesStyle::LineWithMarkers,
+                )
+                .with_colour(colour),
             );
             colour += 1;
         }

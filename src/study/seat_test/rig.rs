@@ -56,8 +56,12 @@ impl Rig {
     /// The command clipped to the bounds.
     fn clip(&self, cmd: SeatCommand) -> SeatCommand {
         SeatCommand {
-            stiffness: cmd.stiffness.clamp(self.stiffness_bounds.0, self.stiffness_bounds.1),
-            damping: cmd.damping.clamp(self.damping_bounds.0, self.damping_bounds.1),
+            stiffness: cmd
+                .stiffness
+                .clamp(self.stiffness_bounds.0, self.stiffness_bounds.1),
+            damping: cmd
+                .damping
+                .clamp(self.damping_bounds.0, self.damping_bounds.1),
         }
     }
 

@@ -12,7 +12,7 @@ use crate::simulation::manoeuvre::{
     front_contact_x, reference_schedule, step_for_speed, Manoeuvre, ManoeuvreSettings,
 };
 use crate::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
-use crate::simulation::road::{HeightProfile, Road};
+use crate::simulation::road::{Bump, HeightProfile, Road};
 use crate::simulation::signals::{col, Signals};
 use crate::study::error::{Result, StudyError};
 use crate::study::robustness::scenario::scenario_model;
@@ -41,7 +41,10 @@ fn floor_of(signals: &Signals) -> Result<FloorMotion> {
 
 /// The recorded floor motions, named (`smooth-bump`, `sharp-bump`, `road-C-40`); `quick` keeps
 /// the smooth bump alone. `road_length_m` is the random road's length.
-pub fn recorded_floor_motions(quick: bool, road_length_m: f64) -> Result<Vec<(String, FloorMotion)>> {
+pub fn recorded_floor_motions(
+    quick: bool,
+    road_length_m: f64,
+) -> Result<Vec<(String, FloorMotion)>> {
     let model = Model::default_vehicle();
     let seat = reference_schedule(&model);
     // A 1 ms step, so that the rig (2 ms) samples W_k well below its Nyquist frequency.
@@ -52,9 +55,12 @@ pub fn recorded_floor_motions(quick: bool, road_length_m: f64) -> Result<Vec<(St
     };
     let mut out = Vec::new();
     let bumps: &[(Road, &str)] = if quick {
-        &[(Road::SmoothBump, "smooth-bump")]
+        &[(Road::Bump(Bump::Smooth), "smooth-bump")]
     } else {
-        &[(Road::SmoothBump, "smooth-bump"), (Road::SharpBump, "sharp-bump")]
+        &[
+            (Road::Bump(Bump::Smooth), "smooth-bump"),
+            (Road::Bump(Bump::Sharp), "sharp-bump"),
+        ]
     };
     for (road, name) in bumps {
         let run = Manoeuvre::new(&model, road, &settings)?.simulate(&seat)?;

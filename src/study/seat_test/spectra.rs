@@ -139,7 +139,11 @@ impl TestClass {
     /// The target PSD G(f) of the floor's vertical acceleration at `f` Hz, (m/s²)²/Hz.
     pub fn target_psd(self, f: f64) -> f64 {
         if self == TestClass::Broadband {
-            return if (0.5..=20.0).contains(&f) { 1.0 / 19.5 } else { 0.0 };
+            return if (0.5..=20.0).contains(&f) {
+                1.0 / 19.5
+            } else {
+                0.0
+            };
         }
         let (stages, k) = self.definition();
         let s = Complex::new(0.0, 2.0 * PI * f);
@@ -180,7 +184,11 @@ impl TestClass {
     pub fn target_rms(self, f_max: f64) -> f64 {
         let df = 0.005;
         let lines = (f_max / df) as usize;
-        ((1..=lines).map(|i| self.target_psd(i as f64 * df)).sum::<f64>() * df).sqrt()
+        ((1..=lines)
+            .map(|i| self.target_psd(i as f64 * df))
+            .sum::<f64>()
+            * df)
+            .sqrt()
     }
 }
 
@@ -224,9 +232,8 @@ pub fn multisine(
     let ifft = FftPlanner::new().plan_fft_inverse(n);
     ifft.process(&mut acc);
     ifft.process(&mut vel);
-    let repeat = |x: &[Complex<f64>]| -> Vec<f64> {
-        (0..n * periods).map(|i| x[i % n].re).collect()
-    };
+    let repeat =
+        |x: &[Complex<f64>]| -> Vec<f64> { (0..n * periods).map(|i| x[i % n].re).collect() };
     FloorMotion {
         step,
         acceleration: repeat(&acc),

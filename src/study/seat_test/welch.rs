@@ -40,8 +40,19 @@ impl CrossSpectra {
 
 /// Welch's estimate of `x`'s and `y`'s spectra (step `dt` s, segments of `segment` samples,
 /// at least 2); segments that do not fit whole are left out. Both records must be as long.
-pub fn cross_spectra(x: &[f64], y: &[f64], dt: f64, segment: usize, window: Window) -> CrossSpectra {
-    assert!(segment >= 2 && x.len() == y.len(), "welch: segment {segment}, lengths {} / {}", x.len(), y.len());
+pub fn cross_spectra(
+    x: &[f64],
+    y: &[f64],
+    dt: f64,
+    segment: usize,
+    window: Window,
+) -> CrossSpectra {
+    assert!(
+        segment >= 2 && x.len() == y.len(),
+        "welch: segment {segment}, lengths {} / {}",
+        x.len(),
+        y.len()
+    );
     let w: Vec<f64> = match window {
         Window::Boxcar => vec![1.0; segment],
         Window::Hann => (0..segment)
@@ -89,7 +100,9 @@ pub fn cross_spectra(x: &[f64], y: &[f64], dt: f64, segment: usize, window: Wind
         pxy[k] *= scale;
     }
     CrossSpectra {
-        frequency: (0..lines).map(|k| k as f64 / (segment as f64 * dt)).collect(),
+        frequency: (0..lines)
+            .map(|k| k as f64 / (segment as f64 * dt))
+            .collect(),
         pxx,
         pyy,
         pxy,
@@ -107,7 +120,9 @@ mod tests {
     fn sinusoid_by_hand() {
         let (dt, n) = (0.01, 1000);
         let f = 5.0; // 50 cycles per 10 s segment: line 50
-        let x: Vec<f64> = (0..3 * n).map(|i| 2.0 * (2.0 * PI * f * i as f64 * dt).cos()).collect();
+        let x: Vec<f64> = (0..3 * n)
+            .map(|i| 2.0 * (2.0 * PI * f * i as f64 * dt).cos())
+            .collect();
         let y: Vec<f64> = x.iter().map(|v| 3.0 * v).collect();
         let s = cross_spectra(&x, &y, dt, n, Window::Boxcar);
         let df = 1.0 / (n as f64 * dt);
