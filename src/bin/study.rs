@@ -34,6 +34,8 @@ mod model;
 mod optimise;
 #[path = "study/robustness.rs"]
 mod robustness;
+#[path = "study/seat_test.rs"]
+mod seat_test;
 #[path = "study/simulate.rs"]
 mod simulate;
 
@@ -67,6 +69,8 @@ enum Command {
     Certify(certify::CertifyArgs),
     /// The semi-active limit: optimal c(t), d(t) on a fine grid, beside the parametrised seats
     Limit(limit::LimitArgs),
+    /// The seat alone on a shaker: SEAT, transmissibility and end stops under the standard inputs
+    SeatTest(seat_test::SeatTestArgs),
 }
 
 fn main() -> ExitCode {
@@ -112,6 +116,7 @@ fn run(command: Command) -> Result<()> {
         Command::Dataset(args) => dataset::run(&args),
         Command::Certify(args) => certify::run(&args),
         Command::Limit(args) => limit::run(&args),
+        Command::SeatTest(args) => args.run(),
     }
 }
 
