@@ -17,7 +17,7 @@ use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{
     front_contact_x, reference_schedule, Manoeuvre, ManoeuvreSettings,
 };
-use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::road::{Bump, HeightProfile, Road};
 use seatopt::study::robustness::scenario::scenario_model;
 
 struct Passive(SeatCommand);
@@ -75,7 +75,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         stiffness: 2e5,
         progressive_stiffness: 1e9,
     };
-    for (bump, road) in [("smooth", Road::SmoothBump), ("sharp", Road::SharpBump)] {
+    for (bump, road) in [
+        ("smooth", Road::Bump(Bump::Smooth)),
+        ("sharp", Road::Bump(Bump::Sharp)),
+    ] {
         let m = Manoeuvre::new(&model, &road, &ms)?;
         let run = m.simulate(&reference_schedule(&model))?;
         let (y, n) = (&m.initial.y, model.dof());
@@ -88,18 +91,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             initial,
         )
         .ok_or("floor record")?;
-        if std::env::var("FLOORCHECK").is_ok() {
-            let g = model.gravity;
-            let f = &rec.floor;
-            let (mut d, mut amax, mut ez, mut kap) = (0.0_f64, 0.0_f64, 1.0_f64, 0.0_f64);
-            for k in 0..f[0].len() {
-                d = d.max((-f[0][k] - g * f[3][k] - f[2][k]).abs());
-                amax = amax.max(f[2][k].abs());
-                ez = ez.min(f[3][k]);
-                kap = kap.max(f[1][k].abs());
-            }
-            println!("{bump}: max|a_P,e - a_Q,z| {d:.3}, max|a_Q,z| {amax:.3}, min e_z {ez:.4}, max kappa {kap:.3}, z0 {:.5}", initial[0]);
-        }
         let flat = HeightProfile::flat(-20.0, 40.0)?;
         let front = front_contact_x(&model, &flat, &m.initial)?;
         let speed = model.drive.as_ref().map_or(0.0, |d| d.speed);
@@ -172,21 +163,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut c = build_controller(name, &ctx, &settings)?;
                 let out = run_decoupled(c.as_mut(), &rec, &height, &ls);
                 let j = criteria(&out.acceleration, m.grid.step);
-                if std::env::var("WORST").is_ok() {
-                    let mut idx: Vec<usize> = (0..out.step_seconds.len()).collect();
-                    idx.sort_by(|&a, &b| out.step_seconds[b].total_cmp(&out.step_seconds[a]));
-                    let worst: Vec<String> = idx[..8]
-                        .iter()
-                        .map(|&i| {
-                            format!(
-                                "{:.3}s:{:.0}us",
-                                i as f64 * 0.005,
-                                1e6 * out.step_seconds[i]
-                            )
-                        })
-                        .collect();
-                    println!("  worst {}", worst.join(" "));
-                }
                 let travel = out.travel.iter().fold(0.0_f64, |a, z| a.max(z.abs()));
                 println!(
                     "{bump} {} {name:20} ratio {:.4}  travel {:5.1} mm  step median {:6.0} us p99 {:6.0} us max {:6.0} us; cpu median {:6.0} us p99 {:6.0} us max {:6.0} us",

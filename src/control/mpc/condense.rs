@@ -229,8 +229,8 @@ impl Condensed {
                     continue;
                 }
                 qp.g[i] += wi * residual;
-                for j in i..nc {
-                    qp.h[(i, j)] += wi * row[j];
+                for (j, r) in row.iter().enumerate().skip(i) {
+                    qp.h[(i, j)] += wi * r;
                 }
             }
         };
@@ -317,8 +317,11 @@ impl Condensed {
                 continue;
             }
             let limit = terms.travel.max(z.abs() + 1e-3);
-            for v in 0..nv {
-                qp.rows[(rows, v)] = if v < nc { grad[v] / terms.travel } else { 0.0 };
+            for (v, g) in grad.iter().enumerate() {
+                qp.rows[(rows, v)] = g / terms.travel;
+            }
+            for v in nc..nv {
+                qp.rows[(rows, v)] = 0.0;
             }
             qp.rl[rows] = (-limit - z) / terms.travel;
             qp.ru[rows] = (limit - z) / terms.travel;

@@ -160,8 +160,7 @@ impl Mpc {
         let c = &mut self.cost;
         if self.layout.lobes == 0 {
             let mut max: f64 = 0.0;
-            for k in 0..accel.len() {
-                let a = accel[k];
+            for (k, &a) in accel.iter().enumerate() {
                 c.weights[k] = 12.0 * (a * a + eps2) * step;
                 c.residuals[k] = a * a * a / (3.0 * (a * a + eps2));
                 max = max.max(c.weights[k]);
@@ -174,8 +173,7 @@ impl Mpc {
         let last = self.layout.lobes - 1;
         let (mut lobe, mut sign) = (0, 0.0);
         let mut peaks = [0.0_f64; 64];
-        for k in 1..accel.len() {
-            let a = accel[k];
+        for (k, &a) in accel.iter().enumerate().skip(1) {
             c.weights[k] = beta;
             c.residuals[k] = a;
             let s = if a >= 0.0 { 1.0 } else { -1.0 };
@@ -191,9 +189,9 @@ impl Mpc {
         let continuing = accel.len() > 1 && self.lobe.0 * c.sign[1] > 0.0;
         c.first_floor = if continuing { self.lobe.1 } else { 0.0 };
         let fraction = self.setup.peak_row_fraction;
-        for k in 1..accel.len() {
+        for (k, a) in accel.iter().enumerate().skip(1) {
             let l = c.lobe_of[k];
-            if accel[k].abs() < fraction * peaks[l.min(63)] {
+            if a.abs() < fraction * peaks[l.min(63)] {
                 c.lobe_of[k] = NO_LOBE;
             }
         }
