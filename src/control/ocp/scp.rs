@@ -78,7 +78,7 @@ impl ScpSettings {
         if self.max_iterations == 0 {
             return bad("max_iterations", 0.0, "must be >= 1");
         }
-        if !(self.relative_tolerance > 0.0) {
+        if !(self.relative_tolerance > 0.0 && self.relative_tolerance.is_finite()) {
             return bad("relative_tolerance", self.relative_tolerance, "must be > 0");
         }
         if self.clarabel_max_iter == 0 {

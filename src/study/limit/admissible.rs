@@ -95,7 +95,7 @@ impl AdmissibleSettings {
         if !(self.travel_penalty > 0.0 && self.travel_penalty.is_finite()) {
             return bad("travel_penalty", self.travel_penalty, "must be > 0");
         }
-        if !(self.tolerance >= 0.0) {
+        if !(self.tolerance >= 0.0 && self.tolerance.is_finite()) {
             return bad("tolerance", self.tolerance, "must be >= 0");
         }
         self.scp.validate().map_err(StudyError::Input)
