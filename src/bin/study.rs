@@ -24,6 +24,9 @@ use seatopt::study::commands::simulate::{self, SimulateOptions};
 use seatopt::study::definition::Shard;
 use seatopt::study::inputs::{load_vehicle, parse_vector};
 
+#[path = "study/control.rs"]
+mod control;
+
 /// Ride-comfort dynamic optimisation of a driver seat on a fire-truck model.
 #[derive(Parser)]
 #[command(name = "study", version)]
@@ -54,6 +57,8 @@ enum Command {
     Certify(seatopt::study::certify::cli::CertifyArgs),
     /// The semi-active limit: optimal c(t), d(t) on a fine grid, beside the parametrised seats
     Limit(seatopt::study::limit::cli::LimitArgs),
+    /// Real-time controllers (skyhook … MPC) on every scenario against the admissible limit
+    Control(control::ControlArgs),
 }
 
 /// Arguments of `study model`; exactly one of --summary, --urdf, --dynamics.
@@ -317,6 +322,7 @@ fn run(command: Command) -> Result<()> {
         Command::Dataset(args) => Ok(args.run()?),
         Command::Certify(args) => Ok(args.run()?),
         Command::Limit(args) => Ok(args.run()?),
+        Command::Control(args) => control::run(&args),
     }
 }
 

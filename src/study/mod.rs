@@ -8,6 +8,7 @@ pub mod case;
 pub mod certified;
 pub mod certify;
 pub mod commands;
+pub mod control;
 pub mod dataset;
 pub mod definition;
 pub mod error;

@@ -278,7 +278,7 @@ pub fn run_scenario(
 }
 
 /// The bump with its height scaled.
-fn scaled(shape: BumpShape, factor: f64) -> BumpShape {
+pub fn scaled(shape: BumpShape, factor: f64) -> BumpShape {
     match shape {
         BumpShape::Smooth { height, length } => BumpShape::Smooth {
             height: height * factor,

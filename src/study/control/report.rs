@@ -1,0 +1,345 @@
+//! Tables of the control study (docs/control.md#the-control-study): `control.md` (the summary
+//! per controller, the issue's targets for MPC with the measured figures, the design cases,
+//! then one table per scenario group and criterion) and `control.csv` (one row per scenario,
+//! criterion and controller, the admissible limit as `limit`), plus the figure.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::definition::ControlStudy;
+use super::plots::write_figures;
+use super::results::{LimitResult, RunResult};
+use super::rows::{rows, Row};
+use super::scenario::Group;
+use super::summary::{is_design_case, mpc_targets, summaries};
+use crate::study::error::Result;
+use crate::study::io::write_text_atomic;
+
+/// Writes the tables and the figure; returns the file names, relative to `out`.
+pub fn write_all(
+    study: &ControlStudy,
+    runs: &[RunResult],
+    limits: &[LimitResult],
+    out: &Path,
+) -> Result<Vec<String>> {
+    let rows = rows(runs, limits);
+    write_text_atomic(&out.join("control.md"), &markdown(study, &rows, limits))?;
+    write_text_atomic(&out.join("control.csv"), &csv(study, &rows))?;
+    let mut names = vec!["control.md".to_string(), "control.csv".to_string()];
+    names.extend(write_figures(study, &rows, &out.join("figures"))?);
+    Ok(names)
+}
+
+/// A number for a table: `–` when not finite.
+fn num(v: f64, digits: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        "–".into()
+    }
+}
+
+fn markdown(study: &ControlStudy, rows: &[Row], limits: &[LimitResult]) -> String {
+    let mut s = String::new();
+    let sm = &study.sampling;
+    let _ = writeln!(
+        s,
+        "# Real-time seat control\n\nEvery controller sampled every T_c = {} ms, its (c, d) \
+         held and realised through a first-order actuator lag τ = {} ms; preview 0–{} m at {} m \
+         (noise σ = {} m). Gains and costs tuned per criterion on each design case ({} km/h, \
+         driver {} kg). Δ: change against the reference seat in the same scenario; fraction: \
+         (J_reference − J)/(J_reference − J_limit) against the admissible limit (travel within \
+         the ±{} mm end stops, same actuator lag). **HIT**: travel beyond the end stops. \
+         `mpc-oracle` is handed the true floor motion: an upper bound, not a controller. Step \
+         times: each controller's own compute per period, measured in the run.\n",
+        sm.control_period_ms,
+        sm.actuator_lag_ms,
+        sm.preview_range_m,
+        sm.preview_spacing_m,
+        sm.preview_noise_m,
+        study.base.design_speed_kmh,
+        study.base.nominal_driver_mass_kg,
+        study.base.end_stop_m * 1e3
+    );
+    summary_section(&mut s, study, rows);
+    limit_status(&mut s, limits);
+    let design: Vec<&Row> = rows.iter().filter(|r| is_design_case(study, r)).collect();
+    if !design.is_empty() {
+        table(&mut s, "Design cases", &design, true);
+    }
+    for (group, title) in Group::ALL {
+        for &criterion in &study.criteria {
+            let mine: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.scenario.group == group && r.criterion == criterion)
+                .collect();
+            if !mine.is_empty() {
+                let title = format!("{title}, {}", criterion.name());
+                table(&mut s, &title, &mine, group.has_limit());
+            }
+        }
+    }
+    s
+}
+
+/// The summary per controller and the MPC targets.
+fn summary_section(s: &mut String, study: &ControlStudy, rows: &[Row]) {
+    let _ = writeln!(
+        s,
+        "## Summary\n\nFractions over the bump and CSV-road scenarios and criteria; \"not better \
+         than skyhook\": pairs (scenario, criterion, random roads included) where its criterion \
+         is not below skyhook's.\n\n| controller | median fraction | smallest | pairs | not better \
+         than skyhook | end-stop hits | largest step p99 µs |\n|---|---|---|---|---|---|---|"
+    );
+    for c in summaries(study, rows) {
+        let label = if c.controller.is_upper_bound() {
+            format!("{} (upper bound)", c.controller)
+        } else {
+            c.controller.to_string()
+        };
+        let _ = writeln!(
+            s,
+            "| {label} | {} | {} | {} | {} | {} | {:.0} |",
+            num(c.median_fraction, 3),
+            num(c.min_fraction, 3),
+            c.pairs,
+            c.not_better_than_skyhook.len(),
+            c.end_stop_hits,
+            c.max_p99_us
+        );
+    }
+    let targets = mpc_targets(study, rows);
+    if !targets.is_empty() {
+        let _ = writeln!(s, "\n| target | measured | reached |\n|---|---|---|");
+        for (target, measured, ok) in targets {
+            let _ = writeln!(
+                s,
+                "| {target} | {measured} | {} |",
+                if ok { "yes" } else { "**no**" }
+            );
+        }
+    }
+    for c in summaries(study, rows) {
+        if !c.not_better_than_skyhook.is_empty() {
+            let _ = writeln!(
+                s,
+                "\n{} is not better than skyhook on: {}.",
+                c.controller,
+                c.not_better_than_skyhook.join(", ")
+            );
+        }
+    }
+    s.push('\n');
+}
+
+/// How each admissible limit ended (a limit that stopped on a budget says so).
+fn limit_status(s: &mut String, limits: &[LimitResult]) {
+    let mut statuses: Vec<&str> = limits.iter().map(|l| l.status.as_str()).collect();
+    statuses.sort();
+    statuses.dedup();
+    if statuses.is_empty() {
+        return;
+    }
+    let counts: Vec<String> = statuses
+        .iter()
+        .map(|st| {
+            let n = limits.iter().filter(|l| l.status == *st).count();
+            format!("{st}: {n}")
+        })
+        .collect();
+    let cpu: f64 = limits.iter().map(|l| l.cpu_seconds).sum();
+    let _ = writeln!(
+        s,
+        "Admissible limits: {} ({} in all, {cpu:.0} CPU s).\n",
+        counts.join(", "),
+        limits.len()
+    );
+}
+
+/// One table: bump and CSV roads with the fraction, random roads with Δa_w and SEAT.
+fn table(s: &mut String, title: &str, rows: &[&Row], with_limit: bool) {
+    let (head, rule) = if with_limit {
+        ("criterion | Δ % | fraction of limit", "---|---|---")
+    } else {
+        ("criterion | a_w m/s² | Δa_w % | SEAT", "---|---|---|---")
+    };
+    let _ = writeln!(
+        s,
+        "## {title}\n\n| scenario | criterion | controller | {head} | travel mm | step median / \
+         p99 / max µs |\n|---|---|---|{rule}|---|---|"
+    );
+    for r in rows {
+        let values = if with_limit {
+            format!(
+                "{} | {:+.1} | {}",
+                num(r.criterion_value, 4),
+                r.delta_percent,
+                num(r.fraction_of_limit, 3)
+            )
+        } else {
+            format!(
+                "{} | {:.4} | {:+.1} | {}",
+                num(r.criterion_value, 4),
+                r.a_w,
+                r.delta_a_w_percent,
+                num(r.seat_ratio, 3)
+            )
+        };
+        let steps = r.step.map_or("–".into(), |t| {
+            format!("{:.0} / {:.0} / {:.0}", t.median_us, t.p99_us, t.max_us)
+        });
+        let hit = if r.end_stop_hit { " **HIT**" } else { "" };
+        let name = match r.controller {
+            Some(c) if c.is_upper_bound() => format!("{c} (upper bound)"),
+            _ => r.name().to_string(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {name} | {values} | {:.1}{hit} | {steps} |",
+            r.scenario.id,
+            r.criterion.name(),
+            r.travel_mm
+        );
+    }
+    s.push('\n');
+}
+
+/// `control.csv`: the issue's columns first, then the scenario's and the random roads'.
+fn csv(study: &ControlStudy, rows: &[Row]) -> String {
+    let mut s = String::from(
+        "scenario,criterion,controller,criterion_value,delta_percent,fraction_of_limit,\
+         travel_mm,end_stop_hit,control_period_ms,step_median_us,step_p99_us,step_max_us,\
+         group,speed_kmh,upper_bound,a_w,delta_a_w_percent,seat_ratio\n",
+    );
+    let opt = |v: f64| {
+        if v.is_finite() {
+            format!("{v}")
+        } else {
+            String::new()
+        }
+    };
+    for r in rows {
+        let (period, steps) = match r.step {
+            Some(t) => (
+                format!("{}", study.sampling.control_period_ms),
+                format!("{},{},{}", t.median_us, t.p99_us, t.max_us),
+            ),
+            None => (String::new(), ",,".into()),
+        };
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{period},{steps},{},{},{},{},{},{}",
+            r.scenario.id,
+            r.criterion.name(),
+            r.name(),
+            opt(r.criterion_value),
+            opt(r.delta_percent),
+            opt(r.fraction_of_limit),
+            r.travel_mm,
+            r.end_stop_hit,
+            serde_json::to_value(r.scenario.group)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default(),
+            r.scenario.speed_kmh,
+            r.controller.is_some_and(|c| c.is_upper_bound()),
+            opt(r.a_w),
+            opt(r.delta_a_w_percent),
+            opt(r.seat_ratio),
+        );
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::objective::{CriterionKind, Metrics};
+    use crate::study::control::controllers::ControllerKind;
+    use crate::study::control::results::{ControllerOutcome, StepTimes};
+    use crate::study::control::scenario::scenarios;
+
+    fn outcome(controller: ControllerKind, j: f64, p99_us: f64) -> ControllerOutcome {
+        ControllerOutcome {
+            controller,
+            criterion_value: j,
+            metrics: Metrics {
+                omega1: j,
+                a_w: j / 100.0,
+                ..Metrics::default()
+            },
+            seat_ratio: 0.5,
+            travel_m: 0.08,
+            end_stop_hit: true,
+            step: StepTimes {
+                median_us: 1.0,
+                p99_us,
+                max_us: 2.0 * p99_us,
+            },
+            periods: 600,
+        }
+    }
+
+    /// The quick study's first scenario (smooth, 10 km/h: a design case) with a reference at
+    /// 80, skyhook at 40, MPC at 30 and the limit at 20: fractions 2/3 and 5/6.
+    #[test]
+    fn fractions_targets_and_csv_columns_by_hand() {
+        let mut study = ControlStudy::default_study(true).unwrap();
+        study.controllers = vec![
+            ControllerKind::Reference,
+            ControllerKind::Skyhook,
+            ControllerKind::Mpc,
+        ];
+        let scenario = scenarios(&study, &[])[0].clone();
+        let run = RunResult {
+            scenario: scenario.clone(),
+            criterion: CriterionKind::Omega1,
+            key: String::new(),
+            window_s: (0.0, 3.0),
+            outcomes: vec![
+                outcome(ControllerKind::Reference, 80.0, 3.0),
+                outcome(ControllerKind::Skyhook, 40.0, 3.0),
+                outcome(ControllerKind::Mpc, 30.0, 6000.0),
+            ],
+            cpu_seconds: 0.0,
+        };
+        let limit = LimitResult {
+            scenario: scenario.id.clone(),
+            criterion: CriterionKind::Omega1,
+            key: String::new(),
+            criterion_value: 20.0,
+            metrics: Metrics::default(),
+            seat_ratio: 0.4,
+            travel_m: 0.07,
+            end_stop_hit: false,
+            status: "converged".into(),
+            cpu_seconds: 1.0,
+        };
+        let rows = rows(std::slice::from_ref(&run), std::slice::from_ref(&limit));
+        assert_eq!(rows.len(), 4);
+        let text = csv(&study, &rows);
+        let mut lines = text.lines();
+        assert!(lines.next().unwrap().starts_with(
+            "scenario,criterion,controller,criterion_value,delta_percent,fraction_of_limit,\
+             travel_mm,end_stop_hit,control_period_ms,step_median_us,step_p99_us,step_max_us"
+        ));
+        let mpc: Vec<&str> = lines.nth(2).unwrap().split(',').collect();
+        assert_eq!(&mpc[..3], &[scenario.id.as_str(), "omega1", "mpc"]);
+        assert!((mpc[5].parse::<f64>().unwrap() - 5.0 / 6.0).abs() < 1e-12);
+        assert_eq!(mpc[4].parse::<f64>().unwrap(), -62.5);
+        assert_eq!((mpc[7], mpc[8], mpc[10]), ("true", "5", "6000"));
+        let limit_row: Vec<&str> = text.lines().nth(4).unwrap().split(',').collect();
+        assert_eq!(
+            (limit_row[2], limit_row[5], limit_row[8]),
+            ("limit", "1", "")
+        );
+        let md = markdown(&study, &rows, std::slice::from_ref(&limit));
+        // 5/6 < 0.9 on the design case; the median 0.833 ≥ 0.8; MPC beats skyhook; its p99
+        // 6000 µs exceeds T_c = 5000 µs.
+        assert!(md.contains("| smooth omega1: 0.833 | **no** |"), "{md}");
+        assert!(md.contains("| 0.833 over 1 pairs | yes |"), "{md}");
+        assert!(md.contains("| everywhere | yes |"), "{md}");
+        assert!(md.contains("| largest p99 6000 µs | **no** |"), "{md}");
+        assert!(md.contains("converged: 1"), "{md}");
+    }
+}

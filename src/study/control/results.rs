@@ -1,0 +1,142 @@
+//! What the control study stores per scenario and criterion (docs/control.md#the-control-study):
+//! each controller's criterion, metrics, travel and per-step compute, and the admissible limit.
+
+use serde::{Deserialize, Serialize};
+
+use super::controllers::ControllerKind;
+use super::scenario::Scenario;
+use crate::objective::{CriterionKind, Metrics};
+
+/// A controller's own compute per control period over one run, µs.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StepTimes {
+    /// Median.
+    pub median_us: f64,
+    /// 99th percentile (nearest rank).
+    pub p99_us: f64,
+    /// Maximum.
+    pub max_us: f64,
+}
+
+impl StepTimes {
+    /// The statistics of the per-step times `seconds` (zeros for an empty run).
+    pub fn from_seconds(seconds: &[f64]) -> Self {
+        if seconds.is_empty() {
+            return Self::default();
+        }
+        let mut us: Vec<f64> = seconds.iter().map(|s| s * 1e6).collect();
+        us.sort_by(f64::total_cmp);
+        let rank = |p: f64| us[((p * us.len() as f64).ceil() as usize).clamp(1, us.len()) - 1];
+        Self {
+            median_us: rank(0.5),
+            p99_us: rank(0.99),
+            max_us: us[us.len() - 1],
+        }
+    }
+}
+
+/// One controller's run on one scenario.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ControllerOutcome {
+    /// The controller.
+    pub controller: ControllerKind,
+    /// The study's criterion over the scored window.
+    pub criterion_value: f64,
+    /// Every metric over the scored window.
+    pub metrics: Metrics,
+    /// SEAT-style ratio over the window: W_k r.m.s. of the seat over that of the floor.
+    pub seat_ratio: f64,
+    /// Largest |z − z(0)| of the seat coordinate, m.
+    pub travel_m: f64,
+    /// Whether the travel exceeds the end stops.
+    pub end_stop_hit: bool,
+    /// The controller's own compute per period.
+    pub step: StepTimes,
+    /// Control periods in the run.
+    pub periods: usize,
+}
+
+/// The admissible limit on one scenario and criterion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LimitResult {
+    /// The scenario's id.
+    pub scenario: String,
+    /// The criterion.
+    pub criterion: CriterionKind,
+    /// Inputs key for reuse.
+    pub key: String,
+    /// The limit's criterion, scored like every controller's.
+    pub criterion_value: f64,
+    /// Its metrics.
+    pub metrics: Metrics,
+    /// SEAT-style ratio.
+    pub seat_ratio: f64,
+    /// Its largest seat travel, m.
+    pub travel_m: f64,
+    /// Whether it exceeds the end stops.
+    pub end_stop_hit: bool,
+    /// How it ended (converged, budget spent, …), as the solver reports it.
+    pub status: String,
+    /// CPU seconds.
+    pub cpu_seconds: f64,
+}
+
+/// Every controller on one scenario and criterion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The criterion.
+    pub criterion: CriterionKind,
+    /// Inputs key for reuse.
+    pub key: String,
+    /// Scored window [t_start, t_end], s.
+    pub window_s: (f64, f64),
+    /// One per applicable controller, in the study's order.
+    pub outcomes: Vec<ControllerOutcome>,
+    /// CPU seconds.
+    pub cpu_seconds: f64,
+}
+
+impl RunResult {
+    /// The reference seat's outcome.
+    pub fn reference(&self) -> Option<&ControllerOutcome> {
+        self.outcomes
+            .iter()
+            .find(|o| o.controller == ControllerKind::Reference)
+    }
+}
+
+/// fraction_of_limit = (J_reference − J) / (J_reference − J_limit).
+pub fn fraction_of_limit(reference: f64, value: f64, limit: f64) -> f64 {
+    (reference - value) / (reference - limit)
+}
+
+/// Change of `value` against `reference`, %.
+pub fn delta_percent(value: f64, reference: f64) -> f64 {
+    100.0 * (value - reference) / reference
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_times_by_hand() {
+        // 1 … 200 µs: median the 100th, p99 the 198th, max 200.
+        let s: Vec<f64> = (1..=200).rev().map(|i| i as f64 * 1e-6).collect();
+        let t = StepTimes::from_seconds(&s);
+        assert!((t.median_us - 100.0).abs() < 1e-9, "{t:?}");
+        assert!((t.p99_us - 198.0).abs() < 1e-9, "{t:?}");
+        assert!((t.max_us - 200.0).abs() < 1e-9, "{t:?}");
+        assert_eq!(StepTimes::from_seconds(&[]), StepTimes::default());
+    }
+
+    #[test]
+    fn fraction_is_zero_at_the_reference_and_one_at_the_limit() {
+        assert_eq!(fraction_of_limit(80.0, 80.0, 20.0), 0.0);
+        assert_eq!(fraction_of_limit(80.0, 20.0, 20.0), 1.0);
+        assert!((fraction_of_limit(80.0, 35.0, 20.0) - 0.75).abs() < 1e-15);
+        assert!((delta_percent(60.0, 80.0) + 25.0).abs() < 1e-12);
+    }
+}
