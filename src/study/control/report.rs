@@ -99,7 +99,7 @@ fn summary_section(s: &mut String, study: &ControlStudy, rows: &[Row]) {
         };
         let _ = writeln!(
             s,
-            "| {label} | {} | {} | {} | {} | {} | {:.0} |",
+            "| {label} | {} | {} | {} | {} | {} | {:.1} |",
             num(c.median_fraction, 3),
             num(c.min_fraction, 3),
             c.pairs,
@@ -186,7 +186,7 @@ fn table(s: &mut String, title: &str, rows: &[&Row], with_limit: bool) {
             )
         };
         let steps = r.step.map_or("–".into(), |t| {
-            format!("{:.0} / {:.0} / {:.0}", t.median_us, t.p99_us, t.max_us)
+            format!("{:.1} / {:.1} / {:.1}", t.median_us, t.p99_us, t.max_us)
         });
         let hit = if r.end_stop_hit { " **HIT**" } else { "" };
         let name = match r.controller {
@@ -255,8 +255,9 @@ fn csv(study: &ControlStudy, rows: &[Row]) -> String {
 mod tests {
     use super::*;
     use crate::objective::{CriterionKind, Metrics};
+    use crate::simulation::controlled::ComputeTimes;
     use crate::study::control::controllers::ControllerKind;
-    use crate::study::control::results::{ControllerOutcome, StepTimes};
+    use crate::study::control::results::ControllerOutcome;
     use crate::study::control::scenario::scenarios;
 
     fn outcome(controller: ControllerKind, j: f64, p99_us: f64) -> ControllerOutcome {
@@ -271,7 +272,7 @@ mod tests {
             seat_ratio: 0.5,
             travel_m: 0.08,
             end_stop_hit: true,
-            step: StepTimes {
+            step: ComputeTimes {
                 median_us: 1.0,
                 p99_us,
                 max_us: 2.0 * p99_us,

@@ -6,34 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::controllers::ControllerKind;
 use super::scenario::Scenario;
 use crate::objective::{CriterionKind, Metrics};
-
-/// A controller's own compute per control period over one run, µs.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct StepTimes {
-    /// Median.
-    pub median_us: f64,
-    /// 99th percentile (nearest rank).
-    pub p99_us: f64,
-    /// Maximum.
-    pub max_us: f64,
-}
-
-impl StepTimes {
-    /// The statistics of the per-step times `seconds` (zeros for an empty run).
-    pub fn from_seconds(seconds: &[f64]) -> Self {
-        if seconds.is_empty() {
-            return Self::default();
-        }
-        let mut us: Vec<f64> = seconds.iter().map(|s| s * 1e6).collect();
-        us.sort_by(f64::total_cmp);
-        let rank = |p: f64| us[((p * us.len() as f64).ceil() as usize).clamp(1, us.len()) - 1];
-        Self {
-            median_us: rank(0.5),
-            p99_us: rank(0.99),
-            max_us: us[us.len() - 1],
-        }
-    }
-}
+use crate::simulation::controlled::ComputeTimes;
 
 /// One controller's run on one scenario.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -51,7 +24,7 @@ pub struct ControllerOutcome {
     /// Whether the travel exceeds the end stops.
     pub end_stop_hit: bool,
     /// The controller's own compute per period.
-    pub step: StepTimes,
+    pub step: ComputeTimes,
     /// Control periods in the run.
     pub periods: usize,
 }
@@ -120,17 +93,6 @@ pub fn delta_percent(value: f64, reference: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn step_times_by_hand() {
-        // 1 … 200 µs: median the 100th, p99 the 198th, max 200.
-        let s: Vec<f64> = (1..=200).rev().map(|i| i as f64 * 1e-6).collect();
-        let t = StepTimes::from_seconds(&s);
-        assert!((t.median_us - 100.0).abs() < 1e-9, "{t:?}");
-        assert!((t.p99_us - 198.0).abs() < 1e-9, "{t:?}");
-        assert!((t.max_us - 200.0).abs() < 1e-9, "{t:?}");
-        assert_eq!(StepTimes::from_seconds(&[]), StepTimes::default());
-    }
 
     #[test]
     fn fraction_is_zero_at_the_reference_and_one_at_the_limit() {

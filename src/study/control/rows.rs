@@ -3,9 +3,10 @@
 //! fraction of the admissible limit: what the tables, the CSV and the figure are built from.
 
 use super::controllers::ControllerKind;
-use super::results::{delta_percent, fraction_of_limit, LimitResult, RunResult, StepTimes};
+use super::results::{delta_percent, fraction_of_limit, LimitResult, RunResult};
 use super::scenario::Scenario;
 use crate::objective::CriterionKind;
+use crate::simulation::controlled::ComputeTimes;
 
 /// One row of `control.csv`.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,7 +34,7 @@ pub struct Row<'r> {
     /// Travel beyond the end stops.
     pub end_stop_hit: bool,
     /// Per-step compute (None for the limit, which is not a controller).
-    pub step: Option<StepTimes>,
+    pub step: Option<ComputeTimes>,
 }
 
 impl Row<'_> {

@@ -4,7 +4,7 @@
 
 use super::controllers::ControllerKind;
 use super::definition::ControlStudy;
-use super::results::{ControllerOutcome, LimitResult, RunResult, StepTimes};
+use super::results::{ControllerOutcome, LimitResult, RunResult};
 use super::scenario::{model, prepare, Scenario};
 use super::score::{criterion_value, score};
 use super::simulate::{build_controller, run_controlled, solve_admissible_limit};
@@ -26,12 +26,12 @@ pub fn run_scenario(
     let prepared = prepare(study, scenario, &model)?;
     let mut outcomes = Vec::new();
     for &kind in &study.controllers {
-        if kind.needs_bump() && scenario.bump.is_none() {
+        if !applies(kind, scenario) {
             continue;
         }
         let mut controller = build_controller(kind, study, criterion, set, &prepared)?;
         let run = run_controlled(study, &prepared, controller.as_mut())?;
-        let scores = score(&model, &run.signals, prepared.window);
+        let scores = score(&model, &run.run.signals, prepared.window);
         outcomes.push(ControllerOutcome {
             controller: kind,
             criterion_value: criterion_value(&scores.metrics, criterion),
@@ -39,8 +39,8 @@ pub fn run_scenario(
             seat_ratio: scores.seat_ratio,
             travel_m: scores.travel_m,
             end_stop_hit: scores.travel_m > study.base.end_stop_m,
-            step: StepTimes::from_seconds(&run.step_seconds),
-            periods: run.step_seconds.len(),
+            step: run.compute_times(),
+            periods: run.command_seconds.len(),
         });
     }
     Ok(RunResult {

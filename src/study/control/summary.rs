@@ -19,7 +19,8 @@ pub struct ControllerSummary {
     pub min_fraction: f64,
     /// Pairs (scenario, criterion) it ran on, limit or not.
     pub pairs: usize,
-    /// Pairs where its criterion is not below skyhook's ("id criterion").
+    /// Pairs where its criterion is not below skyhook's ("id criterion"; empty for skyhook
+    /// and the reference seat).
     pub not_better_than_skyhook: Vec<String>,
     /// Pairs with travel beyond the end stops.
     pub end_stop_hits: usize,
@@ -79,7 +80,10 @@ pub fn summaries(study: &ControlStudy, rows: &[Row]) -> Vec<ControllerSummary> {
                     .filter(|f| f.is_finite())
                     .fold(f64::NAN, f64::min),
                 pairs: mine.len(),
-                not_better_than_skyhook: if c == ControllerKind::Skyhook {
+                not_better_than_skyhook: if matches!(
+                    c,
+                    ControllerKind::Skyhook | ControllerKind::Reference
+                ) {
                     Vec::new()
                 } else {
                     not_better
