@@ -26,6 +26,7 @@
 
 mod argmin_bridge;
 pub mod certificate;
+pub(crate) mod conic_criteria;
 mod corrected_model;
 mod error;
 mod evaluator;
@@ -43,6 +44,7 @@ mod registry;
 mod scaling;
 mod scp;
 pub(crate) mod scp_model;
+pub mod trust_region;
 
 pub use error::OptimiseError;
 pub use evaluator::{Evaluator, Halt};
