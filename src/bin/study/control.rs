@@ -2,15 +2,15 @@
 //! study's scenarios and on CSV roads, for each criterion, beside the admissible limit.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use clap::Args;
 use seatopt::study::control::definition::ControlStudy;
 use seatopt::study::control::scenario::CsvRoad;
 use seatopt::study::control::{run_control, ControlOptions};
 use seatopt::study::definition::Shard;
+
+use crate::interrupt_flag;
 
 /// Arguments of `study control`.
 #[derive(Args, Debug)]
@@ -55,13 +55,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
             speed_kmh,
         })
         .collect();
-    let interrupt = Arc::new(AtomicBool::new(false));
-    let flag = interrupt.clone();
-    ctrlc::set_handler(move || {
-        eprintln!("interrupt: no new scenario starts (finished ones are kept)");
-        flag.store(true, Ordering::SeqCst);
-    })
-    .context("installing the Ctrl-C handler")?;
+    let interrupt = interrupt_flag("no new scenario starts (finished ones are kept)")?;
     let opts = ControlOptions {
         study,
         roads,
