@@ -16,7 +16,7 @@ use seatopt::simulation::integrator::IntegratorKind;
 use seatopt::simulation::manoeuvre::{
     front_contact_x, reference_schedule, Manoeuvre, ManoeuvreSettings,
 };
-use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::road::{Bump, HeightProfile, Road};
 use seatopt::study::robustness::scenario::scenario_model;
 
 struct Passive(SeatCommand);
@@ -74,7 +74,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         stiffness: 2e5,
         progressive_stiffness: 1e9,
     };
-    for (bump, road) in [("smooth", Road::SmoothBump), ("sharp", Road::SharpBump)] {
+    for (bump, road) in [
+        ("smooth", Road::Bump(Bump::Smooth)),
+        ("sharp", Road::Bump(Bump::Sharp)),
+    ] {
         let m = Manoeuvre::new(&model, &road, &ms)?;
         let run = m.simulate(&reference_schedule(&model))?;
         let (y, n) = (&m.initial.y, model.dof());

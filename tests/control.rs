@@ -65,17 +65,13 @@ fn without_times(out: &Path) -> Vec<Vec<String>> {
         .collect()
 }
 
-/// A flat road with the smooth bump's sin² (6 cm, 0.5 m) 12 m ahead of the origin.
+/// The smooth design case's own road (the bump 1 m ahead of the front tyres) as a CSV file.
 fn write_csv_road(path: &Path) {
+    let model = scenario_model(10.0, 80.0, 80.0).unwrap();
+    let m =
+        Manoeuvre::with_bump(&model, BumpShape::smooth(), &ManoeuvreSettings::default()).unwrap();
     let mut s = String::from("x,h\n");
-    for i in 0..=6000 {
-        let x = -20.0 + i as f64 * 0.01;
-        let u = (x - 12.0) / 0.5;
-        let h = if (0.0..=1.0).contains(&u) {
-            0.06 * (std::f64::consts::PI * u).sin().powi(2)
-        } else {
-            0.0
-        };
+    for (x, h) in m.road.xs().iter().zip(m.road.hs()) {
         s.push_str(&format!("{x},{h}\n"));
     }
     std::fs::write(path, s).unwrap();
@@ -100,8 +96,8 @@ fn quick_study_columns_anchors_resume_shards_and_a_csv_road() {
     assert_eq!(second.missing, 0, "{second:?}");
     assert!(out.join("control.md").exists() && out.join("figures/control_fraction.svg").exists());
     let pairs = first.finished + second.finished;
-    // The quick study: 3 bump/road scenarios + the CSV road, one criterion.
-    assert_eq!(pairs, 4);
+    // The quick study: the smooth design case, a random road and the CSV road, Ω1.
+    assert_eq!(pairs, 3);
 
     let table = rows(&out);
     let columns = [
@@ -132,7 +128,7 @@ fn quick_study_columns_anchors_resume_shards_and_a_csv_road() {
     };
     // Every bump and CSV-road scenario has its limit at fraction 1, the reference at 0; the
     // random road has no limit and no fraction.
-    for scenario in ["smooth-speed-10", "smooth-height-x1.3", "csv-bump_road-10"] {
+    for scenario in ["smooth-speed-10", "csv-bump_road-10"] {
         assert_eq!(value(find(scenario, "limit"), "fraction_of_limit"), 1.0);
         assert_eq!(value(find(scenario, "reference"), "fraction_of_limit"), 0.0);
         let limit = find(scenario, "limit");
@@ -151,6 +147,21 @@ fn quick_study_columns_anchors_resume_shards_and_a_csv_road() {
         assert!(value(r, "step_max_us") > 0.0 && value(r, "control_period_ms") == 5.0);
         assert!(value(r, "step_median_us") <= value(r, "step_p99_us"));
     }
+
+    // The CSV road is the design case's road: every controller (and the limit) scores the
+    // same there.
+    for r in table.iter().filter(|r| r["scenario"] == "csv-bump_road-10") {
+        let bump = find("smooth-speed-10", &r["controller"]);
+        let (a, b) = (value(r, "criterion_value"), value(bump, "criterion_value"));
+        assert!(
+            (a - b).abs() <= 1e-9 * b,
+            "{}: {a} against {b}",
+            r["controller"]
+        );
+    }
+    assert!(table
+        .iter()
+        .all(|r| r["scenario"] != "csv-bump_road-10" || r["controller"] != "time-schedule"));
 
     // The reference seat's row against an independent simulation: the constant seat applied
     // directly (no controller) on the controlled run's grid (T_c / 2 = 2.5 ms).
@@ -176,14 +187,14 @@ fn quick_study_columns_anchors_resume_shards_and_a_csv_road() {
         "reference Ω1 {reported} against {omega1}"
     );
 
-    // A rerun reuses everything; removing one run file reruns that pair alone, to the same
-    // table (the per-step times aside).
+    // A rerun reuses everything; removing one run file reruns that pair alone (its limit
+    // kept), to the same table (the per-step times aside).
     let before = without_times(&out);
     let again = run(&study, &roads, &out, None);
-    assert_eq!((again.finished, again.reused, again.missing), (0, 4, 0));
-    std::fs::remove_file(out.join("runs/smooth-height-x1.3_omega1.json")).unwrap();
+    assert_eq!((again.finished, again.reused, again.missing), (0, 3, 0));
+    std::fs::remove_file(out.join("runs/road-B-40_omega1.json")).unwrap();
     let redo = run(&study, &roads, &out, None);
-    assert_eq!((redo.finished, redo.reused), (1, 3));
+    assert_eq!((redo.finished, redo.reused), (1, 2));
     assert_eq!(without_times(&out), before);
 }
 

@@ -5,8 +5,8 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use seatopt::objective::CriterionKind;
-use seatopt::study::limit::{run_limit, LimitSettings};
 use seatopt::simulation::road::Bump;
+use seatopt::study::limit::{run_limit, LimitSettings};
 
 /// Arguments of `study limit`.
 #[derive(Args, Debug)]

@@ -8,8 +8,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use super::controllers::ControllerKind;
+use crate::control::build::ControlSettings as PreviewSettings;
 use crate::objective::CriterionKind;
 use crate::study::error::{DefinitionError, Result, StudyError};
+use crate::study::limit::admissible::AdmissibleSettings;
 use crate::study::robustness::definition::{
     Budgets, QuickSection, RobustnessStudy, ScenarioLists, StudyFile as RobustnessFile,
 };
@@ -124,6 +126,13 @@ pub struct StudyFile {
     /// Sampling and actuator of every controller.
     #[serde(default)]
     pub sampling: Sampling,
+    /// Settings of the LQR and MPC controllers (`control::build`'s defaults).
+    #[serde(default)]
+    pub preview_controllers: PreviewSettings,
+    /// Settings of the admissible limit (its defaults; the end stops, T_c and τ are the
+    /// study's).
+    #[serde(default)]
+    pub admissible: AdmissibleSettings,
     /// Budgets of the designs' optimisations.
     pub budgets: Budgets,
     /// Scenarios of the full study.
@@ -144,6 +153,9 @@ pub struct QuickControl {
     pub budgets: Budgets,
     /// Scenarios.
     pub scenarios: ScenarioLists,
+    /// The admissible limit's settings instead of the full study's.
+    #[serde(default)]
+    pub admissible: Option<AdmissibleSettings>,
 }
 
 /// A validated study (for one mode, full or quick).
@@ -159,6 +171,10 @@ pub struct ControlStudy {
     pub sampling: Sampling,
     /// Simulated time on a CSV road, s.
     pub csv_road_duration_s: f64,
+    /// LQR and MPC settings.
+    pub preview_controllers: PreviewSettings,
+    /// The admissible limit's settings (end stops, T_c and τ set from the study).
+    pub admissible: AdmissibleSettings,
     /// The scenarios, design cases and budgets, as the robustness study holds them (its
     /// `criterion` is the first of `criteria`; [`Self::design_study`] gives each).
     pub base: RobustnessStudy,
@@ -225,6 +241,25 @@ impl StudyFile {
         let quick_controllers =
             names::<ControllerKind>(file, "quick.controllers", &self.quick.controllers)?;
         self.sampling.validate(file)?;
+        self.preview_controllers.validate().map_err(|e| {
+            let field = e.field.trim_start_matches("control.");
+            DefinitionError::field(
+                file,
+                format!("preview_controllers.{field}"),
+                e.value,
+                e.reason,
+            )
+        })?;
+        let mut admissible = match (&self.quick.admissible, quick) {
+            (Some(a), true) => a.clone(),
+            _ => self.admissible.clone(),
+        };
+        admissible.end_stop_travel = self.end_stop_m;
+        admissible.control_period = self.sampling.control_period_ms * 1e-3;
+        admissible.actuator_time_constant = self.sampling.actuator_lag_ms * 1e-3;
+        admissible
+            .validate()
+            .map_err(|e| DefinitionError::field(file, "admissible", e.to_string(), "refused"))?;
         let d = self.csv_road_duration_s;
         if !(d.is_finite() && (0.5..=120.0).contains(&d)) {
             return Err(DefinitionError::field(
@@ -263,6 +298,8 @@ impl StudyFile {
             limit: self.limit,
             sampling: self.sampling.clone(),
             csv_road_duration_s: d,
+            preview_controllers: self.preview_controllers.clone(),
+            admissible,
             base: robustness.validate(file, quick)?,
         })
     }

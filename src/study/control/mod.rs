@@ -117,7 +117,7 @@ fn design_set(
 fn run_key(study: &ControlStudy, set: &DesignSet) -> String {
     format!(
         "v{} | {} | controllers={:?} sampling={:?} end_stop={} road_length={} road_seed={} \
-         csv_duration={} | {}",
+         csv_duration={} | {:?}",
         env!("CARGO_PKG_VERSION"),
         set.key,
         study.controllers,
@@ -126,21 +126,26 @@ fn run_key(study: &ControlStudy, set: &DesignSet) -> String {
         study.base.road_length_m,
         study.base.road_seed,
         study.csv_road_duration_s,
-        simulate::settings_key(),
+        study.preview_controllers,
     )
 }
 
 /// The inputs key of a limit file.
-fn limit_key(study: &ControlStudy, s: &Scenario, criterion: CriterionKind) -> String {
+fn limit_key(
+    study: &ControlStudy,
+    s: &Scenario,
+    criterion: CriterionKind,
+    set: &DesignSet,
+) -> String {
     format!(
-        "v{} | {:?} {} actuator_lag_ms={} end_stop={} csv_duration={} | {}",
+        "v{} | {:?} {} sampling={:?} csv_duration={} admissible={:?} | {}",
         env!("CARGO_PKG_VERSION"),
         s,
         criterion.name(),
-        study.sampling.actuator_lag_ms,
-        study.base.end_stop_m,
+        study.sampling,
         study.csv_road_duration_s,
-        simulate::limit_settings_key(),
+        study.admissible,
+        set.key,
     )
 }
 
@@ -191,7 +196,7 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
         |p: &Pair, key: &str| read_json::<RunResult>(&run_path(p)).filter(|r| r.key == key);
     let stored_limit = |p: &Pair| {
         read_json::<LimitResult>(&limit_path(p))
-            .filter(|l| l.key == limit_key(study, p.scenario, p.criterion))
+            .filter(|l| l.key == limit_key(study, p.scenario, p.criterion, set_of(p)))
     };
     let done = |p: &Pair| {
         stored_run(p, &run_key(study, set_of(p))).is_some()
@@ -213,8 +218,8 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
                 write_json_atomic(&run_path(p), &r)?;
             }
             if wants_limit(p) && stored_limit(p).is_none() {
-                let key = limit_key(study, p.scenario, p.criterion);
-                let l = run::run_limit(study, p.scenario, p.criterion, &key)
+                let key = limit_key(study, p.scenario, p.criterion, set);
+                let l = run::run_limit(study, p.scenario, p.criterion, set, &key)
                     .within(|| format!("the admissible limit on {}", p.name()))?;
                 write_json_atomic(&limit_path(p), &l)?;
             }
@@ -229,13 +234,15 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
     let mut limits = Vec::new();
     for p in &pairs {
         let case = (p.scenario.design_case(study), p.criterion);
-        let run = sets
-            .iter()
-            .find(|(c, _)| *c == case)
-            .and_then(|(_, set)| stored_run(p, &run_key(study, set)));
-        let limit = match wants_limit(p) {
-            true => stored_limit(p).map(Some),
-            false => Some(None),
+        // A pair whose design case this shard did not need is missing here.
+        let known = sets.iter().any(|(c, _)| *c == case);
+        let run = known
+            .then(|| stored_run(p, &run_key(study, set_of(p))))
+            .flatten();
+        let limit = match (known, wants_limit(p)) {
+            (false, _) => None,
+            (true, true) => stored_limit(p).map(Some),
+            (true, false) => Some(None),
         };
         match (run, limit) {
             (Some(r), Some(l)) => {

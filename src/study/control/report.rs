@@ -8,7 +8,7 @@ use std::path::Path;
 
 use super::definition::ControlStudy;
 use super::plots::write_figures;
-use super::results::{LimitResult, RunResult};
+use super::results::{delta_percent, LimitResult, RunResult};
 use super::rows::{rows, Row};
 use super::scenario::Group;
 use super::summary::{is_design_case, mpc_targets, summaries};
@@ -132,28 +132,39 @@ fn summary_section(s: &mut String, study: &ControlStudy, rows: &[Row]) {
     s.push('\n');
 }
 
-/// How each admissible limit ended (a limit that stopped on a budget says so).
+/// Every admissible limit: its replay (the table's value) beside its own run, the criterion
+/// at half its step, travel and how its loop ended.
 fn limit_status(s: &mut String, limits: &[LimitResult]) {
-    let mut statuses: Vec<&str> = limits.iter().map(|l| l.status.as_str()).collect();
-    statuses.sort();
-    statuses.dedup();
-    if statuses.is_empty() {
+    if limits.is_empty() {
         return;
     }
-    let counts: Vec<String> = statuses
-        .iter()
-        .map(|st| {
-            let n = limits.iter().filter(|l| l.status == *st).count();
-            format!("{st}: {n}")
-        })
-        .collect();
     let cpu: f64 = limits.iter().map(|l| l.cpu_seconds).sum();
     let _ = writeln!(
         s,
-        "Admissible limits: {} ({} in all, {cpu:.0} CPU s).\n",
-        counts.join(", "),
+        "## Admissible limits\n\nJ_limit (the tables' value): the limit's commands replayed \
+         through the study's sampling and actuator on the controllers' integration; own run: \
+         the limit's frozen-mass RK4 at 1.25 ms; half step: the same realised schedule at \
+         0.625 ms. {} limits, {cpu:.0} CPU s.\n\n| scenario | criterion | J_limit | own run | \
+         half step | Δ half step % | travel mm (own) | loop |\n|---|---|---|---|---|---|---|---|",
         limits.len()
     );
+    for l in limits {
+        let hit = if l.end_stop_hit { " **HIT**" } else { "" };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.4} | {:.4} | {:.4} | {:+.2} | {:.1}{hit} ({:.1}) | {} |",
+            l.scenario,
+            l.criterion.name(),
+            l.criterion_value,
+            l.own_criterion_value,
+            l.criterion_at_half_step,
+            delta_percent(l.criterion_at_half_step, l.own_criterion_value),
+            l.travel_m * 1e3,
+            l.own_travel_m * 1e3,
+            l.status
+        );
+    }
+    s.push('\n');
 }
 
 /// One table: bump and CSV roads with the fraction, random roads with Δa_w and SEAT.
@@ -313,6 +324,9 @@ mod tests {
             seat_ratio: 0.4,
             travel_m: 0.07,
             end_stop_hit: false,
+            own_criterion_value: 20.0,
+            own_travel_m: 0.07,
+            criterion_at_half_step: 20.0,
             status: "converged".into(),
             cpu_seconds: 1.0,
         };
@@ -341,6 +355,9 @@ mod tests {
         assert!(md.contains("| 0.833 over 1 pairs | yes |"), "{md}");
         assert!(md.contains("| everywhere | yes |"), "{md}");
         assert!(md.contains("| largest p99 6000 µs | **no** |"), "{md}");
-        assert!(md.contains("converged: 1"), "{md}");
+        assert!(
+            md.contains("| 20.0000 | 20.0000 | 20.0000 | +0.00 | 70.0 (70.0) | converged |"),
+            "{md}"
+        );
     }
 }

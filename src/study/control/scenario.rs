@@ -13,6 +13,7 @@ use crate::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
 use crate::simulation::road::HeightProfile;
 use crate::simulation::roads::Road;
 use crate::study::error::Result;
+use crate::study::limit::admissible::limit_manoeuvre_settings;
 use crate::study::robustness::definition::Bump;
 use crate::study::robustness::designs::bump_shape;
 use crate::study::robustness::scenario::{
@@ -156,15 +157,36 @@ pub struct Prepared<'m> {
     pub timing: (f64, f64, f64),
 }
 
+/// How a scenario is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integration {
+    /// As the robustness study: the design case's integrator at the speed's step.
+    Study,
+    /// As the admissible limit needs it: frozen-mass RK4 at 1.25 ms (a divisor of T_c).
+    Limit,
+}
+
 /// Prepares the scenario `s` on `model` (as the robustness study does: the design case's
-/// settings, the speed's step, the stable integrator).
-pub fn prepare<'m>(study: &ControlStudy, s: &Scenario, model: &'m Model) -> Result<Prepared<'m>> {
+/// settings, the speed's step or the limit's integration, the stable integrator).
+pub fn prepare<'m>(
+    study: &ControlStudy,
+    s: &Scenario,
+    model: &'m Model,
+    integration: Integration,
+) -> Result<Prepared<'m>> {
     let v = s.speed_kmh / 3.6;
     let v0 = study.base.design_speed_kmh / 3.6;
-    let base = design_manoeuvre_settings();
+    let mut base = design_manoeuvre_settings();
+    let step = match integration {
+        Integration::Study => step_for_speed(s.speed_kmh),
+        Integration::Limit => {
+            base = limit_manoeuvre_settings(base.duration);
+            base.step
+        }
+    };
     if let Some(bump) = s.bump {
         let settings = ManoeuvreSettings {
-            step: step_for_speed(s.speed_kmh),
+            step,
             duration: (DESIGN_DURATION * v0 / v).max(DESIGN_DURATION),
             bump_distance: base.bump_distance + v * s.arrival_shift_s,
             ..base.clone()
@@ -180,7 +202,7 @@ pub fn prepare<'m>(study: &ControlStudy, s: &Scenario, model: &'m Model) -> Resu
     }
     if let Some(path) = &s.road_file {
         let settings = ManoeuvreSettings {
-            step: step_for_speed(s.speed_kmh),
+            step,
             duration: study.csv_road_duration_s,
             ..base
         };
@@ -197,7 +219,7 @@ pub fn prepare<'m>(study: &ControlStudy, s: &Scenario, model: &'m Model) -> Resu
     let flat = HeightProfile::flat(-20.0, 20.0)?;
     let lead = 2.0; // m from the front tyres to the road's start
     let settings = ManoeuvreSettings {
-        step: step_for_speed(s.speed_kmh),
+        step,
         duration: (lead + study.base.road_length_m - 1.0) / v,
         ..base
     };

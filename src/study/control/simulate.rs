@@ -1,34 +1,20 @@
 //! The seams of the control study to the layers below: a controller built by name for a
-//! scenario, its sampled run through the actuator, and the admissible limit.
+//! scenario (the sampled laws of `control::laws`, LQR and MPC of `control::build`), its
+//! sampled run through the actuator, and the admissible limit, replayed as a controller
+//! through the same sampling and actuator.
 
 use super::controllers::ControllerKind;
 use super::definition::ControlStudy;
 use super::scenario::Prepared;
+use crate::control::build::{self, ControlContext};
 use crate::control::laws::{self, LawDesign, Passive};
 use crate::objective::CriterionKind;
 use crate::simulation::controlled::{simulate_controlled_on_road, ControlSettings, ControlledRun};
-use crate::simulation::controller::{Controller, SeatCommand};
-use crate::simulation::signals::Signals;
+use crate::simulation::controller::{Controller, Measurement, SeatCommand};
+use crate::simulation::seat::SeatSchedule;
 use crate::study::error::{Result, StudyError};
+use crate::study::limit::admissible::{admissible_limit, AdmissibleLimit, CommandSchedule};
 use crate::study::robustness::designs::{damping_bounds, DesignSet};
-
-/// The admissible limit's replay and how its solver ended.
-pub struct LimitRun {
-    /// Its full-vehicle signals.
-    pub signals: Signals,
-    /// How it ended.
-    pub status: String,
-}
-
-/// The controllers' settings in the run files' key.
-pub fn settings_key() -> String {
-    String::new()
-}
-
-/// The limit's settings in the limit files' key.
-pub fn limit_settings_key() -> String {
-    String::new()
-}
 
 /// The sampled interface's settings of the study (the paper's bounds).
 pub fn control_settings(study: &ControlStudy) -> ControlSettings {
@@ -46,10 +32,7 @@ pub fn control_settings(study: &ControlStudy) -> ControlSettings {
 /// The designs of a design case as the sampled laws take them.
 fn law_design(set: &DesignSet, prepared: &Prepared<'_>, design_speed: f64) -> Result<LawDesign> {
     Ok(LawDesign {
-        passive: SeatCommand {
-            stiffness: set.passive.0,
-            damping: set.passive.1,
-        },
+        passive: passive(set),
         schedule: Some(set.time_schedule()?),
         design_arrival: prepared.timing.0,
         design_speed,
@@ -60,26 +43,55 @@ fn law_design(set: &DesignSet, prepared: &Prepared<'_>, design_speed: f64) -> Re
     })
 }
 
-/// The controller `kind` for `criterion` on the prepared scenario.
+/// The design case's passive optimum.
+fn passive(set: &DesignSet) -> SeatCommand {
+    SeatCommand {
+        stiffness: set.passive.0,
+        damping: set.passive.1,
+    }
+}
+
+/// The controller `kind` for `criterion` on the prepared scenario; `true_floor` (record step,
+/// the cabin floor's acceleration from t = 0) is what `mpc-oracle` is handed.
 pub fn build_controller(
     kind: ControllerKind,
     study: &ControlStudy,
-    _criterion: CriterionKind,
+    criterion: CriterionKind,
     set: &DesignSet,
     prepared: &Prepared<'_>,
+    true_floor: Option<(f64, Vec<f64>)>,
 ) -> Result<Box<dyn Controller>> {
     let refused = |e: String| StudyError::Design(format!("controller {kind}: {e}"));
-    match kind {
-        ControllerKind::Reference => Ok(Box::new(Passive(SeatCommand {
+    if kind == ControllerKind::Reference {
+        return Ok(Box::new(Passive(SeatCommand {
             stiffness: set.reference.0,
             damping: set.reference.1,
-        }))),
-        k if laws::NAMES.contains(&k.name()) => {
-            let design = law_design(set, prepared, study.base.design_speed_kmh / 3.6)?;
-            laws::by_name(k.name(), &design).map_err(refused)
-        }
-        _ => Err(refused("not available in this build".into())),
+        })));
     }
+    if laws::NAMES.contains(&kind.name()) {
+        let design = law_design(set, prepared, study.base.design_speed_kmh / 3.6)?;
+        return laws::by_name(kind.name(), &design).map_err(refused);
+    }
+    let model = prepared.manoeuvre.model;
+    let seat = model.seat.as_ref().ok_or(StudyError::NoSeat)?;
+    let bounds = ControlSettings::default();
+    let ctx = ControlContext {
+        model,
+        seat_mass: model.bodies[seat.body].inertia.mass,
+        stiffness_bounds: bounds.stiffness_bounds,
+        damping_bounds: bounds.damping_bounds,
+        nominal: passive(set),
+        travel: study.base.end_stop_m,
+        control_period: study.sampling.control_period_ms * 1e-3,
+        actuator_lag: study.sampling.actuator_lag_ms * 1e-3,
+        criterion,
+        true_floor,
+    };
+    Ok(build::build_controller(
+        kind.name(),
+        &ctx,
+        &study.preview_controllers,
+    )?)
 }
 
 /// Runs `controller` on the prepared scenario through the study's sampling and actuator.
@@ -96,13 +108,28 @@ pub fn run_controlled(
     })
 }
 
-/// The admissible limit on the prepared scenario for `criterion`.
+/// The admissible limit on `prepared` (a scenario prepared with the limit's integration) for
+/// `criterion`, from the design case's passive optimum.
 pub fn solve_admissible_limit(
-    _study: &ControlStudy,
-    _prepared: &Prepared<'_>,
-    _criterion: CriterionKind,
-) -> Result<LimitRun> {
-    Err(StudyError::Results(
-        "the admissible limit is not available yet".into(),
-    ))
+    study: &ControlStudy,
+    prepared: &Prepared<'_>,
+    criterion: CriterionKind,
+    set: &DesignSet,
+) -> Result<AdmissibleLimit> {
+    let start = SeatSchedule::constant(set.passive.0, set.passive.1);
+    admissible_limit(&prepared.manoeuvre, criterion, &start, &study.admissible)
+}
+
+/// The admissible limit's command schedule replayed on the sampled interface: each period's
+/// command as the limit chose it, held and lagged by the same actuator as every controller.
+pub struct LimitReplay(pub CommandSchedule);
+
+impl Controller for LimitReplay {
+    fn name(&self) -> &str {
+        "limit"
+    }
+
+    fn command(&mut self, m: &Measurement<'_>) -> SeatCommand {
+        self.0.command(m.time)
+    }
 }
