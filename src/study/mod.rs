@@ -12,6 +12,7 @@ pub mod commands;
 pub mod control;
 pub mod dataset;
 pub mod definition;
+pub mod design_case;
 pub mod error;
 pub mod external;
 pub mod inputs;
