@@ -8,6 +8,7 @@
 
 use seatopt::control::build::{build_controller, ControlContext, ControlSettings};
 use seatopt::control::decoupled_loop::{run_decoupled, LoopSettings};
+use seatopt::control::laws::{by_name, LawDesign};
 use seatopt::objective::criteria::{dominant_extrema, omega1};
 use seatopt::objective::CriterionKind;
 use seatopt::simulation::controller::{Controller, EndStops, Measurement, SeatCommand};
@@ -90,6 +91,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             initial,
         )
         .ok_or("floor record")?;
+        if std::env::var("FLOORCHECK").is_ok() {
+            let g = model.gravity;
+            let f = &rec.floor;
+            let (mut d, mut amax, mut ez, mut kap) = (0.0_f64, 0.0_f64, 1.0_f64, 0.0_f64);
+            for k in 0..f[0].len() {
+                d = d.max((-f[0][k] - g * f[3][k] - f[2][k]).abs());
+                amax = amax.max(f[2][k].abs());
+                ez = ez.min(f[3][k]);
+                kap = kap.max(f[1][k].abs());
+            }
+            println!("{bump}: max|a_P,e - a_Q,z| {d:.3}, max|a_Q,z| {amax:.3}, min e_z {ez:.4}, max kappa {kap:.3}, z0 {:.5}", initial[0]);
+        }
         let flat = HeightProfile::flat(-20.0, 40.0)?;
         let front = front_contact_x(&model, &flat, &m.initial)?;
         let speed = model.drive.as_ref().map_or(0.0, |d| d.speed);
@@ -109,6 +122,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .into_iter()
             .enumerate()
         {
+            // The limit study's passive optimum (c, d) and skyhook gain of this design case
+            // (studies/limit/cases/<bump>_<criterion>.json).
+            let (d0, gain) = match (bump, ci) {
+                ("smooth", 0) => (1284.2, 938.0),
+                ("smooth", _) => (1537.9, 1475.0),
+                (_, 0) => (3264.9, 4013.0),
+                _ => (4000.0, 6650.0),
+            };
+            let design = LawDesign {
+                passive: SeatCommand {
+                    stiffness: 1e4,
+                    damping: d0,
+                },
+                schedule: None,
+                design_arrival: 0.36,
+                design_speed: speed,
+                skyhook: gain,
+                groundhook: 0.0,
+                hybrid: (0.0, 0.0),
+                damping_bounds: (10.0, 4000.0),
+            };
+            let mut sky = by_name("skyhook", &design)?;
+            let out = run_decoupled(sky.as_mut(), &rec, &height, &ls);
+            let j = criteria(&out.acceleration, m.grid.step);
+            let travel = out.travel.iter().fold(0.0_f64, |a, z| a.max(z.abs()));
+            println!(
+                "{bump} {} {:20} ratio {:.4}  travel {:5.1} mm",
+                criterion.name(),
+                "skyhook",
+                j[ci] / j_ref[ci],
+                1e3 * travel
+            );
+            let nominal = if std::env::var("SOFT").is_ok() {
+                design.passive
+            } else {
+                nominal
+            };
             for name in &names {
                 let ctx = ControlContext {
                     model: &model,
@@ -125,15 +175,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let mut c = build_controller(name, &ctx, &settings)?;
                 let out = run_decoupled(c.as_mut(), &rec, &height, &ls);
                 let j = criteria(&out.acceleration, m.grid.step);
+                if std::env::var("WORST").is_ok() {
+                    let mut idx: Vec<usize> = (0..out.step_seconds.len()).collect();
+                    idx.sort_by(|&a, &b| out.step_seconds[b].total_cmp(&out.step_seconds[a]));
+                    let worst: Vec<String> = idx[..8]
+                        .iter()
+                        .map(|&i| {
+                            format!(
+                                "{:.3}s:{:.0}us",
+                                i as f64 * 0.005,
+                                1e6 * out.step_seconds[i]
+                            )
+                        })
+                        .collect();
+                    println!("  worst {}", worst.join(" "));
+                }
                 let travel = out.travel.iter().fold(0.0_f64, |a, z| a.max(z.abs()));
                 println!(
-                    "{bump} {} {name:20} ratio {:.4}  travel {:5.1} mm  step median {:6.0} us p99 {:6.0} us max {:6.0} us",
+                    "{bump} {} {name:20} ratio {:.4}  travel {:5.1} mm  step median {:6.0} us p99 {:6.0} us max {:6.0} us; cpu median {:6.0} us p99 {:6.0} us max {:6.0} us",
                     criterion.name(),
                     j[ci] / j_ref[ci],
                     1e3 * travel,
                     1e6 * percentile(&out.step_seconds, 0.5),
                     1e6 * percentile(&out.step_seconds, 0.99),
                     1e6 * percentile(&out.step_seconds, 1.0),
+                    1e6 * percentile(&out.step_cpu_seconds, 0.5),
+                    1e6 * percentile(&out.step_cpu_seconds, 0.99),
+                    1e6 * percentile(&out.step_cpu_seconds, 1.0),
                 );
             }
         }

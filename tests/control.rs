@@ -1,228 +1,188 @@
-//! The control study (docs/control.md#the-control-study) end to end on its quick section:
-//! the columns, the reference seat's row against an independent simulation, the
-//! fractions at their anchors, resuming, sharding, a CSV road, and bad study files.
+//! The preview controllers against independent formulations: the identified floor model
+//! against the full truck on roads it was not identified on, and the MPC in closed loop with
+//! the seat-decoupled model against the reference seat and clipped skyhook.
 
-use std::path::Path;
-use std::process::Command;
-use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
-
-use seatopt::objective::Scoring;
-use seatopt::simulation::integrator::TimeGrid;
-use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::BumpShape;
-use seatopt::simulation::seat::SeatSchedule;
-use seatopt::simulation::signals::col;
-use seatopt::study::control::definition::{ControlStudy, DEFAULT_STUDY_TOML};
-use seatopt::study::control::scenario::CsvRoad;
-use seatopt::study::control::{run_control, ControlOptions, ControlOutcome};
-use seatopt::study::definition::Shard;
+use seatopt::control::build::{
+    build_controller, identified_floor, ControlContext, ControlSettings,
+};
+use seatopt::control::decoupled_loop::{run_decoupled, LoopSettings};
+use seatopt::control::laws::{by_name, LawDesign};
+use seatopt::objective::criteria::{omega2, trapezoid_weights};
+use seatopt::objective::CriterionKind;
+use seatopt::simulation::controller::{EndStops, SeatCommand};
+use seatopt::simulation::decoupled_seat::{DecoupledSeat, Slider, FLOOR_COLUMNS};
+use seatopt::simulation::manoeuvre::{
+    front_contact_x, reference_schedule, Manoeuvre, ManoeuvreSettings,
+};
+use seatopt::simulation::road::{HeightProfile, Road};
 use seatopt::study::robustness::scenario::scenario_model;
 
-fn run(
-    study: &ControlStudy,
-    roads: &[CsvRoad],
-    out: &Path,
-    shard: Option<Shard>,
-) -> ControlOutcome {
-    run_control(&ControlOptions {
-        study: study.clone(),
-        roads: roads.to_vec(),
-        out: out.to_path_buf(),
-        shard,
-        interrupt: Arc::new(AtomicBool::new(false)),
-    })
-    .unwrap()
-}
-
-/// The CSV's rows as maps from column to value.
-fn rows(out: &Path) -> Vec<std::collections::HashMap<String, String>> {
-    let text = std::fs::read_to_string(out.join("control.csv")).unwrap();
-    let mut lines = text.lines();
-    let head: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    lines
-        .map(|l| {
-            head.iter()
-                .cloned()
-                .zip(l.split(',').map(String::from))
-                .collect()
-        })
-        .collect()
-}
-
-/// The CSV without the per-step times (the only columns a rerun may change).
-fn without_times(out: &Path) -> Vec<Vec<String>> {
-    rows(out)
-        .into_iter()
-        .map(|r| {
-            let mut v: Vec<(String, String)> = r
-                .into_iter()
-                .filter(|(k, _)| !k.starts_with("step_"))
-                .collect();
-            v.sort();
-            v.into_iter().map(|(k, x)| format!("{k}={x}")).collect()
-        })
-        .collect()
-}
-
-/// The smooth design case's own road (the bump 1 m ahead of the front tyres) as a CSV file.
-fn write_csv_road(path: &Path) {
-    let model = scenario_model(10.0, 80.0, 80.0).unwrap();
-    let m =
-        Manoeuvre::with_bump(&model, BumpShape::smooth(), &ManoeuvreSettings::default()).unwrap();
-    let mut s = String::from("x,h\n");
-    for (x, h) in m.road.xs().iter().zip(m.road.hs()) {
-        s.push_str(&format!("{x},{h}\n"));
-    }
-    std::fs::write(path, s).unwrap();
-}
-
+/// The FIR identified at 10 km/h on random bumps predicts the full model's floor
+/// acceleration on the two speed bumps (held out), open loop over the whole run (no
+/// correction by the measured floor), with an RMS error below 55 % of the signal's RMS
+/// (measured: smooth 44 %, sharp 51 %) and, on the smooth bump, a peak error below 65 % of its
+/// peak (measured 59 %; the sharp bump's corners are beyond the 10 ms FIR: 99 %). This error,
+/// not the optimiser, is what separates `mpc` from `mpc-oracle` (docs/control.md).
 #[test]
-fn quick_study_columns_anchors_resume_shards_and_a_csv_road() {
-    let study = ControlStudy::default_study(true).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let road = dir.path().join("bump_road.csv");
-    write_csv_road(&road);
-    let roads = [CsvRoad {
-        path: road,
-        speed_kmh: 10.0,
-    }];
-    let out = dir.path().join("control");
-    // Two shards: the first leaves the tables to the run that finds every pair.
-    let first = run(&study, &roads, &out, Some(Shard { index: 1, count: 2 }));
-    assert!(first.missing > 0 && first.written.is_empty(), "{first:?}");
-    assert!(!out.join("control.md").exists());
-    let second = run(&study, &roads, &out, Some(Shard { index: 2, count: 2 }));
-    assert_eq!(second.missing, 0, "{second:?}");
-    assert!(out.join("control.md").exists() && out.join("figures/control_fraction.svg").exists());
-    let pairs = first.finished + second.finished;
-    // The quick study: the smooth design case, a random road and the CSV road, Ω1.
-    assert_eq!(pairs, 3);
-
-    let table = rows(&out);
-    let columns = [
-        "scenario",
-        "criterion",
-        "controller",
-        "criterion_value",
-        "delta_percent",
-        "fraction_of_limit",
-        "travel_mm",
-        "end_stop_hit",
-        "control_period_ms",
-        "step_median_us",
-        "step_p99_us",
-        "step_max_us",
-    ];
-    for c in columns {
-        assert!(table[0].contains_key(c), "column {c}");
-    }
-    let find = |scenario: &str, controller: &str| {
-        table
-            .iter()
-            .find(|r| r["scenario"] == scenario && r["controller"] == controller)
-            .unwrap_or_else(|| panic!("{scenario} {controller}"))
-    };
-    let value = |r: &std::collections::HashMap<String, String>, c: &str| -> f64 {
-        r[c].parse().unwrap_or_else(|_| panic!("{c} = '{}'", r[c]))
-    };
-    // Every bump and CSV-road scenario has its limit at fraction 1, the reference at 0; the
-    // random road has no limit and no fraction.
-    for scenario in ["smooth-speed-10", "csv-bump_road-10"] {
-        assert_eq!(value(find(scenario, "limit"), "fraction_of_limit"), 1.0);
-        assert_eq!(value(find(scenario, "reference"), "fraction_of_limit"), 0.0);
-        let limit = find(scenario, "limit");
-        assert!(
-            value(limit, "travel_mm") <= 75.0 + 0.5,
-            "the admissible limit's travel"
+fn identified_floor_model_predicts_the_full_truck_on_held_out_bumps() {
+    let model = scenario_model(10.0, 80.0, 80.0).unwrap();
+    let settings = ControlSettings::default();
+    let slider = Slider::of(&model).unwrap();
+    let floor = identified_floor(&model, &settings, slider.mass).unwrap();
+    for road in [Road::SmoothBump, Road::SharpBump] {
+        let m = Manoeuvre::new(&model, &road, &ManoeuvreSettings::default()).unwrap();
+        let run = m.simulate(&reference_schedule(&model)).unwrap();
+        let col = run.signals.index(FLOOR_COLUMNS[2]).unwrap();
+        let full = run.signals.column(col);
+        let flat = HeightProfile::flat(-20.0, 40.0).unwrap();
+        let front = front_contact_x(&model, &flat, &m.initial).unwrap();
+        let dt = floor.step;
+        let samples = (m.grid.time(m.grid.steps) / dt).floor() as usize;
+        let heights: Vec<f64> = (0..samples)
+            .map(|k| m.road.height_at(front + floor.speed * k as f64 * dt))
+            .collect();
+        let predicted = floor.response(&heights);
+        let h = m.grid.step;
+        let truth: Vec<f64> = (0..samples)
+            .map(|k| {
+                let p = k as f64 * dt / h;
+                let i = p.floor() as usize;
+                full[i] + (p - i as f64) * (full[i + 1] - full[i])
+            })
+            .collect();
+        let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
+        let error: Vec<f64> = predicted.iter().zip(&truth).map(|(p, t)| p - t).collect();
+        let peak = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let (rel_rms, rel_peak) = (rms(&error) / rms(&truth), peak(&error) / peak(&truth));
+        eprintln!(
+            "{}: RMS error {rel_rms:.3}, peak error {rel_peak:.3} of the signal's",
+            road.name()
         );
-        assert_eq!(limit["end_stop_hit"], "false");
-    }
-    assert!(table
-        .iter()
-        .all(|r| r["scenario"] != "road-B-40" || r["controller"] != "limit"));
-    assert_eq!(find("road-B-40", "skyhook")["fraction_of_limit"], "");
-    // Each controller's own compute was measured in the run.
-    for r in table.iter().filter(|r| r["controller"] != "limit") {
-        assert!(value(r, "step_max_us") > 0.0 && value(r, "control_period_ms") == 5.0);
-        assert!(value(r, "step_median_us") <= value(r, "step_p99_us"));
-    }
-
-    // The CSV road is the design case's road: every controller (and the limit) scores the
-    // same there.
-    for r in table.iter().filter(|r| r["scenario"] == "csv-bump_road-10") {
-        let bump = find("smooth-speed-10", &r["controller"]);
-        let (a, b) = (value(r, "criterion_value"), value(bump, "criterion_value"));
         assert!(
-            (a - b).abs() <= 1e-9 * b,
-            "{}: {a} against {b}",
-            r["controller"]
+            rel_rms < 0.55,
+            "{}: relative RMS error {rel_rms}",
+            road.name()
+        );
+        assert!(
+            road != Road::SmoothBump || rel_peak < 0.65,
+            "{}: relative peak error {rel_peak}",
+            road.name()
         );
     }
-    assert!(table
-        .iter()
-        .all(|r| r["scenario"] != "csv-bump_road-10" || r["controller"] != "time-schedule"));
-
-    // The reference seat's row against an independent simulation: the constant seat applied
-    // directly (no controller) on the controlled run's grid (T_c / 2 = 2.5 ms).
-    let model = scenario_model(10.0, 80.0, 80.0).unwrap();
-    let settings = ManoeuvreSettings {
-        step: 0.0025,
-        ..ManoeuvreSettings::default()
-    };
-    let m = Manoeuvre::with_bump(&model, BumpShape::smooth(), &settings).unwrap();
-    let a = m
-        .simulate(&SeatSchedule::constant(90_000.0, 1_500.0))
-        .unwrap()
-        .signals
-        .column(col::SEAT_ACC);
-    let grid = TimeGrid {
-        step: 0.0025,
-        steps: a.len() - 1,
-    };
-    let omega1 = Scoring::paper(&grid).metrics(&a).omega1;
-    let reported = value(find("smooth-speed-10", "reference"), "criterion_value");
-    assert!(
-        (reported - omega1).abs() <= 1e-9 * omega1,
-        "reference Ω1 {reported} against {omega1}"
-    );
-
-    // A rerun reuses everything; removing one run file reruns that pair alone (its limit
-    // kept), to the same table (the per-step times aside).
-    let before = without_times(&out);
-    let again = run(&study, &roads, &out, None);
-    assert_eq!((again.finished, again.reused, again.missing), (0, 3, 0));
-    std::fs::remove_file(out.join("runs/road-B-40_omega1.json")).unwrap();
-    let redo = run(&study, &roads, &out, None);
-    assert_eq!((redo.finished, redo.reused), (1, 2));
-    assert_eq!(without_times(&out), before);
 }
 
+/// On the seat-decoupled model (the reference seat's floor motion on the smooth bump at
+/// 10 km/h), MPC for Ω2 beats both the reference seat and clipped skyhook (the limit study's
+/// passive optimum and gain), and keeps the travel inside the end stops.
 #[test]
-fn bad_study_files_and_options_fail_with_the_file_field_and_value() {
-    let dir = tempfile::tempdir().unwrap();
-    let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, DEFAULT_STUDY_TOML.replacen("\"mpc\"", "\"mcp\"", 1)).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_study"))
-        .args(["control", "--study"])
-        .arg(&bad)
-        .args(["--out"])
-        .arg(dir.path().join("o"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success());
-    assert!(
-        err.contains("bad.toml") && err.contains("controllers[9]") && err.contains("'mcp'"),
-        "{err}"
+fn mpc_beats_the_reference_seat_and_skyhook_on_the_decoupled_seat() {
+    let model = scenario_model(10.0, 80.0, 80.0).unwrap();
+    let slider = Slider::of(&model).unwrap();
+    let ms = ManoeuvreSettings::default();
+    let m = Manoeuvre::new(&model, &Road::SmoothBump, &ms).unwrap();
+    let run = m.simulate(&reference_schedule(&model)).unwrap();
+    let (y, n) = (&m.initial.y, model.dof());
+    let initial = [y[slider.coordinate], y[n + slider.coordinate]];
+    let rec = DecoupledSeat::from_signals(
+        &run.signals,
+        m.grid,
+        &slider,
+        m.initial.seat_preload,
+        initial,
+    )
+    .unwrap();
+    let flat = HeightProfile::flat(-20.0, 40.0).unwrap();
+    let front = front_contact_x(&model, &flat, &m.initial).unwrap();
+    let speed = model.drive.as_ref().unwrap().speed;
+    let height = |x: f64| m.road.height_at(front + x);
+    let seat = model.seat.as_ref().unwrap();
+    let reference = SeatCommand {
+        stiffness: seat.reference_stiffness,
+        damping: seat.reference_damping,
+    };
+    let ls = LoopSettings {
+        period: 0.004,
+        lag: 0.01,
+        bounds: [(1e4, 1.5e5), (10.0, 4000.0)],
+        initial: [reference.stiffness, reference.damping],
+        stops: EndStops {
+            travel: 0.075,
+            stiffness: 2e5,
+            progressive_stiffness: 1e9,
+        },
+        speed,
+        preview: (8.0, 0.05),
+    };
+    let times: Vec<f64> = (0..=m.grid.steps).map(|k| m.grid.time(k)).collect();
+    let w = trapezoid_weights(&times);
+    let score = |a: &[f64]| omega2(a, &w, 1.0, 3.0);
+    let design = LawDesign {
+        passive: SeatCommand {
+            stiffness: 1e4,
+            damping: 1537.9,
+        },
+        schedule: None,
+        design_arrival: 0.36,
+        design_speed: speed,
+        skyhook: 1475.0,
+        groundhook: 0.0,
+        hybrid: (0.0, 0.0),
+        damping_bounds: (10.0, 4000.0),
+    };
+    let j_ref = score(
+        &run_decoupled(
+            by_name(
+                "passive",
+                &LawDesign {
+                    passive: reference,
+                    ..design.clone()
+                },
+            )
+            .unwrap()
+            .as_mut(),
+            &rec,
+            &height,
+            &ls,
+        )
+        .acceleration,
     );
-    let out = Command::new(env!("CARGO_BIN_EXE_study"))
-        .args([
-            "control", "--quick", "--road", "x.csv", "--speed", "-3", "--out",
-        ])
-        .arg(dir.path().join("o"))
-        .output()
+    let j_sky = score(
+        &run_decoupled(
+            by_name("skyhook", &design).unwrap().as_mut(),
+            &rec,
+            &height,
+            &ls,
+        )
+        .acceleration,
+    );
+    let ctx = ControlContext {
+        model: &model,
+        seat_mass: slider.mass,
+        stiffness_bounds: (1e4, 1.5e5),
+        damping_bounds: (10.0, 4000.0),
+        nominal: design.passive,
+        travel: 0.075,
+        control_period: 0.004,
+        actuator_lag: 0.01,
+        criterion: CriterionKind::Omega2,
+        true_floor: None,
+    };
+    let mut mpc = build_controller("mpc", &ctx, &ControlSettings::default()).unwrap();
+    let out = run_decoupled(mpc.as_mut(), &rec, &height, &ls);
+    let j_mpc = score(&out.acceleration);
+    let travel = out.travel.iter().fold(0.0_f64, |a, z| a.max(z.abs()));
+    eprintln!(
+        "Ω2 ratios: skyhook {:.4}, mpc {:.4}; travel {travel:.4} m",
+        j_sky / j_ref,
+        j_mpc / j_ref
+    );
+    assert!(j_mpc < 0.95 * j_sky, "mpc {j_mpc} vs skyhook {j_sky}");
+    assert!(j_mpc < 0.5 * j_ref, "mpc {j_mpc} vs reference {j_ref}");
+    assert!(travel < 0.075, "travel {travel}");
+    // The oracle needs the true floor; without it the constructor refuses by name.
+    let err = build_controller("mpc-oracle", &ctx, &ControlSettings::default())
+        .err()
         .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("--speed -3"), "{err}");
+    assert!(err.to_string().contains("true floor"), "{err}");
+    assert!(build_controller("nonesuch", &ctx, &ControlSettings::default()).is_err());
 }

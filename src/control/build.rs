@@ -53,7 +53,7 @@ pub struct ControlContext<'a> {
 pub struct ControlSettings {
     /// Prediction / forecast step Δ, s [0.01].
     pub prediction_step: f64,
-    /// MPC horizon, s [1.0] (0.5–1.5 s).
+    /// MPC horizon, s [0.6] (0.5–1.5 s).
     pub horizon: f64,
     /// MPC blocks of one step at the start of the horizon [4].
     pub fine_blocks: usize,
@@ -61,18 +61,24 @@ pub struct ControlSettings {
     pub coarse_block_steps: usize,
     /// Margin kept inside the end stops' travel, m [0.005].
     pub travel_margin: f64,
-    /// Power p of Ω1's peak weighting, weights ∝ |ā|^{p−2} [8].
-    pub peak_power: f64,
+    /// Weight β of the mean square beside Ω1's peak terms [0.1].
+    pub mean_square_weight: f64,
+    /// Peak rows only where |ā_k| ≥ this fraction of its lobe's peak [0.5].
+    pub peak_row_fraction: f64,
+    /// Peak variables of the MPC (lobes in the horizon; later ones share the last) [6].
+    pub lobes: usize,
     /// Acceleration floor ε of the weights, m/s² [0.3].
     pub weight_floor: f64,
-    /// Terminal weight, seconds of squared acceleration [0.1].
+    /// Terminal weight on the travel and relative velocity at the horizon's end [0].
     pub terminal_time: f64,
     /// Levenberg weight of the subproblem, relative to the Hessian's mean diagonal [1e-4].
     pub regularisation: f64,
-    /// QP tolerance [1e-6].
+    /// QP tolerance [1e-4].
     pub qp_tolerance: f64,
-    /// QP iteration cap [30].
+    /// QP iteration cap [15].
     pub qp_max_iterations: usize,
+    /// MPC trust region per iteration, as a fraction of each control's range [0.3].
+    pub trust_radius: f64,
     /// Correction time τ_c of the forecast's measured error, s [0.05].
     pub correction_time: f64,
     /// LQR travel weight frequency f_z, Hz [1.0].
@@ -95,16 +101,19 @@ impl Default for ControlSettings {
     fn default() -> Self {
         ControlSettings {
             prediction_step: 0.01,
-            horizon: 1.0,
+            horizon: 0.6,
             fine_blocks: 4,
             coarse_block_steps: 4,
             travel_margin: 0.005,
-            peak_power: 8.0,
+            mean_square_weight: 0.1,
+            peak_row_fraction: 0.5,
+            lobes: 6,
             weight_floor: 0.3,
-            terminal_time: 0.1,
+            terminal_time: 0.0,
             regularisation: 1e-4,
-            qp_tolerance: 1e-6,
-            qp_max_iterations: 30,
+            qp_tolerance: 1e-4,
+            qp_max_iterations: 15,
+            trust_radius: 0.3,
             correction_time: 0.05,
             lqr_travel_frequency: 1.0,
             lqr_velocity_frequency: 0.5,
@@ -122,9 +131,10 @@ impl ControlSettings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         let positive = [
             ("prediction_step", self.prediction_step),
-            ("peak_power", self.peak_power),
+            ("mean_square_weight", self.mean_square_weight),
             ("weight_floor", self.weight_floor),
             ("qp_tolerance", self.qp_tolerance),
+            ("trust_radius", self.trust_radius),
             ("lqr_floor_velocity_time", self.lqr_floor_velocity_time),
             ("identification_settling", self.identification_settling),
             ("identification_duration", self.identification_duration),
@@ -140,6 +150,7 @@ impl ControlSettings {
         }
         let non_negative = [
             ("travel_margin", self.travel_margin),
+            ("peak_row_fraction", self.peak_row_fraction),
             ("terminal_time", self.terminal_time),
             ("regularisation", self.regularisation),
             ("correction_time", self.correction_time),
@@ -317,11 +328,14 @@ fn mpc_setup(name: &str, ctx: &ControlContext<'_>, s: &ControlSettings) -> MpcSe
         horizon: s.horizon,
         fine_blocks: s.fine_blocks,
         coarse_block_steps: s.coarse_block_steps,
-        peak_power: s.peak_power,
+        mean_square_weight: s.mean_square_weight,
+        peak_row_fraction: s.peak_row_fraction,
+        lobes: s.lobes,
         weight_floor: s.weight_floor,
         terminal_time: s.terminal_time,
         regularisation: s.regularisation,
         tolerance: s.qp_tolerance,
         max_iterations: s.qp_max_iterations,
+        trust_radius: s.trust_radius,
     }
 }
