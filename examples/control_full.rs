@@ -15,7 +15,7 @@ use seatopt::simulation::controlled::ControlSettings as Sampling;
 use seatopt::simulation::controller::{Controller, SeatCommand};
 use seatopt::simulation::decoupled_seat::{Slider, FLOOR_COLUMNS};
 use seatopt::simulation::manoeuvre::{Manoeuvre, ManoeuvreSettings};
-use seatopt::simulation::road::Road;
+use seatopt::simulation::road::{Bump, Road};
 use seatopt::study::robustness::scenario::scenario_model;
 
 fn criterion_of(run: &seatopt::simulation::controlled::ControlledRun, ci: usize) -> (f64, f64) {
@@ -61,7 +61,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let sampling = Sampling::default();
     let speed = model.drive.as_ref().map_or(0.0, |d| d.speed);
-    for (bump, road) in [("smooth", Road::SmoothBump), ("sharp", Road::SharpBump)] {
+    for (bump, road) in [("smooth", Road::Bump(Bump::Smooth)), ("sharp", Road::Bump(Bump::Sharp))] {
         let m = Manoeuvre::new(&model, &road, &ManoeuvreSettings::default())?;
         for (ci, criterion) in [CriterionKind::Omega1, CriterionKind::Omega2]
             .into_iter()

@@ -14,7 +14,7 @@ use seatopt::simulation::decoupled_seat::{DecoupledSeat, Slider, FLOOR_COLUMNS};
 use seatopt::simulation::manoeuvre::{
     front_contact_x, reference_schedule, Manoeuvre, ManoeuvreSettings,
 };
-use seatopt::simulation::road::{HeightProfile, Road};
+use seatopt::simulation::road::{Bump, HeightProfile, Road};
 use seatopt::study::robustness::scenario::scenario_model;
 
 /// The FIR identified at 10 km/h on random bumps predicts the full model's floor
@@ -29,7 +29,7 @@ fn identified_floor_model_predicts_the_full_truck_on_held_out_bumps() {
     let settings = ControlSettings::default();
     let slider = Slider::of(&model).unwrap();
     let floor = identified_floor(&model, &settings, slider.mass).unwrap();
-    for road in [Road::SmoothBump, Road::SharpBump] {
+    for road in [Road::Bump(Bump::Smooth), Road::Bump(Bump::Sharp)] {
         let m = Manoeuvre::new(&model, &road, &ManoeuvreSettings::default()).unwrap();
         let run = m.simulate(&reference_schedule(&model)).unwrap();
         let col = run.signals.index(FLOOR_COLUMNS[2]).unwrap();
@@ -64,7 +64,7 @@ fn identified_floor_model_predicts_the_full_truck_on_held_out_bumps() {
             road.name()
         );
         assert!(
-            road != Road::SmoothBump || rel_peak < 0.65,
+            road != Road::Bump(Bump::Smooth) || rel_peak < 0.65,
             "{}: relative peak error {rel_peak}",
             road.name()
         );
@@ -79,7 +79,7 @@ fn mpc_beats_the_reference_seat_and_skyhook_on_the_decoupled_seat() {
     let model = scenario_model(10.0, 80.0, 80.0).unwrap();
     let slider = Slider::of(&model).unwrap();
     let ms = ManoeuvreSettings::default();
-    let m = Manoeuvre::new(&model, &Road::SmoothBump, &ms).unwrap();
+    let m = Manoeuvre::new(&model, &Road::Bump(Bump::Smooth), &ms).unwrap();
     let run = m.simulate(&reference_schedule(&model)).unwrap();
     let (y, n) = (&m.initial.y, model.dof());
     let initial = [y[slider.coordinate], y[n + slider.coordinate]];

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 use clap::Args;
-use seatopt::study::control::definition::ControlStudy;
+use seatopt::study::control::definition::{ControlStudy, LimitScope};
 use seatopt::study::control::scenario::CsvRoad;
 use seatopt::study::control::{run_control, ControlOptions};
 use seatopt::study::definition::Shard;
@@ -35,14 +35,20 @@ pub struct ControlArgs {
     /// Speed on the --road roads, km/h (default: the study's design speed)
     #[arg(long, value_name = "KMH", requires = "road")]
     speed: Option<f64>,
+    /// Where to compute the admissible limit instead of the study file's `limits`
+    #[arg(long, value_enum, value_name = "SCOPE")]
+    limits: Option<LimitScope>,
 }
 
 /// `study control`: runs the study and prints what it did.
 pub fn run(args: &ControlArgs) -> Result<()> {
-    let study = match &args.study {
+    let mut study = match &args.study {
         Some(p) => ControlStudy::from_file(p, args.quick)?,
         None => ControlStudy::default_study(args.quick)?,
     };
+    if let Some(scope) = args.limits {
+        study.limits = scope;
+    }
     let speed_kmh = args.speed.unwrap_or(study.base.design_speed_kmh);
     if !(speed_kmh.is_finite() && speed_kmh > 0.0 && speed_kmh <= 120.0) {
         bail!("--speed {speed_kmh}: a speed must be > 0 and ≤ 120 km/h");

@@ -99,6 +99,19 @@ impl Sampling {
     }
 }
 
+/// Which scenarios get the admissible limit (never the long random roads).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum LimitScope {
+    /// Every bump and CSV-road scenario.
+    All,
+    /// The design cases only (each bump at the design speed, nominal driver): the others get
+    /// no fraction.
+    DesignCases,
+    /// None: no fractions.
+    None,
+}
+
 /// The study file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -107,8 +120,9 @@ pub struct StudyFile {
     pub criteria: Vec<String>,
     /// The controllers compared.
     pub controllers: Vec<String>,
-    /// Whether to compute the admissible limit per bump / CSV-road scenario and criterion.
-    pub limit: bool,
+    /// Where to compute the admissible limit: `all` bump / CSV-road scenarios, the four
+    /// `design-cases` only, or `none`.
+    pub limits: LimitScope,
     /// Optimiser of each design case's time schedule.
     pub schedule_optimiser: String,
     /// Design speed, km/h.
@@ -165,8 +179,8 @@ pub struct ControlStudy {
     pub criteria: Vec<CriterionKind>,
     /// The controllers.
     pub controllers: Vec<ControllerKind>,
-    /// Whether the admissible limit is computed.
-    pub limit: bool,
+    /// Where the admissible limit is computed.
+    pub limits: LimitScope,
     /// Sampling and actuator.
     pub sampling: Sampling,
     /// Simulated time on a CSV road, s.
@@ -295,7 +309,7 @@ impl StudyFile {
         Ok(ControlStudy {
             criteria,
             controllers,
-            limit: self.limit,
+            limits: self.limits,
             sampling: self.sampling.clone(),
             csv_road_duration_s: d,
             preview_controllers: self.preview_controllers.clone(),

@@ -30,7 +30,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use self::definition::ControlStudy;
+use self::definition::{ControlStudy, LimitScope};
 use self::results::{LimitResult, RunResult};
 use self::scenario::{scenarios, CsvRoad, Scenario};
 use super::definition::Shard;
@@ -166,7 +166,11 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
         .collect();
     let run_path = |p: &Pair| out.join("runs").join(format!("{}.json", p.name()));
     let limit_path = |p: &Pair| out.join("limits").join(format!("{}.json", p.name()));
-    let wants_limit = |p: &Pair| study.limit && p.scenario.group.has_limit();
+    let wants_limit = |p: &Pair| match study.limits {
+        LimitScope::All => p.scenario.group.has_limit(),
+        LimitScope::DesignCases => p.scenario.is_design_case(study),
+        LimitScope::None => false,
+    };
     // The design sets every pair of this shard needs, optimised in parallel.
     let mine: Vec<&Pair> = pairs
         .iter()

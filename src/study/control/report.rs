@@ -6,7 +6,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::definition::ControlStudy;
+use super::definition::{ControlStudy, LimitScope};
 use super::plots::write_figures;
 use super::results::{delta_percent, LimitResult, RunResult};
 use super::rows::{rows, Row};
@@ -61,6 +61,14 @@ fn markdown(study: &ControlStudy, rows: &[Row], limits: &[LimitResult]) -> Strin
         study.base.nominal_driver_mass_kg,
         study.base.end_stop_m * 1e3
     );
+    let scope = match study.limits {
+        LimitScope::All => "every bump and CSV-road scenario",
+        LimitScope::DesignCases => {
+            "the design cases only (this run: the other scenarios have no fraction)"
+        }
+        LimitScope::None => "no scenario (this run: no fractions)",
+    };
+    let _ = writeln!(s, "Admissible limits computed on {scope}.\n");
     summary_section(&mut s, study, rows);
     limit_status(&mut s, limits);
     let design: Vec<&Row> = rows.iter().filter(|r| is_design_case(study, r)).collect();

@@ -128,6 +128,12 @@ pub fn scenarios(study: &ControlStudy, roads: &[CsvRoad]) -> Vec<Scenario> {
 }
 
 impl Scenario {
+    /// Whether it is a design case: a bump at the design speed in the speed group (nominal
+    /// driver, no shift, nominal height).
+    pub fn is_design_case(&self, study: &ControlStudy) -> bool {
+        self.group == Group::Speed && self.speed_kmh == study.base.design_speed_kmh
+    }
+
     /// The design case whose designs run here: its bump, else the study's road design case.
     pub fn design_case(&self, study: &ControlStudy) -> Bump {
         self.bump.unwrap_or(study.base.road_design_case)

@@ -6,7 +6,6 @@
 use super::controllers::ControllerKind;
 use super::definition::ControlStudy;
 use super::rows::Row;
-use super::scenario::Group;
 
 /// One controller's summary over the scenarios with a limit.
 #[derive(Clone, Debug, PartialEq)]
@@ -101,7 +100,7 @@ pub fn summaries(study: &ControlStudy, rows: &[Row]) -> Vec<ControllerSummary> {
 /// Whether `row` is one of the design cases (a bump at the design speed, nominal driver, no
 /// shift, nominal height: the speed group's design-speed scenario).
 pub fn is_design_case(study: &ControlStudy, row: &Row) -> bool {
-    row.scenario.group == Group::Speed && row.scenario.speed_kmh == study.base.design_speed_kmh
+    row.scenario.is_design_case(study)
 }
 
 /// The targets for MPC, each as (target, measured, reached).
