@@ -61,7 +61,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let sampling = Sampling::default();
     let speed = model.drive.as_ref().map_or(0.0, |d| d.speed);
-    for (bump, road) in [("smooth", Road::Bump(Bump::Smooth)), ("sharp", Road::Bump(Bump::Sharp))] {
+    for (bump, road) in [
+        ("smooth", Road::Bump(Bump::Smooth)),
+        ("sharp", Road::Bump(Bump::Sharp)),
+    ] {
         let m = Manoeuvre::new(&model, &road, &ManoeuvreSettings::default())?;
         for (ci, criterion) in [CriterionKind::Omega1, CriterionKind::Omega2]
             .into_iter()
