@@ -36,6 +36,8 @@ mod model;
 mod optimise;
 #[path = "study/robustness.rs"]
 mod robustness;
+#[path = "study/seat_test.rs"]
+mod seat_test;
 #[path = "study/simulate.rs"]
 mod simulate;
 
@@ -71,13 +73,15 @@ enum Command {
     Limit(limit::LimitArgs),
     /// Real-time controllers (skyhook … MPC) on every scenario against the admissible limit
     Control(control::ControlArgs),
+    /// The seat alone on a shaker: SEAT, transmissibility and end stops under the standard inputs
+    SeatTest(seat_test::SeatTestArgs),
 }
 
 fn main() -> ExitCode {
     if env!("SEATOPT_OPT_LEVEL") == "0" {
         eprintln!(
             "warning: this `study` was built without optimisation (opt-level 0), so each \
-             simulation takes about 100 times as long; run it as `cargo run --release --bin \
+             simulation takes over 100 times as long; run it as `cargo run --release --bin \
              study -- …`, or keep `opt-level = 2` in Cargo.toml's [profile.dev]"
         );
     }
@@ -117,6 +121,7 @@ fn run(command: Command) -> Result<()> {
         Command::Certify(args) => certify::run(&args),
         Command::Limit(args) => limit::run(&args),
         Command::Control(args) => control::run(&args),
+        Command::SeatTest(args) => args.run(),
     }
 }
 
