@@ -1,7 +1,7 @@
 //! The `study` command line (docs/design.md#10-outputs): one subcommand per job, each in its own file under
 //! `src/bin/study/` with its arguments and what it prints — `model` (inspect a vehicle),
 //! `simulate`, `evaluate`, `optimise`, `compare-optimisers`, `merge`, `robustness`, `dataset`,
-//! `certify` and `limit`. The library (`seatopt::study`) takes options and returns outcomes;
+//! `certify`, `limit` and `control`. The library (`seatopt::study`) takes options and returns outcomes;
 //! only this binary parses arguments and prints.
 
 use std::io::Write;
@@ -20,6 +20,8 @@ mod certify;
 mod common;
 #[path = "study/compare_optimisers.rs"]
 mod compare_optimisers;
+#[path = "study/control.rs"]
+mod control;
 #[path = "study/dataset.rs"]
 mod dataset;
 #[path = "study/evaluate.rs"]
@@ -69,6 +71,8 @@ enum Command {
     Certify(certify::CertifyArgs),
     /// The semi-active limit: optimal c(t), d(t) on a fine grid, beside the parametrised seats
     Limit(limit::LimitArgs),
+    /// Real-time controllers (skyhook … MPC) on every scenario against the admissible limit
+    Control(control::ControlArgs),
     /// The seat alone on a shaker: SEAT, transmissibility and end stops under the standard inputs
     SeatTest(seat_test::SeatTestArgs),
 }
@@ -116,6 +120,7 @@ fn run(command: Command) -> Result<()> {
         Command::Dataset(args) => dataset::run(&args),
         Command::Certify(args) => certify::run(&args),
         Command::Limit(args) => limit::run(&args),
+        Command::Control(args) => control::run(&args),
         Command::SeatTest(args) => args.run(),
     }
 }
