@@ -13,93 +13,16 @@
 //! Every full run records the floor terms u = g⃗·e − e·a_P, κ, a_Q,z, e_z, ė_z, ë_z at each
 //! step ([`floor_sample`], columns [`FLOOR_COLUMNS`]); given them, only (z, ż) is integrated
 //! (RK4 on the same grid, floor terms at the half steps by 4-point cubic interpolation).
-//! The model is exact but for the seat's reaction on the cabin, which it leaves out.
-
-use nalgebra::Vector3;
+//! The seat's end stops ([`EndStops`], when the vehicle has them) join F beyond their travel,
+//! as in the full model. The model is exact but for the seat's reaction on the cabin, which it
+//! leaves out.
 
 use super::integrator::TimeGrid;
 use super::seat::SeatSchedule;
 use super::signals::Signals;
-use super::workspace::Workspace;
-use crate::model::{JointKind, Model};
-
-/// Names of the floor-motion columns every full run records (after the other signals).
-pub const FLOOR_COLUMNS: [&str; 6] = [
-    "floor_axis_load_mps2",
-    "floor_axis_curvature_1ps2",
-    "floor_acc_z_mps2",
-    "slider_axis_z",
-    "slider_axis_rate_z_1ps",
-    "slider_axis_acc_z_1ps2",
-];
-
-/// The seat's slider, when the model's seat can be decoupled: a prismatic link with the
-/// seat's inertia and no child links.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Slider {
-    /// Link of the seat coordinate.
-    pub link: usize,
-    /// Its parent (the cabin) link.
-    pub parent: usize,
-    /// Seat coordinate index in q.
-    pub coordinate: usize,
-    /// Seat + driver mass m, kg.
-    pub mass: f64,
-}
-
-impl Slider {
-    /// The slider of `model`'s seat, or `None` when the seat is absent or not a childless
-    /// prismatic link carrying the seat body's inertia.
-    pub fn of(model: &Model) -> Option<Slider> {
-        let seat = model.seat.as_ref()?;
-        let link = model.coordinate_link[seat.coordinate];
-        let l = &model.links[link];
-        let prismatic = matches!(l.kind, JointKind::Tx | JointKind::Ty | JointKind::Tz);
-        let childless = !model.links.iter().any(|k| k.parent == Some(link));
-        let mass = l.inertia.as_ref().map_or(0.0, |b| b.mass);
-        (prismatic && childless && link == seat.link && mass > 0.0).then_some(Slider {
-            link,
-            parent: l.parent?,
-            coordinate: seat.coordinate,
-            mass,
-        })
-    }
-}
-
-/// The floor terms at the current state, from the workspace after the link accelerations
-/// (`recursive::link_accelerations`); zeros when the seat cannot be decoupled.
-/// Order as [`FLOOR_COLUMNS`].
-pub fn floor_sample(model: &Model, ws: &Workspace, q: &[f64]) -> [f64; 6] {
-    let Some(s) = Slider::of(model) else {
-        return [0.0; 6];
-    };
-    let z = q[s.coordinate];
-    let e = ws.subspace[s.link].v;
-    let (v, a) = (&ws.velocity[s.parent], &ws.acceleration[s.parent]);
-    let accel = |p: Vector3<f64>| a.point_velocity(&p) + v.w.cross(&v.point_velocity(&p));
-    let (rot, pos) = (&ws.rotation[s.link], &ws.position[s.link]);
-    let com = model.links[s.link]
-        .inertia
-        .map_or(Vector3::zeros(), |b| b.com);
-    let origin = model.seat.as_ref().map_or(Vector3::zeros(), |seat| {
-        model.bodies[seat.body].frame.offset
-    });
-    let p = rot * com + pos - e * z;
-    let q0 = rot * origin + pos - e * z;
-    let gravity = Vector3::new(0.0, 0.0, -model.gravity);
-    let w = v.w;
-    let e_dot = w.cross(&e);
-    let centripetal = w.cross(&e_dot);
-    let e_ddot = a.w.cross(&e) + centripetal;
-    [
-        gravity.dot(&e) - e.dot(&accel(p)),
-        e.dot(&centripetal),
-        accel(q0).z,
-        e.z,
-        e_dot.z,
-        e_ddot.z,
-    ]
-}
+pub use super::signals::{floor_sample, FLOOR_COLUMNS};
+pub use super::slider::Slider;
+use crate::model::elements::EndStops;
 
 /// Which seat signal the decoupled model returns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -123,6 +46,8 @@ pub struct DecoupledSeat {
     pub initial: [f64; 2],
     /// The floor terms, one vector per [`FLOOR_COLUMNS`] entry, one value per step.
     pub floor: [Vec<f64>; 6],
+    /// The seat's end stops, whose force joins F beyond their travel (none: a free slider).
+    pub end_stops: Option<EndStops>,
     /// u and κ at the half steps t_k + h/2 (cubic interpolation), one value per step.
     midpoints: [Vec<f64>; 2],
 }
@@ -153,12 +78,31 @@ impl DecoupledSeat {
             preload,
             initial,
             floor,
+            end_stops: None,
             midpoints,
         }
     }
 
-    /// The model from a full run's signals (rows from t = 0) on `grid`; `None` when the
-    /// floor columns are missing or the row count does not match the grid.
+    /// The same with the seat's end stops `stops` (e.g. the model's, `model.seat.end_stops`).
+    pub fn with_end_stops(mut self, stops: Option<EndStops>) -> Self {
+        self.end_stops = stops;
+        self
+    }
+
+    /// The end stops' force at travel `z`, N (0 inside their travel or without stops).
+    pub fn end_stop_force(&self, z: f64) -> f64 {
+        self.end_stops.map_or(0.0, |e| e.force(z))
+    }
+
+    /// dF/dz of the end stops at travel `z`, N/m (0 inside their travel or without stops):
+    /// the term a linearisation of [`Self::simulate`]'s dynamics adds to −c.
+    pub fn end_stop_slope(&self, z: f64) -> f64 {
+        self.end_stops.map_or(0.0, |e| e.force_slope(z))
+    }
+
+    /// The model from a full run's signals (rows from t = 0) on `grid`, with the slider's end
+    /// stops; `None` when the floor columns are missing or the row count does not match the
+    /// grid.
     pub fn from_signals(
         signals: &Signals,
         grid: TimeGrid,
@@ -178,13 +122,10 @@ impl DecoupledSeat {
             column(FLOOR_COLUMNS[4])?,
             column(FLOOR_COLUMNS[5])?,
         ];
-        Some(DecoupledSeat::new(
-            grid,
-            slider.mass,
-            preload,
-            initial,
-            floor,
-        ))
+        Some(
+            DecoupledSeat::new(grid, slider.mass, preload, initial, floor)
+                .with_end_stops(slider.end_stops),
+        )
     }
 
     /// u and κ at the half steps t_k + h/2, one value per step (the cubic interpolation
@@ -197,7 +138,12 @@ impl DecoupledSeat {
     fn acceleration(&self, cd: [f64; 2], u: f64, kappa: f64, s: [f64; 2]) -> f64 {
         // 1/m is taken once per run: a division per stage would lengthen the serial chain.
         let inv_mass = 1.0 / self.mass;
-        (self.preload - cd[0] * s[0] - cd[1] * s[1]) * inv_mass + u - kappa * s[0]
+        let mut f = self.preload - cd[0] * s[0] - cd[1] * s[1];
+        let stop = self.end_stop_force(s[0]);
+        if stop != 0.0 {
+            f += stop;
+        }
+        f * inv_mass + u - kappa * s[0]
     }
 
     /// The seat signal at step k for state `s` with z̈ = `zdd`.

@@ -14,8 +14,8 @@ use crate::simulation::manoeuvre::{
 use crate::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
 use crate::simulation::road::{Bump, HeightProfile, Road};
 use crate::simulation::signals::{col, Signals};
+use crate::study::design_case::scenario_model;
 use crate::study::error::{Result, StudyError};
-use crate::study::robustness::scenario::scenario_model;
 
 /// The floor motion of a run's signals.
 fn floor_of(signals: &Signals) -> Result<FloorMotion> {
