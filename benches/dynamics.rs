@@ -1,6 +1,6 @@
 //! Cost of one evaluation of A(q) and the bias (velocity + gravity terms) on the default
 //! vehicle, by the recursive fast path (CRBA + RNEA) and the paper's trace formulation
-//! (DESIGN §1). Target for the recursive one: ≤ 2 µs per evaluation.
+//! (docs/design.md#1-multibody-formalism). Target for the recursive one: ≤ 2 µs per evaluation.
 //!
 //! Run: `cargo bench --bench dynamics -- --warm-up-time 1 --measurement-time 3`.
 

@@ -1,7 +1,8 @@
-//! Cost of the seat objective (DESIGN §7–9) on the sharp bump with Ω2 and the d3 variables
-//! (30): one criterion value (one full 3 s simulation) and one full Jacobian by restarted
-//! finite differences (a base run plus 30 restarted columns, in parallel). The objective
-//! caches its last point, so every iteration perturbs x to make it simulate.
+//! Cost of the seat objective (docs/design.md#7-decision-variables-and-penalties to #9-optimisers)
+//! on the sharp bump with Ω2 and the d3 variables (30): one criterion value (one full 3 s
+//! simulation) and one full Jacobian by restarted finite differences (a base run plus 30 restarted
+//! columns, in parallel). The objective caches its last point, so every iteration perturbs x to
+//! make it simulate.
 //!
 //! Run: `cargo bench --bench objective`.
 

@@ -1,7 +1,8 @@
-//! Convergence per CPU second of the four optimisers on one case (DESIGN §9, §11): the sharp
-//! bump, Ω2, d3, one equal budget. A bench target (not criterion: one run per method is
-//! the measurement) that prints, per method, Ω_ref and the CPU seconds at which it reached
-//! given fractions of the best improvement any method found, and the final Δ.
+//! Convergence per CPU second of the four optimisers on one case (docs/design.md#9-optimisers,
+//! #11-certified-optima-and-the-benchmark-protocol): the sharp bump, Ω2, d3, one equal budget. A
+//! bench target (not criterion: one run per method is the measurement) that prints, per method,
+//! Ω_ref and the CPU seconds at which it reached given fractions of the best improvement any method
+//! found, and the final Δ.
 //!
 //! `cargo bench --bench optimisers` (budget 200); `SEATOPT_BENCH_BUDGET=400 cargo bench …`.
 

@@ -1,11 +1,11 @@
-//! Cost of the vehicle simulation (DESIGN §6): one right-hand-side evaluation
-//! `VehicleDynamics::rhs` (kinematics, CRBA + RNEA, forces, contacts, Fiala tyres, reduced
-//! solve, steering reactions) at the sharp-bump manoeuvre's initial state and at a state with
-//! the front tyres on the bump, and one full 3 s manoeuvre with the reference seat: with the
-//! default integrator and step (ETDRK4 with contact-event substeps, 4 ms), and for comparison
-//! the paper's RK4 at 1 ms, RK4 with the mass matrix frozen over each step at 1.25 ms (the
-//! previous default) and plain ETDRK4 at 1.25 ms.
-//! Targets: RHS ≤ 1.5 µs, manoeuvre ≤ 10 ms (medians).
+//! Cost of the vehicle simulation (docs/design.md#6-initial-state-and-integration): one
+//! right-hand-side evaluation `VehicleDynamics::rhs` (kinematics, CRBA + RNEA, forces, contacts,
+//! Fiala tyres, reduced solve, steering reactions) at the sharp-bump manoeuvre's initial state and
+//! at a state with the front tyres on the bump, and one full 3 s manoeuvre with the reference seat:
+//! with the default integrator and step (ETDRK4 with contact-event substeps, 4 ms), and for
+//! comparison the paper's RK4 at 1 ms, RK4 with the mass matrix frozen over each step at 1.25 ms
+//! (the previous default) and plain ETDRK4 at 1.25 ms. Targets: RHS ≤ 1.5 µs, manoeuvre ≤ 10 ms
+//! (medians).
 //!
 //! Run: `cargo bench --bench simulation`.
 

@@ -1,7 +1,8 @@
-//! Writes figures/decoupled_seat_sharp.svg (DESIGN §12): the coupled seat acceleration of the
-//! full truck beside the 1-DOF seat on the floor motion recorded by the same run, at the
-//! reference seat and at a soft schedule, and the soft seat on the reference run's floor
-//! (what the decoupling leaves out: the seat's reaction on the cabin). Prints the RMS errors.
+//! Writes figures/decoupled_seat_sharp.svg (docs/design.md#12-multi-fidelity-optimisation): the
+//! coupled seat acceleration of the full truck beside the 1-DOF seat on the floor motion recorded
+//! by the same run, at the reference seat and at a soft schedule, and the soft seat on the
+//! reference run's floor (what the decoupling leaves out: the seat's reaction on the cabin). Prints
+//! the RMS errors.
 //!
 //! `cargo run --release --example decoupled_seat_figure [OUT.svg]`
 

@@ -1,5 +1,5 @@
-//! Error types shared by the layers (DESIGN §1): a refused setting, the vehicle
-//! description (model) and the simulation. Each message names its file or field once;
+//! Error types shared by the layers (docs/design.md#1-multibody-formalism): a refused setting, the
+//! vehicle description (model) and the simulation. Each message names its file or field once;
 //! causes are chained as sources, not repeated in the text.
 
 use std::fmt::Display;

@@ -1,7 +1,7 @@
-//! "No allocation inside the step loop" (DESIGN §6, the simulation's hot path): a counting
-//! global allocator checks that every integrator's steps with signal recording, and right-hand-side
-//! evaluations of the vehicle, allocate nothing once their buffers exist (the signal buffer
-//! is reserved before the loop).
+//! "No allocation inside the step loop" (docs/design.md#6-initial-state-and-integration, the
+//! simulation's hot path): a counting global allocator checks that every integrator's steps with
+//! signal recording, and right-hand-side evaluations of the vehicle, allocate nothing once their
+//! buffers exist (the signal buffer is reserved before the loop).
 
 use seatopt::model::Model;
 use seatopt::simulation::exponential::Etdrk4;

@@ -1,6 +1,7 @@
-//! The benchmark protocol in `compare-optimisers` (DESIGN §11) on a small study with two
-//! starts per case: the Latin-hypercube run files, benchmark.md/csv/json, the data profiles
-//! and gap figures, and a stale f* reported and replaced by the better value.
+//! The benchmark protocol in `compare-optimisers`
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol) on a small study with two starts
+//! per case: the Latin-hypercube run files, benchmark.md/csv/json, the data profiles and gap
+//! figures, and a stale f* reported and replaced by the better value.
 
 use std::path::Path;
 use std::process::Command;

@@ -1,8 +1,9 @@
-//! The committed best-known optima (studies/best-known.json, DESIGN §11): all 12 cases of
-//! the paper study, every certificate passed (local checks and ≥ 3 starts), the nesting
-//! f*(d3) ≤ min(f*(d1), f*(d2), constant seat) per bump × criterion, three x* replayed
-//! (an Ω1 f*, an Ω2 f*, an Ω_ref) to 1e-9 relative on the vehicle they were certified on, and
-//! every x* whose seat travel stays within the end stops replayed unchanged with them.
+//! The committed best-known optima (studies/best-known.json,
+//! docs/design.md#11-certified-optima-and-the-benchmark-protocol): all 12 cases of the paper study,
+//! every certificate passed (local checks and ≥ 3 starts), the nesting f*(d3) ≤ min(f*(d1), f*(d2),
+//! constant seat) per bump × criterion, three x* replayed (an Ω1 f*, an Ω2 f*, an Ω_ref) to 1e-9
+//! relative on the vehicle they were certified on, and every x* whose seat travel stays within the
+//! end stops replayed unchanged with them.
 
 use seatopt::objective::{Objective, SeatObjective};
 use seatopt::simulation::manoeuvre::Manoeuvre;
@@ -28,8 +29,9 @@ fn every_case_is_stored_locally_certified_and_nested() {
         let cert = &c.certificate;
         assert_eq!(c.x_star.len(), c.names.len());
         assert_eq!(cert.f, c.f_star);
-        // The local checks of DESIGN §11 pass at every x*: no ±1e-3 coordinate move
-        // improves f, SCP's convex model predicts < 1e-4·f, and for Ω2 ‖g_P‖∞ ≤ 1e-3·f.
+        // The local checks of docs/design.md#11-certified-optima-and-the-benchmark-protocol pass at
+        // every x*: no ±1e-3 coordinate move improves f, SCP's convex model predicts < 1e-4·f, and
+        // for Ω2 ‖g_P‖∞ ≤ 1e-3·f.
         assert!(
             cert.coordinate_moves.passed && cert.model_decrease.passed,
             "{}: {cert:?}",

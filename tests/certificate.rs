@@ -1,6 +1,6 @@
-//! The certificate of DESIGN §11 on problems whose signal is linear in x, where the
-//! optimum is found by SCP and checked against a grid: it passes at the optimum and fails
-//! at the start, check by check.
+//! The certificate of docs/design.md#11-certified-optima-and-the-benchmark-protocol on problems
+//! whose signal is linear in x, where the optimum is found by SCP and checked against a grid: it
+//! passes at the optimum and fails at the start, check by check.
 
 use std::sync::Mutex;
 

@@ -1,6 +1,7 @@
-//! `study certify --quick` end to end on a small study (DESIGN §11): case files and
-//! best-known.json with their fields, f* no worse than any run, the nesting of d3 over d1,
-//! resuming, and a bad case id refused by name.
+//! `study certify --quick` end to end on a small study
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol): case files and best-known.json
+//! with their fields, f* no worse than any run, the nesting of d3 over d1, resuming, and a bad case
+//! id refused by name.
 
 use std::path::Path;
 use std::process::{Command, Output};

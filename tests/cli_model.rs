@@ -1,4 +1,4 @@
-//! The `study` binary end to end (DESIGN §10): `model --summary`, `--urdf`,
+//! The `study` binary end to end (docs/design.md#10-outputs): `model --summary`, `--urdf`,
 //! `--dynamics` against the library, bad input reported without a panic (exit 1, the file, field
 //! and value named once).
 

@@ -1,5 +1,6 @@
-//! Integration tests of the paper's criteria (eq. 16, 17, 22; DESIGN §8) on synthetic signals:
-//! extrema against an independent brute-force computation, and step-size independence.
+//! Integration tests of the paper's criteria (eq. 16, 17, 22; docs/design.md#8-criteria) on
+//! synthetic signals: extrema against an independent brute-force computation, and step-size
+//! independence.
 
 use seatopt::objective::criteria::{
     dominant_extrema, lobe_extrema, mean_square, omega1, omega2, omega_ref, trapezoid_weights,

@@ -1,6 +1,6 @@
-//! Cross-formulation and physics tests of the multibody core (DESIGN §1): trace vs
-//! recursive, symmetry and definiteness, kinetic energy, virtual work, analytic pendulum and
-//! free body, energy conservation under gravity.
+//! Cross-formulation and physics tests of the multibody core
+//! (docs/design.md#1-multibody-formalism): trace vs recursive, symmetry and definiteness, kinetic
+//! energy, virtual work, analytic pendulum and free body, energy conservation under gravity.
 
 mod common;
 

@@ -1,8 +1,8 @@
-//! The integrators (DESIGN §6): fourth-order convergence to the analytic damped oscillator,
-//! the default integrator's criteria against a 0.25 ms RK4 run of the truck on both bumps,
-//! 30 s on a flat road with the tyre forces at their static values, and restarts that
-//! reproduce the full run bit for bit; below 8 km/h the default step is refused for RK4 and
-//! ETDRK4 takes over.
+//! The integrators (docs/design.md#6-initial-state-and-integration): fourth-order convergence to
+//! the analytic damped oscillator, the default integrator's criteria against a 0.25 ms RK4 run of
+//! the truck on both bumps, 30 s on a flat road with the tyre forces at their static values, and
+//! restarts that reproduce the full run bit for bit; below 8 km/h the default step is refused for
+//! RK4 and ETDRK4 takes over.
 
 mod common;
 

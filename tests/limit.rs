@@ -1,7 +1,8 @@
-//! `study limit --quick` end to end (DESIGN §12–13): the files it writes, and the relations
-//! the semi-active limit must satisfy on the full vehicle — at least as good as every
-//! parametrised design on the optimised criterion, its replay agreeing with the decoupled
-//! prediction within the decoupling error measured along the loop — and the resumed rerun.
+//! `study limit --quick` end to end (docs/design.md#12-multi-fidelity-optimisation to
+//! #13-robustness-and-real-time-alternatives): the files it writes, and the relations the
+//! semi-active limit must satisfy on the full vehicle — at least as good as every parametrised
+//! design on the optimised criterion, its replay agreeing with the decoupled prediction within the
+//! decoupling error measured along the loop — and the resumed rerun.
 
 use std::process::Command;
 

@@ -1,5 +1,6 @@
-//! Vehicle-file validation, the default vehicle against DESIGN §2, and the URDF export
-//! rebuilt by an independent reader (DESIGN §1–2).
+//! Vehicle-file validation, the default vehicle against docs/design.md#2-the-default-vehicle, and
+//! the URDF export rebuilt by an independent reader (docs/design.md#1-multibody-formalism to
+//! #2-the-default-vehicle).
 
 mod common;
 
@@ -197,7 +198,7 @@ fn frame_link_carries_the_rigid_attachments() {
 
 fn assert_close(name: &str, value: f64, expected: f64) {
     let rel = ((value - expected) / expected).abs();
-    assert!(rel < 1e-3, "{name}: {value} vs {expected} (DESIGN §2)");
+    assert!(rel < 1e-3, "{name}: {value} vs {expected} (docs/design.md#2-the-default-vehicle)");
 }
 
 #[test]

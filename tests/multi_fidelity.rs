@@ -1,8 +1,8 @@
-//! The multi-fidelity method (DESIGN §12): the seat-decoupled model reproduces the coupled
-//! seat signal at a fixed floor motion; the corrected trust region converges to the FULL
-//! model's optimum of a bounded least-squares problem whose cheap model is deliberately
-//! biased; and a quick run on the truck improves the reference seat, every reported value a
-//! full simulation's.
+//! The multi-fidelity method (docs/design.md#12-multi-fidelity-optimisation): the seat-decoupled
+//! model reproduces the coupled seat signal at a fixed floor motion; the corrected trust region
+//! converges to the FULL model's optimum of a bounded least-squares problem whose cheap model is
+//! deliberately biased; and a quick run on the truck improves the reference seat, every reported
+//! value a full simulation's.
 
 mod common;
 
@@ -33,12 +33,12 @@ fn seat_objective<'m>(m: &'m Manoeuvre<'m>, set: VariableSet) -> SeatObjective<'
     SeatObjective::new(m, settings).unwrap()
 }
 
-/// At a fixed floor motion (recorded by the full run at the same x) the 1-DOF seat
-/// reproduces the coupled seat signal (DESIGN §12 asks < 1 % RMS): measured 4.7e-3 relative
-/// RMS at the reference seat and 2.7e-3 at the soft schedule on the sharp bump with the
-/// default etdrk4-substeps at 4 ms (1.2e-3 and 7.6e-4 with frozen-mass RK4 at 1.25 ms): the
-/// two integrations' step errors differ (the floor terms are interpolated at the half steps). A low-fidelity run
-/// is charged LOW_FIDELITY_COST in the parent's cost too.
+/// At a fixed floor motion (recorded by the full run at the same x) the 1-DOF seat reproduces the
+/// coupled seat signal (docs/design.md#12-multi-fidelity-optimisation asks < 1 % RMS): measured
+/// 4.7e-3 relative RMS at the reference seat and 2.7e-3 at the soft schedule on the sharp bump with
+/// the default etdrk4-substeps at 4 ms (1.2e-3 and 7.6e-4 with frozen-mass RK4 at 1.25 ms): the two
+/// integrations' step errors differ (the floor terms are interpolated at the half steps). A
+/// low-fidelity run is charged LOW_FIDELITY_COST in the parent's cost too.
 #[test]
 fn decoupled_seat_reproduces_the_coupled_signal_at_its_floor_motion() {
     let model = Model::default_vehicle();
@@ -330,7 +330,8 @@ fn a_quick_truck_run_improves_the_reference_with_full_values() {
 }
 
 /// A wrapped problem keeps its cheap model: the protocol's Latin-hypercube starts
-/// (`study::starts::StartedAt`, DESIGN §11) run `multi-fidelity` like the reference start.
+/// (`study::starts::StartedAt`, docs/design.md#11-certified-optima-and-the-benchmark-protocol) run
+/// `multi-fidelity` like the reference start.
 #[test]
 fn multi_fidelity_runs_from_a_shifted_start() {
     let model = Model::default_vehicle();

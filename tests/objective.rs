@@ -1,5 +1,5 @@
-//! The seat objective (DESIGN §9): restarts reproduce full runs bit for bit, the restarted
-//! Jacobian matches central differences of full simulations, and its cost is below 0.6 n.
+//! The seat objective (docs/design.md#9-optimisers): restarts reproduce full runs bit for bit, the
+//! restarted Jacobian matches central differences of full simulations, and its cost is below 0.6 n.
 
 mod common;
 

@@ -1,4 +1,5 @@
-//! The ISO 8608 generator (DESIGN §13) against its target spectrum G_d(n) = G_d(n₀)(n/n₀)^−2.
+//! The ISO 8608 generator (docs/design.md#13-robustness-and-real-time-alternatives) against its
+//! target spectrum G_d(n) = G_d(n₀)(n/n₀)^−2.
 //!
 //! Check: Welch's estimate (Hann window, 1024-sample segments, 50 % overlap) averaged over
 //! 8 independent tracks; in each octave band from 0.1 to 3.2 cycle/m the mean of P̂(n_j)/G_d(n_j)

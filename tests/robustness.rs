@@ -1,5 +1,6 @@
-//! The robustness study (DESIGN §13): semi-active laws against their passive seat, the quick
-//! study end to end with its sanity relations, resuming and sharding, and bad study files.
+//! The robustness study (docs/design.md#13-robustness-and-real-time-alternatives): semi-active laws
+//! against their passive seat, the quick study end to end with its sanity relations, resuming and
+//! sharding, and bad study files.
 
 use std::process::Command;
 use std::sync::atomic::AtomicBool;

@@ -1,6 +1,7 @@
-//! Physics tests of the vehicle simulation (DESIGN §2–6): equilibrium standing and
-//! rolling, static tyre loads, speed holding, bump timing from geometry, a quarter vehicle's
-//! analytic natural frequencies, and a clear error when a simulation fails.
+//! Physics tests of the vehicle simulation (docs/design.md#2-the-default-vehicle to
+//! #6-initial-state-and-integration): equilibrium standing and rolling, static tyre loads, speed
+//! holding, bump timing from geometry, a quarter vehicle's analytic natural frequencies, and a
+//! clear error when a simulation fails.
 
 mod common;
 
@@ -44,7 +45,8 @@ fn standing_on_a_flat_road_the_vehicle_stays_in_equilibrium_with_the_design_tyre
     let run = m.simulate(&reference_schedule(&model)).unwrap();
     let a = run.signals.column(col::SEAT_ACC);
     assert!(rms(&a) < 1e-6, "seat acceleration RMS {} m/s²", rms(&a));
-    // DESIGN §2: ≈ 25.9 kN per front tyre, 32.2 kN per rear tyre (hand-computed).
+    // docs/design.md#2-the-default-vehicle: ≈ 25.9 kN per front tyre, 32.2 kN per rear tyre
+    // (hand-computed).
     for (tyre, expected) in [
         ("front_left", 25.9e3),
         ("front_right", 25.9e3),

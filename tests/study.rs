@@ -1,6 +1,6 @@
-//! The study end to end (DESIGN §10, §14): the quick paper study through the CLI, its files and
-//! their contents; resuming, shards + merge and an interrupted run all give the same
-//! tables.csv as one uninterrupted run.
+//! The study end to end (docs/design.md#10-outputs, #14-python-and-cluster-runs): the quick paper
+//! study through the CLI, its files and their contents; resuming, shards + merge and an interrupted
+//! run all give the same tables.csv as one uninterrupted run.
 
 mod common;
 

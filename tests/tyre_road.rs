@@ -1,5 +1,5 @@
 //! Physics and cross-check tests of the road profile, the contact search and the Fiala tyre
-//! (DESIGN §3–4).
+//! (docs/design.md#3-tyre to #4-road-and-contact-point).
 
 use std::io::Write;
 

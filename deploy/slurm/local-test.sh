@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# Tests the Slurm recipe (DESIGN §14) against a real one-node Slurm on this machine: installs
-# Debian's slurm-wlm and munge where missing, starts a private munged, slurmctld and slurmd
-# on localhost (own key, socket, ports and state folder), submits the quick study as a job
-# array of N slices with the dependent merge job (submit.sh), waits, and compares the merged
-# tables.csv with a single-process `compare-optimisers --quick` byte for byte. It stops the
+# Tests the Slurm recipe (docs/design.md#14-python-and-cluster-runs) against a real one-node Slurm
+# on this machine: installs Debian's slurm-wlm and munge where missing, starts a private munged,
+# slurmctld and slurmd on localhost (own key, socket, ports and state folder), submits the quick
+# study as a job array of N slices with the dependent merge job (submit.sh), waits, and compares the
+# merged tables.csv with a single-process `compare-optimisers --quick` byte for byte. It stops the
 # daemons it started and removes its folder (KEEP=1 keeps it). Run from anywhere, as root.
 #   deploy/slurm/local-test.sh [N]        (default N = 4)
 set -euo pipefail

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The merge after a sharded study (DESIGN §14): submitted with --dependency=afterok on the
-# array, it runs `study merge` over every $SEATOPT_RESULTS/shard-* folder into
-# $SEATOPT_RESULTS/merged (tables.md, tables.csv, timings.csv, results.json, figures/, and
-# benchmark.md/csv against studies/best-known.json, as an unsharded run writes them).
+# The merge after a sharded study (docs/design.md#14-python-and-cluster-runs): submitted with
+# --dependency=afterok on the array, it runs `study merge` over every $SEATOPT_RESULTS/shard-*
+# folder into $SEATOPT_RESULTS/merged (tables.md, tables.csv, timings.csv, results.json, figures/,
+# and benchmark.md/csv against studies/best-known.json, as an unsharded run writes them).
 #   sbatch --dependency=afterok:ARRAY_JOB deploy/slurm/merge.sbatch [--study F]
 #SBATCH --job-name=seatopt-merge
 #SBATCH --cpus-per-task=1

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# One slice of a sharded study command (DESIGN §14), as one task of a Slurm job array:
+# One slice of a sharded study command (docs/design.md#14-python-and-cluster-runs), as one task of a
+# Slurm job array:
 #   sbatch --array=1-N deploy/slurm/shard.sbatch compare-optimisers [--quick] [--study F]
 # Task k of N runs `study compare-optimisers ARGS --shard k/N --out $SEATOPT_RESULTS/shard-k`
 # (the merge job, merge.sbatch, builds the tables), or for `robustness` and `dataset`

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Submits a sharded study to Slurm (DESIGN §14): a job array of N slices and a merge job
-# that starts when every slice has succeeded. Run from the repository root, after
-# `cargo build --release` (the jobs run target/release/study on the cluster's shared disk).
+# Submits a sharded study to Slurm (docs/design.md#14-python-and-cluster-runs): a job array of N
+# slices and a merge job that starts when every slice has succeeded. Run from the repository root,
+# after `cargo build --release` (the jobs run target/release/study on the cluster's shared disk).
 #   deploy/slurm/submit.sh [-n N] [-r RESULTS] [-p PARTITION] [SUBCOMMAND ARGS...]
 # default: -n 8 -r results compare-optimisers. Prints the two job ids ("ARRAY MERGE").
 set -euo pipefail

@@ -1,7 +1,8 @@
-//! `seatopt.Case`: one case of the study (road, criterion, variable set; DESIGN §7–8) as an
-//! objective for any Python optimiser: bounds, start, names, the criterion with and without
-//! the exterior penalty (eq. 15), the signal a(x), its Jacobian, the criterion's gradient,
-//! Ω_ref (eq. 22) and the cost spent. Every call that simulates releases the GIL.
+//! `seatopt.Case`: one case of the study (road, criterion, variable set;
+//! docs/design.md#7-decision-variables-and-penalties to #8-criteria) as an objective for any Python
+//! optimiser: bounds, start, names, the criterion with and without the exterior penalty (eq. 15),
+//! the signal a(x), its Jacobian, the criterion's gradient, Ω_ref (eq. 22) and the cost spent.
+//! Every call that simulates releases the GIL.
 
 use std::path::PathBuf;
 
@@ -73,9 +74,10 @@ impl Case {
         self.inner.id().to_string()
     }
 
-    /// Start `k` of a study with `starts` starts per case (DESIGN §11), as
-    /// `compare-optimisers` starts its runs: 0 the reference seat, k ≥ 1 point k of the
-    /// case's seeded Latin hypercube of `starts − 1` points.
+    /// Start `k` of a study with `starts` starts per case
+    /// (docs/design.md#11-certified-optima-and-the-benchmark-protocol), as `compare-optimisers`
+    /// starts its runs: 0 the reference seat, k ≥ 1 point k of the case's seeded Latin hypercube of
+    /// `starts − 1` points.
     fn start_point<'py>(
         &self,
         py: Python<'py>,

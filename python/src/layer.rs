@@ -1,8 +1,8 @@
-//! The one file that knows the seatopt library's API (DESIGN §14): it builds the vehicle,
-//! the manoeuvre and the seat objective of a case exactly as `study evaluate` does, runs a
-//! constant-seat simulation as `study simulate` does, and words errors as the CLI prints
-//! them. The Python classes in `case.rs` and `lib.rs` see only what this file exposes, so a
-//! change of the library's API is absorbed here.
+//! The one file that knows the seatopt library's API (docs/design.md#14-python-and-cluster-runs):
+//! it builds the vehicle, the manoeuvre and the seat objective of a case exactly as `study
+//! evaluate` does, runs a constant-seat simulation as `study simulate` does, and words errors as
+//! the CLI prints them. The Python classes in `case.rs` and `lib.rs` see only what this file
+//! exposes, so a change of the library's API is absorbed here.
 
 use std::path::PathBuf;
 
@@ -206,9 +206,10 @@ impl SeatCase {
         &self.id
     }
 
-    /// Start `k` of a study with `starts` starts per case (DESIGN §11), as
-    /// `compare-optimisers` starts its runs: 0 the reference seat, k ≥ 1 point k of the
-    /// case's seeded Latin hypercube of `starts − 1` points.
+    /// Start `k` of a study with `starts` starts per case
+    /// (docs/design.md#11-certified-optima-and-the-benchmark-protocol), as `compare-optimisers`
+    /// starts its runs: 0 the reference seat, k ≥ 1 point k of the case's seeded Latin hypercube of
+    /// `starts − 1` points.
     pub fn start_point(&self, k: usize, starts: usize) -> Vec<f64> {
         StartPoint::of(&self.id, k, starts).point(self.objective())
     }

@@ -1,6 +1,7 @@
-//! The native part of the Python package `seatopt` (DESIGN §14): `simulate` and `Case`, with
-//! numpy arrays in and out, library errors raised as `seatopt.SeatoptError` carrying the
-//! CLI's messages, and the GIL released while a simulation runs.
+//! The native part of the Python package `seatopt` (docs/design.md#14-python-and-cluster-runs):
+//! `simulate` and `Case`, with numpy arrays in and out, library errors raised as
+//! `seatopt.SeatoptError` carrying the CLI's messages, and the GIL released while a simulation
+//! runs.
 
 mod case;
 mod layer;

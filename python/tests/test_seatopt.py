@@ -1,5 +1,5 @@
 """Tests of the Python package against the `study` CLI and against independent arithmetic
-(DESIGN §14): values equal `study evaluate`'s, signals equal `study simulate`'s signals.csv,
+(docs/design.md#14-python-and-cluster-runs): values equal `study evaluate`'s, signals equal `study simulate`'s signals.csv,
 the Jacobian matches central differences of full simulations, bad input raises with the CLI's
 messages, concurrent calls from threads agree, and a scipy run improves the reference seat
 and writes a run record that the Rust type reads."""

@@ -1,5 +1,5 @@
 //! SVG figures from plain series (knows nothing of vehicles), rendered by plotters without a
-//! display (DESIGN §10).
+//! display (docs/design.md#10-outputs).
 //!
 //! A [`Figure`] holds labelled [`Series`] of (x, y) points; [`write_svg`] draws one figure and
 //! [`write_svg_grid`] several side by side. Series get distinct colours from a fixed

@@ -1,7 +1,8 @@
-//! Benchmark figures (DESIGN §11): data profiles (Moré & Wild, SIAM J. Optim. 20(1), 2009),
-//! the fraction of runs that reached a target against cost, drawn as step functions on a
-//! log cost axis; and gap curves, the normalised gap (f − f*)/(f(x₀) − f*) on log y against
-//! cost on log x. Built from plain (cost, value) series: nothing here knows of vehicles.
+//! Benchmark figures (docs/design.md#11-certified-optima-and-the-benchmark-protocol): data profiles
+//! (Moré & Wild, SIAM J. Optim. 20(1), 2009), the fraction of runs that reached a target against
+//! cost, drawn as step functions on a log cost axis; and gap curves, the normalised gap (f −
+//! f*)/(f(x₀) − f*) on log y against cost on log x. Built from plain (cost, value) series: nothing
+//! here knows of vehicles.
 
 use super::{Figure, LegendCorner, Series, SeriesStyle};
 

@@ -1,4 +1,5 @@
-//! Force elements, tyres, seat, drive and steering resolved to link indices (DESIGN §2, §5).
+//! Force elements, tyres, seat, drive and steering resolved to link indices
+//! (docs/design.md#2-the-default-vehicle, #5-drive-and-steering).
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};

@@ -1,6 +1,6 @@
 //! Rigid-body inertia: mass, centre of mass and inertia tensor about the centre of mass; the
-//! paper's pseudo-inertia matrix H = ∫ r̃ r̃ᵀ dm (DESIGN §1) and the combination of rigidly
-//! attached bodies.
+//! paper's pseudo-inertia matrix H = ∫ r̃ r̃ᵀ dm (docs/design.md#1-multibody-formalism) and the
+//! combination of rigidly attached bodies.
 
 use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3};
 

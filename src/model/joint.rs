@@ -1,5 +1,5 @@
-//! Elementary joints (DESIGN §1): translation along or rotation about a local x, y or z axis,
-//! and their 4×4 homogeneous transformations and derivatives (paper eq. 10).
+//! Elementary joints (docs/design.md#1-multibody-formalism): translation along or rotation about a
+//! local x, y or z axis, and their 4×4 homogeneous transformations and derivatives (paper eq. 10).
 
 use nalgebra::{Matrix3, Matrix4, Vector3};
 use serde::{Deserialize, Serialize};

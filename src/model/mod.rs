@@ -1,5 +1,5 @@
-//! The vehicle as data: a kinematic tree of rigid bodies in joint coordinates, read from TOML
-//! and validated (DESIGN §1–2), and its URDF export.
+//! The vehicle as data: a kinematic tree of rigid bodies in joint coordinates, read from TOML and
+//! validated (docs/design.md#1-multibody-formalism to #2-the-default-vehicle), and its URDF export.
 
 pub mod build;
 pub mod elements;

@@ -1,6 +1,6 @@
-//! The vehicle description file (TOML through serde): bodies of a kinematic tree, force
-//! elements, tyres, seat, drive and steering (DESIGN §1–2, §5). Plain data, checked by
-//! [`crate::model::Model::from_spec`].
+//! The vehicle description file (TOML through serde): bodies of a kinematic tree, force elements,
+//! tyres, seat, drive and steering (docs/design.md#1-multibody-formalism to #2-the-default-vehicle,
+//! #5-drive-and-steering). Plain data, checked by [`crate::model::Model::from_spec`].
 
 use serde::{Deserialize, Serialize};
 
@@ -149,7 +149,7 @@ pub struct SeatSpec {
     pub end_stops: Option<super::elements::EndStops>,
 }
 
-/// PID speed control and an open symmetric differential (DESIGN §5).
+/// PID speed control and an open symmetric differential (docs/design.md#5-drive-and-steering).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriveSpec {

@@ -1,6 +1,6 @@
-//! A summary of a vehicle model at q = 0 (DESIGN §2 checks): bodies, coordinates, total
-//! mass and centre of mass, and the sprung mass with its centre of mass relative to the
-//! front axle line and the wheel-centre height.
+//! A summary of a vehicle model at q = 0 (docs/design.md#2-the-default-vehicle checks): bodies,
+//! coordinates, total mass and centre of mass, and the sprung mass with its centre of mass relative
+//! to the front axle line and the wheel-centre height.
 //!
 //! Sprung and unsprung bodies are told apart from the tree and the tyres alone:
 //! - the *vehicle root* of a tyre is the topmost ancestor of its wheel (the body whose
@@ -50,8 +50,8 @@ pub struct CoordinateSummary {
     pub body: String,
 }
 
-/// Sprung mass and where its centre of mass lies (DESIGN §2: 9355 kg, 2.109 m behind the
-/// front axle, 1.065 m above the wheel centres for the default vehicle).
+/// Sprung mass and where its centre of mass lies (docs/design.md#2-the-default-vehicle: 9355 kg,
+/// 2.109 m behind the front axle, 1.065 m above the wheel centres for the default vehicle).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SprungSummary {
     /// Sprung mass, kg.

@@ -1,5 +1,6 @@
-//! The validated kinematic tree (DESIGN §1): bodies, their elementary joints expanded into
-//! single-coordinate links ordered parents-first, and inertias with rigid attachments folded in.
+//! The validated kinematic tree (docs/design.md#1-multibody-formalism): bodies, their elementary
+//! joints expanded into single-coordinate links ordered parents-first, and inertias with rigid
+//! attachments folded in.
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,4 +1,5 @@
-//! Fiala tyre parameters as read from the vehicle file (DESIGN §2–3).
+//! Fiala tyre parameters as read from the vehicle file (docs/design.md#2-the-default-vehicle to
+//! #3-tyre).
 
 use serde::{Deserialize, Serialize};
 

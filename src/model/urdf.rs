@@ -1,7 +1,7 @@
-//! Export of the kinematic tree as URDF (DESIGN §1), so that other tools load exactly the
-//! same tree: one single-DOF joint per generalized coordinate, named after it (prismatic
-//! for Tx/Ty/Tz, continuous for Rx/Ry/Rz), massless intermediate links between the joints
-//! of one body, and each body's inertia — rigid attachments folded in, i.e. the
+//! Export of the kinematic tree as URDF (docs/design.md#1-multibody-formalism), so that other tools
+//! load exactly the same tree: one single-DOF joint per generalized coordinate, named after it
+//! (prismatic for Tx/Ty/Tz, continuous for Rx/Ry/Rz), massless intermediate links between the
+//! joints of one body, and each body's inertia — rigid attachments folded in, i.e. the
 //! [`Link::inertia`] of its last link — on the link named after the body.
 //!
 //! Conventions:

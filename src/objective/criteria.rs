@@ -1,4 +1,4 @@
-//! The paper's criteria on a sampled seat acceleration (eq. 16, 17, 22; DESIGN §8):
+//! The paper's criteria on a sampled seat acceleration (eq. 16, 17, 22; docs/design.md#8-criteria):
 //! lobes and dominant extrema (one per lobe), Ω1, Ω2, Ω_ref, and the trapezoidal quadrature.
 
 use std::ops::Range;

@@ -1,12 +1,13 @@
-//! The low-fidelity seat objective (DESIGN §12): the same decision variables, criterion and
-//! bounds as [`SeatObjective`], with the signal from the 1-DOF seat on the cabin-floor motion
-//! recorded by a full run at an anchor point ([`DecoupledSeat`]), plus the zeroth-order
-//! correction a_full(anchor) − a_decoupled(anchor), so that both signals agree at the anchor.
+//! The low-fidelity seat objective (docs/design.md#12-multi-fidelity-optimisation): the same
+//! decision variables, criterion and bounds as [`SeatObjective`], with the signal from the 1-DOF
+//! seat on the cabin-floor motion recorded by a full run at an anchor point ([`DecoupledSeat`]),
+//! plus the zeroth-order correction a_full(anchor) − a_decoupled(anchor), so that both signals
+//! agree at the anchor.
 //!
 //! Cost: each decoupled run adds its measured CPU seconds and [`LOW_FIDELITY_COST`] times the
 //! fraction of t_e it covers in simulation-equivalents, to this model's cost and to the
 //! parent's, so a budget on the parent sees every low-fidelity run too. The Jacobian is by
-//! forward differences restarted at t_{i−1}, as the parent's (DESIGN §9).
+//! forward differences restarted at t_{i−1}, as the parent's (docs/design.md#9-optimisers).
 
 use std::sync::Mutex;
 

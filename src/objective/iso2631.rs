@@ -1,6 +1,6 @@
-//! ISO 2631-1:1997 whole-body vibration metrics for the seat (DESIGN §8; not in the paper):
-//! the W_k frequency weighting (Annex A, four filter stages), the weighted r.m.s. acceleration
-//! a_w and the vibration dose value VDV of the standard's evaluation methods.
+//! ISO 2631-1:1997 whole-body vibration metrics for the seat (docs/design.md#8-criteria; not in the
+//! paper): the W_k frequency weighting (Annex A, four filter stages), the weighted r.m.s.
+//! acceleration a_w and the vibration dose value VDV of the standard's evaluation methods.
 //!
 //! W_k is the product of four analogue second-order sections (band limiting high- and
 //! low-pass, acceleration–velocity transition, upward step) with the parameters of ISO 2631-1

@@ -1,7 +1,7 @@
-//! Scoring of one sampled seat acceleration (paper eq. 16, 17, 22; ISO 2631-1 and -5; DESIGN §8):
-//! the [`Scoring`] of a time grid (n_e, C, duration, quadrature) turns a recorded signal into
-//! every criterion at once, the [`Metrics`] that `study evaluate` prints and the tables report;
-//! [`CriterionKind`] names the criterion one of its forms minimises.
+//! Scoring of one sampled seat acceleration (paper eq. 16, 17, 22; ISO 2631-1 and -5;
+//! docs/design.md#8-criteria): the [`Scoring`] of a time grid (n_e, C, duration, quadrature) turns
+//! a recorded signal into every criterion at once, the [`Metrics`] that `study evaluate` prints and
+//! the tables report; [`CriterionKind`] names the criterion one of its forms minimises.
 
 use std::str::FromStr;
 
@@ -86,7 +86,7 @@ pub struct Scoring {
     weights: Vec<f64>,
 }
 
-/// The paper's number of dominant extrema n_e (DESIGN §8).
+/// The paper's number of dominant extrema n_e (docs/design.md#8-criteria).
 pub const DEFAULT_N_E: usize = 10;
 /// The paper's weight C of Ω1 and Ω2.
 pub const DEFAULT_C: f64 = 1.0;

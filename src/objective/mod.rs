@@ -1,5 +1,6 @@
-//! Objectives: decision variables and splines, the paper's criteria, ISO 2631 metrics,
-//! penalties, and the [`Objective`] trait every optimiser sees (paper §3–4, DESIGN §7–9).
+//! Objectives: decision variables and splines, the paper's criteria, ISO 2631 metrics, penalties,
+//! and the [`Objective`] trait every optimiser sees (paper §3–4,
+//! docs/design.md#7-decision-variables-and-penalties to #9-optimisers).
 
 pub mod criteria;
 pub mod decoupled;

@@ -1,5 +1,6 @@
-//! Exterior exponential penalty for the box constraints (paper eq. 14–15, DESIGN §7): for each
-//! violated bound, g = violation/(upper − lower) and ζ = C₁ e^{C₂ g}.
+//! Exterior exponential penalty for the box constraints (paper eq. 14–15,
+//! docs/design.md#7-decision-variables-and-penalties): for each violated bound, g =
+//! violation/(upper − lower) and ζ = C₁ e^{C₂ g}.
 //!
 //! As eq. 15 writes it, ζ = 0 for g ≤ 0 and ζ = C₁ e^{C₂ g} for g > 0, so the penalty jumps
 //! from 0 to C₁ as x crosses a bound: it is discontinuous there by design. With C₁ = 10·Ω of
@@ -21,8 +22,8 @@ pub struct PenaltySettings {
 }
 
 impl PenaltySettings {
-    /// The default weights of DESIGN §7 for a criterion whose value at the reference seat is
-    /// `omega_reference`: C₁ = 10·Ω(reference), C₂ = 10.
+    /// The default weights of docs/design.md#7-decision-variables-and-penalties for a criterion
+    /// whose value at the reference seat is `omega_reference`: C₁ = 10·Ω(reference), C₂ = 10.
     pub fn from_reference(omega_reference: f64) -> Self {
         Self {
             c1: 10.0 * omega_reference,

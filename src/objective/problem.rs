@@ -1,7 +1,8 @@
-//! The problem every optimiser sees (paper §3, eq. 13–17; DESIGN §7–9): a signal model —
-//! dimension, bounds, start point, the sampled signal a(x) and its Jacobian, the criterion's
-//! form, the penalty weights and cost accounting. The criterion, its penalised value (eq. 15)
-//! and the yardstick Ω_ref (eq. 22) follow from these and are provided, defined once here.
+//! The problem every optimiser sees (paper §3, eq. 13–17;
+//! docs/design.md#7-decision-variables-and-penalties to #9-optimisers): a signal model — dimension,
+//! bounds, start point, the sampled signal a(x) and its Jacobian, the criterion's form, the penalty
+//! weights and cost accounting. The criterion, its penalised value (eq. 15) and the yardstick Ω_ref
+//! (eq. 22) follow from these and are provided, defined once here.
 //!
 //! This file knows nothing of vehicles: an optimiser (or a test) can implement
 //! [`Objective`] for any problem whose criterion is a [`CriterionForm`] of a sampled signal.
@@ -49,8 +50,8 @@ pub enum ObjectiveError {
     Invalid(String),
 }
 
-/// A criterion as a function of the sampled signal a (DESIGN §8), in the structure that a
-/// convex model (SCP) needs.
+/// A criterion as a function of the sampled signal a (docs/design.md#8-criteria), in the structure
+/// that a convex model (SCP) needs.
 ///
 /// `weights` are the trapezoidal quadrature weights of the samples (∫ f dt ≈ Σ w_k f_k) and
 /// `extrema` the indices of the dominant extrema (one per lobe, n_e largest |a|).
@@ -223,9 +224,10 @@ pub trait Objective: Sync {
         Vec::new()
     }
 
-    /// A cheap model of the same problem (same variables, bounds and form) whose signal
-    /// equals this one's at `anchor`, for multi-fidelity methods (DESIGN §12); its cost is
-    /// also counted in this problem's [`Objective::cost`]. `None` (the default): none exists.
+    /// A cheap model of the same problem (same variables, bounds and form) whose signal equals this
+    /// one's at `anchor`, for multi-fidelity methods
+    /// (docs/design.md#12-multi-fidelity-optimisation); its cost is also counted in this problem's
+    /// [`Objective::cost`]. `None` (the default): none exists.
     fn low_fidelity(
         &self,
         anchor: &[f64],

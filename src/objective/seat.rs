@@ -1,8 +1,8 @@
-//! The seat-optimisation objective (paper §3–4): x → seat schedule → simulation of the
-//! manoeuvre → criterion; the [`Objective`] every optimiser sees, with exterior penalties
-//! (eq. 15), cost accounting and the Jacobian ∂a/∂x by restarted finite differences
-//! (DESIGN §9): node i only changes the spline on (t_{i−1}, t_{i+1}), so a perturbed run
-//! restarts from the base run's stored state at t_{i−1}; columns run in parallel (rayon).
+//! The seat-optimisation objective (paper §3–4): x → seat schedule → simulation of the manoeuvre →
+//! criterion; the [`Objective`] every optimiser sees, with exterior penalties (eq. 15), cost
+//! accounting and the Jacobian ∂a/∂x by restarted finite differences (docs/design.md#9-optimisers):
+//! node i only changes the spline on (t_{i−1}, t_{i+1}), so a perturbed run restarts from the base
+//! run's stored state at t_{i−1}; columns run in parallel (rayon).
 
 use std::sync::Mutex;
 
@@ -26,7 +26,8 @@ use crate::simulation::signals::col;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SignalKind {
-    /// The seat's inertial vertical acceleration (default, DESIGN §6).
+    /// The seat's inertial vertical acceleration (default,
+    /// docs/design.md#6-initial-state-and-integration).
     #[default]
     Absolute,
     /// The seat's acceleration relative to the cabin (exploration).
@@ -96,10 +97,11 @@ struct BaseRun {
 
 /// The objective over a prepared manoeuvre.
 ///
-/// Build it with [`SeatObjective::new`] from a [`Manoeuvre`] (vehicle, road, initial
-/// state, time grid) and [`SeatObjectiveSettings`] (criterion, variable set; n_e, C,
-/// penalty and finite-difference step default to DESIGN §7–9). Construction simulates the
-/// reference seat once, uncounted, to set the default penalty weight C₁.
+/// Build it with [`SeatObjective::new`] from a [`Manoeuvre`] (vehicle, road, initial state, time
+/// grid) and [`SeatObjectiveSettings`] (criterion, variable set; n_e, C, penalty and
+/// finite-difference step default to docs/design.md#7-decision-variables-and-penalties to
+/// #9-optimisers). Construction simulates the reference seat once, uncounted, to set the default
+/// penalty weight C₁.
 pub struct SeatObjective<'m> {
     manoeuvre: &'m Manoeuvre<'m>,
     variables: DecisionVariables,
@@ -383,7 +385,8 @@ impl Objective for SeatObjective<'_> {
         let (lo, hi) = (self.lower_bounds(), self.upper_bounds());
         constant_seats(self.variables.set(), lo, hi, CANDIDATE_LEVELS)
     }
-    /// The seat-decoupled model at `anchor` ([`DecoupledObjective`], DESIGN §12).
+    /// The seat-decoupled model at `anchor` ([`DecoupledObjective`],
+    /// docs/design.md#12-multi-fidelity-optimisation).
     fn low_fidelity(
         &self,
         anchor: &[f64],

@@ -1,4 +1,4 @@
-//! The bridge between argmin solvers and the [`Evaluator`] (DESIGN §9): argmin's
+//! The bridge between argmin solvers and the [`Evaluator`] (docs/design.md#9-optimisers): argmin's
 //! `CostFunction`/`Gradient` on scaled (Nelder–Mead) or reparametrised (L-BFGS) variables,
 //! and the mapping of argmin's termination reasons. The argmin solvers are stepped through
 //! argmin's own `Solver` trait by our executor, so history and budget stay in one place.
@@ -40,7 +40,7 @@ impl CostFunction for PenalisedScaled<'_, '_, '_> {
     }
 }
 
-/// The smooth box reparametrisation x = lo + (hi − lo)(1 − cos z)/2 (DESIGN §9).
+/// The smooth box reparametrisation x = lo + (hi − lo)(1 − cos z)/2 (docs/design.md#9-optimisers).
 pub(crate) fn z_to_u(z: &[f64]) -> Vec<f64> {
     z.iter().map(|z| 0.5 * (1.0 - z.cos())).collect()
 }

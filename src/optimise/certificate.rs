@@ -1,5 +1,6 @@
-//! The certificate of a best-known optimum (DESIGN §11): at x* no scaled coordinate move of
-//! ±h improves the criterion, the convex model of SCP (the linearised signal's exact convex
+//! The certificate of a best-known optimum
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol): at x* no scaled coordinate move
+//! of ±h improves the criterion, the convex model of SCP (the linearised signal's exact convex
 //! criterion, `scp_model`) predicts a decrease below a fraction of f, for the smooth Ω2 the
 //! box-projected gradient in scaled variables is small, and enough starts reached f*.
 
@@ -12,7 +13,8 @@ use super::{OptimiseError, Scaling};
 use crate::objective::criteria::lobes;
 use crate::objective::{CriterionForm, Objective};
 
-/// The thresholds of the certificate (DESIGN §11 gives the defaults).
+/// The thresholds of the certificate (docs/design.md#11-certified-optima-and-the-benchmark-protocol
+/// gives the defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CertificateSettings {
     /// Scaled coordinate move h (variables scaled to [0, 1]). Default 1e-3.

@@ -1,7 +1,8 @@
-//! The corrected low-fidelity model of one multi-fidelity trust-region step (DESIGN §12;
-//! Alexandrov, Dennis, Lewis & Torczon, Struct. Optim. 15, 1998): the cheap model's signal,
-//! which already equals the full signal at the anchor x_k (zeroth-order consistency), plus,
-//! for first-order consistency, the Jacobian correction (J_full − J_low)(x − x_k):
+//! The corrected low-fidelity model of one multi-fidelity trust-region step
+//! (docs/design.md#12-multi-fidelity-optimisation; Alexandrov, Dennis, Lewis & Torczon, Struct.
+//! Optim. 15, 1998): the cheap model's signal, which already equals the full signal at the anchor
+//! x_k (zeroth-order consistency), plus, for first-order consistency, the Jacobian correction
+//! (J_full − J_low)(x − x_k):
 //!
 //! a_c(x) = a_low(x) + (J_full(x_k) − J_low(x_k)) (x − x_k),
 //!

@@ -1,5 +1,5 @@
-//! Errors of the optimise layer (DESIGN §9): refused settings, budgets and problems, and
-//! objective failures that leave no feasible point to report.
+//! Errors of the optimise layer (docs/design.md#9-optimisers): refused settings, budgets and
+//! problems, and objective failures that leave no feasible point to report.
 
 use thiserror::Error;
 

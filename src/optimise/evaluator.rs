@@ -1,6 +1,6 @@
-//! The counting wrapper around an [`Objective`] (DESIGN §9): every objective call of a run
-//! goes through it, so cost, budget, interrupt, the best feasible point, the history and the
-//! observers are handled in one place.
+//! The counting wrapper around an [`Objective`] (docs/design.md#9-optimisers): every objective call
+//! of a run goes through it, so cost, budget, interrupt, the best feasible point, the history and
+//! the observers are handled in one place.
 //!
 //! CPU seconds of a run = the objective's own CPU delta (`Objective::cost`) + the optimiser
 //! thread's CPU time spent outside objective calls and observers (solver bookkeeping,

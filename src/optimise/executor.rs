@@ -1,5 +1,5 @@
-//! The one loop that runs every method (DESIGN §9): validate, init, step until the method,
-//! the budget, the iteration limit or the interrupt flag ends the run, then build the
+//! The one loop that runs every method (docs/design.md#9-optimisers): validate, init, step until
+//! the method, the budget, the iteration limit or the interrupt flag ends the run, then build the
 //! [`RunRecord`].
 
 use std::sync::atomic::AtomicBool;

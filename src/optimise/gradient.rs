@@ -1,5 +1,5 @@
-//! Exact gradients of the criteria (eq. 16, 17, 22; DESIGN §8) with respect to the sampled
-//! signal, and by the chain rule ∇_x Ω = Jᵀ ∇_a Ω with respect to the variables.
+//! Exact gradients of the criteria (eq. 16, 17, 22; docs/design.md#8-criteria) with respect to the
+//! sampled signal, and by the chain rule ∇_x Ω = Jᵀ ∇_a Ω with respect to the variables.
 //!
 //! The extrema are held fixed (their indices are piecewise constant in x), so Ω1 and Ω_ref
 //! are differentiated where their extrema do not switch.

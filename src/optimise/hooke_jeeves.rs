@@ -1,6 +1,6 @@
-//! Hooke–Jeeves pattern search (the paper's method, §3; DESIGN §9): exploratory moves per
-//! coordinate (+step, then −step) and pattern moves, in variables scaled to [0, 1], on the
-//! exponentially penalised criterion (eq. 15).
+//! Hooke–Jeeves pattern search (the paper's method, §3; docs/design.md#9-optimisers): exploratory
+//! moves per coordinate (+step, then −step) and pattern moves, in variables scaled to [0, 1], on
+//! the exponentially penalised criterion (eq. 15).
 //!
 //! Inside the box the penalised value equals the criterion, so each feasible evaluation also
 //! updates the best feasible point; nothing is evaluated twice for that. A point whose

@@ -1,6 +1,6 @@
 //! The inner solver of the multi-fidelity method for the smooth criteria (Ω2, eq. 17, and the
 //! mean square): a Gauss–Newton trust region on the cheap corrected model, each step a
-//! 30-variable box QP solved by Clarabel (DESIGN §12).
+//! 30-variable box QP solved by Clarabel (docs/design.md#12-multi-fidelity-optimisation).
 //!
 //! Ω2 = (C/t_e) S^{1/4} is a monotone function of S = Σ w_k a_k⁴, so S is minimised: with the
 //! linearised signal a + J_u Δ its second-order model is

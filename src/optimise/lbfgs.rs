@@ -1,5 +1,6 @@
-//! L-BFGS with box constraints (argmin's `LBFGS` with a More–Thuente line search; DESIGN §9)
-//! by the smooth reparametrisation x = lo + (hi − lo)(1 − cos z)/2, unconstrained in z.
+//! L-BFGS with box constraints (argmin's `LBFGS` with a More–Thuente line search;
+//! docs/design.md#9-optimisers) by the smooth reparametrisation x = lo + (hi − lo)(1 − cos z)/2,
+//! unconstrained in z.
 //!
 //! Gradient by the exact chain rule: ∇_z Ω = (Jᵀ ∇_a Ω) ⊙ (hi − lo) sin z / 2, with J and a
 //! from one `linearise` per point. Every z maps into the box, so the unpenalised criterion

@@ -1,4 +1,4 @@
-//! Optimisers behind one trait, stepped by one executor loop (DESIGN §9).
+//! Optimisers behind one trait, stepped by one executor loop (docs/design.md#9-optimisers).
 //!
 //! Every method is a state machine ([`Solver`]: `init`, then `next_iter` until it reports a
 //! [`Termination`]) that sees the problem only through an [`Evaluator`], the counting

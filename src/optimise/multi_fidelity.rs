@@ -1,15 +1,16 @@
-//! Multi-fidelity trust-region optimisation (DESIGN §12) after Alexandrov, Dennis, Lewis &
-//! Torczon's first-order model management (Struct. Optim. 15, 1998): each iteration simulates
-//! the full model at x_k, takes the problem's low-fidelity model there
-//! ([`Objective::low_fidelity`], whose signal equals the full one at x_k), minimises the
-//! corrected cheap model ([`CorrectedModel`]) within the box ∩ an ℓ∞ trust region (inner
-//! Gauss–Newton box-QP steps for the smooth Ω2, an inner SCP run otherwise), and accepts the trial by ρ = actual / predicted decrease of the full
-//! criterion, updating the radius as SCP does.
+//! Multi-fidelity trust-region optimisation (docs/design.md#12-multi-fidelity-optimisation) after
+//! Alexandrov, Dennis, Lewis & Torczon's first-order model management (Struct. Optim. 15, 1998):
+//! each iteration simulates the full model at x_k, takes the problem's low-fidelity model there
+//! ([`Objective::low_fidelity`], whose signal equals the full one at x_k), minimises the corrected
+//! cheap model ([`CorrectedModel`]) within the box ∩ an ℓ∞ trust region (inner Gauss–Newton box-QP
+//! steps for the smooth Ω2, an inner SCP run otherwise), and accepts the trial by ρ = actual /
+//! predicted decrease of the full criterion, updating the radius as SCP does.
 //!
 //! At the first step the cheap model is also screened at the problem's candidate points
-//! ([`Objective::candidates`]: for the seat, constant seats over the bounds) and minimised
-//! from the best of them; the lower of the two minima is the trial (a global start bought
-//! with cheap simulations: the landscapes have several basins, DESIGN §11).
+//! ([`Objective::candidates`]: for the seat, constant seats over the bounds) and minimised from the
+//! best of them; the lower of the two minima is the trial (a global start bought with cheap
+//! simulations: the landscapes have several basins,
+//! docs/design.md#11-certified-optima-and-the-benchmark-protocol).
 //!
 //! Two phases. Zeroth order (one full simulation per step): the cheap model as it is. Once a
 //! step decreases the full criterion by less than `stall_tolerance`·|f| (or predicts nothing),

@@ -1,5 +1,5 @@
-//! Nelder–Mead (argmin's `NelderMead`; DESIGN §9) on the exponentially penalised criterion
-//! (eq. 15) in variables scaled to [0, 1], from a simplex built at the start point.
+//! Nelder–Mead (argmin's `NelderMead`; docs/design.md#9-optimisers) on the exponentially penalised
+//! criterion (eq. 15) in variables scaled to [0, 1], from a simplex built at the start point.
 //!
 //! The argmin solver is stepped through argmin's `Solver` trait by our executor; its
 //! convergence test (standard deviation of the simplex values) is set relative to the

@@ -1,7 +1,8 @@
-//! Watchers of a run (DESIGN §9, §11): the [`Observer`] trait and the [`Evaluation`] event
-//! it receives after every objective call, an indicatif progress bar, a plain text log and
-//! the benchmark protocol's target recorder. Observers only watch; they cannot change a
-//! run, and the CPU time they take is not charged to it.
+//! Watchers of a run (docs/design.md#9-optimisers,
+//! #11-certified-optima-and-the-benchmark-protocol): the [`Observer`] trait and the [`Evaluation`]
+//! event it receives after every objective call, an indicatif progress bar, a plain text log and
+//! the benchmark protocol's target recorder. Observers only watch; they cannot change a run, and
+//! the CPU time they take is not charged to it.
 
 use std::io::{IsTerminal, Write};
 
@@ -55,8 +56,9 @@ pub trait Observer {
     fn on_finish(&mut self, _record: &RunRecord) {}
 }
 
-/// When a run first reached a target: the cost at the first feasible evaluation with
-/// criterion ≤ f_target (the benchmark protocol, DESIGN §11).
+/// When a run first reached a target: the cost at the first feasible evaluation with criterion ≤
+/// f_target (the benchmark protocol,
+/// docs/design.md#11-certified-optima-and-the-benchmark-protocol).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TargetHit {
     /// The target f_target.

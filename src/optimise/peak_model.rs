@@ -1,6 +1,7 @@
-//! The sum of the n_e largest lobe peaks of a linearised signal y = a + JΔ in exact conic
-//! form (DESIGN §9, §11; the extrema terms of the paper's eq. 16 and 22), so that SCP models
-//! Ω1 and Ω_ref without freezing which samples are the dominant extrema.
+//! The sum of the n_e largest lobe peaks of a linearised signal y = a + JΔ in exact conic form
+//! (docs/design.md#9-optimisers, #11-certified-optima-and-the-benchmark-protocol; the extrema terms
+//! of the paper's eq. 16 and 22), so that SCP models Ω1 and Ω_ref without freezing which samples
+//! are the dominant extrema.
 //!
 //! The lobes (half-waves) of a at x_k fix which samples belong together; the peak of lobe l
 //! in the model is p_l = max_{j ∈ l} |y_j|, a maximum over every sample of the lobe, so the

@@ -1,5 +1,5 @@
-//! What a run is given and what it returns (DESIGN §9): the budget, the termination reason,
-//! the history of the best feasible criterion against cost, and the run record.
+//! What a run is given and what it returns (docs/design.md#9-optimisers): the budget, the
+//! termination reason, the history of the best feasible criterion against cost, and the run record.
 
 use std::fmt;
 

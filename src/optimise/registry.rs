@@ -1,7 +1,7 @@
-//! The one list of optimisers (DESIGN §9): name, label, help text and a constructor from
-//! settings for every method. The command line's value list and help, the study files'
-//! optimiser names and the tables' order all come from [`REGISTRY`]; a new method is its
-//! own file plus one entry here.
+//! The one list of optimisers (docs/design.md#9-optimisers): name, label, help text and a
+//! constructor from settings for every method. The command line's value list and help, the study
+//! files' optimiser names and the tables' order all come from [`REGISTRY`]; a new method is its own
+//! file plus one entry here.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -104,7 +104,7 @@ pub static REGISTRY: &[Registration] = &[
         name: "multi-fidelity",
         label: "multi-fidelity",
         help:
-            "trust region on the seat-decoupled cheap model, corrected at each full run (DESIGN 12)",
+            "trust region on the seat-decoupled cheap model, corrected at each full run (docs/design.md#12-multi-fidelity-optimisation)",
         build: |s| {
             let mut m = MultiFidelity::default();
             for (key, &v) in s {

@@ -1,4 +1,4 @@
-//! Variables scaled to [0, 1] by the bounds (DESIGN §9): x = lo + (hi − lo)·u.
+//! Variables scaled to [0, 1] by the bounds (docs/design.md#9-optimisers): x = lo + (hi − lo)·u.
 
 use super::OptimiseError;
 

@@ -1,6 +1,6 @@
-//! Sequential convex programming with Clarabel (DESIGN §9): at x_k linearise the sampled
-//! signal, minimise the criterion's exact convex form of a + JΔ (see `scp_model`) within the
-//! box and an ℓ∞ trust region |Δ_j| ≤ r (scaled units, i.e. r·(hi_j − lo_j) physical), and
+//! Sequential convex programming with Clarabel (docs/design.md#9-optimisers): at x_k linearise the
+//! sampled signal, minimise the criterion's exact convex form of a + JΔ (see `scp_model`) within
+//! the box and an ℓ∞ trust region |Δ_j| ≤ r (scaled units, i.e. r·(hi_j − lo_j) physical), and
 //! accept by the ratio of actual to predicted decrease.
 //!
 //! Each iteration: one subproblem, one `value` at the trial point; an accepted step is then

@@ -1,5 +1,5 @@
-//! The convex subproblem of sequential convex programming (DESIGN §9), solved by Clarabel:
-//! minimise the criterion's exact convex form of the linearised signal y = a + J_u Δ over
+//! The convex subproblem of sequential convex programming (docs/design.md#9-optimisers), solved by
+//! Clarabel: minimise the criterion's exact convex form of the linearised signal y = a + J_u Δ over
 //! the scaled step Δ, subject to per-variable bounds (box ∩ ℓ∞ trust region).
 //!
 //! - mean square: a QP condensed to the n step variables;

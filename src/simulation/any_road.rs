@@ -1,5 +1,6 @@
-//! A prepared manoeuvre's vehicle, initial state and time grid driven over any road surface
-//! (e.g. the ISO 8608 two-track road of DESIGN §13) instead of its own profile.
+//! A prepared manoeuvre's vehicle, initial state and time grid driven over any road surface (e.g.
+//! the ISO 8608 two-track road of docs/design.md#13-robustness-and-real-time-alternatives) instead
+//! of its own profile.
 
 use std::time::Instant;
 

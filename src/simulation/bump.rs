@@ -1,6 +1,6 @@
-//! Full-width speed bumps (DESIGN §4; paper §4): which of the paper's two bumps ([`Bump`]),
-//! the smooth sin² and the sharp trapezoid shapes as settings ([`BumpShape`]), and a bump
-//! placed on a flat road sampled into a [`HeightProfile`].
+//! Full-width speed bumps (docs/design.md#4-road-and-contact-point; paper §4): which of the paper's
+//! two bumps ([`Bump`]), the smooth sin² and the sharp trapezoid shapes as settings
+//! ([`BumpShape`]), and a bump placed on a flat road sampled into a [`HeightProfile`].
 
 use std::str::FromStr;
 
@@ -9,8 +9,9 @@ use serde::{Deserialize, Serialize};
 use super::road::HeightProfile;
 use crate::error::{SettingsError, SimulationError};
 
-/// Which of the paper's two speed bumps (DESIGN §4): the one type that says "which bump", in
-/// roads, studies, tables and file names. Written and read as `smooth` or `sharp`.
+/// Which of the paper's two speed bumps (docs/design.md#4-road-and-contact-point): the one type
+/// that says "which bump", in roads, studies, tables and file names. Written and read as `smooth`
+/// or `sharp`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Bump {
@@ -54,8 +55,8 @@ impl FromStr for Bump {
 
 /// Shape of a full-width speed bump, as a function of the distance s from its leading edge.
 ///
-/// Deserialises from e.g. `{ kind = "smooth" }` or
-/// `{ kind = "sharp", height = 0.08 }`; omitted fields take the DESIGN §4 defaults.
+/// Deserialises from e.g. `{ kind = "smooth" }` or `{ kind = "sharp", height = 0.08 }`; omitted
+/// fields take the docs/design.md#4-road-and-contact-point defaults.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum BumpShape {
@@ -102,7 +103,7 @@ fn default_sharp_top() -> f64 {
 }
 
 impl BumpShape {
-    /// The smooth bump of DESIGN §4 (0.06 m high, 0.5 m long).
+    /// The smooth bump of docs/design.md#4-road-and-contact-point (0.06 m high, 0.5 m long).
     pub fn smooth() -> Self {
         Self::Smooth {
             height: default_smooth_height(),
@@ -110,7 +111,8 @@ impl BumpShape {
         }
     }
 
-    /// The sharp trapezoidal bump of DESIGN §4 (0.10 m; ramps 0.10 m, top 0.25 m).
+    /// The sharp trapezoidal bump of docs/design.md#4-road-and-contact-point (0.10 m; ramps 0.10 m,
+    /// top 0.25 m).
     pub fn sharp() -> Self {
         Self::Sharp {
             height: default_sharp_height(),
@@ -212,9 +214,9 @@ impl BumpShape {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpeedBump {
-    /// World x of the leading edge, m (default 1.0: DESIGN §4 puts the edge 1.0 m ahead of
-    /// the front contact points at t = 0, so this default assumes a road frame whose origin
-    /// is there; shift it to the vehicle's placement).
+    /// World x of the leading edge, m (default 1.0: docs/design.md#4-road-and-contact-point puts
+    /// the edge 1.0 m ahead of the front contact points at t = 0, so this default assumes a road
+    /// frame whose origin is there; shift it to the vehicle's placement).
     #[serde(default = "default_leading_edge")]
     pub leading_edge: f64,
     /// The bump's shape (default: the smooth bump).

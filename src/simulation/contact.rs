@@ -1,5 +1,6 @@
-//! Tyre–road contact point: the point of the road section in the wheel plane closest to the
-//! wheel centre (DESIGN §4), so that a tyre meets a sharp obstacle with its front.
+//! Tyre–road contact point: the point of the road section in the wheel plane closest to the wheel
+//! centre (docs/design.md#4-road-and-contact-point), so that a tyre meets a sharp obstacle with its
+//! front.
 //!
 //! The section is the vertical plane through the wheel centre along the wheel's horizontal
 //! forward direction f = (a × ẑ) / |a × ẑ| (a = spin axis); its polyline is streamed from

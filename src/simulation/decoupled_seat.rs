@@ -1,10 +1,10 @@
-//! The seat-decoupled low-fidelity model (DESIGN §12): the 1-DOF seat and driver on the
-//! recorded motion of the cabin floor under the seat.
+//! The seat-decoupled low-fidelity model (docs/design.md#12-multi-fidelity-optimisation): the 1-DOF
+//! seat and driver on the recorded motion of the cabin floor under the seat.
 //!
-//! The seat body's slider is a prismatic joint along the cabin-fixed axis e with coordinate
-//! z; its row of the equations of motion (paper eq. 12) is m e·a_G = F + m g⃗·e with
-//! F = −c(t) z − d(t) ż + F₀ (DESIGN §2). Writing the centre of mass G = P + z e, with P the
-//! cabin point under it at z = 0, e·a_G = e·a_P + z̈ + z e·ë, so
+//! The seat body's slider is a prismatic joint along the cabin-fixed axis e with coordinate z; its
+//! row of the equations of motion (paper eq. 12) is m e·a_G = F + m g⃗·e with F = −c(t) z − d(t)
+//! ż + F₀ (docs/design.md#2-the-default-vehicle). Writing the centre of mass G = P + z e, with P
+//! the cabin point under it at z = 0, e·a_G = e·a_P + z̈ + z e·ë, so
 //!
 //! z̈ = F/m + (g⃗·e − e·a_P) − κ z,   κ = e·(ω × (ω × e)),
 //!

@@ -1,6 +1,7 @@
-//! The initial state (DESIGN §6): steady rolling on the flat road before the bump — every
-//! generalized acceleration zero, solved by Newton's method for the sag coordinates, the seat
-//! preload F₀, the drive torque (it initialises the PID integral) and the wheel spin rates.
+//! The initial state (docs/design.md#6-initial-state-and-integration): steady rolling on the flat
+//! road before the bump — every generalized acceleration zero, solved by Newton's method for the
+//! sag coordinates, the seat preload F₀, the drive torque (it initialises the PID integral) and the
+//! wheel spin rates.
 //!
 //! Which quantities are unknown is derived from the model: every coordinate except the
 //! prescribed ones, the tyre wheels' spin coordinates, the seat coordinate (its static

@@ -1,6 +1,7 @@
-//! External generalized forces Q (DESIGN §2–5): body-point and coordinate spring–dampers, the
-//! seat spring with level-control preload, Fiala tyres at their road contacts, and the drive
-//! torque through an open symmetric differential. Allocation-free.
+//! External generalized forces Q (docs/design.md#2-the-default-vehicle to #5-drive-and-steering):
+//! body-point and coordinate spring–dampers, the seat spring with level-control preload, Fiala
+//! tyres at their road contacts, and the drive torque through an open symmetric differential.
+//! Allocation-free.
 //!
 //! Body-point forces are accumulated as spatial forces on their links
 //! ([`Workspace::external`]); [`super::recursive::add_external_forces`] turns them into
@@ -210,7 +211,7 @@ pub fn drive_torque(model: &Model, qd: &[f64], integral: f64) -> f64 {
 
 /// Adds the drive torque split equally over the driven wheels (open symmetric differential).
 /// The axle's reaction is internal to the wheel's joint: a generalized force on the wheel's
-/// spin coordinate alone (DESIGN §5).
+/// spin coordinate alone (docs/design.md#5-drive-and-steering).
 pub fn add_drive_torque(model: &Model, torque: f64, q_gen: &mut [f64]) {
     let Some(d) = &model.drive else { return };
     let share = torque / d.wheel_coordinates.len() as f64;

@@ -1,8 +1,8 @@
-//! The time grid, the choice of integrator, and fixed-step RK4 (paper §4; DESIGN §6) over the
-//! vehicle's equations, recording signals at every step and storing states at chosen steps so
-//! that a run can restart from them bit for bit. The step loop allocates nothing (buffers and
-//! signal storage are reserved up front). The exponential alternative is
-//! [`super::exponential::Etdrk4`].
+//! The time grid, the choice of integrator, and fixed-step RK4 (paper §4;
+//! docs/design.md#6-initial-state-and-integration) over the vehicle's equations, recording signals
+//! at every step and storing states at chosen steps so that a run can restart from them bit for
+//! bit. The step loop allocates nothing (buffers and signal storage are reserved up front). The
+//! exponential alternative is [`super::exponential::Etdrk4`].
 
 use serde::{Deserialize, Serialize};
 

@@ -1,6 +1,7 @@
-//! The paper's manoeuvre (§4, DESIGN §4 and §6): steady rolling at the set speed, then a
-//! full-width speed bump whose leading edge lies a set distance ahead of the front tyres'
-//! contact points at t = 0. Solves the initial state once; each simulation reuses it.
+//! The paper's manoeuvre (§4, docs/design.md#4-road-and-contact-point and
+//! #6-initial-state-and-integration): steady rolling at the set speed, then a full-width speed bump
+//! whose leading edge lies a set distance ahead of the front tyres' contact points at t = 0. Solves
+//! the initial state once; each simulation reuses it.
 
 use std::time::Instant;
 
@@ -129,8 +130,8 @@ impl<'m> Manoeuvre<'m> {
         Self::placed(model, Placement::Profile(profile), settings)
     }
 
-    /// A manoeuvre over the bump `shape`, placed `bump_distance` ahead of the front contact
-    /// points (e.g. a scaled or swept bump, DESIGN §13).
+    /// A manoeuvre over the bump `shape`, placed `bump_distance` ahead of the front contact points
+    /// (e.g. a scaled or swept bump, docs/design.md#13-robustness-and-real-time-alternatives).
     pub fn with_bump(
         model: &'m Model,
         shape: BumpShape,

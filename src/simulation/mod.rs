@@ -1,5 +1,6 @@
-//! Simulation: multibody dynamics (trace and recursive formulations), road and contact,
-//! Fiala tyres, drive and steering, equilibrium, RK4 and exponential integrators, signals (DESIGN §1, §3–6).
+//! Simulation: multibody dynamics (trace and recursive formulations), road and contact, Fiala
+//! tyres, drive and steering, equilibrium, RK4 and exponential integrators, signals
+//! (docs/design.md#1-multibody-formalism, #3-tyre to #6-initial-state-and-integration).
 
 pub mod actuator;
 pub mod any_road;

@@ -1,5 +1,6 @@
-//! ISO 8608 random roads (DESIGN §13): two seeded, independent wheel tracks whose height
-//! has the displacement PSD G_d(n) = G_d(n₀)·(n/n₀)^(−w), n₀ = 0.1 cycle/m, w = 2.
+//! ISO 8608 random roads (docs/design.md#13-robustness-and-real-time-alternatives): two seeded,
+//! independent wheel tracks whose height has the displacement PSD G_d(n) = G_d(n₀)·(n/n₀)^(−w),
+//! n₀ = 0.1 cycle/m, w = 2.
 //!
 //! Generator (spectral representation, i.e. Gaussian white noise shaped in the frequency
 //! domain): on the wavenumbers n_k = k·Δn, Δn = 1/L, n_min ≤ n_k ≤ n_max,

@@ -1,7 +1,7 @@
-//! The recursive O(n) dynamics (DESIGN §1, the fast path): forward kinematics, the
-//! composite-rigid-body algorithm for A(q) and recursive Newton–Euler for the velocity and
-//! gravity terms, all in world-frame spatial algebra; generalized forces Q = Jᵀ F and the
-//! absolute acceleration of a body point. Functions take `(model, workspace, q, q̇, …)`.
+//! The recursive O(n) dynamics (docs/design.md#1-multibody-formalism, the fast path): forward
+//! kinematics, the composite-rigid-body algorithm for A(q) and recursive Newton–Euler for the
+//! velocity and gravity terms, all in world-frame spatial algebra; generalized forces Q = Jᵀ F and
+//! the absolute acceleration of a body point. Functions take `(model, workspace, q, q̇, …)`.
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -1,5 +1,6 @@
-//! The road as a discretised surface: a full-width height profile h(x) and the [`Road`] a
-//! manoeuvre is given (DESIGN §4; paper §4); the speed-bump builders are in `super::bump`.
+//! The road as a discretised surface: a full-width height profile h(x) and the [`Road`] a manoeuvre
+//! is given (docs/design.md#4-road-and-contact-point; paper §4); the speed-bump builders are in
+//! `super::bump`.
 //!
 //! The profile is a polyline through samples (x_k, h_k), linearly interpolated and held flat
 //! (at the end samples' heights) outside its range. The contact search (`super::contact`)
@@ -15,7 +16,7 @@ pub use super::bump::{Bump, BumpShape, SpeedBump};
 pub use super::roads::Road;
 use crate::error::SimulationError;
 
-/// Default sample spacing of a built profile, m (DESIGN §4).
+/// Default sample spacing of a built profile, m (docs/design.md#4-road-and-contact-point).
 pub const DEFAULT_DX: f64 = 0.01;
 
 /// A road surface z = h(x, y) in the world frame (ISO 8855: x forward, y left, z up).

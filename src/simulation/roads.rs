@@ -1,5 +1,6 @@
-//! The [`Road`] a manoeuvre is given (DESIGN §4), one type from the command line and the
-//! study files to the contact search: a built-in speed bump or a CSV height profile.
+//! The [`Road`] a manoeuvre is given (docs/design.md#4-road-and-contact-point), one type from the
+//! command line and the study files to the contact search: a built-in speed bump or a CSV height
+//! profile.
 
 use std::path::PathBuf;
 use std::str::FromStr;
@@ -8,10 +9,10 @@ use serde::{Deserialize, Serialize};
 
 use super::bump::{Bump, BumpShape};
 
-/// The road of a manoeuvre, from the command line to the contact search (DESIGN §4): a
-/// built-in speed bump, placed ahead of the vehicle's front contact points, or a CSV height
-/// profile in world coordinates. Written and read as `smooth`, `sharp` or the file's path
-/// (command line, study files and result files alike).
+/// The road of a manoeuvre, from the command line to the contact search
+/// (docs/design.md#4-road-and-contact-point): a built-in speed bump, placed ahead of the vehicle's
+/// front contact points, or a CSV height profile in world coordinates. Written and read as
+/// `smooth`, `sharp` or the file's path (command line, study files and result files alike).
 #[derive(Clone, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(try_from = "String", into = "String")]
 pub enum Road {

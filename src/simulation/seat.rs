@@ -1,5 +1,6 @@
 //! Time-varying seat stiffness c(t) and damping d(t): linear splines through nodes (paper eq. 13,
-//! DESIGN §7), optionally modulated by a causal semi-active damping law (DESIGN §13).
+//! docs/design.md#7-decision-variables-and-penalties), optionally modulated by a causal semi-active
+//! damping law (docs/design.md#13-robustness-and-real-time-alternatives).
 
 use serde::{Deserialize, Serialize};
 
@@ -89,10 +90,11 @@ impl SeatSchedule {
     }
 }
 
-/// A causal semi-active damping law built on a passive seat (DESIGN §13): the damper realises,
-/// as far as its bounds allow, the force of the passive damper d₀ plus a skyhook term on the
-/// seat's absolute vertical velocity v_s and a groundhook term on the velocity of the cabin
-/// floor under it, v_b = v_s − v_r (v_r = ż, the seat's velocity relative to the cabin):
+/// A causal semi-active damping law built on a passive seat
+/// (docs/design.md#13-robustness-and-real-time-alternatives): the damper realises, as far as its
+/// bounds allow, the force of the passive damper d₀ plus a skyhook term on the seat's absolute
+/// vertical velocity v_s and a groundhook term on the velocity of the cabin floor under it, v_b =
+/// v_s − v_r (v_r = ż, the seat's velocity relative to the cabin):
 ///
 ///   F* = −d₀·v_r − g_sky·v_s + g_ground·v_b,   d = clip(F* / (−v_r), d_min, d_max)
 ///      = clip(d₀ + (g_sky·v_s − g_ground·v_b) / v_r, d_min, d_max)   (d = d₀ at v_r = 0).

@@ -1,8 +1,9 @@
-//! Signals recorded at every integration step (DESIGN §6, §10): time, seat acceleration,
-//! seat, cabin and frame motion, speed, tyre forces and contacts, drive torque, steering
-//! reactions, the floor motion under the seat for the decoupled model (DESIGN §12), and the
-//! seat's realised stiffness, damping and travel.
-//! Stored flat in one preallocated buffer; written as CSV with units in the names.
+//! Signals recorded at every integration step (docs/design.md#6-initial-state-and-integration,
+//! #10-outputs): time, seat acceleration, seat, cabin and frame motion, speed, tyre forces and
+//! contacts, drive torque, steering reactions, the floor motion under the seat for the decoupled
+//! model (docs/design.md#12-multi-fidelity-optimisation), and the seat's realised stiffness,
+//! damping and travel. Stored flat in one preallocated buffer; written as CSV with units in the
+//! names.
 
 use std::io::Write;
 use std::path::Path;

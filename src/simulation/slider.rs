@@ -1,5 +1,5 @@
 //! The seat's slider: the prismatic, childless seat link that the decoupled seat model
-//! (DESIGN §12) and the recorded floor motion are built on.
+//! (docs/design.md#12-multi-fidelity-optimisation) and the recorded floor motion are built on.
 
 use crate::model::elements::EndStops;
 use crate::model::{JointKind, Model};

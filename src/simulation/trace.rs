@@ -1,7 +1,8 @@
-//! The paper's formulation with homogeneous transformations (paper eq. 9–11, DESIGN §1), the
-//! reference: B^(p), ∂B/∂q_i, ∂²B/∂q_j∂q_k, pseudo-inertias H, a_ij = Σ_p tr{B_i H B_jᵀ},
-//! e_i = Σ_p Σ_j Σ_k tr{B_i H B_jkᵀ} q̇_j q̇_k and ∂V/∂q_i = −Σ_p m_p g̃ᵀ B_i c̃_p.
-//! It allocates freely and costs O(n³) per body: it is a check, not the fast path.
+//! The paper's formulation with homogeneous transformations (paper eq. 9–11,
+//! docs/design.md#1-multibody-formalism), the reference: B^(p), ∂B/∂q_i, ∂²B/∂q_j∂q_k,
+//! pseudo-inertias H, a_ij = Σ_p tr{B_i H B_jᵀ}, e_i = Σ_p Σ_j Σ_k tr{B_i H B_jkᵀ} q̇_j q̇_k and
+//! ∂V/∂q_i = −Σ_p m_p g̃ᵀ B_i c̃_p. It allocates freely and costs O(n³) per body: it is a check,
+//! not the fast path.
 
 use nalgebra::{DMatrix, DVector, Matrix4, Vector4};
 

@@ -1,5 +1,5 @@
 //! The Fiala tyre: normal force, slips, longitudinal and lateral force, aligning and
-//! rolling-resistance moments at the contact point (DESIGN §3).
+//! rolling-resistance moments at the contact point (docs/design.md#3-tyre).
 //!
 //! Sign conventions: F_x acts along e_x, F_y along e_y, F_z along the contact normal n;
 //! M_y is about the spin axis a and M_z about n (all at the contact point C). With
@@ -10,10 +10,10 @@ use nalgebra::Vector3;
 
 use crate::model::tyre::TyreParams;
 
-/// Velocity floor in the slip denominators, m/s (DESIGN §3).
+/// Velocity floor in the slip denominators, m/s (docs/design.md#3-tyre).
 pub const V_MIN: f64 = 0.1;
 
-/// Forward speed below which rolling resistance is faded out, m/s (DESIGN §3).
+/// Forward speed below which rolling resistance is faded out, m/s (docs/design.md#3-tyre).
 pub const ROLLING_RESISTANCE_FADE_SPEED: f64 = 0.5;
 
 /// Contact kinematics of one tyre, all at the current state.
@@ -66,7 +66,8 @@ pub fn tyre_axes(
     Some((e_x, normal.cross(&e_x)))
 }
 
-/// The Fiala tyre of DESIGN §3: forces and moments for parameters `p` and kinematics `k`.
+/// The Fiala tyre of docs/design.md#3-tyre: forces and moments for parameters `p` and kinematics
+/// `k`.
 ///
 /// All zero when δ ≤ 0; the normal force is clipped at 0, so a tyre leaving the road fast
 /// never pulls. Allocates nothing.

@@ -1,6 +1,6 @@
-//! One case of a study (DESIGN §10): the seat objective's settings for a criterion and a
-//! variable set on a vehicle, and one optimisation run of it with its Ω_ref trajectory
-//! (paper eq. 22) and the seat accelerations before and after.
+//! One case of a study (docs/design.md#10-outputs): the seat objective's settings for a criterion
+//! and a variable set on a vehicle, and one optimisation run of it with its Ω_ref trajectory (paper
+//! eq. 22) and the seat accelerations before and after.
 
 use super::error::Result;
 use super::starts::{StartPoint, StartedAt};
@@ -66,7 +66,8 @@ pub fn run_case(
     )
 }
 
-/// Runs `kind` on the case from `start` (DESIGN §11, instances).
+/// Runs `kind` on the case from `start`
+/// (docs/design.md#11-certified-optima-and-the-benchmark-protocol, instances).
 pub fn run_case_from(
     manoeuvre: &Manoeuvre<'_>,
     settings: SeatObjectiveSettings,

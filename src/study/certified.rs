@@ -1,6 +1,7 @@
 //! The paper's Tables 1–2 and the verdicts on its patterns drawn from the certified optima
-//! (DESIGN §11): Ω_ref after and Δ at x* of each case, the paper's values beside, each
-//! optimiser's own Δ (reference start) beside that, with its termination.
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol): Ω_ref after and Δ at x* of each
+//! case, the paper's values beside, each optimiser's own Δ (reference start) beside that, with its
+//! termination.
 
 use std::fmt::Write as _;
 

@@ -1,6 +1,7 @@
-//! `study dataset` (DESIGN §13, the paper's proposed neural controller): a training set of
-//! bump shapes × speeds, each with the road profile ahead of the front axle, the speed and the
-//! optimised seat schedule expressed in distance from the bump's leading edge, with its Ω_ref.
+//! `study dataset` (docs/design.md#13-robustness-and-real-time-alternatives, the paper's proposed
+//! neural controller): a training set of bump shapes × speeds, each with the road profile ahead of
+//! the front axle, the speed and the optimised seat schedule expressed in distance from the bump's
+//! leading edge, with its Ω_ref.
 //!
 //! One CSV file per shard (`dataset/shard-<k>-of-<N>.csv`) and `dataset/schema.json` naming
 //! every column with its unit; each sample is first written to `samples/<id>.json`, so a rerun

@@ -36,8 +36,9 @@ pub struct StudyDefinition {
     pub budget: f64,
     /// Budget per run with --quick.
     pub quick_budget: f64,
-    /// Starts per case and optimiser (DESIGN §11): the reference design and `starts − 1`
-    /// seeded Latin-hypercube points, the same for every optimiser. Default 1.
+    /// Starts per case and optimiser
+    /// (docs/design.md#11-certified-optima-and-the-benchmark-protocol): the reference design and
+    /// `starts − 1` seeded Latin-hypercube points, the same for every optimiser. Default 1.
     #[serde(default = "default_starts")]
     pub starts: usize,
     /// Starts per case and optimiser with --quick (a smoke test of the pipeline). Default 1.

@@ -16,10 +16,11 @@ use crate::study::certify::BestKnownFile;
 use crate::study::error::Result;
 use std::path::Path;
 
-/// Duration of the design case, s (DESIGN §6).
+/// Duration of the design case, s (docs/design.md#6-initial-state-and-integration).
 pub const DESIGN_DURATION: f64 = 3.0;
 
-/// Where a certified optimum may be found (written by the benchmark protocol, DESIGN §11).
+/// Where a certified optimum may be found (written by the benchmark protocol,
+/// docs/design.md#11-certified-optima-and-the-benchmark-protocol).
 pub const BEST_KNOWN_FILE: &str = "studies/best-known.json";
 
 pub use crate::simulation::road::Bump;

@@ -1,6 +1,6 @@
-//! Errors of the study layer (DESIGN §10): refused study files (file, field, value, reason),
-//! files that cannot be read or written (the path, once), and the typed errors of the lower
-//! layers (model, simulation, objective, optimise, figures) carried by `#[from]`.
+//! Errors of the study layer (docs/design.md#10-outputs): refused study files (file, field, value,
+//! reason), files that cannot be read or written (the path, once), and the typed errors of the
+//! lower layers (model, simulation, objective, optimise, figures) carried by `#[from]`.
 //!
 //! Rule for every message in the crate: a message never repeats its source's text; the
 //! source is returned by `source()`, and the `study` binary prints the chain joined by ": ".

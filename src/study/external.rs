@@ -1,5 +1,6 @@
-//! External optimisers' run files (DESIGN §14): runs written outside the registry, e.g. by
-//! `python -m seatopt.external`, read into the benchmark protocol beside the study's own.
+//! External optimisers' run files (docs/design.md#14-python-and-cluster-runs): runs written outside
+//! the registry, e.g. by `python -m seatopt.external`, read into the benchmark protocol beside the
+//! study's own.
 
 use std::path::Path;
 

@@ -1,6 +1,6 @@
-//! Command inputs shared by the CLI and the studies (DESIGN §10): the vehicle (built-in or a
-//! file) and lists of numbers, with errors that name the file, the option and the value.
-//! The road is [`crate::simulation::road::Road`] from the command line on.
+//! Command inputs shared by the CLI and the studies (docs/design.md#10-outputs): the vehicle
+//! (built-in or a file) and lists of numbers, with errors that name the file, the option and the
+//! value. The road is [`crate::simulation::road::Road`] from the command line on.
 
 use std::path::Path;
 

@@ -1,6 +1,6 @@
-//! The study's figures (DESIGN §10; paper Figs. 10–15): decision-variable courses, seat
-//! acceleration before/after, Ω1 vs Ω2 summaries, best Ω_ref against CPU seconds per case,
-//! and the cabin floor's spectrum against the seat's isolation frequency.
+//! The study's figures (docs/design.md#10-outputs; paper Figs. 10–15): decision-variable courses,
+//! seat acceleration before/after, Ω1 vs Ω2 summaries, best Ω_ref against CPU seconds per case, and
+//! the cabin floor's spectrum against the seat's isolation frequency.
 
 use std::path::Path;
 

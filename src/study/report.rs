@@ -1,6 +1,6 @@
-//! The study's tables (DESIGN §10; paper Tables 1–2, eq. 23): the paper's Tables 1–2 with its values beside ours,
-//! the optimiser comparison, the account of which patterns hold and why, tables.csv
-//! (reproducible: no timings), timings.csv and results.json.
+//! The study's tables (docs/design.md#10-outputs; paper Tables 1–2, eq. 23): the paper's Tables 1–2
+//! with its values beside ours, the optimiser comparison, the account of which patterns hold and
+//! why, tables.csv (reproducible: no timings), timings.csv and results.json.
 
 use std::fmt::Write as _;
 use std::path::Path;

@@ -1,8 +1,8 @@
-//! Running a study (DESIGN §10, §14): every (case, optimiser) run in parallel over the cores, each
-//! written atomically to its own file when it ends; a rerun into the same folder skips the
-//! finished runs; Ctrl-C stops the running ones without writing them; `--shard k/N` runs
-//! one slice for job arrays. Progress: an overall bar and one bar per running run (plain
-//! lines when stderr is not a terminal).
+//! Running a study (docs/design.md#10-outputs, #14-python-and-cluster-runs): every (case,
+//! optimiser) run in parallel over the cores, each written atomically to its own file when it ends;
+//! a rerun into the same folder skips the finished runs; Ctrl-C stops the running ones without
+//! writing them; `--shard k/N` runs one slice for job arrays. Progress: an overall bar and one bar
+//! per running run (plain lines when stderr is not a terminal).
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};

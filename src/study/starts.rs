@@ -1,7 +1,8 @@
-//! Start points of the certification and the benchmark (DESIGN §11): an objective seen
-//! from another start point, the d1 and d2 optima embedded in d3 (the other parameter at its
-//! reference), and the constant seat (one damping, one stiffness) as a 2-variable problem
-//! whose optimum, embedded, starts d3 (d3 contains d1, d2 and every constant seat).
+//! Start points of the certification and the benchmark
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol): an objective seen from another
+//! start point, the d1 and d2 optima embedded in d3 (the other parameter at its reference), and the
+//! constant seat (one damping, one stiffness) as a 2-variable problem whose optimum, embedded,
+//! starts d3 (d3 contains d1, d2 and every constant seat).
 
 use serde::{Deserialize, Serialize};
 
@@ -22,7 +23,8 @@ pub fn case_seed(case_id: &str, seed: u64) -> u64 {
     })
 }
 
-/// Which start a run of a case uses (DESIGN §11, instances).
+/// Which start a run of a case uses (docs/design.md#11-certified-optima-and-the-benchmark-protocol,
+/// instances).
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum StartPoint {
     /// The reference design.

@@ -1,8 +1,7 @@
-//! An observer that follows Ω_ref (paper eq. 22) at the best feasible point after every
-//! history point of a run, so that a run's convergence can be shown in the common yardstick
-//! (best Ω_ref against CPU seconds, DESIGN §10) whatever criterion it minimises. The best
-//! point is the one just evaluated, whose signal the objective still holds: no extra
-//! simulation.
+//! An observer that follows Ω_ref (paper eq. 22) at the best feasible point after every history
+//! point of a run, so that a run's convergence can be shown in the common yardstick (best Ω_ref
+//! against CPU seconds, docs/design.md#10-outputs) whatever criterion it minimises. The best point
+//! is the one just evaluated, whose signal the objective still holds: no extra simulation.
 
 use crate::objective::Objective;
 use crate::optimise::{Evaluation, Observer};

@@ -1,7 +1,7 @@
-//! A counting global allocator for the "no allocation on the hot path" tests (DESIGN §6):
-//! counts, per thread, the allocations a thread makes while it has counting switched on
-//! (tests run in parallel on several threads). Included with `#[path]` by the test crates
-//! that register it, so only they pay for it.
+//! A counting global allocator for the "no allocation on the hot path" tests
+//! (docs/design.md#6-initial-state-and-integration): counts, per thread, the allocations a thread
+//! makes while it has counting switched on (tests run in parallel on several threads). Included
+//! with `#[path]` by the test crates that register it, so only they pay for it.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

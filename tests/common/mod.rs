@@ -1,6 +1,7 @@
-//! Fixtures shared by the integration tests (DESIGN §1–6, §10): the paper's sharp-bump
-//! manoeuvre, a general kinematic tree, and the `study` binary run as a user would.
-//! Each test crate uses only part of it.
+//! Fixtures shared by the integration tests (docs/design.md#1-multibody-formalism to
+//! #6-initial-state-and-integration, #10-outputs): the paper's sharp-bump manoeuvre, a general
+//! kinematic tree, and the `study` binary run as a user would. Each test crate uses only part of
+//! it.
 #![allow(dead_code)]
 
 use std::process::{Command, Output};

@@ -1,5 +1,6 @@
-//! Run bookkeeping (DESIGN §9, §11): budgets, CPU limit, interrupt, refused settings, the
-//! iteration limit and the log, failed simulations, and what observers see (events, targets).
+//! Run bookkeeping (docs/design.md#9-optimisers, #11-certified-optima-and-the-benchmark-protocol):
+//! budgets, CPU limit, interrupt, refused settings, the iteration limit and the log, failed
+//! simulations, and what observers see (events, targets).
 
 use super::problems::*;
 

@@ -1,5 +1,5 @@
-//! Problems with active bounds (DESIGN §9): a quadratic whose minimum is clamped by the box
-//! and bounded linear least squares solved independently by active-set enumeration.
+//! Problems with active bounds (docs/design.md#9-optimisers): a quadratic whose minimum is clamped
+//! by the box and bounded linear least squares solved independently by active-set enumeration.
 
 use super::problems::*;
 

@@ -1,6 +1,6 @@
-//! The test problems of the optimisers (DESIGN §9): a box problem whose criterion is a
-//! CriterionForm of a signal a(x) with a known Jacobian, its instances, independent
-//! solutions (active sets, grids), and the harness that checks every run record.
+//! The test problems of the optimisers (docs/design.md#9-optimisers): a box problem whose criterion
+//! is a CriterionForm of a signal a(x) with a known Jacobian, its instances, independent solutions
+//! (active sets, grids), and the harness that checks every run record.
 
 pub use std::sync::atomic::AtomicBool;
 pub use std::sync::{Arc, Mutex};

@@ -1,5 +1,5 @@
 //! Smooth unconstrained problems: Rosenbrock as a residual signal, 2-D and chained 10-D
-//! (DESIGN §9), against argmin's test function and the known minimum (1, …, 1).
+//! (docs/design.md#9-optimisers), against argmin's test function and the known minimum (1, …, 1).
 
 use super::problems::*;
 

@@ -1,4 +1,4 @@
-"""seatopt: the driver-seat optimisation of a 12-body fire truck (DESIGN §14).
+"""seatopt: the driver-seat optimisation of a 12-body fire truck (docs/design.md#14-python-and-cluster-runs).
 
 ``simulate`` runs the paper's bump manoeuvre with a constant seat and returns the signals
 of ``study simulate``'s signals.csv as numpy arrays; ``Case`` is one case of the study

@@ -1,4 +1,4 @@
-"""External optimisers under the study's protocol (DESIGN §9, §11, §14).
+"""External optimisers under the study's protocol (docs/design.md#9-optimisers, #11-certified-optima-and-the-benchmark-protocol, #14-python-and-cluster-runs).
 
 Runs scipy.optimize (L-BFGS-B with the package's Jacobian-based gradient, Powell, COBYLA,
 SLSQP) and, where installed, nevergrad's NGOpt on the cases of a study, from the study's

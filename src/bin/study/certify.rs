@@ -1,5 +1,6 @@
-//! `study certify` (DESIGN §11): the best-known optimum f* of every case, certified, and
-//! `studies/best-known.json` assembled from the case files.
+//! `study certify` (docs/design.md#11-certified-optima-and-the-benchmark-protocol): the best-known
+//! optimum f* of every case, certified, and `studies/best-known.json` assembled from the case
+//! files.
 
 use std::path::PathBuf;
 

@@ -1,5 +1,5 @@
-//! `study dataset` (DESIGN §13): a training set for a real-time controller — bump shapes ×
-//! speeds with optimised schedules.
+//! `study dataset` (docs/design.md#13-robustness-and-real-time-alternatives): a training set for a
+//! real-time controller — bump shapes × speeds with optimised schedules.
 
 use std::path::PathBuf;
 

@@ -1,4 +1,5 @@
-//! `study limit` (DESIGN §12–13): the semi-active limit beside the parametrised seats.
+//! `study limit` (docs/design.md#12-multi-fidelity-optimisation to
+//! #13-robustness-and-real-time-alternatives): the semi-active limit beside the parametrised seats.
 
 use std::path::PathBuf;
 

@@ -50,7 +50,7 @@ pub struct ModelArgs {
     formulation: Formulation,
 }
 
-/// The two evaluations of the equations of motion (DESIGN §1).
+/// The two evaluations of the equations of motion (docs/design.md#1-multibody-formalism).
 #[derive(Clone, Copy, ValueEnum)]
 enum Formulation {
     /// The paper's trace formulation with homogeneous transformations (the reference)

@@ -1,5 +1,5 @@
-//! `study robustness` (DESIGN §13): the optimised seats across speeds, bumps, drivers and
-//! ISO 8608 roads.
+//! `study robustness` (docs/design.md#13-robustness-and-real-time-alternatives): the optimised
+//! seats across speeds, bumps, drivers and ISO 8608 roads.
 
 use std::path::PathBuf;
 

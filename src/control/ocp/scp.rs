@@ -1,5 +1,6 @@
-//! Sequential convex programming on the transcribed optimal-control problem (DESIGN §9's
-//! SCP applied to the fine-resolution seat problem): at each dynamically feasible iterate,
+//! Sequential convex programming on the transcribed optimal-control problem (the SCP of
+//! docs/design.md#9-optimisers
+//!  applied to the fine-resolution seat problem): at each dynamically feasible iterate,
 //! linearise the RK4 step maps and the bilinear output exactly, solve the sparse conic
 //! subproblem with Clarabel within an ℓ∞ trust region on controls and states, re-simulate
 //! the trial, and accept it by the ratio of actual to predicted decrease.

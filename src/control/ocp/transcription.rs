@@ -1,10 +1,11 @@
-//! The fine-resolution optimal-control problem of the semi-active seat (DESIGN §7, §8, §12;
-//! the paper's eq. 12–17, 22), transcribed directly on the seat-decoupled model: the node
-//! values of c(t), d(t) (a d3 schedule with any n_d), the seat states (z_k, ż_k) at every
-//! step and the seat acceleration a_k as variables; the RK4 step map of
-//! [`DecoupledSeat::simulate`] as the collocation constraints; the criterion in its exact
-//! convex form of a (sum of the k largest lobe peaks, squared for Ω1, as `peak_model`; Ω2's
-//! ℓ4 norm by second-order cones as `scp_model`).
+//! The fine-resolution optimal-control problem of the semi-active seat
+//! (docs/design.md#7-decision-variables-and-penalties, #8-criteria,
+//! #12-multi-fidelity-optimisation; the paper's eq. 12–17, 22), transcribed directly on the
+//! seat-decoupled model: the node values of c(t), d(t) (a d3 schedule with any n_d), the seat
+//! states (z_k, ż_k) at every step and the seat acceleration a_k as variables; the RK4 step map of
+//! [`DecoupledSeat::simulate`] as the collocation constraints; the criterion in its exact convex
+//! form of a (sum of the k largest lobe peaks, squared for Ω1, as `peak_model`; Ω2's ℓ4 norm by
+//! second-order cones as `scp_model`).
 //!
 //! The step map s_{k+1} = Φ_k(s_k, cd(t_k), cd(t_k + h/2), cd(t_{k+1})) is the decoupled
 //! model's classical RK4 with the floor terms at the half steps; it is bilinear in controls

@@ -1,6 +1,7 @@
-//! Resolving a vehicle description's element sections against its built tree (DESIGN §2–5):
-//! spring-dampers, coordinate springs, tyres, the seat, the drive and the steering, each
-//! checked with errors naming the file, the element and the field.
+//! Resolving a vehicle description's element sections against its built tree
+//! (docs/design.md#2-the-default-vehicle to #5-drive-and-steering): spring-dampers, coordinate
+//! springs, tyres, the seat, the drive and the steering, each checked with errors naming the file,
+//! the element and the field.
 
 use nalgebra::{Matrix3, Vector3};
 

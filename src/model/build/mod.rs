@@ -14,7 +14,8 @@ use crate::error::ModelError;
 
 mod elements;
 
-/// The default vehicle of DESIGN §2, embedded so that the binary works anywhere.
+/// The default vehicle of docs/design.md#2-the-default-vehicle, embedded so that the binary works
+/// anywhere.
 pub const DEFAULT_VEHICLE_TOML: &str = include_str!("../../../studies/vehicles/fire-truck.toml");
 
 /// Name under which the embedded default vehicle reports errors.

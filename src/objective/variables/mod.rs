@@ -1,6 +1,7 @@
-//! Decision variables of the seat optimisation (paper eq. 13–14, 18–21; DESIGN §7): node
-//! values of damping and/or stiffness at t_i = i·t_e/n_d, their bounds, the reference start
-//! point, and the map to a linear-spline [`SeatSchedule`].
+//! Decision variables of the seat optimisation (paper eq. 13–14, 18–21;
+//! docs/design.md#7-decision-variables-and-penalties): node values of damping and/or stiffness at
+//! t_i = i·t_e/n_d, their bounds, the reference start point, and the map to a linear-spline
+//! [`SeatSchedule`].
 
 use std::fmt;
 use std::str::FromStr;
@@ -70,8 +71,8 @@ impl FromStr for VariableSet {
     }
 }
 
-/// Settings of the decision variables (DESIGN §7); every field but `set` has the paper's
-/// value as default.
+/// Settings of the decision variables (docs/design.md#7-decision-variables-and-penalties); every
+/// field but `set` has the paper's value as default.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VariableSettings {
@@ -119,7 +120,8 @@ mod defaults {
 }
 
 impl VariableSettings {
-    /// The paper's settings (DESIGN §7) for variable set `set`.
+    /// The paper's settings (docs/design.md#7-decision-variables-and-penalties) for variable set
+    /// `set`.
     pub fn new(set: VariableSet) -> Self {
         Self {
             set,

@@ -1,5 +1,5 @@
-//! Tests of the decision variables (DESIGN §7): layout, splines, influence windows, bounds
-//! and refused settings.
+//! Tests of the decision variables (docs/design.md#7-decision-variables-and-penalties): layout,
+//! splines, influence windows, bounds and refused settings.
 
 use super::*;
 

@@ -1,7 +1,7 @@
-//! The exponential integrator (DESIGN §3, §6): Cox–Matthews ETDRK4 with the tyres'
-//! longitudinal slip damping as its linear part, so the stiff wheel-spin mode
-//! (τ = I·V/(CSLIP·R²) ≈ 0.6 ms) is integrated exactly and the ride by what is, for every
-//! other component, classical RK4 (with no tyre in contact it *is* RK4).
+//! The exponential integrator (docs/design.md#3-tyre, #6-initial-state-and-integration):
+//! Cox–Matthews ETDRK4 with the tyres' longitudinal slip damping as its linear part, so the stiff
+//! wheel-spin mode (τ = I·V/(CSLIP·R²) ≈ 0.6 ms) is integrated exactly and the ride by what is, for
+//! every other component, classical RK4 (with no tyre in contact it *is* RK4).
 //!
 //! Each tyre is a damper −c g gᵀ q̇ on the generalized velocities (g = J_Cᵀ e_x the
 //! direction of its contact point's slip velocity, c = (∂F_x/∂κ) / max(|V_x|, v_min)), so

@@ -1,8 +1,9 @@
-//! The benchmark protocol over a study's runs (DESIGN §11): targets f_τ relative to the
+//! The benchmark protocol over a study's runs
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol): targets f_τ relative to the
 //! certified f* of `best-known.json`, each run's runtime to every target, aRT with bootstrap
-//! intervals per optimiser and τ (`benchmark.md`, `benchmark.csv`), data profiles against
-//! CPU s and simulation-equivalents/(n + 1), gap curves per bump × criterion, and the
-//! stale-optimum report when a run beats f*.
+//! intervals per optimiser and τ (`benchmark.md`, `benchmark.csv`), data profiles against CPU s and
+//! simulation-equivalents/(n + 1), gap curves per bump × criterion, and the stale-optimum report
+//! when a run beats f*.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -225,7 +226,7 @@ fn num(v: f64) -> String {
 
 /// benchmark.md and benchmark.csv in `out`.
 pub fn write_tables(runs: &[BenchRun], b: &Benchmark, out: &Path) -> Result<()> {
-    let mut md = String::from("# Benchmark (DESIGN §11)\n\n");
+    let mut md = String::from("# Benchmark (docs/design.md#11-certified-optima-and-the-benchmark-protocol)\n\n");
     for (case, s) in &b.stale {
         let _ = writeln!(
             md,

@@ -1,5 +1,6 @@
-//! Tests of the benchmark protocol over runs (DESIGN §11): targets, hits and merits by hand,
-//! the stale optimum, and the 1 %-of-f* table.
+//! Tests of the benchmark protocol over runs
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol): targets, hits and merits by
+//! hand, the stale optimum, and the 1 %-of-f* table.
 use super::*;
 
 /// A run of case "c" (n = 2) from f(x₀) = 10 with history (cpu, sims, best).

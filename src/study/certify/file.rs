@@ -1,6 +1,7 @@
-//! The records of `study certify` (DESIGN §11): one best-known optimum per case with its
-//! certificate and the runs behind it, and `best-known.json` with the nesting check
-//! f*(d3) ≤ min(f*(d1), f*(d2), f(best constant seat)) per bump × criterion.
+//! The records of `study certify` (docs/design.md#11-certified-optima-and-the-benchmark-protocol):
+//! one best-known optimum per case with its certificate and the runs behind it, and
+//! `best-known.json` with the nesting check f*(d3) ≤ min(f*(d1), f*(d2), f(best constant seat)) per
+//! bump × criterion.
 
 use std::path::Path;
 

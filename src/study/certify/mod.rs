@@ -1,11 +1,11 @@
-//! `study certify` (DESIGN §11): per case, the best-known optimum f* from several starts
-//! (the reference, seeded Latin-hypercube points, and for d3 the embedded d1 and d2 optima
-//! and the best constant seat), each optimiser run to its own stopping rule under a generous
-//! budget, the best point polished (SCP, then Hooke–Jeeves down to the certificate's step),
-//! and its certificate. Each case is written atomically to `<out>/cases/<case>.json` (a rerun
-//! skips it); when every case of the study is there, `best-known.json` is assembled.
-//! `--shard k/N` takes every N-th (bump, criterion) group, whose d1 and d2 are certified
-//! before its d3.
+//! `study certify` (docs/design.md#11-certified-optima-and-the-benchmark-protocol): per case, the
+//! best-known optimum f* from several starts (the reference, seeded Latin-hypercube points, and for
+//! d3 the embedded d1 and d2 optima and the best constant seat), each optimiser run to its own
+//! stopping rule under a generous budget, the best point polished (SCP, then Hooke–Jeeves down to
+//! the certificate's step), and its certificate. Each case is written atomically to
+//! `<out>/cases/<case>.json` (a rerun skips it); when every case of the study is there,
+//! `best-known.json` is assembled. `--shard k/N` takes every N-th (bump, criterion) group, whose d1
+//! and d2 are certified before its d3.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -64,14 +64,14 @@ pub struct CertifySettings {
 }
 
 impl CertifySettings {
-    /// The full certification: 4 Latin-hypercube starts, SCP and the multi-fidelity trust
-    /// region (DESIGN §12) from each, both to their own stopping rule (800 simulations per run
-    /// as a safety net: SCP stopped at ≤ 450 on every case measured), up to 3 polishing
-    /// rounds of 600; among the starts the best constant seat of a 9-value grid per free
-    /// parameter (81 seats for d3), and hops of ±0.2 of the box as the last further batch.
-    /// L-BFGS is left out: its relative cost tolerance (1e-12) is rarely met,
-    /// so it spends any budget (213–981 CPU s per case with 3000 on the first four smooth
-    /// cases, against SCP's 11–164) and improved SCP's best once, by 5e-10 relative.
+    /// The full certification: 4 Latin-hypercube starts, SCP and the multi-fidelity trust region
+    /// (docs/design.md#12-multi-fidelity-optimisation) from each, both to their own stopping rule
+    /// (800 simulations per run as a safety net: SCP stopped at ≤ 450 on every case measured), up
+    /// to 3 polishing rounds of 600; among the starts the best constant seat of a 9-value grid per
+    /// free parameter (81 seats for d3), and hops of ±0.2 of the box as the last further batch.
+    /// L-BFGS is left out: its relative cost tolerance (1e-12) is rarely met, so it spends any
+    /// budget (213–981 CPU s per case with 3000 on the first four smooth cases, against SCP's
+    /// 11–164) and improved SCP's best once, by 5e-10 relative.
     pub fn full() -> Self {
         CertifySettings {
             lhs_starts: 4,

@@ -1,6 +1,8 @@
-//! The starts of a case's certification (DESIGN §11): the reference, seeded Latin-hypercube
-//! points, the best constant seat of a grid, the replaced best-known file's optimum, for d3 the embedded d1/d2 optima and the
-//! constant seat's optimum, and the further batches tried while too few starts reach f*.
+//! The starts of a case's certification
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol): the reference, seeded
+//! Latin-hypercube points, the best constant seat of a grid, the replaced best-known file's
+//! optimum, for d3 the embedded d1/d2 optima and the constant seat's optimum, and the further
+//! batches tried while too few starts reach f*.
 
 use super::*;
 use crate::objective::seat::constant_seats;
@@ -53,13 +55,13 @@ pub(super) fn starts(
 }
 
 /// Further batches of starts tried when fewer starts than the certificate asks for reach f*
-/// (DESIGN §11: evidence that f* is not one start's luck). The first is a fresh Latin
-/// hypercube of `lhs_starts` points (its own seed), for d3 with the d1 and d2 optima
-/// together; the second hops from the best point so far (basin hopping: `lhs_starts`
-/// points displaced by up to `hop_radius` of the box in every coordinate, a Latin hypercube
-/// of displacements, clipped to the box), which both searches the neighbouring basins and,
-/// when the hops fall back to f*, shows that its basin is not a needle. A case whose first
-/// starts pass never runs them; the case file names every start.
+/// (docs/design.md#11-certified-optima-and-the-benchmark-protocol: evidence that f* is not one
+/// start's luck). The first is a fresh Latin hypercube of `lhs_starts` points (its own seed), for
+/// d3 with the d1 and d2 optima together; the second hops from the best point so far (basin
+/// hopping: `lhs_starts` points displaced by up to `hop_radius` of the box in every coordinate, a
+/// Latin hypercube of displacements, clipped to the box), which both searches the neighbouring
+/// basins and, when the hops fall back to f*, shows that its basin is not a needle. A case whose
+/// first starts pass never runs them; the case file names every start.
 pub const EXTRA_START_BATCHES: usize = 2;
 
 /// Batch `batch` of the further starts (labels continue from `next_lhs`): a fresh Latin

@@ -1,5 +1,5 @@
-//! `study compare-optimisers` and `study merge` (DESIGN §10): run (a slice of) a study, then
-//! build the tables and figures from the run files of one or more result folders, and
+//! `study compare-optimisers` and `study merge` (docs/design.md#10-outputs): run (a slice of) a
+//! study, then build the tables and figures from the run files of one or more result folders, and
 //! summarise the best improvement Δ (paper eq. 23) per case.
 
 use std::path::{Path, PathBuf};
@@ -27,7 +27,8 @@ pub struct CompareOptions {
     pub figures: PathBuf,
     /// Only one slice of the runs.
     pub shard: Option<Shard>,
-    /// best-known.json for the benchmark protocol (DESIGN §11); skipped when absent.
+    /// best-known.json for the benchmark protocol
+    /// (docs/design.md#11-certified-optima-and-the-benchmark-protocol); skipped when absent.
     pub best_known: Option<PathBuf>,
     /// Where to write the results document (tables.md and benchmark.md under a header naming
     /// the command, the commit and the wall time); the default run writes
@@ -267,7 +268,8 @@ struct Report<'a> {
     definition: &'a StudyDefinition,
     out: &'a Path,
     figures: &'a Path,
-    /// best-known.json (DESIGN §11); no benchmark when None or absent.
+    /// best-known.json (docs/design.md#11-certified-optima-and-the-benchmark-protocol); no
+    /// benchmark when None or absent.
     best_known: Option<&'a Path>,
     results_document: Option<&'a Path>,
     /// Commit of the program writing the report.
@@ -323,7 +325,8 @@ pub struct MergeOptions {
     pub out: PathBuf,
     /// Figures folder.
     pub figures: PathBuf,
-    /// best-known.json for the benchmark protocol (DESIGN §11); skipped when absent.
+    /// best-known.json for the benchmark protocol
+    /// (docs/design.md#11-certified-optima-and-the-benchmark-protocol); skipped when absent.
     pub best_known: Option<PathBuf>,
     /// Where to write the results document, as for `compare-optimisers`.
     pub results_document: Option<PathBuf>,

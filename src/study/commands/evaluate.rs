@@ -1,5 +1,6 @@
-//! `study evaluate`: every criterion of one seat schedule x (paper eq. 16, 17, 22; DESIGN §8); x defaults to
-//! the reference seat, or comes from a list or from an optimiser's result.json.
+//! `study evaluate`: every criterion of one seat schedule x (paper eq. 16, 17, 22;
+//! docs/design.md#8-criteria); x defaults to the reference seat, or comes from a list or from an
+//! optimiser's result.json.
 
 use std::path::PathBuf;
 

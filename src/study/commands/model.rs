@@ -1,6 +1,7 @@
-//! `study model`: inspect a vehicle description (DESIGN §1–2) — its summary (bodies,
-//! coordinates, masses, centres of mass), its URDF, and the mass matrix A and bias of
-//! A q̈ + bias = Q at a state by either formulation (the paper's trace one or the recursive one).
+//! `study model`: inspect a vehicle description (docs/design.md#1-multibody-formalism to
+//! #2-the-default-vehicle) — its summary (bodies, coordinates, masses, centres of mass), its URDF,
+//! and the mass matrix A and bias of A q̈ + bias = Q at a state by either formulation (the paper's
+//! trace one or the recursive one).
 
 use crate::study::error::{Result, StudyError};
 use nalgebra::{DMatrix, DVector};
@@ -11,7 +12,7 @@ use crate::model::{urdf, Model};
 use crate::simulation::{recursive, trace, Workspace};
 use crate::study::inputs::parse_named_vector;
 
-/// The two evaluations of the equations of motion (DESIGN §1).
+/// The two evaluations of the equations of motion (docs/design.md#1-multibody-formalism).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formulation {
     /// The paper's trace formulation with homogeneous transformations (the reference).

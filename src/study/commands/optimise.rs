@@ -1,5 +1,5 @@
-//! `study optimise`: one optimiser on one case (DESIGN §9–10), writing result.json and
-//! history.csv (best criterion and best Ω_ref against cost).
+//! `study optimise`: one optimiser on one case (docs/design.md#9-optimisers to #10-outputs),
+//! writing result.json and history.csv (best criterion and best Ω_ref against cost).
 
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,7 @@
-//! `study simulate`: one run of the manoeuvre — on a built-in bump, a CSV road or an ISO 8608
-//! road, at any speed — with a constant seat, a schedule c(t), d(t) from a CSV file, or a
-//! named controller on the sampled interface; written as signals.csv (on the output grid),
-//! summary.json and seat_acceleration.svg (DESIGN §6, §10).
+//! `study simulate`: one run of the manoeuvre — on a built-in bump, a CSV road or an ISO 8608 road,
+//! at any speed — with a constant seat, a schedule c(t), d(t) from a CSV file, or a named
+//! controller on the sampled interface; written as signals.csv (on the output grid), summary.json
+//! and seat_acceleration.svg (docs/design.md#6-initial-state-and-integration, #10-outputs).
 
 use std::path::{Path, PathBuf};
 use std::str::FromStr;

@@ -1,6 +1,8 @@
-//! One case of the limit study (DESIGN §7, §12, §13): on one bump and one criterion, the
-//! reference seat, the passive optimum, the paper's 15-node d3 schedule, the finer schedules,
-//! the clipped skyhook law and the semi-active limit, each evaluated by a full simulation.
+//! One case of the limit study (docs/design.md#7-decision-variables-and-penalties,
+//! #12-multi-fidelity-optimisation, #13-robustness-and-real-time-alternatives): on one bump and one
+//! criterion, the reference seat, the passive optimum, the paper's 15-node d3 schedule, the finer
+//! schedules, the clipped skyhook law and the semi-active limit, each evaluated by a full
+//! simulation.
 //!
 //! Every schedule starts from the best design before it, resampled on its own nodes; the
 //! node grids are nested (t_e/15 is a multiple of t_e/30, … and of the limit's spacing) so
@@ -210,7 +212,7 @@ pub fn run_case(
         designs.push(design_result(obj, label, x, &run, (predicted, source, t)));
         Ok::<FullRun, StudyError>(run)
     };
-    let source = "DESIGN §13".to_string();
+    let source = "docs/design.md#13-robustness-and-real-time-alternatives".to_string();
     let reference_run = push(&reference_obj, "reference", &x_ref, source, 0.0)?;
 
     let (x_passive, source, seconds) = passive_optimum(&reference_obj, &reference_floor, settings)?;
@@ -378,7 +380,7 @@ fn paper_schedule(
 }
 
 /// The clipped skyhook law on the passive seat (c, d₀), its gain by Hooke–Jeeves on the full
-/// model (DESIGN §13), as a table row.
+/// model (docs/design.md#13-robustness-and-real-time-alternatives), as a table row.
 fn skyhook(
     reference_obj: &SeatObjective<'_>,
     manoeuvre: &Manoeuvre<'_>,

@@ -1,8 +1,9 @@
-//! `study limit` (DESIGN §7, §8, §12, §13): the semi-active limit — the optimum over every
-//! admissible damping and stiffness history on a fine grid, by direct transcription on the
-//! seat-decoupled model and sequential convex programming — replayed in the full vehicle
-//! with the multi-fidelity correction loop, beside the reference seat, the passive optimum,
-//! the paper's 15-node d3 schedule, finer schedules and the clipped skyhook law.
+//! `study limit` (docs/design.md#7-decision-variables-and-penalties, #8-criteria,
+//! #12-multi-fidelity-optimisation, #13-robustness-and-real-time-alternatives): the semi-active
+//! limit — the optimum over every admissible damping and stiffness history on a fine grid, by
+//! direct transcription on the seat-decoupled model and sequential convex programming — replayed in
+//! the full vehicle with the multi-fidelity correction loop, beside the reference seat, the passive
+//! optimum, the paper's 15-node d3 schedule, finer schedules and the clipped skyhook law.
 //!
 //! Resumable: each case (bump × criterion) is written to `cases/<bump>_<criterion>.json`
 //! atomically when it finishes; a rerun into the same folder reuses the files whose inputs

@@ -1,6 +1,6 @@
-//! The limit study's figure (DESIGN §10): per bump, the cabin-floor acceleration under the
-//! seat, the two limits' damping d(t) and stiffness c(t) (the admissible one's commands) for
-//! each criterion beside the paper's 15-node schedule, and the seat acceleration of the
+//! The limit study's figure (docs/design.md#10-outputs): per bump, the cabin-floor acceleration
+//! under the seat, the two limits' damping d(t) and stiffness c(t) (the admissible one's commands)
+//! for each criterion beside the paper's 15-node schedule, and the seat acceleration of the
 //! reference seat and of both limits.
 
 use std::path::Path;

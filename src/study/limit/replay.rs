@@ -1,8 +1,8 @@
-//! Back to the truck (DESIGN §12): a schedule optimised on the seat-decoupled model is
-//! replayed in the full vehicle, and the multi-fidelity loop re-records the floor motion at
-//! the new schedule, corrects the decoupled model there (zeroth order, as
-//! [`DecoupledObjective`]: a_full − a_decoupled at the anchor), re-solves, and stops when the
-//! full model's criterion stops improving. Every value it keeps is a full simulation's.
+//! Back to the truck (docs/design.md#12-multi-fidelity-optimisation): a schedule optimised on the
+//! seat-decoupled model is replayed in the full vehicle, and the multi-fidelity loop re-records the
+//! floor motion at the new schedule, corrects the decoupled model there (zeroth order, as
+//! [`DecoupledObjective`]: a_full − a_decoupled at the anchor), re-solves, and stops when the full
+//! model's criterion stops improving. Every value it keeps is a full simulation's.
 
 use serde::{Deserialize, Serialize};
 
@@ -301,9 +301,9 @@ pub fn full_run(
     })
 }
 
-/// The decoupling error of the model itself at x: the uncorrected decoupled criterion on the
-/// floor motion recorded at x against the full model's, |Ω_dec − Ω_full| / Ω_full (the seat's
-/// reaction on the cabin is all the decoupled model leaves out, DESIGN §12).
+/// The decoupling error of the model itself at x: the uncorrected decoupled criterion on the floor
+/// motion recorded at x against the full model's, |Ω_dec − Ω_full| / Ω_full (the seat's reaction on
+/// the cabin is all the decoupled model leaves out, docs/design.md#12-multi-fidelity-optimisation).
 pub fn own_floor_error(objective: &SeatObjective<'_>, x: &[f64]) -> Result<f64> {
     let model = anchored(objective, x)?;
     let zero = vec![0.0; model.correction().len()];

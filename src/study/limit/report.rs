@@ -1,6 +1,6 @@
-//! The limit study's table (DESIGN §8, §10): per bump × criterion, each design's optimised
-//! criterion (full model), its ratio to the reference seat's, Δ on Ω_ref (paper eq. 22),
-//! its share of the improvement the limit reaches, and the seat's largest relative travel;
+//! The limit study's table (docs/design.md#8-criteria, #10-outputs): per bump × criterion, each
+//! design's optimised criterion (full model), its ratio to the reference seat's, Δ on Ω_ref (paper
+//! eq. 22), its share of the improvement the limit reaches, and the seat's largest relative travel;
 //! `limit.md` adds the decoupled predictions and the limit's multi-fidelity rounds.
 
 use std::fmt::Write as _;
@@ -11,7 +11,8 @@ use crate::study::error::Result;
 use super::cases::{CaseResult, DesignResult, ADMISSIBLE, LIMIT};
 use crate::study::io::write_text_atomic;
 
-/// The seat's end stops, ± m (DESIGN §13's default), for flagging travel.
+/// The seat's end stops, ± m (the default of
+/// docs/design.md#13-robustness-and-real-time-alternatives), for flagging travel.
 pub const END_STOP_M: f64 = 0.075;
 
 /// One table row's derived numbers.
@@ -104,17 +105,17 @@ fn csv_field(text: &str) -> String {
 pub fn markdown(cases: &[CaseResult]) -> String {
     let mut s = String::from(
         "# The semi-active limit\n\n\
-         Every value is a full-vehicle simulation's. Δ is on Ω_ref (DESIGN §8). Two limits: \
+         Every value is a full-vehicle simulation's. Δ is on Ω_ref (docs/design.md#8-criteria). Two limits: \
          the unconstrained one (any c(t), d(t) on the limit's nodes, applied directly, travel \
          free) and the admissible one (commands every 5 ms through the controllers' 10 ms actuator \
          lag, travel within the ±75 mm end stops); the fraction of the limit is \
          (f_ref − f)/(f_ref − f_admissible) on the optimised criterion f, so a design that is \
          not held to the lag or the end stops can exceed 1. The \
          prediction on the reference floor is the seat-decoupled model driven by the floor \
-         motion recorded under the reference seat (corrected there, DESIGN §12): its error \
+         motion recorded under the reference seat (corrected there, docs/design.md#12-multi-fidelity-optimisation): its error \
          |pred − full|/full measures how much the design's own seat force changes the cabin \
          motion (the coupling the multi-fidelity loop removes). Travel is the seat's largest \
-         |z − z(0)|; * marks travel beyond the ±75 mm end stops (DESIGN §13), which only the \
+         |z − z(0)|; * marks travel beyond the ±75 mm end stops (docs/design.md#13-robustness-and-real-time-alternatives), which only the \
          admissible limit is constrained by. The half-step shift replays a limit at half the \
          integration (and output) step: how well its criterion is resolved.\n",
     );

@@ -1,8 +1,9 @@
-//! The benchmark protocol's arithmetic (DESIGN §11), after COCO/BBOB and Moré & Wild's data
-//! profiles (SIAM J. Optim. 20(1), 2009): targets f_τ relative to the best-known optimum,
-//! runtime to a target from a run's history, aRT with failures and its seeded bootstrap
-//! 95 % interval, data-profile curves, seeded Latin-hypercube starts and the stale-optimum
-//! test. Pure functions of numbers: nothing here knows of vehicles or optimisers.
+//! The benchmark protocol's arithmetic
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol), after COCO/BBOB and Moré &
+//! Wild's data profiles (SIAM J. Optim. 20(1), 2009): targets f_τ relative to the best-known
+//! optimum, runtime to a target from a run's history, aRT with failures and its seeded bootstrap 95
+//! % interval, data-profile curves, seeded Latin-hypercube starts and the stale-optimum test. Pure
+//! functions of numbers: nothing here knows of vehicles or optimisers.
 
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -183,7 +184,8 @@ pub fn stale(f_star: f64, found: &[(String, f64)], relative_tolerance: f64) -> O
         })
 }
 
-/// Figures of merit of one optimiser at one target (DESIGN §11).
+/// Figures of merit of one optimiser at one target
+/// (docs/design.md#11-certified-optima-and-the-benchmark-protocol).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Merit {
     /// Runs counted.

@@ -1,4 +1,5 @@
-//! The protocol's arithmetic on synthetic histories with hand-derived values (DESIGN §11).
+//! The protocol's arithmetic on synthetic histories with hand-derived values
+//! (docs/design.md#11-certified-optima-and-the-benchmark-protocol).
 
 use super::*;
 

@@ -1,6 +1,6 @@
-//! The robustness study as data (DESIGN §13): designs, optimisation budgets and scenarios read
-//! from TOML (`studies/robustness.toml`, built in), validated with errors that name the file,
-//! the field and the value.
+//! The robustness study as data (docs/design.md#13-robustness-and-real-time-alternatives): designs,
+//! optimisation budgets and scenarios read from TOML (`studies/robustness.toml`, built in),
+//! validated with errors that name the file, the field and the value.
 
 use std::fmt;
 use std::path::Path;

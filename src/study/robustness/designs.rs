@@ -1,10 +1,11 @@
-//! The designs of the robustness study (DESIGN §13), optimised on a design case (one bump at
-//! the design speed, nominal driver): the passive optimum (constant c, d by Hooke–Jeeves from
-//! the reference), the 15-node time schedule (from the passive optimum, by the study's
-//! optimiser, or the certified optimum of `studies/best-known.json` when that is better), and
-//! the gains of the skyhook, groundhook and hybrid laws (Hooke–Jeeves from zero gains, i.e.
-//! from the passive optimum). Each optimisation starts at the previous design, so on the
-//! design case time schedule ≤ passive ≤ reference holds by construction of monotone methods.
+//! The designs of the robustness study (docs/design.md#13-robustness-and-real-time-alternatives),
+//! optimised on a design case (one bump at the design speed, nominal driver): the passive optimum
+//! (constant c, d by Hooke–Jeeves from the reference), the 15-node time schedule (from the passive
+//! optimum, by the study's optimiser, or the certified optimum of `studies/best-known.json` when
+//! that is better), and the gains of the skyhook, groundhook and hybrid laws (Hooke–Jeeves from
+//! zero gains, i.e. from the passive optimum). Each optimisation starts at the previous design, so
+//! on the design case time schedule ≤ passive ≤ reference holds by construction of monotone
+//! methods.
 
 use std::path::Path;
 
@@ -50,7 +51,8 @@ pub struct DesignSet {
     pub cpu_seconds: f64,
 }
 
-/// Damping bounds of the semi-active laws: the decision variables' (DESIGN §7).
+/// Damping bounds of the semi-active laws: the decision variables'
+/// (docs/design.md#7-decision-variables-and-penalties).
 pub fn damping_bounds() -> (f64, f64) {
     schedule_variables().damping_bounds
 }

@@ -1,5 +1,6 @@
-//! `study robustness` (DESIGN §13): the designs optimised on their design cases, then every
-//! design on every scenario; tables, results JSON and figures.
+//! `study robustness` (docs/design.md#13-robustness-and-real-time-alternatives): the designs
+//! optimised on their design cases, then every design on every scenario; tables, results JSON and
+//! figures.
 //!
 //! Resumable and shardable like the optimiser comparison: each design set is written to
 //! `designs/<bump>.json` and each scenario's results to `scenarios/<id>.json`, atomically, when

@@ -1,6 +1,7 @@
-//! Objectives of the robustness designs (DESIGN §13, paper eq. 15–17, 22): the gains of a
-//! semi-active law on a passive seat, seen by the project's optimisers (the time schedule's
-//! warm start from the passive optimum is `study::starts::StartedAt`).
+//! Objectives of the robustness designs (docs/design.md#13-robustness-and-real-time-alternatives,
+//! paper eq. 15–17, 22): the gains of a semi-active law on a passive seat, seen by the project's
+//! optimisers (the time schedule's warm start from the passive optimum is
+//! `study::starts::StartedAt`).
 
 use std::sync::Mutex;
 

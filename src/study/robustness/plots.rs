@@ -1,6 +1,6 @@
-//! Figures of the robustness study (DESIGN §13): Δa_w and ΔΩ_ref against speed per design (one
-//! panel per bump), the perturbations (arrival, height, driver) as grouped bars of ΔΩ_ref, and
-//! a_w on the random roads per class against speed.
+//! Figures of the robustness study (docs/design.md#13-robustness-and-real-time-alternatives): Δa_w
+//! and ΔΩ_ref against speed per design (one panel per bump), the perturbations (arrival, height,
+//! driver) as grouped bars of ΔΩ_ref, and a_w on the random roads per class against speed.
 
 use std::path::Path;
 

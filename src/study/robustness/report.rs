@@ -1,7 +1,7 @@
-//! Tables of the robustness study (DESIGN §13): `robustness.md` (designs, then one table per
-//! scenario group with Ω_ref, Ω2, a_w, VDV, ISO 2631-5 S_ed, SEAT, peak and seat travel,
-//! end-stop hits flagged) and
-//! `robustness.csv` (one row per scenario and design), plus the figures.
+//! Tables of the robustness study (docs/design.md#13-robustness-and-real-time-alternatives):
+//! `robustness.md` (designs, then one table per scenario group with Ω_ref, Ω2, a_w, VDV, ISO 2631-5
+//! S_ed, SEAT, peak and seat travel, end-stop hits flagged) and `robustness.csv` (one row per
+//! scenario and design), plus the figures.
 
 use std::fmt::Write as _;
 use std::path::Path;

@@ -1,7 +1,7 @@
-//! The scenarios of the robustness study (DESIGN §13) and one design's run on one of them:
-//! speed, bump arrival time, bump height and driver mass off the design case, and ISO 8608
-//! random roads; metrics Ω_ref, Ω2, a_w, VDV, ISO 2631-5 S_ed, SEAT, peak and the relative seat
-//! travel against the end stops.
+//! The scenarios of the robustness study (docs/design.md#13-robustness-and-real-time-alternatives)
+//! and one design's run on one of them: speed, bump arrival time, bump height and driver mass off
+//! the design case, and ISO 8608 random roads; metrics Ω_ref, Ω2, a_w, VDV, ISO 2631-5 S_ed, SEAT,
+//! peak and the relative seat travel against the end stops.
 
 use crate::study::error::{Result, StudyError};
 use serde::{Deserialize, Serialize};
