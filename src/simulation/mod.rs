@@ -6,6 +6,7 @@ pub mod actuator;
 pub mod any_road;
 mod bump;
 pub mod contact;
+mod crba;
 pub mod controlled;
 pub mod controller;
 pub mod decoupled_seat;

@@ -7,6 +7,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::spatial::{Force, Motion, SpatialInertia};
 use super::workspace::Workspace;
+pub use super::crba::{mass_matrix, mass_matrix_packed};
 use crate::model::{BodyInertia, Link, Model};
 
 /// Link poses, joint subspaces and velocities from (q, q̇); the world inertias are left to
@@ -224,18 +225,6 @@ fn base_acceleration(model: &Model, gravity: bool) -> Motion {
     }
 }
 
-/// Each link's spatial inertia in the world (`ws.inertia`) from the poses of
-/// [`forward_kinematics`]; massless links keep the zero inertia.
-fn world_inertias(model: &Model, ws: &mut Workspace) {
-    for (i, link) in model.links.iter().enumerate() {
-        if !ws.massless[i] {
-            if let Some(b) = &link.inertia {
-                ws.inertia[i] = SpatialInertia::from_body(b, &ws.rotation[i], &ws.position[i]);
-            }
-        }
-    }
-}
-
 /// `r · R_k(q)`, the rotation `r` followed by the elementary rotation about its local axis
 /// `k` (0 = x, 1 = y, 2 = z; [`crate::model::JointKind::rotation`]), by columns: the axis
 /// column stays, the other two turn in their plane.
@@ -256,49 +245,6 @@ fn times_axis_rotation(r: &Matrix3<f64>, k: usize, q: f64) -> Matrix3<f64> {
 /// in registers, where a column view at a run-time index is read back through memory).
 fn column(r: &Matrix3<f64>, k: usize) -> Vector3<f64> {
     Vector3::new(r[(0, k)], r[(1, k)], r[(2, k)])
-}
-
-/// Mass matrix A(q) by the composite-rigid-body algorithm into `ws.mass_matrix`; needs
-/// [`forward_kinematics`]. Only the entries of related coordinates (one an ancestor of the
-/// other) are written; the others are structurally zero and stay as [`Workspace::new`] left
-/// them.
-pub fn mass_matrix(model: &Model, ws: &mut Workspace) {
-    mass_matrix_packed(model, ws);
-    let n = model.dof();
-    let a = ws.mass_matrix.as_mut_slice();
-    for (i, link) in model.links.iter().enumerate() {
-        let ci = link.coordinate;
-        a[ci + n * ci] = ws.mass_diag[i];
-        let row = &ws.mass_lower[ws.tree.row(i)];
-        for (&v, &k) in row.iter().zip(ws.tree.ancestors(i)) {
-            let ck = model.links[k].coordinate;
-            a[ci + n * ck] = v;
-            a[ck + n * ci] = v;
-        }
-    }
-}
-
-/// Mass matrix A(q) by the composite-rigid-body algorithm, packed over the tree in link
-/// order into `ws.mass_diag` and `ws.mass_lower` (the layout of
-/// [`super::linalg::ltdl_solve_in_place`]); needs [`forward_kinematics`].
-pub fn mass_matrix_packed(model: &Model, ws: &mut Workspace) {
-    let nl = model.links.len();
-    world_inertias(model, ws);
-    ws.composite.copy_from_slice(&ws.inertia);
-    for i in (0..nl).rev() {
-        if let Some(p) = model.links[i].parent {
-            let c = ws.composite[i];
-            ws.composite[p] = ws.composite[p].add(&c);
-        }
-    }
-    for i in 0..nl {
-        let f = ws.composite[i].apply(&ws.subspace[i]);
-        ws.mass_diag[i] = ws.subspace[i].dot(&f);
-        let row = &mut ws.mass_lower[ws.tree.row(i)];
-        for (v, &k) in row.iter_mut().zip(ws.tree.ancestors(i)) {
-            *v = ws.subspace[k].dot(&f);
-        }
-    }
 }
 
 /// Inverse dynamics τ = A q̈ + bias by recursive Newton–Euler; with `qdd = None` it gives the

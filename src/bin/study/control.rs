@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use anyhow::{bail, Result};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use seatopt::study::control::definition::{ControlStudy, LimitScope};
 use seatopt::study::control::scenario::CsvRoad;
 use seatopt::study::control::{run_control, ControlOptions};
@@ -37,7 +37,28 @@ pub struct ControlArgs {
     speed: Option<f64>,
     /// Where to compute the admissible limit instead of the study file's `limits`
     #[arg(long, value_enum, value_name = "SCOPE")]
-    limits: Option<LimitScope>,
+    limits: Option<LimitsArg>,
+}
+
+/// `--limits`: the command-line spelling of [`LimitScope`].
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum LimitsArg {
+    /// Every bump and CSV-road scenario
+    All,
+    /// The design cases only (each bump at the design speed, nominal driver)
+    DesignCases,
+    /// No limits, no fractions
+    None,
+}
+
+impl From<LimitsArg> for LimitScope {
+    fn from(a: LimitsArg) -> Self {
+        match a {
+            LimitsArg::All => LimitScope::All,
+            LimitsArg::DesignCases => LimitScope::DesignCases,
+            LimitsArg::None => LimitScope::None,
+        }
+    }
 }
 
 /// `study control`: runs the study and prints what it did.
@@ -47,7 +68,7 @@ pub fn run(args: &ControlArgs) -> Result<()> {
         None => ControlStudy::default_study(args.quick)?,
     };
     if let Some(scope) = args.limits {
-        study.limits = scope;
+        study.limits = scope.into();
     }
     let speed_kmh = args.speed.unwrap_or(study.base.design_speed_kmh);
     if !(speed_kmh.is_finite() && speed_kmh > 0.0 && speed_kmh <= 120.0) {

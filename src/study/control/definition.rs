@@ -100,7 +100,7 @@ impl Sampling {
 }
 
 /// Which scenarios get the admissible limit (never the long random roads).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum LimitScope {
     /// Every bump and CSV-road scenario.
