@@ -33,7 +33,12 @@ pub struct ControlArgs {
     #[arg(long, value_name = "FILE.csv")]
     road: Vec<PathBuf>,
     /// Speed on the --road roads, km/h (default: the study's design speed)
-    #[arg(long, value_name = "KMH", requires = "road")]
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        value_name = "KMH",
+        requires = "road"
+    )]
     speed: Option<f64>,
     /// Where to compute the admissible limit instead of the study file's `limits`
     #[arg(long, value_enum, value_name = "SCOPE")]
