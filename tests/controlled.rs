@@ -75,6 +75,23 @@ fn a_constant_controller_is_the_passive_seat_bit_for_bit() {
                 integrator.name()
             );
             assert_eq!(controlled.commands.len(), controlled.command_seconds.len());
+            // One CPU time per call, none above the same call's wall time by more than the
+            // clock reads it encloses (the thread cannot run longer than the call lasts; a
+            // thread CPU clock read is a system call of 1–2 µs, 20 µs allowed).
+            assert_eq!(
+                controlled.command_cpu_seconds.len(),
+                controlled.commands.len()
+            );
+            for (cpu, wall) in controlled
+                .command_cpu_seconds
+                .iter()
+                .zip(&controlled.command_seconds)
+            {
+                assert!(
+                    *cpu >= 0.0 && *cpu <= wall + 2e-5,
+                    "cpu {cpu} s, wall {wall} s"
+                );
+            }
         }
     }
 }

@@ -169,13 +169,24 @@ pub struct ControlledRun {
     pub sample_times: Vec<f64>,
     /// The commands after clipping, one per sample.
     pub commands: Vec<SeatCommand>,
-    /// Wall seconds of each `command` call (std::time::Instant), one per sample.
+    /// Wall seconds of each `command` call (std::time::Instant), one per sample: the
+    /// controller's compute plus whatever the machine's scheduler added.
     pub command_seconds: Vec<f64>,
+    /// Thread CPU seconds of each `command` call (`cpu_time::ThreadTime`), one per sample:
+    /// the controller's own compute, without the time its thread was not running.
+    pub command_cpu_seconds: Vec<f64>,
 }
 
 impl ControlledRun {
-    /// Median, 99th percentile and maximum of the controller's compute time per call.
+    /// Median, 99th percentile and maximum of the controller's own compute per call (its
+    /// thread's CPU time: what a dedicated core would spend).
     pub fn compute_times(&self) -> ComputeTimes {
+        ComputeTimes::of(&self.command_cpu_seconds)
+    }
+
+    /// The same statistics of the wall time per call (the compute plus the scheduler's
+    /// delays on a shared machine).
+    pub fn wall_times(&self) -> ComputeTimes {
         ComputeTimes::of(&self.command_seconds)
     }
 }
@@ -245,6 +256,7 @@ pub fn simulate_controlled_on_road<R: RoadSurface + ?Sized>(
         sample_times: sampler.times,
         commands: sampler.commands,
         command_seconds: sampler.seconds,
+        command_cpu_seconds: sampler.cpu_seconds,
     })
 }
 
@@ -261,6 +273,7 @@ struct Sampler<'c> {
     times: Vec<f64>,
     commands: Vec<SeatCommand>,
     seconds: Vec<f64>,
+    cpu_seconds: Vec<f64>,
 }
 
 impl<'c> Sampler<'c> {
@@ -283,6 +296,7 @@ impl<'c> Sampler<'c> {
             times: Vec::with_capacity(samples),
             commands: Vec::with_capacity(samples),
             seconds: Vec::with_capacity(samples),
+            cpu_seconds: Vec::with_capacity(samples),
         }
     }
 
@@ -368,9 +382,13 @@ impl<R: RoadSurface + ?Sized> StepHooks<R> for Sampler<'_> {
             preview: &self.preview,
             preview_spacing: self.settings.preview_spacing,
         };
+        // The CPU interval encloses the wall one: it includes the wall clock's two reads and
+        // part of its own (a thread CPU clock read is a system call, about 1–2 µs here).
+        let cpu = cpu_time::ThreadTime::now();
         let clock = Instant::now();
         let raw = self.controller.command(&m);
         self.seconds.push(clock.elapsed().as_secs_f64());
+        self.cpu_seconds.push(cpu.elapsed().as_secs_f64());
         if !(raw.stiffness.is_finite() && raw.damping.is_finite()) {
             return Err(SimulationError::Input(format!(
                 "controller '{}' commanded c = {}, d = {} at t = {t} s: must be finite",

@@ -185,7 +185,7 @@ fn table(s: &mut String, title: &str, rows: &[&Row], with_limit: bool) {
     let _ = writeln!(
         s,
         "## {title}\n\n| scenario | criterion | controller | {head} | travel mm | step median / \
-         p99 / max µs |\n|---|---|---|{rule}|---|---|"
+         p99 / max µs (CPU) | wall p99 µs |\n|---|---|---|{rule}|---|---|---|"
     );
     for r in rows {
         let values = if with_limit {
@@ -207,6 +207,9 @@ fn table(s: &mut String, title: &str, rows: &[&Row], with_limit: bool) {
         let steps = r.step.map_or("–".into(), |t| {
             format!("{:.1} / {:.1} / {:.1}", t.median_us, t.p99_us, t.max_us)
         });
+        let wall = r
+            .step_wall
+            .map_or("–".into(), |t| format!("{:.1}", t.p99_us));
         let hit = if r.end_stop_hit { " **HIT**" } else { "" };
         let name = match r.controller {
             Some(c) if c.is_upper_bound() => format!("{c} (upper bound)"),
@@ -214,7 +217,7 @@ fn table(s: &mut String, title: &str, rows: &[&Row], with_limit: bool) {
         };
         let _ = writeln!(
             s,
-            "| {} | {} | {name} | {values} | {:.1}{hit} | {steps} |",
+            "| {} | {} | {name} | {values} | {:.1}{hit} | {steps} | {wall} |",
             r.scenario.id,
             r.criterion.name(),
             r.travel_mm
@@ -228,7 +231,8 @@ fn csv(study: &ControlStudy, rows: &[Row]) -> String {
     let mut s = String::from(
         "scenario,criterion,controller,criterion_value,delta_percent,fraction_of_limit,\
          travel_mm,end_stop_hit,control_period_ms,step_median_us,step_p99_us,step_max_us,\
-         group,speed_kmh,upper_bound,a_w,delta_a_w_percent,seat_ratio\n",
+         group,speed_kmh,upper_bound,a_w,delta_a_w_percent,seat_ratio,step_wall_median_us,\
+         step_wall_p99_us,step_wall_max_us\n",
     );
     let opt = |v: f64| {
         if v.is_finite() {
@@ -245,9 +249,12 @@ fn csv(study: &ControlStudy, rows: &[Row]) -> String {
             ),
             None => (String::new(), ",,".into()),
         };
+        let wall = r.step_wall.map_or(",,".into(), |t| {
+            format!("{},{},{}", t.median_us, t.p99_us, t.max_us)
+        });
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{period},{steps},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{period},{steps},{},{},{},{},{},{},{wall}",
             r.scenario.id,
             r.criterion.name(),
             r.name(),
@@ -295,6 +302,11 @@ mod tests {
                 median_us: 1.0,
                 p99_us,
                 max_us: 2.0 * p99_us,
+            },
+            step_wall: ComputeTimes {
+                median_us: 1.5,
+                p99_us: 3.0 * p99_us,
+                max_us: 4.0 * p99_us,
             },
             periods: 600,
         }
@@ -351,6 +363,8 @@ mod tests {
         assert!((mpc[5].parse::<f64>().unwrap() - 5.0 / 6.0).abs() < 1e-12);
         assert_eq!(mpc[4].parse::<f64>().unwrap(), -62.5);
         assert_eq!((mpc[7], mpc[8], mpc[10]), ("true", "5", "6000"));
+        // The wall-clock statistics after the others: its p99 3 × the CPU p99 here.
+        assert_eq!((mpc.len(), mpc[19]), (21, "18000"));
         let limit_row: Vec<&str> = text.lines().nth(4).unwrap().split(',').collect();
         assert_eq!(
             (limit_row[2], limit_row[5], limit_row[8]),

@@ -26,8 +26,10 @@ pub struct ControllerOutcome {
     pub travel_m: f64,
     /// Whether the travel exceeds the end stops.
     pub end_stop_hit: bool,
-    /// The controller's own compute per period.
+    /// The controller's own compute per period (its thread's CPU time).
     pub step: ComputeTimes,
+    /// The wall time per period (the compute plus the shared machine's scheduling delays).
+    pub step_wall: ComputeTimes,
     /// Control periods in the run.
     pub periods: usize,
 }

@@ -35,6 +35,8 @@ pub struct Row<'r> {
     pub end_stop_hit: bool,
     /// Per-step compute (None for the limit, which is not a controller).
     pub step: Option<ComputeTimes>,
+    /// Wall time per step (None for the limit).
+    pub step_wall: Option<ComputeTimes>,
 }
 
 impl Row<'_> {
@@ -69,6 +71,7 @@ pub fn rows<'r>(runs: &'r [RunResult], limits: &'r [LimitResult]) -> Vec<Row<'r>
             travel_mm: 0.0,
             end_stop_hit: false,
             step: None,
+            step_wall: None,
         };
         for o in &r.outcomes {
             out.push(Row {
@@ -76,6 +79,7 @@ pub fn rows<'r>(runs: &'r [RunResult], limits: &'r [LimitResult]) -> Vec<Row<'r>
                 travel_mm: o.travel_m * 1e3,
                 end_stop_hit: o.end_stop_hit,
                 step: Some(o.step),
+                step_wall: Some(o.step_wall),
                 ..row(Some(o.controller), o.criterion_value, o.metrics.a_w)
             });
         }

@@ -70,6 +70,7 @@ fn outcome(
         travel_m: scores.travel_m,
         end_stop_hit: scores.travel_m > study.base.end_stop_m,
         step: run.compute_times(),
+        step_wall: run.wall_times(),
         periods: run.command_seconds.len(),
     }
 }
