@@ -374,9 +374,19 @@ mod tests {
         // 5/6 < 0.9 on the design case; the median 0.833 ≥ 0.8; MPC beats skyhook; its p99
         // 6000 µs exceeds T_c = 5000 µs.
         assert!(md.contains("| smooth omega1: 0.833 | **no** |"), "{md}");
-        assert!(md.contains("| 0.833 over 1 pairs | yes |"), "{md}");
+        assert!(
+            md.contains("| 0.833 over the 1 of 1 pairs with a limit | yes |"),
+            "{md}"
+        );
         assert!(md.contains("| everywhere | yes |"), "{md}");
         assert!(md.contains("| largest p99 6000 µs | **no** |"), "{md}");
+        // Without the limit the pair has no fraction, and the median target is not met.
+        let bare = super::rows(std::slice::from_ref(&run), &[]);
+        let md_bare = markdown(&study, &bare, &[]);
+        assert!(
+            md_bare.contains("over the 0 of 1 pairs with a limit | **no** |"),
+            "{md_bare}"
+        );
         assert!(
             md.contains("| 20.0000 | 20.0000 | 20.0000 | +0.00 | 70.0 (70.0) | converged |"),
             "{md}"

@@ -134,6 +134,9 @@ pub fn mpc_targets(study: &ControlStudy, rows: &[Row]) -> Vec<(String, String, b
         .map(|r| r.fraction_of_limit)
         .collect();
     let m = median(&bump_fractions);
+    // Only the pairs with a limit have a fraction (`--limits design-cases` leaves the others
+    // without): the target is met only when every bump pair has one.
+    let with_limit = bump_fractions.iter().filter(|f| f.is_finite()).count();
     let losses: Vec<String> = mpc
         .iter()
         .filter(|r| r.scenario.bump.is_some())
@@ -153,8 +156,11 @@ pub fn mpc_targets(study: &ControlStudy, rows: &[Row]) -> Vec<(String, String, b
         ),
         (
             "median over bump scenarios and criteria ≥ 0.8".into(),
-            format!("{m:.3} over {} pairs", bump_fractions.len()),
-            m >= 0.8,
+            format!(
+                "{m:.3} over the {with_limit} of {} pairs with a limit",
+                bump_fractions.len()
+            ),
+            m >= 0.8 && with_limit == bump_fractions.len(),
         ),
         (
             "MPC beats skyhook on every bump scenario and criterion".into(),

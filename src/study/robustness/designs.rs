@@ -1,6 +1,6 @@
 //! The designs of the robustness study (docs/design.md#13-robustness-and-real-time-alternatives),
 //! optimised on a design case (one bump at the design speed, nominal driver): the passive optimum
-//! (constant c, d by Hooke–Jeeves from the reference), the 15-node time schedule (from the passive
+//! (constant c, d by Hooke–Jeeves from the best of a 5 × 5 grid of constant seats), the 15-node time schedule (from the passive
 //! optimum, by the study's optimiser, or the certified optimum of `studies/best-known.json` when
 //! that is better), and the gains of the skyhook, groundhook and hybrid laws (Hooke–Jeeves from
 //! zero gains, i.e. from the passive optimum). Each optimisation starts at the previous design, so
@@ -138,8 +138,16 @@ pub fn optimise_designs(study: &RobustnessStudy, bump: Bump) -> Result<DesignSet
     })
 }
 
-/// The passive optimum (c, d): d3 with one node per parameter is a constant seat. Adds the
-/// reference's and the optimum's criterion to `values` and the CPU seconds to `cpu`.
+/// Constant seats per bound on the grid that starts the passive optimum's Hooke–Jeeves.
+pub const PASSIVE_GRID: usize = 5;
+
+/// The passive optimum (c, d): d3 with one node per parameter is a constant seat. Hooke–Jeeves
+/// starts at the best of the reference and a [`PASSIVE_GRID`]² grid of constant seats over the
+/// bounds (the grid's 25 simulations come out of the budget, at least one left to
+/// Hooke–Jeeves): from the reference alone it stops in a
+/// local optimum at the stiff, heavily damped corner for Ω2 on the smooth bump (criterion 1.73
+/// against 1.26 at the soft seat). Adds the reference's and the optimum's criterion to
+/// `values` and the CPU seconds to `cpu`.
 fn optimise_passive(
     study: &RobustnessStudy,
     manoeuvre: &Manoeuvre<'_>,
@@ -156,8 +164,24 @@ fn optimise_passive(
     )?;
     let reference_value = passive_obj.value(&passive_obj.start())?;
     values.push((Design::Reference, reference_value));
-    let budget = Budget::simulations(study.budgets.passive);
-    let rec = HookeJeeves::default().run(&passive_obj, &budget, &mut [])?;
+    let clock = cpu_time::ThreadTime::now();
+    let (lo, hi) = (passive_obj.lower_bounds(), passive_obj.upper_bounds());
+    let at = |k: usize, i: usize| lo[k] + (hi[k] - lo[k]) * i as f64 / (PASSIVE_GRID - 1) as f64;
+    let mut start = (reference_value, passive_obj.start());
+    for i in 0..PASSIVE_GRID {
+        for j in 0..PASSIVE_GRID {
+            let x = vec![at(0, i), at(1, j)];
+            let v = passive_obj.value(&x)?;
+            if v < start.0 {
+                start = (v, x);
+            }
+        }
+    }
+    *cpu += clock.elapsed().as_secs_f64();
+    let warm = StartedAt::new(&passive_obj, start.1)?;
+    let grid = (PASSIVE_GRID * PASSIVE_GRID) as f64;
+    let budget = Budget::simulations((study.budgets.passive - grid).max(1.0));
+    let rec = HookeJeeves::default().run(&warm, &budget, &mut [])?;
     *cpu += rec.cpu_seconds;
     values.push((Design::Passive, rec.criterion_best));
     Ok((rec.x_best[1], rec.x_best[0]))
