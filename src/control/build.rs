@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use super::floor::{FirForecast, FloorForecast, RecordedFloor};
 use super::identify::{identify, FloorModel, IdentificationSettings};
 use super::lqr::{Lqr, LqrSetup, StiffnessMode};
-use super::mpc::{Mpc, MpcSetup};
+use super::mpc::{Mpc, MpcCost, MpcSetup};
 use crate::error::{SettingsError, SimulationError};
 use crate::model::Model;
 use crate::objective::CriterionKind;
@@ -261,12 +261,12 @@ pub fn build_controller(
                 None
             };
             Ok(Box::new(Lqr::new(
-                lqr_setup(name, ctx, settings, preview),
+                lqr_setup(name, &ctx.seat(), settings, preview),
                 forecast,
             )))
         }
         "mpc" => Ok(Box::new(Mpc::new(
-            mpc_setup(name, ctx, settings),
+            mpc_setup(name, &ctx.seat(), settings),
             causal(horizon_points)?,
         ))),
         "mpc-oracle" => {
@@ -281,7 +281,7 @@ pub fn build_controller(
                 step: settings.prediction_step,
             };
             Ok(Box::new(Mpc::new(
-                mpc_setup(name, ctx, settings),
+                mpc_setup(name, &ctx.seat(), settings),
                 Box::new(oracle),
             )))
         }
@@ -292,7 +292,48 @@ pub fn build_controller(
     }
 }
 
-fn lqr_setup(name: &str, ctx: &ControlContext<'_>, s: &ControlSettings, preview: f64) -> LqrSetup {
+/// The seat a controller is designed for: what a [`ControlContext`] holds besides the
+/// vehicle (the causal forecast's identification) and the oracle's floor record, so that a
+/// test rig without a vehicle (`study seat-test`) builds the same controllers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SeatDesign {
+    /// Seat + driver mass m, kg.
+    pub seat_mass: f64,
+    /// Stiffness bounds, N/m.
+    pub stiffness_bounds: (f64, f64),
+    /// Damping bounds, N·s/m.
+    pub damping_bounds: (f64, f64),
+    /// The nominal seat (LQR's stiffness, MPC's seat before its first command).
+    pub nominal: SeatCommand,
+    /// End-stop free travel, m.
+    pub travel: f64,
+    /// Control period T_c, s.
+    pub control_period: f64,
+    /// Actuator time constant τ, s.
+    pub actuator_lag: f64,
+    /// The criterion the MPC's weights fit.
+    pub criterion: CriterionKind,
+}
+
+impl ControlContext<'_> {
+    /// The seat part of the context.
+    pub fn seat(&self) -> SeatDesign {
+        SeatDesign {
+            seat_mass: self.seat_mass,
+            stiffness_bounds: self.stiffness_bounds,
+            damping_bounds: self.damping_bounds,
+            nominal: self.nominal,
+            travel: self.travel,
+            control_period: self.control_period,
+            actuator_lag: self.actuator_lag,
+            criterion: self.criterion,
+        }
+    }
+}
+
+/// The clipped LQR's setup called `name` for `seat` with `preview` seconds of preview (0:
+/// none; designed at T_c then, at the forecast's step Δ with a preview).
+pub fn lqr_setup(name: &str, ctx: &SeatDesign, s: &ControlSettings, preview: f64) -> LqrSetup {
     LqrSetup {
         name: name.into(),
         mass: ctx.seat_mass,
@@ -315,7 +356,9 @@ fn lqr_setup(name: &str, ctx: &ControlContext<'_>, s: &ControlSettings, preview:
     }
 }
 
-fn mpc_setup(name: &str, ctx: &ControlContext<'_>, s: &ControlSettings) -> MpcSetup {
+/// The MPC's setup called `name` for `seat` (its cost fitted to `seat.criterion`; the travel
+/// bound the end stops' free travel less `s.travel_margin`).
+pub fn mpc_setup(name: &str, ctx: &SeatDesign, s: &ControlSettings) -> MpcSetup {
     MpcSetup {
         name: name.into(),
         mass: ctx.seat_mass,
@@ -325,6 +368,7 @@ fn mpc_setup(name: &str, ctx: &ControlContext<'_>, s: &ControlSettings) -> MpcSe
         period: ctx.control_period,
         lag: ctx.actuator_lag,
         criterion: ctx.criterion,
+        cost: MpcCost::FitCriterion,
         horizon: s.horizon,
         fine_blocks: s.fine_blocks,
         coarse_block_steps: s.coarse_block_steps,

@@ -26,6 +26,16 @@ pub struct SeatTestArgs {
     /// Passive damping d₀ of the seat, N·s/m (default 1500, the reference seat)
     #[arg(long, value_name = "N*s/m")]
     pub damping: Option<f64>,
+    /// Only these controllers, comma-separated (passive, skyhook, groundhook, hybrid,
+    /// lqr-clipped, mpc, mpc-oracle, lqr-preview-oracle); default all
+    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    pub controllers: Vec<String>,
+    /// Rig steps per period of the test signals (a power of two; default 4096, --quick 4096)
+    #[arg(long, value_name = "N")]
+    pub period_steps: Option<usize>,
+    /// Rig steps per period of the MPCs' signals (default: as the others'; --quick 512)
+    #[arg(long, value_name = "N")]
+    pub mpc_period_steps: Option<usize>,
     /// Results folder (seat-test.md, seat-test.csv, figures/)
     #[arg(long, value_name = "DIR", default_value = "results/seat-test")]
     pub out: PathBuf,
@@ -52,6 +62,13 @@ impl SeatTestArgs {
                 })
                 .collect::<Result<_>>()?;
         }
+        if !self.controllers.is_empty() {
+            settings.controllers = self.controllers.clone();
+        }
+        settings.period_steps = self.period_steps.unwrap_or(settings.period_steps);
+        if self.mpc_period_steps.is_some() {
+            settings.mpc_period_steps = self.mpc_period_steps;
+        }
         settings.roads = !self.no_roads;
         settings.stiffness = self.stiffness.unwrap_or(settings.stiffness);
         settings.damping = self.damping.unwrap_or(settings.damping);
@@ -70,7 +87,7 @@ impl SeatTestArgs {
         }
         for r in &outcome.rows {
             println!(
-                "{:<12} {:>4.0} kg {:<11} SEAT {:.3}  resonance {:>5.2} Hz  peak {:.3}  hits {}",
+                "{:<12} {:>4.0} kg {:<18} SEAT {:.3}  resonance {:>5.2} Hz  peak {:.3}  hits {}",
                 r.class,
                 r.driver_mass_kg,
                 r.controller,

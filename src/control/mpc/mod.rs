@@ -16,6 +16,17 @@ use super::seat_prediction::SeatPredictor;
 use crate::objective::CriterionKind;
 use crate::simulation::controller::{Controller, Measurement, SeatCommand};
 
+/// The MPC's cost over the horizon.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MpcCost {
+    /// Weights fitted to the setup's criterion (the control study's): Σ Δ a⁴ for Ω2, the
+    /// squared lobe peaks plus β Σ Δ a² for Ω1 and Ω_ref.
+    FitCriterion,
+    /// The mean square Σ Δ a_k² (Gauss–Newton in a; exact for the predicted trajectory): an
+    /// r.m.s. measure as SEAT is (`study seat-test`).
+    MeanSquare,
+}
+
 /// What the MPC is built from (besides its forecast).
 #[derive(Clone, Debug)]
 pub struct MpcSetup {
@@ -33,8 +44,10 @@ pub struct MpcSetup {
     pub period: f64,
     /// Actuator time constant τ, s.
     pub lag: f64,
-    /// The criterion the weights fit.
+    /// The criterion the weights fit (with [`MpcCost::FitCriterion`]).
     pub criterion: CriterionKind,
+    /// The cost: fitted to the criterion, or the mean square.
+    pub cost: MpcCost,
     /// Horizon, s.
     pub horizon: f64,
     /// Blocks of one prediction step at the start of the horizon.
@@ -96,8 +109,8 @@ impl Mpc {
     pub fn new(setup: MpcSetup, forecast: Box<dyn FloorForecast>) -> Mpc {
         let step = forecast.step();
         let steps = ((setup.horizon / step).round() as usize).max(2);
-        let lobes = match setup.criterion {
-            CriterionKind::Omega2 => 0,
+        let lobes = match (setup.cost, setup.criterion) {
+            (MpcCost::MeanSquare, _) | (_, CriterionKind::Omega2) => 0,
             _ => setup.lobes.max(1),
         };
         let layout = Layout::new(steps, setup.fine_blocks, setup.coarse_block_steps, lobes);
@@ -150,6 +163,7 @@ impl Mpc {
     }
 
     /// The subproblem's cost for the criterion about the linearisation trajectory ā.
+    /// Mean square: w = Δ, r = ā (Gauss–Newton of Σ Δ a_k², exact in a).
     /// Ω2 (∫a⁴): Newton's model of Σ Δ a_k⁴ in a (w = 12(ā² + ε²)Δ, r = ā³/(3(ā² + ε²))).
     /// Ω1 and Ω_ref (peaks): Σ_l t_l² over the lobes of ā with |a_k| ≤ t_l, the lobe in
     /// progress at least its measured peak so far, plus β Σ Δ a_k².
@@ -158,6 +172,15 @@ impl Mpc {
         let eps2 = self.setup.weight_floor.powi(2);
         let accel = &self.condensed.accel;
         let c = &mut self.cost;
+        if self.setup.cost == MpcCost::MeanSquare {
+            // ½ Σ w (ā + ∂a δ)² with w = Δ: half the mean square's sum, exact in a.
+            for (k, &a) in accel.iter().enumerate() {
+                c.weights[k] = step;
+                c.residuals[k] = a;
+            }
+            c.lobes = 0;
+            return;
+        }
         if self.layout.lobes == 0 {
             let mut max: f64 = 0.0;
             for (k, &a) in accel.iter().enumerate() {
@@ -197,12 +220,15 @@ impl Mpc {
         }
     }
 
-    /// The criterion's merit of the trial accelerations `self.trial` (k = 1 … N): Σ Δ a⁴
-    /// for Ω2, the squared lobe peaks plus β Σ Δ a² otherwise (the lobe in progress at
+    /// The merit of the trial accelerations `self.trial` (k = 1 … N): Σ Δ a² for the mean
+    /// square, Σ Δ a⁴ for Ω2, the squared lobe peaks plus β Σ Δ a² otherwise (the lobe in progress at
     /// least its measured peak).
     fn merit_of_trial(&self) -> f64 {
         let step = self.predictor.step;
         let a = &self.trial[1..];
+        if self.setup.cost == MpcCost::MeanSquare {
+            return a.iter().map(|v| step * v * v).sum();
+        }
         if self.layout.lobes == 0 {
             return a.iter().map(|v| step * v.powi(4)).sum();
         }

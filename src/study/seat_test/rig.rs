@@ -6,8 +6,11 @@
 //!
 //! (z the travel from mid-travel; the preload cancels gravity). Classical RK4 with step 2·h on a
 //! floor record of step h (the odd samples are the half steps); the controller is called every
-//! `control_every` steps with the sensors' values and its command, clipped to the bounds, is
-//! held until the next call (no actuator lag).
+//! `control_every` steps (t_k = k·T_c) with the sensors' values at t_k, and its command,
+//! clipped to the bounds, is held until the next call and realised through the first-order
+//! actuator lag τ ṡ = u − s of the control study (docs/control.md#the-sampled-interface),
+//! solved exactly at every stage time (τ = 0: realised at once). The seat starts realised at
+//! [`Rig::initial`].
 
 use std::f64::consts::PI;
 
@@ -29,6 +32,10 @@ pub struct Rig {
     pub end_stops: EndStops,
     /// Rig steps between two controller calls (≥ 1).
     pub control_every: usize,
+    /// Actuator time constant τ, s (0: no lag).
+    pub actuator_lag: f64,
+    /// The seat realised at t = 0 (the nominal seat).
+    pub initial: SeatCommand,
 }
 
 /// One rig run, one value per rig step (2·h) from t = 0.
@@ -76,14 +83,24 @@ impl Rig {
             floor: Vec::with_capacity(steps + 1),
             seat: Vec::with_capacity(steps + 1),
             travel: Vec::with_capacity(steps + 1),
-            end_stop_entries: Vec::new(),
+            // An entry needs a step outside after one inside: at most one per two steps.
+            end_stop_entries: Vec::with_capacity(steps / 2 + 1),
         };
         let mut s = [0.0, 0.0];
-        let mut cmd = SeatCommand {
-            stiffness: 0.0,
-            damping: 0.0,
+        let mut realised = self.initial;
+        let mut cmd = realised;
+        let decay = |frac: f64| {
+            if self.actuator_lag > 0.0 {
+                (-frac * h / self.actuator_lag).exp()
+            } else {
+                0.0
+            }
         };
-        let mut last_seat = 0.0;
+        let (half, whole) = (decay(0.5), decay(1.0));
+        let toward = |from: SeatCommand, to: SeatCommand, d: f64| SeatCommand {
+            stiffness: to.stiffness + (from.stiffness - to.stiffness) * d,
+            damping: to.damping + (from.damping - to.damping) * d,
+        };
         let mut outside = false;
         for k in 0..=steps {
             let i = 2 * k;
@@ -94,17 +111,25 @@ impl Rig {
                     travel: s[0],
                     relative_velocity: s[1],
                     seat_velocity: v[i] + s[1],
-                    seat_acceleration: last_seat,
+                    // At t_k⁻: the realised seat before the new command acts.
+                    seat_acceleration: a[i] + self.acceleration(realised, a[i], s),
                     floor_acceleration: a[i],
                     preview: &[],
                     preview_spacing: 0.0,
                 };
                 cmd = self.clip(controller.command(&m));
+                if self.actuator_lag <= 0.0 {
+                    realised = cmd;
+                }
             }
-            let k1 = [s[1], self.acceleration(cmd, a[i], s)];
-            last_seat = a[i] + k1[1];
+            let (c1, c2, c4) = (
+                realised,
+                toward(realised, cmd, half),
+                toward(realised, cmd, whole),
+            );
+            let k1 = [s[1], self.acceleration(c1, a[i], s)];
             run.floor.push(a[i]);
-            run.seat.push(last_seat);
+            run.seat.push(a[i] + k1[1]);
             run.travel.push(s[0]);
             let now_outside = s[0].abs() > self.end_stops.travel;
             if now_outside && !outside {
@@ -116,14 +141,15 @@ impl Rig {
             }
             let stage = |s: [f64; 2], d: [f64; 2], f: f64| [s[0] + f * d[0], s[1] + f * d[1]];
             let s2 = stage(s, k1, 0.5 * h);
-            let k2 = [s2[1], self.acceleration(cmd, a[i + 1], s2)];
+            let k2 = [s2[1], self.acceleration(c2, a[i + 1], s2)];
             let s3 = stage(s, k2, 0.5 * h);
-            let k3 = [s3[1], self.acceleration(cmd, a[i + 1], s3)];
+            let k3 = [s3[1], self.acceleration(c2, a[i + 1], s3)];
             let s4 = stage(s, k3, h);
-            let k4 = [s4[1], self.acceleration(cmd, a[i + 2], s4)];
+            let k4 = [s4[1], self.acceleration(c4, a[i + 2], s4)];
             for j in 0..2 {
                 s[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
+            realised = c4;
         }
         run
     }

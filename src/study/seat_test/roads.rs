@@ -17,13 +17,9 @@ use crate::simulation::signals::{col, Signals};
 use crate::study::design_case::scenario_model;
 use crate::study::error::{Result, StudyError};
 
-/// The floor motion of a run's signals.
-fn floor_of(signals: &Signals) -> Result<FloorMotion> {
-    let column = signals
-        .index(FLOOR_ACCELERATION_COLUMN)
-        .ok_or_else(|| StudyError::Results(format!("no {FLOOR_ACCELERATION_COLUMN} column")))?;
-    let a = signals.column(column);
-    let step = signals.get(1, col::TIME) - signals.get(0, col::TIME);
+/// The floor motion of acceleration `a` at `step`, its velocity by the trapezoidal rule from
+/// rest.
+fn with_velocity(step: f64, a: Vec<f64>) -> FloorMotion {
     let mut velocity = Vec::with_capacity(a.len());
     let mut v = 0.0;
     for (k, &ak) in a.iter().enumerate() {
@@ -32,22 +28,51 @@ fn floor_of(signals: &Signals) -> Result<FloorMotion> {
         }
         velocity.push(v);
     }
-    Ok(FloorMotion {
+    FloorMotion {
         step,
         acceleration: a,
         velocity,
-    })
+    }
 }
 
-/// The recorded floor motions, named (`smooth-bump`, `sharp-bump`, `road-C-40`); `quick` keeps
-/// the smooth bump alone. `road_length_m` is the random road's length.
+/// The floor motion of a run's signals, its acceleration resampled to `step` (linear between
+/// the record's samples, over the record's span).
+fn floor_of(signals: &Signals, step: f64) -> Result<FloorMotion> {
+    let column = signals
+        .index(FLOOR_ACCELERATION_COLUMN)
+        .ok_or_else(|| StudyError::Results(format!("no {FLOOR_ACCELERATION_COLUMN} column")))?;
+    let a = signals.column(column);
+    let record = signals.get(1, col::TIME) - signals.get(0, col::TIME);
+    Ok(with_velocity(step, resample(&a, record, step)))
+}
+
+/// `a` (step `from`) at the multiples of `to` within its span, linear between samples.
+pub fn resample(a: &[f64], from: f64, to: f64) -> Vec<f64> {
+    if (from - to).abs() <= 1e-12 * from {
+        return a.to_vec();
+    }
+    let span = (a.len() - 1) as f64 * from;
+    let n = (span / to * (1.0 + 1e-12)).floor() as usize + 1;
+    (0..n)
+        .map(|k| {
+            let p = k as f64 * to / from;
+            let i = (p.floor() as usize).min(a.len() - 2);
+            let r = p - i as f64;
+            a[i] + r * (a[i + 1] - a[i])
+        })
+        .collect()
+}
+
+/// The recorded floor motions, named (`smooth-bump`, `sharp-bump`, `road-C-40`), resampled
+/// to `step`; `quick` keeps the smooth bump alone. `road_length_m` is the random road's length.
 pub fn recorded_floor_motions(
     quick: bool,
     road_length_m: f64,
+    step: f64,
 ) -> Result<Vec<(String, FloorMotion)>> {
     let model = Model::default_vehicle();
     let seat = reference_schedule(&model);
-    // A 1 ms step, so that the rig (2 ms) samples W_k well below its Nyquist frequency.
+    // Recorded at a 1 ms step (W_k well below its Nyquist frequency), then resampled.
     let settings = ManoeuvreSettings {
         duration: 3.0,
         step: 1e-3,
@@ -64,16 +89,17 @@ pub fn recorded_floor_motions(
     };
     for (road, name) in bumps {
         let run = Manoeuvre::new(&model, road, &settings)?.simulate(&seat)?;
-        out.push((name.to_string(), floor_of(&run.signals)?));
+        out.push((name.to_string(), floor_of(&run.signals, step)?));
     }
     if !quick {
-        out.push(("road-C-40".into(), random_road(road_length_m)?));
+        out.push(("road-C-40".into(), random_road(road_length_m, step)?));
     }
     Ok(out)
 }
 
-/// The floor motion over an ISO 8608 class C road at 40 km/h (two uncorrelated tracks, seed 1).
-fn random_road(length: f64) -> Result<FloorMotion> {
+/// The floor motion over an ISO 8608 class C road at 40 km/h (two uncorrelated tracks, seed 1),
+/// resampled to `step`.
+fn random_road(length: f64, step: f64) -> Result<FloorMotion> {
     let speed_kmh = 40.0;
     let driver = 80.0; // the built-in vehicle's driver, unchanged
     let spec = scenario_model(speed_kmh, driver, driver)?;
@@ -89,5 +115,5 @@ fn random_road(length: f64) -> Result<FloorMotion> {
     let x0 = front_contact_x(&spec, &flat, &m.initial)? + lead;
     let road = TwoTrackRoad::iso8608(&IsoRoadSettings::new(RoadClass::C, 1, x0, length))?;
     let run = simulate_on_road(&m, &road, &reference_schedule(&spec))?;
-    floor_of(&run.signals)
+    floor_of(&run.signals, step)
 }
