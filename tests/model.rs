@@ -198,7 +198,10 @@ fn frame_link_carries_the_rigid_attachments() {
 
 fn assert_close(name: &str, value: f64, expected: f64) {
     let rel = ((value - expected) / expected).abs();
-    assert!(rel < 1e-3, "{name}: {value} vs {expected} (docs/design.md#2-the-default-vehicle)");
+    assert!(
+        rel < 1e-3,
+        "{name}: {value} vs {expected} (docs/design.md#2-the-default-vehicle)"
+    );
 }
 
 #[test]

@@ -159,9 +159,9 @@ fn passive_seat_value_matches_its_spectral_prediction() {
     }
 }
 
-/// `study seat-test --quick`: every class and the broadband input × two drivers × four laws
-/// plus the smooth bump, the
-/// CSV's columns, every input inside its band, and the figures written.
+/// `study seat-test --quick`: every class and the broadband input × two drivers × the eight
+/// controllers (four laws, LQR, MPC, two oracles) plus the smooth bump, the CSV's columns,
+/// every input inside its band, the oracles marked, and the figures written.
 #[test]
 fn seat_test_quick_end_to_end() {
     let dir = tempfile::tempdir().unwrap();
@@ -189,7 +189,14 @@ fn seat_test_quick_end_to_end() {
             "{column} in {header}"
         );
     }
-    assert_eq!(csv.lines().count(), 1 + (16 + 1 + 1) * 2 * 4);
+    assert_eq!(csv.lines().count(), 1 + (16 + 1 + 1) * 2 * 8);
+    for name in ["lqr-clipped", "mpc", "mpc-oracle", "lqr-preview-oracle"] {
+        assert!(
+            csv.lines()
+                .any(|l| l.starts_with(&format!("EM6,ISO 7096,98,{name},"))),
+            "{name}"
+        );
+    }
     assert!(csv
         .lines()
         .any(|l| l.starts_with("EM6,ISO 7096,55,skyhook,")));
@@ -198,6 +205,8 @@ fn seat_test_quick_end_to_end() {
         .any(|l| l.starts_with("smooth-bump,recorded,98,hybrid,")));
     let md = std::fs::read_to_string(out.join("seat-test.md")).unwrap();
     assert!(md.contains("## SEAT, driver 55 kg") && md.contains("| EM9 |"));
+    // The oracles are marked as upper bounds in every table that heads them.
+    assert!(md.contains("| mpc-oracle † |") && md.contains("upper bounds"));
     for f in [
         "seat_test_transmissibility.svg",
         "seat_test_seat_values.svg",

@@ -184,7 +184,12 @@ impl FloorForecast for MeasuredFloor {
         let ahead = reach.min(self.work.len() - p);
         for j in 0..ahead {
             let past = &self.work[j..j + p];
-            let v: f64 = self.theta.iter().zip(past.iter().rev()).map(|(a, b)| a * b).sum();
+            let v: f64 = self
+                .theta
+                .iter()
+                .zip(past.iter().rev())
+                .map(|(a, b)| a * b)
+                .sum();
             self.work[p + j] = v.clamp(-clip, clip);
         }
         // Time jT ahead of now ↔ work[p − 1 + j].
@@ -221,14 +226,14 @@ mod tests {
         }
     }
 
-    /// Two sines (2 and 7 Hz) are an AR(4) process: after its warm-up the fitted predictor
-    /// forecasts them 0.5 s ahead to 1 % of their amplitude.
+    /// Two sines (2 and 7 Hz) are an AR(4) process: after 5 s of samples the fitted predictor
+    /// of the default order 16 continues them 0.5 s ahead to 2·10⁻³ m/s² (0.13 % of their
+    /// 1.5 m/s² peak; measured 2.4·10⁻⁴). Order 4 or 8 converge far slower at 200 samples/s,
+    /// where the lines' regressors are nearly collinear.
     #[test]
     fn ar_forecasts_two_sines() {
-        let s = MeasuredFloorSettings {
-            order: 8,
-            ..MeasuredFloorSettings::default()
-        };
+        let s = MeasuredFloorSettings::default();
+        assert_eq!(s.order, 16);
         let signal = |t: f64| {
             (2.0 * std::f64::consts::PI * 2.0 * t).sin()
                 + 0.5 * (2.0 * std::f64::consts::PI * 7.0 * t + 1.0).cos()
@@ -243,7 +248,7 @@ mod tests {
         let t = 999.0 * s.period;
         for (i, o) in out.iter().enumerate() {
             let want = signal(t + i as f64 * s.step);
-            assert!((o - want).abs() < 0.015, "{i}: {o} vs {want}");
+            assert!((o - want).abs() < 2e-3, "{i}: {o} vs {want}");
         }
     }
 
@@ -259,5 +264,43 @@ mod tests {
             assert!((o - want).abs() < 1e-12, "{i}");
         }
         assert!(!f.fitted());
+    }
+
+    /// A stable AR(2) process y_k = 1.6 y_{k−1} − 0.8 y_{k−2} + e_k (e uniform, zero mean) is
+    /// recovered: the fitted θ of order 2 within 0.02 of (1.6, −0.8) after 20 000 samples
+    /// (memory 1000 s: nearly no forgetting), and
+    /// the forecast one period ahead is the noise-free prediction θ·(y_k, y_{k−1}) of the
+    /// fitted coefficients (the AR iterated from the newest samples).
+    #[test]
+    fn rls_recovers_a_known_ar_process() {
+        let s = MeasuredFloorSettings {
+            order: 2,
+            step: 0.005,
+            memory: 1e3,
+            ..MeasuredFloorSettings::default()
+        };
+        let mut f = MeasuredFloor::new(s);
+        let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut noise = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let (mut y1, mut y2) = (0.0, 0.0);
+        let mut out = [0.0; 3];
+        for k in 0..20_000 {
+            let y = 1.6 * y1 - 0.8 * y2 + noise();
+            f.forecast(&measurement(k as f64 * s.period, y), &mut out);
+            (y2, y1) = (y1, y);
+        }
+        let theta = f.coefficients();
+        assert!((theta[0] - 1.6).abs() < 0.02, "{theta:?}");
+        assert!((theta[1] + 0.8).abs() < 0.02, "{theta:?}");
+        assert_eq!(out[0], y1);
+        let next = theta[0] * y1 + theta[1] * y2;
+        assert!((out[1] - next).abs() < 1e-12, "{} vs {next}", out[1]);
+        let after = theta[0] * next + theta[1] * y1;
+        assert!((out[2] - after).abs() < 1e-12, "{} vs {after}", out[2]);
     }
 }

@@ -5,9 +5,9 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::spatial::{Force, Motion, SpatialInertia};
-use super::workspace::Workspace;
 pub use super::crba::{mass_matrix, mass_matrix_packed};
+use super::spatial::{Force, Motion};
+use super::workspace::Workspace;
 use crate::model::{BodyInertia, Link, Model};
 
 /// Link poses, joint subspaces and velocities from (q, q̇); the world inertias are left to

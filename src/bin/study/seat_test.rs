@@ -11,7 +11,7 @@ use seatopt::study::seat_test::{run, write_all, SeatTestSettings};
 /// Arguments of `study seat-test`.
 #[derive(Args)]
 pub struct SeatTestArgs {
-    /// Short signals (8.2 s periods, one analysed) and the smooth bump alone (tests)
+    /// Short signals (10.2 s periods, the MPCs' 1.28 s; one analysed) and the smooth bump alone (tests)
     #[arg(long)]
     pub quick: bool,
     /// Only these classes, comma-separated as the standards write them (EM6,IT2,AG1); default all
@@ -30,10 +30,10 @@ pub struct SeatTestArgs {
     /// lqr-clipped, mpc, mpc-oracle, lqr-preview-oracle); default all
     #[arg(long, value_name = "LIST", value_delimiter = ',')]
     pub controllers: Vec<String>,
-    /// Rig steps per period of the test signals (a power of two; default 4096, --quick 4096)
+    /// Rig steps per period of the test signals (a power of two; default 16384, --quick 4096)
     #[arg(long, value_name = "N")]
     pub period_steps: Option<usize>,
-    /// Rig steps per period of the MPCs' signals (default: as the others'; --quick 512)
+    /// Rig steps per period of the MPCs' signals (a power of two; default 8192, --quick 512)
     #[arg(long, value_name = "N")]
     pub mpc_period_steps: Option<usize>,
     /// Results folder (seat-test.md, seat-test.csv, figures/)

@@ -226,7 +226,9 @@ fn num(v: f64) -> String {
 
 /// benchmark.md and benchmark.csv in `out`.
 pub fn write_tables(runs: &[BenchRun], b: &Benchmark, out: &Path) -> Result<()> {
-    let mut md = String::from("# Benchmark (docs/design.md#11-certified-optima-and-the-benchmark-protocol)\n\n");
+    let mut md = String::from(
+        "# Benchmark (docs/design.md#11-certified-optima-and-the-benchmark-protocol)\n\n",
+    );
     for (case, s) in &b.stale {
         let _ = writeln!(
             md,

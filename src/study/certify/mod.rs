@@ -14,18 +14,17 @@ use std::time::Instant;
 
 use crate::study::error::{Context, Result, StudyError};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use super::case::case_settings;
-use super::definition::{Case, Shard, StudyDefinition};
+use super::definition::{Case, StudyDefinition};
 use super::inputs::load_vehicle;
 use super::io::write_json_atomic;
 use super::protocol::latin_hypercube;
 use super::runner::manoeuvre_key;
-use super::starts::{case_seed, embed_in_d3, ConstantSeat, StartedAt, START_SEED};
+use super::starts::{case_seed, embed_in_d3, ConstantSeat, StartedAt};
 use crate::objective::variables::VariableSet;
 use crate::objective::{Objective, SeatObjective};
-use crate::optimise::certificate::{certify, Certificate, CertificateSettings};
+use crate::optimise::certificate::{certify, Certificate};
 use crate::optimise::{
     Budget, Executor, HookeJeeves, Optimiser, OptimiserKind, RunRecord, Scp, Termination,
 };

@@ -84,3 +84,88 @@ impl SeatTestSettings {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::simulation::controller::{Measurement, SeatCommand};
+    use crate::study::seat_test::class_floor;
+    use crate::study::seat_test::settings::ORACLES;
+    use crate::study::seat_test::spectra::TestClass;
+
+    /// Delegates to `inner` and records (t, command) of every call.
+    struct Recording {
+        inner: Box<dyn Controller>,
+        commands: Vec<(f64, SeatCommand)>,
+    }
+
+    impl Controller for Recording {
+        fn name(&self) -> &str {
+            self.inner.name()
+        }
+        fn reset(&mut self) {
+            self.inner.reset();
+            self.commands.clear();
+        }
+        fn command(&mut self, m: &Measurement<'_>) -> SeatCommand {
+            let c = self.inner.command(m);
+            self.commands.push((m.time, c));
+            c
+        }
+    }
+
+    /// `drive` up to `t_change`, then 10 times it (the velocity integrated again).
+    fn changed_after(drive: &FloorMotion, t_change: f64) -> FloorMotion {
+        let mut out = drive.clone();
+        let from = (t_change / drive.step).round() as usize + 1;
+        for j in from..out.acceleration.len() {
+            out.acceleration[j] *= 10.0;
+            out.velocity[j] = out.velocity[j - 1]
+                + 0.5 * drive.step * (out.acceleration[j - 1] + out.acceleration[j]);
+        }
+        out
+    }
+
+    /// The commands of `name` on the rig (driver 98 kg) over `drive`, handed `drive`.
+    fn commands(s: &SeatTestSettings, name: &str, drive: &FloorMotion) -> Vec<(f64, SeatCommand)> {
+        let mut c = Recording {
+            inner: s.controller(name, 98.0, drive).unwrap(),
+            commands: Vec::new(),
+        };
+        s.rig(98.0).run(drive, &mut c);
+        c.commands
+    }
+
+    /// The causal `mpc` never reads the drive ahead: two drives equal up to t = 2 s (its
+    /// forecast fitted past its 1 s warm-up) and ten times apart after it give identical
+    /// commands up to 2 s, each handed its own drive; the oracles, handed the same drives,
+    /// command differently before 2 s (so the comparison can see a forecast that reads ahead).
+    #[test]
+    fn causal_mpc_never_sees_the_drive_ahead() {
+        let s = SeatTestSettings {
+            periods: 1,
+            ..SeatTestSettings::default()
+        };
+        let a = class_floor(&s, TestClass::Broadband, 512);
+        let t_change = 2.0;
+        let b = changed_after(&a, t_change);
+        assert_ne!(a.acceleration, b.acceleration);
+        for name in ["mpc", "lqr-clipped", "mpc-oracle", "lqr-preview-oracle"] {
+            let (ca, cb) = (commands(&s, name, &a), commands(&s, name, &b));
+            let before = |c: &[(f64, SeatCommand)]| -> Vec<(f64, SeatCommand)> {
+                c.iter()
+                    .copied()
+                    .filter(|(t, _)| *t <= t_change + 1e-9)
+                    .collect()
+            };
+            let (pa, pb) = (before(&ca), before(&cb));
+            assert_eq!(pa.len(), 401, "{name}");
+            if ORACLES.contains(&name) {
+                assert_ne!(pa, pb, "{name} reads the drive ahead");
+            } else {
+                assert_eq!(pa, pb, "{name} must not read the drive ahead");
+                assert_ne!(ca, cb, "{name}: the change is seen once measured");
+            }
+        }
+    }
+}

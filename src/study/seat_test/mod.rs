@@ -23,6 +23,7 @@ pub use report::write_all;
 pub use settings::{SeatTestSettings, ORACLES, RECEDING_HORIZON, RIG_CONTROLLERS, RIG_LAWS};
 
 use crate::objective::seat_value;
+use crate::simulation::controlled::ComputeTimes;
 use crate::study::error::Result;
 use rig::{passive_transmissibility, RigRun};
 use spectra::{multisine, FloorMotion, TestClass};
@@ -54,6 +55,10 @@ pub struct SeatTestRow {
     pub max_travel_m: f64,
     /// r.m.s. of the floor acceleration, m/s².
     pub floor_rms: f64,
+    /// Median compute of one `command` call over the whole run, µs.
+    pub step_median_us: f64,
+    /// 99th percentile of it, µs.
+    pub step_p99_us: f64,
 }
 
 /// A generated input against its class's tolerance band.
@@ -74,6 +79,10 @@ pub struct ToleranceCheck {
 pub struct Curve {
     /// Legend label.
     pub label: String,
+    /// The controller (`passive` for the analytic curve).
+    pub controller: String,
+    /// Driver mass, kg.
+    pub driver_mass_kg: f64,
     /// (f Hz, |H|).
     pub points: Vec<(f64, f64)>,
 }
@@ -117,6 +126,7 @@ struct Analysis {
     max_travel_m: f64,
     floor_rms: f64,
     analysed_s: f64,
+    step: ComputeTimes,
 }
 
 /// Lines whose input PSD is below this share of its largest value (on 0.5 Hz … f_max) are left
@@ -165,6 +175,7 @@ fn analyse(
             .fold(0.0, |m: f64, z| m.max(z.abs())),
         floor_rms: (floor.iter().map(|a| a * a).sum::<f64>() / floor.len() as f64).sqrt(),
         analysed_s: (to - from) as f64 * run.step,
+        step: ComputeTimes::of(&run.command_seconds),
     }
 }
 
@@ -187,6 +198,8 @@ fn row(class: String, standard: &str, mass: f64, controller: &str, a: &Analysis)
         end_stop_hits: a.end_stop_hits,
         max_travel_m: a.max_travel_m,
         floor_rms: a.floor_rms,
+        step_median_us: a.step.median_us,
+        step_p99_us: a.step.p99_us,
     }
 }
 
@@ -278,9 +291,9 @@ pub fn run(settings: &SeatTestSettings) -> Result<SeatTestOutcome> {
         .classes
         .iter()
         .flat_map(|&c| {
-            s.driver_masses_kg.iter().flat_map(move |&m| {
-                s.controllers.iter().map(move |name| (c, m, name.as_str()))
-            })
+            s.driver_masses_kg
+                .iter()
+                .flat_map(move |&m| s.controllers.iter().map(move |name| (c, m, name.as_str())))
         })
         .collect();
     let analyses: Vec<Analysis> = jobs
@@ -300,7 +313,13 @@ pub fn run(settings: &SeatTestSettings) -> Result<SeatTestOutcome> {
             continue;
         }
         curves.push(Curve {
-            label: format!("{name}, {mass:.0} kg"),
+            label: if ORACLES.contains(&name) {
+                format!("{name} †")
+            } else {
+                name.to_string()
+            },
+            controller: name.to_string(),
+            driver_mass_kg: mass,
             points: a.curve.clone(),
         });
         if Some(name) == s.controllers.last().map(String::as_str) {
@@ -310,7 +329,9 @@ pub fn run(settings: &SeatTestSettings) -> Result<SeatTestOutcome> {
                 .map(|f| (f, passive_transmissibility(m, s.stiffness, s.damping, f)))
                 .collect();
             curves.push(Curve {
-                label: format!("passive analytic, {mass:.0} kg"),
+                label: "passive analytic".into(),
+                controller: "passive".into(),
+                driver_mass_kg: mass,
                 points,
             });
         }
@@ -332,9 +353,9 @@ fn road_rows(s: &SeatTestSettings, rows: &mut Vec<SeatTestRow>) -> Result<()> {
     let floors = roads::recorded_floor_motions(s.quick_roads, s.road_length_m, 0.5 * s.step_s)?;
     let jobs: Vec<(usize, f64, &str)> = (0..floors.len())
         .flat_map(|r| {
-            s.driver_masses_kg.iter().flat_map(move |&m| {
-                s.controllers.iter().map(move |name| (r, m, name.as_str()))
-            })
+            s.driver_masses_kg
+                .iter()
+                .flat_map(move |&m| s.controllers.iter().map(move |name| (r, m, name.as_str())))
         })
         .collect();
     let analyses: Vec<Analysis> = jobs

@@ -79,7 +79,9 @@ pub struct SeatTestSettings {
     /// Measured time before the forecast's fit is used, s (default 1).
     pub forecast_warmup_s: f64,
     /// Rig steps per period of the signals the receding-horizon MPCs run on
-    /// ([`RECEDING_HORIZON`]; their compute is ~10⁴ times the laws'); None: `period_steps`.
+    /// ([`RECEDING_HORIZON`]; ~100 µs a call, ~10³ times the laws'); None: `period_steps`
+    /// (default 8192: 20.5 s periods, lines 0.049 Hz apart, so that the default run stays
+    /// under 5 min on two cores).
     pub mpc_period_steps: Option<usize>,
     /// Rig steps in one period of the periodic test signal (default 16384: 41 s, lines
     /// 0.024 Hz apart).
@@ -125,7 +127,7 @@ impl Default for SeatTestSettings {
             forecast_order: 16,
             forecast_memory_s: 10.0,
             forecast_warmup_s: 1.0,
-            mpc_period_steps: None,
+            mpc_period_steps: Some(8192),
             period_steps: 16384,
             periods: 2,
             f_max_hz: 40.0,
@@ -143,11 +145,12 @@ impl Default for SeatTestSettings {
 }
 
 impl SeatTestSettings {
-    /// The settings `--quick` runs: periods of 4096 steps (10.2 s), one analysed, the smooth
-    /// bump.
+    /// The settings `--quick` runs: periods of 4096 steps (10.2 s; the MPCs' 512, 1.28 s), one
+    /// analysed, the smooth bump.
     pub fn quick() -> Self {
         Self {
             period_steps: 4096,
+            mpc_period_steps: Some(512),
             periods: 1,
             quick_roads: true,
             ..Self::default()
