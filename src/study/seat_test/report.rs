@@ -291,8 +291,14 @@ fn transmissibility_figure(o: &SeatTestOutcome) -> Vec<Figure> {
         .collect()
 }
 
-/// SEAT against the EM class index, one panel per driver, one line per controller.
+/// SEAT against the EM class index, one panel per driver, one line per controller; the y axis
+/// from 0 to 1.45 times the largest value, so that the legend (upper left) covers no point.
 fn seat_value_figure(o: &SeatTestOutcome) -> Vec<Figure> {
+    let top = o
+        .rows
+        .iter()
+        .filter(|r| r.standard == "ISO 7096")
+        .fold(0.0, |m: f64, r| m.max(r.seat_value));
     o.settings
         .driver_masses_kg
         .iter()
@@ -303,6 +309,9 @@ fn seat_value_figure(o: &SeatTestOutcome) -> Vec<Figure> {
                 "SEAT = a_w(seat) / a_w(floor) [-]",
             );
             fig.legend = LegendCorner::UpperLeft;
+            if top > 0.0 {
+                fig.y_range = Some((0.0, 1.45 * top));
+            }
             for (colour, law) in laws(&o.rows).into_iter().enumerate() {
                 let points: Vec<(f64, f64)> = o
                     .rows
