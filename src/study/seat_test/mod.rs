@@ -55,10 +55,14 @@ pub struct SeatTestRow {
     pub max_travel_m: f64,
     /// r.m.s. of the floor acceleration, m/s².
     pub floor_rms: f64,
-    /// Median compute of one `command` call over the whole run, µs.
+    /// Median thread CPU time of one `command` call over the whole run (the controller's own
+    /// compute), µs.
     pub step_median_us: f64,
     /// 99th percentile of it, µs.
     pub step_p99_us: f64,
+    /// 99th percentile of the wall time per call (the compute plus the scheduler's delays on a
+    /// shared machine), µs.
+    pub step_wall_p99_us: f64,
 }
 
 /// A generated input against its class's tolerance band.
@@ -127,6 +131,7 @@ struct Analysis {
     floor_rms: f64,
     analysed_s: f64,
     step: ComputeTimes,
+    wall: ComputeTimes,
 }
 
 /// Lines whose input PSD is below this share of its largest value (on 0.5 Hz … f_max) are left
@@ -175,7 +180,8 @@ fn analyse(
             .fold(0.0, |m: f64, z| m.max(z.abs())),
         floor_rms: (floor.iter().map(|a| a * a).sum::<f64>() / floor.len() as f64).sqrt(),
         analysed_s: (to - from) as f64 * run.step,
-        step: ComputeTimes::of(&run.command_seconds),
+        step: ComputeTimes::of(&run.command_cpu_seconds),
+        wall: ComputeTimes::of(&run.command_seconds),
     }
 }
 
@@ -200,6 +206,7 @@ fn row(class: String, standard: &str, mass: f64, controller: &str, a: &Analysis)
         floor_rms: a.floor_rms,
         step_median_us: a.step.median_us,
         step_p99_us: a.step.p99_us,
+        step_wall_p99_us: a.wall.p99_us,
     }
 }
 

@@ -114,12 +114,12 @@ fn markdown(o: &SeatTestOutcome, command: &str) -> String {
     let _ = writeln!(
         t,
         "## Every run\n\n| input | driver kg | controller | SEAT | resonance Hz | peak |H| | hits | \
-         max travel mm | step µs median / p99 |\n|---|---|---|---|---|---|---|---|---|"
+         max travel mm | CPU µs per call median / p99 | wall p99 µs |\n|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in &o.rows {
         let _ = writeln!(
             t,
-            "| {} | {:.0} | {} | {:.3} | {:.2} | {:.3} | {} | {:.1} | {:.1} / {:.1} |",
+            "| {} | {:.0} | {} | {:.3} | {:.2} | {:.3} | {} | {:.1} | {:.1} / {:.1} | {:.0} |",
             r.class,
             r.driver_mass_kg,
             r.controller,
@@ -129,7 +129,8 @@ fn markdown(o: &SeatTestOutcome, command: &str) -> String {
             r.end_stop_hits,
             r.max_travel_m * 1e3,
             r.step_median_us,
-            r.step_p99_us
+            r.step_p99_us,
+            r.step_wall_p99_us
         );
     }
     t
@@ -144,12 +145,14 @@ fn heading(name: &str) -> String {
     }
 }
 
-/// Per controller: the median of its runs' median compute per call and the largest p99.
+/// Per controller: the median of its runs' median CPU time per call, the largest CPU p99 and
+/// the largest wall-time p99.
 fn compute_table(t: &mut String, rows: &[SeatTestRow]) {
     let _ = writeln!(
         t,
-        "## Compute per call (all runs, in parallel on this machine)\n\n| controller | median of \
-         the runs' medians µs | largest p99 µs |\n|---|---|---|"
+        "## Compute per call (thread CPU time; all runs in parallel on this machine)\n\n| \
+         controller | median of the runs' medians µs | largest p99 µs | largest wall p99 µs \
+         |\n|---|---|---|---|"
     );
     for name in laws(rows) {
         let mut medians: Vec<f64> = rows
@@ -162,8 +165,16 @@ fn compute_table(t: &mut String, rows: &[SeatTestRow]) {
             .iter()
             .filter(|r| r.controller == name)
             .fold(0.0, |m: f64, r| m.max(r.step_p99_us));
+        let wall = rows
+            .iter()
+            .filter(|r| r.controller == name)
+            .fold(0.0, |m: f64, r| m.max(r.step_wall_p99_us));
         let median = medians.get(medians.len() / 2).copied().unwrap_or(0.0);
-        let _ = writeln!(t, "| {} | {median:.1} | {p99:.1} |", heading(&name));
+        let _ = writeln!(
+            t,
+            "| {} | {median:.1} | {p99:.1} | {wall:.0} |",
+            heading(&name)
+        );
     }
     t.push('\n');
 }
@@ -223,12 +234,12 @@ fn seat_value_table(t: &mut String, rows: &[SeatTestRow], mass: f64) {
 fn csv(rows: &[SeatTestRow]) -> String {
     let mut s = String::from(
         "class,standard,driver_mass_kg,controller,seat_value,resonance_hz,peak_transmissibility,\
-         end_stop_hits,max_travel_m,floor_rms,step_median_us,step_p99_us\n",
+         end_stop_hits,max_travel_m,floor_rms,step_median_us,step_p99_us,step_wall_p99_us\n",
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.class,
             r.standard,
             r.driver_mass_kg,
@@ -240,7 +251,8 @@ fn csv(rows: &[SeatTestRow]) -> String {
             r.max_travel_m,
             r.floor_rms,
             r.step_median_us,
-            r.step_p99_us
+            r.step_p99_us,
+            r.step_wall_p99_us
         );
     }
     s

@@ -55,6 +55,9 @@ pub struct RigRun {
     pub end_stop_entries: Vec<usize>,
     /// Wall seconds of each `command` call (std::time::Instant), one per call.
     pub command_seconds: Vec<f64>,
+    /// Thread CPU seconds of each `command` call (`cpu_time::ThreadTime`), one per call: the
+    /// controller's own compute, without the time its thread was not running.
+    pub command_cpu_seconds: Vec<f64>,
 }
 
 impl Rig {
@@ -90,6 +93,7 @@ impl Rig {
             // An entry needs a step outside after one inside: at most one per two steps.
             end_stop_entries: Vec::with_capacity(steps / 2 + 1),
             command_seconds: Vec::with_capacity(steps / self.control_every.max(1) + 1),
+            command_cpu_seconds: Vec::with_capacity(steps / self.control_every.max(1) + 1),
         };
         let mut s = [0.0, 0.0];
         let mut realised = self.initial;
@@ -133,9 +137,13 @@ impl Rig {
                     preview: &[],
                     preview_spacing: 0.0,
                 };
+                // As the controlled simulation measures it: the CPU interval encloses the wall
+                // one (a thread CPU clock read is a system call, about 1–2 µs).
+                let cpu = cpu_time::ThreadTime::now();
                 let clock = Instant::now();
                 let raw = controller.command(&m);
                 run.command_seconds.push(clock.elapsed().as_secs_f64());
+                run.command_cpu_seconds.push(cpu.elapsed().as_secs_f64());
                 cmd = self.clip(raw);
                 if self.actuator_lag <= 0.0 {
                     realised = cmd;
