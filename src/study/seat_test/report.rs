@@ -304,7 +304,8 @@ fn transmissibility_figure(o: &SeatTestOutcome) -> Vec<Figure> {
 }
 
 /// SEAT against the EM class index, one panel per driver, one line per controller; the y axis
-/// from 0 to 1.45 times the largest value, so that the legend (upper left) covers no point.
+/// from 0 to 1.6 times the largest value, so that the legend (upper left, a third of the
+/// height with eight entries) covers no point.
 fn seat_value_figure(o: &SeatTestOutcome) -> Vec<Figure> {
     let top = o
         .rows
@@ -322,7 +323,7 @@ fn seat_value_figure(o: &SeatTestOutcome) -> Vec<Figure> {
             );
             fig.legend = LegendCorner::UpperLeft;
             if top > 0.0 {
-                fig.y_range = Some((0.0, 1.45 * top));
+                fig.y_range = Some((0.0, 1.6 * top));
             }
             for (colour, law) in laws(&o.rows).into_iter().enumerate() {
                 let points: Vec<(f64, f64)> = o
