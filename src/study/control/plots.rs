@@ -93,8 +93,24 @@ fn panel(
     }
     fig.x_label = x_label.into();
     fig.legend = LegendCorner::LowerLeft;
+    // A controller far below the reference seat (the clipped LQR on the sharp bump reaches
+    // −14) would squash every other curve into a line: fractions below FLOOR are clipped, and
+    // the axis says so (the tables keep every value).
+    let values = || fig.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+    let lowest = values()
+        .filter(|v| v.is_finite())
+        .fold(f64::INFINITY, f64::min);
+    if lowest < FLOOR {
+        let highest = values().filter(|v| v.is_finite()).fold(1.0_f64, f64::max);
+        let span = highest - FLOOR;
+        fig.y_range = Some((FLOOR - 0.05 * span, highest + 0.05 * span));
+        fig.y_label = format!("{} (clipped below {FLOOR})", fig.y_label);
+    }
     Some(fig)
 }
+
+/// The lowest fraction a panel draws (below it the curves leave the panel).
+const FLOOR: f64 = -1.0;
 
 fn group_name(group: Group) -> &'static str {
     match group {
