@@ -75,23 +75,28 @@ fn a_constant_controller_is_the_passive_seat_bit_for_bit() {
                 integrator.name()
             );
             assert_eq!(controlled.commands.len(), controlled.command_seconds.len());
-            // One CPU time per call, none above the same call's wall time by more than the
-            // clock reads it encloses (the thread cannot run longer than the call lasts; a
-            // thread CPU clock read is a system call of 1–2 µs, 20 µs allowed).
-            assert_eq!(
-                controlled.command_cpu_seconds.len(),
-                controlled.commands.len()
+            // One CPU time per call; the calls' CPU intervals nest inside the run's own (the
+            // same thread clock), so they sum to at most the run's CPU time; and the typical
+            // call's CPU time exceeds its wall time only by the clock reads it encloses (a
+            // thread CPU clock read is a system call of 1–2 µs; single calls can take longer
+            // when the first read faults in the clock's pages, so the median is checked).
+            let cpu = &controlled.command_cpu_seconds;
+            assert_eq!(cpu.len(), controlled.commands.len());
+            assert!(cpu.iter().all(|&c| c >= 0.0));
+            let total: f64 = cpu.iter().sum();
+            assert!(
+                total <= controlled.run.cpu_seconds + 1e-6,
+                "calls {total} s of CPU in a run of {} s",
+                controlled.run.cpu_seconds
             );
-            for (cpu, wall) in controlled
-                .command_cpu_seconds
+            let mut excess: Vec<f64> = cpu
                 .iter()
                 .zip(&controlled.command_seconds)
-            {
-                assert!(
-                    *cpu >= 0.0 && *cpu <= wall + 2e-5,
-                    "cpu {cpu} s, wall {wall} s"
-                );
-            }
+                .map(|(c, w)| c - w)
+                .collect();
+            excess.sort_by(f64::total_cmp);
+            let median = excess[excess.len() / 2];
+            assert!(median <= 5e-6, "median CPU − wall {median} s");
         }
     }
 }
