@@ -158,6 +158,19 @@ impl ComputeTimes {
     }
 }
 
+/// Runs `call` (a controller's `command`) and appends its wall seconds to `wall` and its
+/// thread CPU seconds to `cpu`. The CPU interval encloses the wall one: it includes the wall
+/// clock's two reads and part of its own (a thread CPU clock read is a system call, about
+/// 1–2 µs here). Allocates nothing when the vectors have room.
+pub fn timed_call<R>(wall: &mut Vec<f64>, cpu: &mut Vec<f64>, call: impl FnOnce() -> R) -> R {
+    let cpu_clock = cpu_time::ThreadTime::now();
+    let clock = Instant::now();
+    let out = call();
+    wall.push(clock.elapsed().as_secs_f64());
+    cpu.push(cpu_clock.elapsed().as_secs_f64());
+    out
+}
+
 /// One controlled simulation's outcome.
 #[derive(Clone, Debug)]
 pub struct ControlledRun {
@@ -382,13 +395,10 @@ impl<R: RoadSurface + ?Sized> StepHooks<R> for Sampler<'_> {
             preview: &self.preview,
             preview_spacing: self.settings.preview_spacing,
         };
-        // The CPU interval encloses the wall one: it includes the wall clock's two reads and
-        // part of its own (a thread CPU clock read is a system call, about 1–2 µs here).
-        let cpu = cpu_time::ThreadTime::now();
-        let clock = Instant::now();
-        let raw = self.controller.command(&m);
-        self.seconds.push(clock.elapsed().as_secs_f64());
-        self.cpu_seconds.push(cpu.elapsed().as_secs_f64());
+        let controller = &mut *self.controller;
+        let raw = timed_call(&mut self.seconds, &mut self.cpu_seconds, || {
+            controller.command(&m)
+        });
         if !(raw.stiffness.is_finite() && raw.damping.is_finite()) {
             return Err(SimulationError::Input(format!(
                 "controller '{}' commanded c = {}, d = {} at t = {t} s: must be finite",

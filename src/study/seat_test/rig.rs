@@ -14,11 +14,11 @@
 //! once). The seat starts realised at [`Rig::initial`].
 
 use std::f64::consts::PI;
-use std::time::Instant;
 
 use nalgebra::Complex;
 
 use super::spectra::FloorMotion;
+use crate::simulation::controlled::timed_call;
 use crate::simulation::controller::{Controller, EndStops, Measurement, SeatCommand};
 
 /// The rig's seat.
@@ -137,13 +137,12 @@ impl Rig {
                     preview: &[],
                     preview_spacing: 0.0,
                 };
-                // As the controlled simulation measures it: the CPU interval encloses the wall
-                // one (a thread CPU clock read is a system call, about 1–2 µs).
-                let cpu = cpu_time::ThreadTime::now();
-                let clock = Instant::now();
-                let raw = controller.command(&m);
-                run.command_seconds.push(clock.elapsed().as_secs_f64());
-                run.command_cpu_seconds.push(cpu.elapsed().as_secs_f64());
+                // Timed as the controlled simulation times it.
+                let raw = timed_call(
+                    &mut run.command_seconds,
+                    &mut run.command_cpu_seconds,
+                    || controller.command(&m),
+                );
                 cmd = self.clip(raw);
                 if self.actuator_lag <= 0.0 {
                     realised = cmd;
