@@ -8,7 +8,7 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::control::build::{
-    build_controller, identified_floor, ControlContext, ControlSettings,
+    build_controller, identified_floor, ControlContext, ControlSettings, SeatDesign,
 };
 use seatopt::control::floor::{FirForecast, FloorForecast};
 use seatopt::objective::CriterionKind;
@@ -51,17 +51,19 @@ fn bench(cr: &mut Criterion) {
     let settings = ControlSettings::default();
     let context = |criterion| ControlContext {
         model: &model,
-        seat_mass: slider.mass,
-        stiffness_bounds: (1e4, 1.5e5),
-        damping_bounds: (10.0, 4000.0),
-        nominal: SeatCommand {
-            stiffness: 1e4,
-            damping: 1500.0,
+        seat: SeatDesign {
+            seat_mass: slider.mass,
+            stiffness_bounds: (1e4, 1.5e5),
+            damping_bounds: (10.0, 4000.0),
+            nominal: SeatCommand {
+                stiffness: 1e4,
+                damping: 1500.0,
+            },
+            travel: 0.075,
+            control_period: 0.005,
+            actuator_lag: 0.01,
+            criterion,
         },
-        travel: 0.075,
-        control_period: 0.005,
-        actuator_lag: 0.01,
-        criterion,
         true_floor: None,
     };
     let floor = identified_floor(&model, &settings, slider.mass).expect("floor model");

@@ -6,7 +6,7 @@
 //! `cargo run --release --example control_decoupled [-- KEY=VALUE …]` (ControlSettings
 //! fields, e.g. `horizon=0.8`).
 
-use seatopt::control::build::{build_controller, ControlContext, ControlSettings};
+use seatopt::control::build::{build_controller, ControlContext, ControlSettings, SeatDesign};
 use seatopt::control::decoupled_loop::{run_decoupled, LoopSettings};
 use seatopt::control::laws::{by_name, LawDesign};
 use seatopt::objective::criteria::{dominant_extrema, omega1};
@@ -150,14 +150,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for name in &names {
                 let ctx = ControlContext {
                     model: &model,
-                    seat_mass: slider.mass,
-                    stiffness_bounds: (1e4, 1.5e5),
-                    damping_bounds: (10.0, 4000.0),
-                    nominal,
-                    travel: 0.075,
-                    control_period: 0.005,
-                    actuator_lag: 0.01,
-                    criterion,
+                    seat: SeatDesign {
+                        seat_mass: slider.mass,
+                        stiffness_bounds: (1e4, 1.5e5),
+                        damping_bounds: (10.0, 4000.0),
+                        nominal,
+                        travel: 0.075,
+                        control_period: 0.005,
+                        actuator_lag: 0.01,
+                        criterion,
+                    },
                     true_floor: Some((m.grid.step, rec.floor[2].clone())),
                 };
                 let mut c = build_controller(name, &ctx, &settings)?;

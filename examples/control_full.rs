@@ -7,7 +7,7 @@
 //!
 //! `cargo run --release --example control_full [-- only=mpc,… KEY=VALUE …]`
 
-use seatopt::control::build::{build_controller, ControlContext, ControlSettings};
+use seatopt::control::build::{build_controller, ControlContext, ControlSettings, SeatDesign};
 use seatopt::control::laws::{by_name, LawDesign};
 use seatopt::objective::criteria::{dominant_extrema, omega1, omega2, trapezoid_weights};
 use seatopt::objective::CriterionKind;
@@ -108,14 +108,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for name in &names {
                 let ctx = ControlContext {
                     model: &model,
-                    seat_mass: slider.mass,
-                    stiffness_bounds: sampling.stiffness_bounds,
-                    damping_bounds: sampling.damping_bounds,
-                    nominal: design.passive,
-                    travel: 0.075,
-                    control_period: sampling.control_period,
-                    actuator_lag: sampling.actuator_time_constant,
-                    criterion,
+                    seat: SeatDesign {
+                        seat_mass: slider.mass,
+                        stiffness_bounds: sampling.stiffness_bounds,
+                        damping_bounds: sampling.damping_bounds,
+                        nominal: design.passive,
+                        travel: 0.075,
+                        control_period: sampling.control_period,
+                        actuator_lag: sampling.actuator_time_constant,
+                        criterion,
+                    },
                     true_floor: Some(true_floor.clone()),
                 };
                 let mut c: Box<dyn Controller> = build_controller(name, &ctx, &settings)?;

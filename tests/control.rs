@@ -3,7 +3,7 @@
 //! the seat-decoupled model against the reference seat and clipped skyhook.
 
 use seatopt::control::build::{
-    build_controller, identified_floor, ControlContext, ControlSettings,
+    build_controller, identified_floor, ControlContext, ControlSettings, SeatDesign,
 };
 use seatopt::control::decoupled_loop::{run_decoupled, LoopSettings};
 use seatopt::control::laws::{by_name, LawDesign};
@@ -157,14 +157,16 @@ fn mpc_beats_the_reference_seat_and_skyhook_on_the_decoupled_seat() {
     );
     let ctx = ControlContext {
         model: &model,
-        seat_mass: slider.mass,
-        stiffness_bounds: (1e4, 1.5e5),
-        damping_bounds: (10.0, 4000.0),
-        nominal: design.passive,
-        travel: 0.075,
-        control_period: 0.004,
-        actuator_lag: 0.01,
-        criterion: CriterionKind::Omega2,
+        seat: SeatDesign {
+            seat_mass: slider.mass,
+            stiffness_bounds: (1e4, 1.5e5),
+            damping_bounds: (10.0, 4000.0),
+            nominal: design.passive,
+            travel: 0.075,
+            control_period: 0.004,
+            actuator_lag: 0.01,
+            criterion: CriterionKind::Omega2,
+        },
         true_floor: None,
     };
     let mut mpc = build_controller("mpc", &ctx, &ControlSettings::default()).unwrap();

@@ -25,23 +25,9 @@ pub struct ControlContext<'a> {
     /// The vehicle at the scenario's speed and driver (the floor forecast is identified on
     /// it; it is never simulated over the scenario's road).
     pub model: &'a Model,
-    /// Seat + driver mass m, kg.
-    pub seat_mass: f64,
-    /// Stiffness bounds, N/m.
-    pub stiffness_bounds: (f64, f64),
-    /// Damping bounds, N·s/m.
-    pub damping_bounds: (f64, f64),
-    /// The nominal seat (the reference or passive optimum): LQR's stiffness, MPC's seat
-    /// before its first command.
-    pub nominal: SeatCommand,
-    /// End-stop free travel, m.
-    pub travel: f64,
-    /// Control period T_c, s.
-    pub control_period: f64,
-    /// Actuator time constant τ, s.
-    pub actuator_lag: f64,
-    /// The study's criterion (the MPC's weights fit it).
-    pub criterion: CriterionKind,
+    /// The seat the controllers are designed for (the nominal seat: the reference or the
+    /// passive optimum; the criterion: the study's).
+    pub seat: SeatDesign,
     /// The true floor acceleration under the seat, (record step s, values from t = 0):
     /// only `mpc-oracle` reads it.
     pub true_floor: Option<(f64, Vec<f64>)>,
@@ -238,7 +224,7 @@ pub fn build_controller(
 ) -> Result<Box<dyn Controller>, SimulationError> {
     settings.validate()?;
     let causal = |len: usize| -> Result<Box<dyn FloorForecast>, SimulationError> {
-        let model = identified_floor(ctx.model, settings, ctx.seat_mass)?;
+        let model = identified_floor(ctx.model, settings, ctx.seat.seat_mass)?;
         Ok(Box::new(FirForecast::new(
             (*model).clone(),
             len,
@@ -261,12 +247,12 @@ pub fn build_controller(
                 None
             };
             Ok(Box::new(Lqr::new(
-                lqr_setup(name, &ctx.seat(), settings, preview),
+                lqr_setup(name, &ctx.seat, settings, preview),
                 forecast,
             )))
         }
         "mpc" => Ok(Box::new(Mpc::new(
-            mpc_setup(name, &ctx.seat(), settings),
+            mpc_setup(name, &ctx.seat, settings),
             causal(horizon_points)?,
         ))),
         "mpc-oracle" => {
@@ -281,7 +267,7 @@ pub fn build_controller(
                 step: settings.prediction_step,
             };
             Ok(Box::new(Mpc::new(
-                mpc_setup(name, &ctx.seat(), settings),
+                mpc_setup(name, &ctx.seat, settings),
                 Box::new(oracle),
             )))
         }
@@ -292,9 +278,8 @@ pub fn build_controller(
     }
 }
 
-/// The seat a controller is designed for: what a [`ControlContext`] holds besides the
-/// vehicle (the causal forecast's identification) and the oracle's floor record, so that a
-/// test rig without a vehicle (`study seat-test`) builds the same controllers.
+/// The seat a controller is designed for: the part of a [`ControlContext`] that a test rig
+/// without a vehicle (`study seat-test`) also has, so that it builds the same controllers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SeatDesign {
     /// Seat + driver mass m, kg.
@@ -313,22 +298,6 @@ pub struct SeatDesign {
     pub actuator_lag: f64,
     /// The criterion the MPC's weights fit.
     pub criterion: CriterionKind,
-}
-
-impl ControlContext<'_> {
-    /// The seat part of the context.
-    pub fn seat(&self) -> SeatDesign {
-        SeatDesign {
-            seat_mass: self.seat_mass,
-            stiffness_bounds: self.stiffness_bounds,
-            damping_bounds: self.damping_bounds,
-            nominal: self.nominal,
-            travel: self.travel,
-            control_period: self.control_period,
-            actuator_lag: self.actuator_lag,
-            criterion: self.criterion,
-        }
-    }
 }
 
 /// The clipped LQR's setup called `name` for `seat` with `preview` seconds of preview (0:

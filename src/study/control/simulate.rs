@@ -6,7 +6,7 @@
 use super::controllers::ControllerKind;
 use super::definition::ControlStudy;
 use super::scenario::Prepared;
-use crate::control::build::{self, ControlContext};
+use crate::control::build::{self, ControlContext, SeatDesign};
 use crate::control::laws::{self, LawDesign, Passive};
 use crate::objective::CriterionKind;
 use crate::simulation::controlled::{simulate_controlled_on_road, ControlSettings, ControlledRun};
@@ -77,14 +77,16 @@ pub fn build_controller(
     let bounds = ControlSettings::default();
     let ctx = ControlContext {
         model,
-        seat_mass: model.bodies[seat.body].inertia.mass,
-        stiffness_bounds: bounds.stiffness_bounds,
-        damping_bounds: bounds.damping_bounds,
-        nominal: passive(set),
-        travel: study.base.end_stop_m,
-        control_period: study.sampling.control_period_ms * 1e-3,
-        actuator_lag: study.sampling.actuator_lag_ms * 1e-3,
-        criterion,
+        seat: SeatDesign {
+            seat_mass: model.bodies[seat.body].inertia.mass,
+            stiffness_bounds: bounds.stiffness_bounds,
+            damping_bounds: bounds.damping_bounds,
+            nominal: passive(set),
+            travel: study.base.end_stop_m,
+            control_period: study.sampling.control_period_ms * 1e-3,
+            actuator_lag: study.sampling.actuator_lag_ms * 1e-3,
+            criterion,
+        },
         true_floor,
     };
     Ok(build::build_controller(

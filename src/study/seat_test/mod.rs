@@ -294,15 +294,7 @@ pub fn run(settings: &SeatTestSettings) -> Result<SeatTestOutcome> {
             )
         })
         .collect();
-    let jobs: Vec<(TestClass, f64, &str)> = s
-        .classes
-        .iter()
-        .flat_map(|&c| {
-            s.driver_masses_kg
-                .iter()
-                .flat_map(move |&m| s.controllers.iter().map(move |name| (c, m, name.as_str())))
-        })
-        .collect();
+    let jobs = jobs(s, s.classes.iter().copied());
     let analyses: Vec<Analysis> = jobs
         .par_iter()
         .map(|&(class, mass, name)| {
@@ -354,17 +346,24 @@ pub fn run(settings: &SeatTestSettings) -> Result<SeatTestOutcome> {
     })
 }
 
+/// Every (input, driver mass, controller) the rig runs, inputs outermost (the tables' order).
+fn jobs<T: Copy>(s: &SeatTestSettings, inputs: impl Iterator<Item = T>) -> Vec<(T, f64, &str)> {
+    inputs
+        .flat_map(|input| {
+            s.driver_masses_kg.iter().flat_map(move |&m| {
+                s.controllers
+                    .iter()
+                    .map(move |name| (input, m, name.as_str()))
+            })
+        })
+        .collect()
+}
+
 /// The rows of the recorded road floor motions, resampled to the rig's half step (Hann Welch
 /// segments of a quarter of the record, rounded down to a power of two).
 fn road_rows(s: &SeatTestSettings, rows: &mut Vec<SeatTestRow>) -> Result<()> {
     let floors = roads::recorded_floor_motions(s.quick_roads, s.road_length_m, 0.5 * s.step_s)?;
-    let jobs: Vec<(usize, f64, &str)> = (0..floors.len())
-        .flat_map(|r| {
-            s.driver_masses_kg
-                .iter()
-                .flat_map(move |&m| s.controllers.iter().map(move |name| (r, m, name.as_str())))
-        })
-        .collect();
+    let jobs = jobs(s, 0..floors.len());
     let analyses: Vec<Analysis> = jobs
         .par_iter()
         .map(|&(r, mass, name)| {
