@@ -78,6 +78,17 @@ pub fn commit() -> String {
     }
 }
 
+/// The closing line of a study's markdown report: the command as typed (`study` and this
+/// process's arguments) and [`commit`].
+pub fn provenance() -> String {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    format!(
+        "\nWritten by `study {}` at commit {}.\n",
+        args.join(" "),
+        commit()
+    )
+}
+
 /// Runs the certification of the (selected) cases.
 pub fn run_certify(opts: &CertifyOptions) -> Result<CertifyOutcome> {
     let start = Instant::now();

@@ -23,7 +23,11 @@ pub fn write_all(
     out: &Path,
 ) -> Result<Vec<String>> {
     let rows = rows(runs, limits);
-    write_text_atomic(&out.join("control.md"), &markdown(study, &rows, limits))?;
+    let provenance = crate::study::certify::provenance();
+    write_text_atomic(
+        &out.join("control.md"),
+        &(markdown(study, &rows, limits) + &provenance),
+    )?;
     write_text_atomic(&out.join("control.csv"), &csv(study, &rows))?;
     let mut names = vec!["control.md".to_string(), "control.csv".to_string()];
     names.extend(write_figures(study, &rows, &out.join("figures"))?);

@@ -214,12 +214,7 @@ pub fn markdown(cases: &[CaseResult]) -> String {
 
 /// Writes limit.md and limit.csv into `out`; returns their names.
 pub fn write_tables(cases: &[CaseResult], out: &Path) -> Result<Vec<String>> {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let provenance = format!(
-        "\nWritten by `study {}` at commit {}.\n",
-        args.join(" "),
-        crate::study::certify::commit()
-    );
+    let provenance = crate::study::certify::provenance();
     write_text_atomic(&out.join("limit.md"), &(markdown(cases) + &provenance))?;
     write_text_atomic(&out.join("limit.csv"), &csv(cases))?;
     Ok(vec!["limit.md".into(), "limit.csv".into()])
