@@ -9,6 +9,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use common::{ok, study};
+use seatopt::optimise::OptimiserKind;
 use seatopt::study::definition::{Shard, StudyDefinition};
 
 fn read(p: &Path) -> String {
@@ -317,4 +318,38 @@ fn the_committed_study_files_load_and_agree_with_the_built_in_study() {
     let names: Vec<&str> = hj.optimisers.iter().map(|o| o.name()).collect();
     assert_eq!(names, ["hooke-jeeves"]);
     assert!(hj.budget >= 10_000.0 && hj.manoeuvre == builtin.manoeuvre);
+}
+
+#[test]
+fn a_studys_optimiser_settings_reach_the_method_and_bad_ones_name_their_field() {
+    let default = StudyDefinition::default_study();
+    let nm = OptimiserKind::named("nelder-mead").unwrap();
+    assert_eq!(default.settings_of(nm)["relative_sd_tolerance"], 1e-6);
+    // A method the study sets nothing for takes its documented defaults.
+    let hj = OptimiserKind::named("hooke-jeeves").unwrap();
+    assert!(default.settings_of(hj).is_empty());
+    let base =
+        "name = \"s\"\nbumps = [\"smooth\"]\ncriteria = [\"omega1\"]\nvariables = [\"d1\"]\n\
+                optimisers = [\"nelder-mead\"]\nbudget = 10\nquick_budget = 5\n";
+    let unknown = format!("{base}[optimiser_settings.simplex]\nmax_restarts = 1\n");
+    let e = StudyDefinition::from_toml(&unknown, "bad.toml", None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad.toml") && e.contains("optimiser_settings.simplex"),
+        "{e}"
+    );
+    let negative = format!("{base}[optimiser_settings.nelder-mead]\nrelative_sd_tolerance = -1\n");
+    let e = StudyDefinition::from_toml(&negative, "bad.toml", None)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("optimiser_settings.nelder-mead") && e.contains("relative_sd_tolerance"),
+        "{e}"
+    );
+    let misspelt = format!("{base}[optimiser_settings.nelder-mead]\nsd_tolerance = 1e-6\n");
+    let e = StudyDefinition::from_toml(&misspelt, "bad.toml", None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("sd_tolerance"), "{e}");
 }

@@ -8,7 +8,7 @@ use super::tracking::OmegaRefTracker;
 use crate::model::Model;
 use crate::objective::variables::{VariableSet, VariableSettings};
 use crate::objective::{CriterionKind, Metrics, Objective, SeatObjective, SeatObjectiveSettings};
-use crate::optimise::{Budget, Executor, Observer, OptimiserKind, RunRecord};
+use crate::optimise::{Budget, Executor, Observer, Optimiser, OptimiserKind, RunRecord};
 use crate::simulation::manoeuvre::Manoeuvre;
 
 /// The objective settings for a case, with the vehicle's reference seat.
@@ -59,19 +59,19 @@ pub fn run_case(
     run_case_from(
         manoeuvre,
         settings,
-        (kind, &from),
+        (kind.build().as_ref(), &from),
         budget,
         interrupt,
         observers,
     )
 }
 
-/// Runs `kind` on the case from `start`
+/// Runs `method` on the case from `start`
 /// (docs/design.md#11-certified-optima-and-the-benchmark-protocol, instances).
 pub fn run_case_from(
     manoeuvre: &Manoeuvre<'_>,
     settings: SeatObjectiveSettings,
-    (kind, start): (OptimiserKind, &StartPoint),
+    (method, start): (&dyn Optimiser, &StartPoint),
     budget: f64,
     interrupt: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
     observers: &mut [&mut dyn Observer],
@@ -83,10 +83,9 @@ pub fn run_case_from(
     if let Some(flag) = interrupt {
         exec = exec.with_interrupt(flag);
     }
-    let method = kind.build();
     let mut all: Vec<&mut dyn Observer> = vec![&mut tracker];
     all.extend(observers.iter_mut().map(|o| &mut **o as &mut dyn Observer));
-    let record = exec.run(method.as_ref(), &objective, &mut all)?;
+    let record = exec.run(method, &objective, &mut all)?;
     drop(all);
     let signal_before = objective.signal(&objective.start())?.values;
     let signal_after = objective.signal(&record.x_best)?.values;

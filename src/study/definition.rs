@@ -1,6 +1,7 @@
 //! Study definitions (TOML): which bumps, criteria, variable sets and optimisers, the budget
 //! per run and the manoeuvre settings; the default (the paper's analysis) is embedded.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -8,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use super::error::{DefinitionError, Result, StudyError};
 use crate::objective::variables::VariableSet;
 use crate::objective::CriterionKind;
-use crate::optimise::OptimiserKind;
+use crate::optimise::{Optimiser, OptimiserKind, OptimiserSettings};
 use crate::simulation::manoeuvre::ManoeuvreSettings;
 use crate::simulation::road::Road;
 
@@ -44,6 +45,11 @@ pub struct StudyDefinition {
     /// Starts per case and optimiser with --quick (a smoke test of the pipeline). Default 1.
     #[serde(default = "default_starts")]
     pub quick_starts: usize,
+    /// Settings of the optimisers by name (`[optimiser_settings.nelder-mead]`, e.g.
+    /// `relative_sd_tolerance = 1e-6`): the study's stopping rules where they differ from a
+    /// method's documented defaults (docs/benchmark.md). Default: none.
+    #[serde(default)]
+    pub optimiser_settings: BTreeMap<String, OptimiserSettings>,
     /// Manoeuvre settings.
     #[serde(default)]
     pub manoeuvre: ManoeuvreSettings,
@@ -152,7 +158,36 @@ impl StudyDefinition {
                 return Err(DefinitionError::field(file, field, v, reason));
             }
         }
+        for (name, settings) in &self.optimiser_settings {
+            let field = format!("optimiser_settings.{name}");
+            let Some(kind) = OptimiserKind::named(name) else {
+                let reason = format!("not an optimiser (one of {})", OptimiserKind::names());
+                return Err(DefinitionError::field(file, field, name, reason));
+            };
+            if let Err(e) = kind.build_with(settings) {
+                return Err(DefinitionError::field(
+                    file,
+                    field,
+                    format!("{settings:?}"),
+                    e.to_string(),
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// The settings the study gives `kind` (empty: its documented defaults).
+    pub fn settings_of(&self, kind: OptimiserKind) -> OptimiserSettings {
+        self.optimiser_settings
+            .get(kind.name())
+            .cloned()
+            .unwrap_or_default()
+    }
+
+    /// The method `kind` with the study's settings for it.
+    pub fn optimiser(&self, kind: OptimiserKind) -> Box<dyn Optimiser> {
+        kind.build_with(&self.settings_of(kind))
+            .expect("settings checked when the study was read")
     }
 
     /// The definition as `--quick` runs it: the quick starts in place of the starts (the

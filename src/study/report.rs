@@ -161,6 +161,23 @@ pub fn write_tables(
     };
     let manoeuvre = &results.definition.manoeuvre;
     writeln!(md, "Program version {}; budget {budget} simulation-equivalents per run; integrator {}, step {} s. Regenerate with {regenerate}.\n", env!("CARGO_PKG_VERSION"), manoeuvre.integrator.name(), manoeuvre.step)?;
+    let rules: Vec<String> = results
+        .definition
+        .optimiser_settings
+        .iter()
+        .filter(|(_, s)| !s.is_empty())
+        .map(|(name, s)| {
+            let list: Vec<String> = s.iter().map(|(k, v)| format!("{k} = {v:e}")).collect();
+            format!("{name}: {}", list.join(", "))
+        })
+        .collect();
+    if !rules.is_empty() {
+        writeln!(
+            md,
+            "Optimiser settings of the study (the rest at their documented defaults): {}.\n",
+            rules.join("; ")
+        )?;
+    }
     paper_tables(results, &mut md)?;
     optimiser_table(results, &mut md)?;
     stopping_table(results, &mut md)?;

@@ -117,7 +117,14 @@ pub fn budget(opts: &StudyOptions) -> f64 {
 /// the number of starts included (the Latin-hypercube start points depend on it), so a run
 /// computed with another integrator, step or hypercube is recomputed rather than reused.
 pub fn inputs_key(def: &StudyDefinition, budget: f64) -> String {
-    format!("{} starts={}", manoeuvre_key(def, budget), def.starts)
+    let mut key = format!("{} starts={}", manoeuvre_key(def, budget), def.starts);
+    // The optimisers' settings, where the study sets any (a key without them is the one
+    // that studies written before settings existed carry).
+    for (name, settings) in def.optimiser_settings.iter().filter(|(_, s)| !s.is_empty()) {
+        let list: Vec<String> = settings.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        key.push_str(&format!(" {name}:[{}]", list.join(",")));
+    }
+    key
 }
 
 /// The part of [`inputs_key`] that does not depend on the study's starts: program version,
@@ -274,7 +281,10 @@ impl StudyContext<'_, '_> {
         let run = run_case_from(
             m,
             settings,
-            (spec.optimiser, &from),
+            (
+                self.opts.definition.optimiser(spec.optimiser).as_ref(),
+                &from,
+            ),
             self.budget,
             Some(self.opts.interrupt.clone()),
             &mut [&mut observer],
@@ -391,7 +401,12 @@ mod tests {
             ..StudyDefinition::default_study()
         };
         let key = inputs_key(&def, 150.0);
-        assert!(key.contains("integrator=etdrk4-substeps") && key.ends_with("starts=3"));
+        assert!(key.contains("integrator=etdrk4-substeps") && key.contains(" starts=3"));
+        // The study's optimiser settings are inputs too.
+        assert!(key.contains("nelder-mead:[max_restarts=2,relative_sd_tolerance=0.000001]"));
+        let mut defaults = def.clone();
+        defaults.optimiser_settings.clear();
+        assert!(inputs_key(&defaults, 150.0).ends_with("starts=3"));
         let mut other = def.clone();
         other.manoeuvre.integrator = IntegratorKind::Rk4;
         assert_ne!(inputs_key(&other, 150.0), key);
