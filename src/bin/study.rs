@@ -1,7 +1,7 @@
 //! The `study` command line (docs/design.md#10-outputs): one subcommand per job, each in its own file under
 //! `src/bin/study/` with its arguments and what it prints — `model` (inspect a vehicle),
 //! `simulate`, `evaluate`, `optimise`, `compare-optimisers`, `merge`, `robustness`, `dataset`,
-//! `certify`, `limit` and `control`. The library (`seatopt::study`) takes options and returns outcomes;
+//! `certify`, `limit`, `control`, `seat-test` and `train`. The library (`seatopt::study`) takes options and returns outcomes;
 //! only this binary parses arguments and prints.
 
 use std::io::Write;
@@ -40,6 +40,9 @@ mod robustness;
 mod seat_test;
 #[path = "study/simulate.rs"]
 mod simulate;
+#[cfg(feature = "train")]
+#[path = "study/train.rs"]
+mod train;
 
 /// Ride-comfort dynamic optimisation of a driver seat on a fire-truck model.
 #[derive(Parser)]
@@ -65,8 +68,11 @@ enum Command {
     Merge(merge::MergeArgs),
     /// Robustness of the optimised seats across speeds, bumps, drivers and ISO 8608 roads
     Robustness(robustness::RobustnessArgs),
-    /// Training set for a real-time controller: bump shapes × speeds with optimised schedules
+    /// Training set for a real-time controller: optimised schedules, or the MPC in closed loop
     Dataset(dataset::DatasetArgs),
+    /// Train the learned policy on the MPC dataset (candle, CPU)
+    #[cfg(feature = "train")]
+    Train(train::TrainArgs),
     /// Find and certify the best-known optimum f* of every case (studies/best-known.json)
     Certify(certify::CertifyArgs),
     /// The semi-active limit: optimal c(t), d(t) on a fine grid, beside the parametrised seats
@@ -118,6 +124,8 @@ fn run(command: Command) -> Result<()> {
         Command::Merge(args) => merge::run(&args),
         Command::Robustness(args) => robustness::run(&args),
         Command::Dataset(args) => dataset::run(&args),
+        #[cfg(feature = "train")]
+        Command::Train(args) => train::run(&args),
         Command::Certify(args) => certify::run(&args),
         Command::Limit(args) => limit::run(&args),
         Command::Control(args) => control::run(&args),

@@ -3,7 +3,7 @@
 //! simulation's sampled interface ([`laws`], and the preview controllers [`lqr`] and [`mpc`]
 //! with their floor forecasts — [`floor`] from the road preview, [`measured_floor`] from the
 //! measured floor alone — built by name in [`build`]) and the optimal-control problem
-//! with its solver ([`ocp`]).
+//! with its solver ([`ocp`]), and the learned [`policy`].
 
 pub mod build;
 pub mod decoupled_loop;
@@ -14,5 +14,6 @@ pub mod lqr;
 pub mod measured_floor;
 pub mod mpc;
 pub mod ocp;
+pub mod policy;
 pub mod qp;
 pub mod seat_prediction;

@@ -18,6 +18,7 @@ pub mod external;
 pub mod inputs;
 pub mod io;
 pub mod limit;
+pub mod policy;
 pub mod plots;
 pub mod protocol;
 pub mod report;

@@ -1,6 +1,6 @@
 //! The controllers of the control study (docs/control.md#the-control-study) by name, in table
 //! order: the designs of the robustness study as sampled controllers, the clipped LQR laws,
-//! preview MPC and its oracle upper bound.
+//! preview MPC and its oracle upper bound, and the learned policy.
 
 use std::fmt;
 use std::str::FromStr;
@@ -33,11 +33,13 @@ pub enum ControllerKind {
     Mpc,
     /// MPC handed the true floor motion: an upper bound, not a realisable controller.
     MpcOracle,
+    /// The learned policy (a network trained to imitate the MPC; docs/policy.md).
+    Policy,
 }
 
 impl ControllerKind {
     /// Every controller, in table order.
-    pub const ALL: [ControllerKind; 11] = [
+    pub const ALL: [ControllerKind; 12] = [
         Self::Reference,
         Self::Passive,
         Self::TimeSchedule,
@@ -49,6 +51,7 @@ impl ControllerKind {
         Self::LqrPreviewClipped,
         Self::Mpc,
         Self::MpcOracle,
+        Self::Policy,
     ];
 
     /// The name in files and tables.
@@ -65,6 +68,7 @@ impl ControllerKind {
             Self::LqrPreviewClipped => "lqr-preview-clipped",
             Self::Mpc => "mpc",
             Self::MpcOracle => "mpc-oracle",
+            Self::Policy => "policy",
         }
     }
 
@@ -111,6 +115,6 @@ mod tests {
             assert_eq!(c.name().parse::<ControllerKind>().unwrap(), c);
         }
         let e = "lqr".parse::<ControllerKind>().unwrap_err();
-        assert!(e.contains("'lqr'") && e.contains("mpc-oracle"), "{e}");
+        assert!(e.contains("'lqr'") && e.contains("policy"), "{e}");
     }
 }

@@ -3,7 +3,7 @@
 //! scenario lists, read from TOML (`studies/control.toml`, built in) and validated with errors
 //! that name the file, the field and the value.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -137,6 +137,10 @@ pub struct StudyFile {
     pub road_design_case: String,
     /// Simulated time on a CSV road, s.
     pub csv_road_duration_s: f64,
+    /// The learned policy's file (controller `policy`), relative to the working directory
+    /// (default `studies/policy.json`, written by `study train`).
+    #[serde(default = "default_policy_file")]
+    pub policy_file: PathBuf,
     /// Sampling and actuator of every controller.
     #[serde(default)]
     pub sampling: Sampling,
@@ -153,6 +157,10 @@ pub struct StudyFile {
     pub scenarios: ScenarioLists,
     /// What `--quick` runs instead.
     pub quick: QuickControl,
+}
+
+fn default_policy_file() -> PathBuf {
+    PathBuf::from("studies/policy.json")
 }
 
 /// The `[quick]` section.
@@ -185,6 +193,8 @@ pub struct ControlStudy {
     pub sampling: Sampling,
     /// Simulated time on a CSV road, s.
     pub csv_road_duration_s: f64,
+    /// The learned policy's file.
+    pub policy_file: PathBuf,
     /// LQR and MPC settings.
     pub preview_controllers: PreviewSettings,
     /// The admissible limit's settings (end stops, T_c and τ set from the study).
@@ -312,6 +322,7 @@ impl StudyFile {
             limits: self.limits,
             sampling: self.sampling.clone(),
             csv_road_duration_s: d,
+            policy_file: self.policy_file.clone(),
             preview_controllers: self.preview_controllers.clone(),
             admissible,
             base: robustness.validate(file, quick)?,

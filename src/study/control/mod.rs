@@ -30,6 +30,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use self::controllers::ControllerKind;
 use self::definition::{ControlStudy, LimitScope};
 use self::results::{LimitResult, RunResult};
 use self::scenario::{scenarios, CsvRoad, Scenario};
@@ -87,8 +88,9 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Option<T> {
     serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
-/// The design set of `bump` optimised for `criterion`, from the folder or optimised now.
-fn design_set(
+/// The design set of `bump` optimised for `criterion`, from `out/designs/` or optimised now
+/// (and stored there).
+pub fn design_set(
     study: &ControlStudy,
     bump: Bump,
     criterion: CriterionKind,
@@ -115,9 +117,17 @@ fn design_set(
 
 /// The inputs key of a run file.
 fn run_key(study: &ControlStudy, set: &DesignSet) -> String {
+    // The learned policy's weights are an input of its rows: its file's checksum.
+    let policy = if study.controllers.contains(&ControllerKind::Policy) {
+        std::fs::read(&study.policy_file)
+            .map(|b| crate::study::policy::data::sha256_hex(&b))
+            .unwrap_or_else(|_| "missing".into())
+    } else {
+        String::new()
+    };
     format!(
         "v{} | {} | controllers={:?} sampling={:?} end_stop={} road_length={} road_seed={} \
-         csv_duration={} | {:?}",
+         csv_duration={} | {:?}{policy}",
         env!("CARGO_PKG_VERSION"),
         set.key,
         study.controllers,

@@ -10,7 +10,7 @@ use super::definition::ControlStudy;
 use crate::model::Model;
 use crate::simulation::manoeuvre::{front_contact_x, step_for_speed, Manoeuvre, ManoeuvreSettings};
 use crate::simulation::random_road::{IsoRoadSettings, RoadClass, TwoTrackRoad};
-use crate::simulation::road::HeightProfile;
+use crate::simulation::road::{BumpShape, HeightProfile};
 use crate::simulation::roads::Road;
 use crate::study::error::Result;
 use crate::study::limit::admissible::limit_manoeuvre_settings;
@@ -180,37 +180,15 @@ pub fn prepare<'m>(
     model: &'m Model,
     integration: Integration,
 ) -> Result<Prepared<'m>> {
-    let v = s.speed_kmh / 3.6;
-    let v0 = study.base.design_speed_kmh / 3.6;
-    let mut base = design_manoeuvre_settings();
-    let step = match integration {
-        Integration::Study => step_for_speed(s.speed_kmh),
-        Integration::Limit => {
-            base = limit_manoeuvre_settings(base.duration);
-            base.step
-        }
-    };
     if let Some(bump) = s.bump {
-        let settings = ManoeuvreSettings {
-            step,
-            duration: (DESIGN_DURATION * v0 / v).max(DESIGN_DURATION),
-            bump_distance: base.bump_distance + v * s.arrival_shift_s,
-            ..base.clone()
-        };
         let shape = scaled(bump_shape(bump), s.height_factor);
-        let manoeuvre = Manoeuvre::with_bump(model, shape, &settings)?.with_stable_integrator();
-        return Ok(Prepared {
-            manoeuvre,
-            random_road: None,
-            window: (0.0, settings.duration),
-            timing: (base.bump_distance / v0, settings.bump_distance / v, v0 / v),
-        });
+        return prepare_bump(study, shape, (s.speed_kmh, s.arrival_shift_s), model, integration);
     }
     if let Some(path) = &s.road_file {
         let settings = ManoeuvreSettings {
-            step,
+            step: integration_step(s.speed_kmh, integration),
             duration: study.csv_road_duration_s,
-            ..base
+            ..base_settings(integration)
         };
         let manoeuvre = Manoeuvre::new(model, &Road::ProfileFile(path.clone()), &settings)?
             .with_stable_integrator();
@@ -222,17 +200,74 @@ pub fn prepare<'m>(
         });
     }
     let class = s.road_class.expect("a random road scenario has a class");
+    let road = (class, study.base.road_seed, study.base.road_length_m);
+    prepare_random_road(road, s.speed_kmh, model, integration)
+}
+
+/// The design case's manoeuvre settings as `integration` needs them.
+fn base_settings(integration: Integration) -> ManoeuvreSettings {
+    let base = design_manoeuvre_settings();
+    match integration {
+        Integration::Study => base,
+        Integration::Limit => limit_manoeuvre_settings(base.duration),
+    }
+}
+
+/// The integration step at `speed_kmh` for `integration`.
+fn integration_step(speed_kmh: f64, integration: Integration) -> f64 {
+    match integration {
+        Integration::Study => step_for_speed(speed_kmh),
+        Integration::Limit => base_settings(integration).step,
+    }
+}
+
+/// A bump of any `shape` at (speed km/h, arrival shift s) on `model`, prepared as the
+/// study's bump scenarios are (the design case's settings, the duration stretched at lower
+/// speeds, the bump moved by the shift).
+pub fn prepare_bump<'m>(
+    study: &ControlStudy,
+    shape: BumpShape,
+    (speed_kmh, arrival_shift_s): (f64, f64),
+    model: &'m Model,
+    integration: Integration,
+) -> Result<Prepared<'m>> {
+    let v = speed_kmh / 3.6;
+    let v0 = study.base.design_speed_kmh / 3.6;
+    let base = base_settings(integration);
+    let settings = ManoeuvreSettings {
+        step: integration_step(speed_kmh, integration),
+        duration: (DESIGN_DURATION * v0 / v).max(DESIGN_DURATION),
+        bump_distance: base.bump_distance + v * arrival_shift_s,
+        ..base.clone()
+    };
+    let manoeuvre = Manoeuvre::with_bump(model, shape, &settings)?.with_stable_integrator();
+    Ok(Prepared {
+        manoeuvre,
+        random_road: None,
+        window: (0.0, settings.duration),
+        timing: (base.bump_distance / v0, settings.bump_distance / v, v0 / v),
+    })
+}
+
+/// An ISO 8608 road (class, seed, length m) at `speed_kmh` on `model`, prepared as the
+/// study's random-road scenarios are.
+pub fn prepare_random_road(
+    (class, seed, length_m): (RoadClass, u64, f64),
+    speed_kmh: f64,
+    model: &Model,
+    integration: Integration,
+) -> Result<Prepared<'_>> {
+    let v = speed_kmh / 3.6;
     let flat = HeightProfile::flat(-20.0, 20.0)?;
     let lead = 2.0; // m from the front tyres to the road's start
     let settings = ManoeuvreSettings {
-        step,
-        duration: (lead + study.base.road_length_m - 1.0) / v,
-        ..base
+        step: integration_step(speed_kmh, integration),
+        duration: (lead + length_m - 1.0) / v,
+        ..base_settings(integration)
     };
     let manoeuvre = Manoeuvre::on_profile(model, &flat, &settings)?.with_stable_integrator();
     let x0 = front_contact_x(model, &flat, &manoeuvre.initial)? + lead;
-    let road_settings =
-        IsoRoadSettings::new(class, study.base.road_seed, x0, study.base.road_length_m);
+    let road_settings = IsoRoadSettings::new(class, seed, x0, length_m);
     let road = TwoTrackRoad::iso8608(&road_settings)?;
     // Scored once the fade-in has passed under the rear axle too (wheelbase < 6 m).
     let window = ((lead + road_settings.ramp_in + 6.0) / v, settings.duration);

@@ -8,6 +8,7 @@ use super::definition::ControlStudy;
 use super::scenario::Prepared;
 use crate::control::build::{self, ControlContext, SeatDesign};
 use crate::control::laws::{self, LawDesign, Passive};
+use crate::control::policy::{PolicyController, PolicyFile, PolicyNetwork};
 use crate::objective::CriterionKind;
 use crate::simulation::controlled::{simulate_controlled_on_road, ControlSettings, ControlledRun};
 use crate::simulation::controller::{Controller, Measurement, SeatCommand};
@@ -67,6 +68,15 @@ pub fn build_controller(
             stiffness: set.reference.0,
             damping: set.reference.1,
         })));
+    }
+    if kind == ControllerKind::Policy {
+        let file = PolicyFile::read(&study.policy_file)?;
+        let network = PolicyNetwork::new(file)?;
+        return Ok(Box::new(PolicyController::new(
+            network,
+            passive(set),
+            criterion,
+        )));
     }
     if laws::NAMES.contains(&kind.name()) {
         let design = law_design(set, prepared, study.base.design_speed_kmh / 3.6)?;

@@ -1,0 +1,54 @@
+//! Cost of one control period of the learned policy (docs/policy.md#real-time): features from
+//! the measurement and preview, the network (the committed `studies/policy.json`), the
+//! command. The target is 50 µs per period (`step_p99_us` in `study control` reports the
+//! same call inside the closed loop).
+//!
+//! Run: `cargo bench --bench policy`.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use seatopt::control::policy::{PolicyController, PolicyFile, PolicyNetwork};
+use seatopt::objective::CriterionKind;
+use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
+use seatopt::simulation::road::BumpShape;
+
+fn bench(cr: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/policy.json");
+    let file = PolicyFile::read(&path).expect("the committed policy");
+    let nominal = SeatCommand {
+        stiffness: 2e4,
+        damping: 1000.0,
+    };
+    let mut policy = PolicyController::new(
+        PolicyNetwork::new(file).expect("valid"),
+        nominal,
+        CriterionKind::Omega1,
+    );
+    let bump = BumpShape::smooth();
+    let speed = 10.0 / 3.6;
+    let mut preview = vec![0.0; 161];
+    let mut k = 0usize;
+    cr.bench_function("policy step (features + network)", |b| {
+        b.iter(|| {
+            let t = (k % 600) as f64 * 0.005;
+            k += 1;
+            for (i, p) in preview.iter_mut().enumerate() {
+                *p = bump.height_at(speed * t + i as f64 * 0.05 - 1.0);
+            }
+            let m = Measurement {
+                time: t,
+                speed,
+                travel: -0.01,
+                relative_velocity: 0.05,
+                seat_velocity: 0.02,
+                seat_acceleration: 0.5,
+                floor_acceleration: 1.0,
+                preview: &preview,
+                preview_spacing: 0.05,
+            };
+            black_box(policy.command(black_box(&m)))
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,62 @@
+//! `study train` (docs/policy.md#training): the learned policy from the MPC dataset.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use seatopt::study::policy::train::TrainSettings;
+use seatopt::study::policy::{run_train, TrainOptions};
+
+/// Arguments of `study train`.
+#[derive(Args, Debug)]
+pub struct TrainArgs {
+    /// The dataset folder holding policy-shard-*.csv (`study dataset --source mpc`'s dataset/)
+    #[arg(long, value_name = "DIR", default_value = "results/policy-data/dataset")]
+    data: PathBuf,
+    /// Output folder: policy.json, curve.csv, training_curve.svg, training.md
+    #[arg(long, value_name = "DIR", default_value = "results/train")]
+    out: PathBuf,
+    /// A short training (3 epochs; tests)
+    #[arg(long)]
+    quick: bool,
+    /// Epochs (default 60; quick 3)
+    #[arg(long)]
+    epochs: Option<usize>,
+    /// Seed of the initialisation and the batches
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+/// `study train`: trains and prints where the policy went.
+pub fn run(args: &TrainArgs) -> Result<()> {
+    let defaults = TrainSettings::default();
+    let settings = TrainSettings {
+        epochs: args
+            .epochs
+            .unwrap_or(if args.quick { 3 } else { defaults.epochs }),
+        seed: args.seed,
+        ..defaults
+    };
+    let r = run_train(&TrainOptions {
+        data: args.data.clone(),
+        out: args.out.clone(),
+        settings,
+    })?;
+    let p = &r.outcome.policy.provenance;
+    println!(
+        "train: {} + {} examples, best validation loss {:.5} at epoch {} of {}, {:.1} s wall; \
+         wrote {}",
+        p.examples.0,
+        p.examples.1,
+        p.validation_loss,
+        r.outcome.best_epoch,
+        r.outcome.curve.len(),
+        r.outcome.wall_seconds,
+        r.written
+            .iter()
+            .map(|w| w.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(())
+}

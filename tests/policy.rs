@@ -1,0 +1,68 @@
+//! The learned policy (docs/policy.md): training on the committed small sample is
+//! reproducible (same seed, same weights; another seed, other weights), it learns (its loss
+//! falls), and the allocation-free inference that the controller runs reproduces the
+//! training's own forward pass (the validation loss recomputed from the written file).
+#![cfg(feature = "train")]
+
+use std::path::Path;
+
+use seatopt::control::policy::{PolicyNetwork, PolicyProvenance, INPUTS};
+use seatopt::simulation::controlled::ControlSettings;
+use seatopt::study::policy::train::{read_examples, train, TrainSettings};
+
+fn sample() -> seatopt::study::policy::train::Examples {
+    let bounds = ControlSettings::default();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/policy-sample");
+    read_examples(&dir, bounds.stiffness_bounds, bounds.damping_bounds).expect("the sample")
+}
+
+fn settings(seed: u64) -> TrainSettings {
+    TrainSettings {
+        hidden: vec![16, 16],
+        epochs: 8,
+        batch: 64,
+        seed,
+        ..TrainSettings::default()
+    }
+}
+
+#[test]
+fn training_on_the_sample_is_reproducible_and_learns() {
+    let data = sample();
+    assert!(data.len() > 200 && data.validation.iter().any(|&v| v));
+    let bounds = ControlSettings::default();
+    let b = (bounds.stiffness_bounds, bounds.damping_bounds);
+    let p = PolicyProvenance::default;
+    let a = train(&data, &settings(3), b, p()).unwrap();
+    let again = train(&data, &settings(3), b, p()).unwrap();
+    assert_eq!(a.policy, again.policy, "same data and seed: the same weights");
+    assert_eq!(a.curve, again.curve);
+    let other = train(&data, &settings(4), b, p()).unwrap();
+    assert_ne!(a.policy.layers, other.policy.layers);
+    assert_eq!(a.policy.provenance.data_checksum, data.checksum);
+    let first = a.curve.first().unwrap().1;
+    let last = a.curve.last().unwrap().1;
+    assert!(last < 0.8 * first, "training loss {first} -> {last}");
+}
+
+#[test]
+fn the_controllers_inference_reproduces_the_trainings_validation_loss() {
+    let data = sample();
+    let bounds = ControlSettings::default();
+    let b = (bounds.stiffness_bounds, bounds.damping_bounds);
+    let out = train(&data, &settings(5), b, PolicyProvenance::default()).unwrap();
+    // Through the file format and back, as the controller reads it.
+    let text = serde_json::to_string(&out.policy).unwrap();
+    let mut net = PolicyNetwork::new(serde_json::from_str(&text).unwrap()).unwrap();
+    let (mut sum, mut n) = (0.0, 0);
+    for i in (0..data.len()).filter(|&i| data.validation[i]) {
+        let mut x = [0.0; INPUTS];
+        x.copy_from_slice(&data.x[i * INPUTS..(i + 1) * INPUTS]);
+        let u = net.unit_output(&x);
+        sum += (u[0] - data.y[2 * i]).powi(2) + (u[1] - data.y[2 * i + 1]).powi(2);
+        n += 2;
+    }
+    let loss = sum / n as f64;
+    let want = out.policy.provenance.validation_loss;
+    assert!((loss - want).abs() <= 1e-9 * want.max(1e-12), "{loss} vs {want}");
+}
