@@ -22,6 +22,7 @@ fn bench(cr: &mut Criterion) {
         PolicyNetwork::new(file).expect("valid"),
         nominal,
         CriterionKind::Omega1,
+        (0.005, 0.01),
     );
     let bump = BumpShape::smooth();
     let speed = 10.0 / 3.6;

@@ -13,7 +13,7 @@ use seatopt::study::policy::train::{read_examples, train, TrainSettings};
 fn sample() -> seatopt::study::policy::train::Examples {
     let bounds = ControlSettings::default();
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/policy-sample");
-    read_examples(&dir, bounds.stiffness_bounds, bounds.damping_bounds).expect("the sample")
+    read_examples(&[dir], bounds.stiffness_bounds, bounds.damping_bounds).expect("the sample")
 }
 
 fn settings(seed: u64) -> TrainSettings {
@@ -35,7 +35,10 @@ fn training_on_the_sample_is_reproducible_and_learns() {
     let p = PolicyProvenance::default;
     let a = train(&data, &settings(3), b, p()).unwrap();
     let again = train(&data, &settings(3), b, p()).unwrap();
-    assert_eq!(a.policy, again.policy, "same data and seed: the same weights");
+    assert_eq!(
+        a.policy, again.policy,
+        "same data and seed: the same weights"
+    );
     assert_eq!(a.curve, again.curve);
     let other = train(&data, &settings(4), b, p()).unwrap();
     assert_ne!(a.policy.layers, other.policy.layers);
@@ -64,5 +67,8 @@ fn the_controllers_inference_reproduces_the_trainings_validation_loss() {
     }
     let loss = sum / n as f64;
     let want = out.policy.provenance.validation_loss;
-    assert!((loss - want).abs() <= 1e-9 * want.max(1e-12), "{loss} vs {want}");
+    assert!(
+        (loss - want).abs() <= 1e-9 * want.max(1e-12),
+        "{loss} vs {want}"
+    );
 }

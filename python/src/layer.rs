@@ -362,3 +362,45 @@ pub fn check_run_file(text: &str) -> Result<()> {
         serde_json::from_value(value).context("not a run file")?;
     Ok(())
 }
+
+/// A learned policy's evaluation on one bump case, as `study control` runs it: per controller
+/// (name, criterion value, largest seat travel m, step CPU p99 µs).
+pub fn evaluate_policy(
+    policy: PathBuf,
+    bump: &str,
+    criterion: &str,
+    speed_kmh: f64,
+    (with_mpc, quick): (bool, bool),
+    folder: PathBuf,
+) -> Result<Vec<(String, f64, f64, f64)>> {
+    use seatopt::study::policy::evaluate::{evaluate_policy, PolicyCase};
+    use seatopt::study::robustness::definition::Bump;
+    let bump = match bump {
+        "smooth" => Bump::Smooth,
+        "sharp" => Bump::Sharp,
+        other => bail!("bump '{other}': expected smooth or sharp"),
+    };
+    let criterion: CriterionKind = criterion.parse().map_err(anyhow::Error::msg)?;
+    let run = evaluate_policy(&PolicyCase {
+        policy: policy.clone(),
+        bump,
+        criterion,
+        speed_kmh,
+        with_mpc,
+        quick,
+        folder,
+    })
+    .with_context(|| format!("evaluating the policy {}", policy.display()))?;
+    Ok(run
+        .outcomes
+        .iter()
+        .map(|o| {
+            (
+                o.controller.name().to_string(),
+                o.criterion_value,
+                o.travel_m,
+                o.step.p99_us,
+            )
+        })
+        .collect())
+}

@@ -88,6 +88,50 @@ fn run_key(study: Option<PathBuf>, budget: Option<f64>, quick: bool) -> PyResult
     layer::run_key(study, budget, quick).map_err(to_py)
 }
 
+/// A learned policy (a `study train` policy file) on one bump case, run and scored as `study
+/// control` runs it, beside the reference seat and skyhook (and the MPC with `with_mpc`).
+///
+/// Returns a dict by controller name of dicts with "criterion" (the value of `criterion`),
+/// "travel_m" (the seat's largest travel) and "step_p99_us" (CPU per control period).
+/// `folder` holds (or receives) the design sets in `designs/`; `quick` takes the quick control
+/// study's designs (small budgets).
+#[pyfunction]
+#[pyo3(signature = (policy="studies/policy.json", bump="smooth", criterion="omega1", speed_kmh=10.0, with_mpc=false, quick=false, folder="results/policy-eval"))]
+fn evaluate_policy<'py>(
+    py: Python<'py>,
+    policy: &str,
+    bump: &str,
+    criterion: &str,
+    speed_kmh: f64,
+    with_mpc: bool,
+    quick: bool,
+    folder: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (bump, criterion) = (bump.to_owned(), criterion.to_owned());
+    let (policy, folder) = (PathBuf::from(policy), PathBuf::from(folder));
+    let rows = py
+        .detach(|| {
+            layer::evaluate_policy(
+                policy,
+                &bump,
+                &criterion,
+                speed_kmh,
+                (with_mpc, quick),
+                folder,
+            )
+        })
+        .map_err(to_py)?;
+    let out = PyDict::new(py);
+    for (name, value, travel, p99) in rows {
+        let row = PyDict::new(py);
+        row.set_item("criterion", value)?;
+        row.set_item("travel_m", travel)?;
+        row.set_item("step_p99_us", p99)?;
+        out.set_item(name, row)?;
+    }
+    Ok(out)
+}
+
 /// The module `seatopt._seatopt`.
 #[pymodule]
 fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -99,6 +143,7 @@ fn _seatopt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(study_definition, m)?)?;
     m.add_function(wrap_pyfunction!(run_key, m)?)?;
     m.add_function(wrap_pyfunction!(check_run_file, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_policy, m)?)?;
     m.add_class::<case::Case>()?;
     Ok(())
 }

@@ -223,9 +223,11 @@ def test_external_writes_run_files_of_the_study(tmp_path, capsys):
                            "optimiser": "scipy-powell", "start": 0}
     assert run["key"] == seatopt.run_key(str(study), 2.0) and "budget=2 " in run["key"]
     # The key names the integrator and the starts, whose hypercube points differ with --quick.
-    assert "integrator=etdrk4-substeps" in run["key"] and run["key"].endswith("starts=3")
-    assert seatopt.run_key(str(study), 2.0, quick=True).endswith("starts=1")
-    assert seatopt.run_key(None, 2.0).endswith("starts=1")
+    assert "integrator=etdrk4-substeps" in run["key"] and " starts=3" in run["key"]
+    # The study's stopping rules are part of the key (studies/paper.toml's optimiser_settings).
+    assert "nelder-mead:[max_restarts=2,relative_sd_tolerance=0.000001]" in run["key"]
+    assert " starts=1" in seatopt.run_key(str(study), 2.0, quick=True)
+    assert " starts=1" in seatopt.run_key(None, 2.0)
     case = seatopt.Case("smooth", "omega2", "d1")
     x = np.asarray(run["record"]["x_best"])
     assert run["record"]["criterion_best"] == case.value(x)
@@ -252,3 +254,27 @@ def test_external_writes_run_files_of_the_study(tmp_path, capsys):
     external.main(args)  # a rerun skips the finished runs
     assert capsys.readouterr().out == ""
     assert path.read_text() == text
+
+
+def test_evaluate_policy_runs_the_committed_policy_beside_skyhook(tmp_path):
+    policy = ROOT / "studies" / "policy.json"
+    rows = seatopt.evaluate_policy(policy=str(policy), bump="smooth", criterion="omega1",
+                                   speed_kmh=10.0, quick=True, folder=str(tmp_path))
+    assert set(rows) == {"reference", "skyhook", "policy"}
+    for row in rows.values():
+        assert np.isfinite(row["criterion"]) and row["criterion"] > 0
+        assert 0 < row["travel_m"] < 0.2
+    # The policy is its own controller: its row does not depend on what else runs (the
+    # design sets are now in tmp_path, so this second call reuses them).
+    again = seatopt.evaluate_policy(policy=str(policy), bump="smooth", criterion="omega1",
+                                    speed_kmh=10.0, quick=True, with_mpc=True, folder=str(tmp_path))
+    assert "mpc" in again
+    assert again["policy"]["criterion"] == rows["policy"]["criterion"]
+    assert again["policy"]["criterion"] != rows["reference"]["criterion"]
+
+
+def test_evaluate_policy_names_a_bad_policy_file(tmp_path):
+    bad = tmp_path / "policy.json"
+    bad.write_text('{"format": "other"}')
+    with pytest.raises(seatopt.SeatoptError, match="policy.json"):
+        seatopt.evaluate_policy(policy=str(bad), quick=True, folder=str(tmp_path))

@@ -21,7 +21,7 @@ pub const PREVIEW_FEATURES: usize = 17;
 /// Past floor-acceleration samples beside the current one (one per control period).
 pub const FLOOR_LAGS: usize = 3;
 /// Features before the preview.
-const STATE_FEATURES: usize = 11 + FLOOR_LAGS;
+const STATE_FEATURES: usize = 14 + FLOOR_LAGS;
 /// Number of inputs of the network.
 pub const INPUTS: usize = STATE_FEATURES + PREVIEW_FEATURES;
 
@@ -47,6 +47,9 @@ pub fn input_names() -> Vec<String> {
         "nominal_stiffness_n_per_m",
         "nominal_damping_ns_per_m",
         "criterion_is_omega2",
+        "realised_stiffness_n_per_m",
+        "realised_damping_ns_per_m",
+        "seat_acceleration_lobe_peak_m_per_s2",
     ] {
         names.push(s.to_string());
     }
@@ -58,33 +61,49 @@ pub fn input_names() -> Vec<String> {
     names
 }
 
-/// The memory the features need: past floor samples, the last command, the nominal seat and
-/// the criterion. Reset before each run.
+/// The memory the features need: past floor samples, the last command and the seat it has
+/// realised through the actuator lag, the current lobe of the seat acceleration (sign and
+/// peak so far, as the MPC's Ω1 cost tracks it), the nominal seat and the criterion. Reset
+/// before each run.
 #[derive(Clone, Debug)]
 pub struct FeatureTracker {
     /// The nominal seat the controller is designed around.
     pub nominal: SeatCommand,
     /// The criterion the policy serves.
     pub criterion: CriterionKind,
+    /// exp(−T_c/τ): the actuator's response over one control period.
+    decay: f64,
     floor: [f64; FLOOR_LAGS],
     last: SeatCommand,
+    realised: SeatCommand,
+    lobe: (f64, f64),
 }
 
 impl FeatureTracker {
-    /// A tracker around `nominal` for `criterion`.
-    pub fn new(nominal: SeatCommand, criterion: CriterionKind) -> Self {
+    /// A tracker around `nominal` for `criterion`, for control period and actuator lag
+    /// `(period, lag)` in s.
+    pub fn new(nominal: SeatCommand, criterion: CriterionKind, (period, lag): (f64, f64)) -> Self {
         FeatureTracker {
             nominal,
             criterion,
+            decay: if lag > 0.0 {
+                (-period / lag).exp()
+            } else {
+                0.0
+            },
             floor: [0.0; FLOOR_LAGS],
             last: nominal,
+            realised: nominal,
+            lobe: (0.0, 0.0),
         }
     }
 
-    /// Clears the memory (no past floor motion, the nominal seat last commanded).
+    /// Clears the memory (no past floor motion, the nominal seat commanded and realised).
     pub fn reset(&mut self) {
         self.floor = [0.0; FLOOR_LAGS];
         self.last = self.nominal;
+        self.realised = self.nominal;
+        self.lobe = (0.0, 0.0);
     }
 
     /// The features of measurement `m` into `out`; then the measurement's floor sample
@@ -103,6 +122,16 @@ impl FeatureTracker {
         out[k + 2] = self.nominal.stiffness;
         out[k + 3] = self.nominal.damping;
         out[k + 4] = f64::from(u8::from(self.criterion == CriterionKind::Omega2));
+        out[k + 5] = self.realised.stiffness;
+        out[k + 6] = self.realised.damping;
+        let a = m.seat_acceleration;
+        let sign = if a >= 0.0 { 1.0 } else { -1.0 };
+        self.lobe = if sign == self.lobe.0 {
+            (sign, self.lobe.1.max(a.abs()))
+        } else {
+            (sign, a.abs())
+        };
+        out[k + 7] = self.lobe.0 * self.lobe.1;
         for i in 0..PREVIEW_FEATURES {
             out[STATE_FEATURES + i] = preview_at(m, i as f64 * PREVIEW_FEATURE_SPACING);
         }
@@ -110,9 +139,14 @@ impl FeatureTracker {
         self.floor[0] = m.floor_acceleration;
     }
 
-    /// Records the command applied for the period.
+    /// Records the command applied for the period (and the seat it realises by the next).
     pub fn commanded(&mut self, c: SeatCommand) {
         self.last = c;
+        let lag = |u: f64, r: f64| u + (r - u) * self.decay;
+        self.realised = SeatCommand {
+            stiffness: lag(c.stiffness, self.realised.stiffness),
+            damping: lag(c.damping, self.realised.damping),
+        };
     }
 }
 
@@ -192,7 +226,10 @@ impl PolicyFile {
             SimulationError::Input(format!("policy file: field '{field}': {why}"))
         };
         if self.format != FORMAT {
-            return Err(bad("format", format!("'{}', expected '{FORMAT}'", self.format)));
+            return Err(bad(
+                "format",
+                format!("'{}', expected '{FORMAT}'", self.format),
+            ));
         }
         if self.inputs != input_names() {
             return Err(bad(
@@ -201,9 +238,16 @@ impl PolicyFile {
             ));
         }
         if self.input_mean.len() != INPUTS || self.input_scale.len() != INPUTS {
-            return Err(bad("input_mean / input_scale", format!("need {INPUTS} values")));
+            return Err(bad(
+                "input_mean / input_scale",
+                format!("need {INPUTS} values"),
+            ));
         }
-        if self.input_scale.iter().any(|&s| !(s > 0.0 && s.is_finite())) {
+        if self
+            .input_scale
+            .iter()
+            .any(|&s| !(s > 0.0 && s.is_finite()))
+        {
             return Err(bad("input_scale", "values must be positive".into()));
         }
         let mut width = INPUTS;
@@ -214,7 +258,10 @@ impl PolicyFile {
             {
                 return Err(bad(
                     &format!("layers[{i}]"),
-                    format!("shape {}×{} does not chain from {width}", l.outputs, l.inputs),
+                    format!(
+                        "shape {}×{} does not chain from {width}",
+                        l.outputs, l.inputs
+                    ),
                 ));
             }
             if l.weights.iter().chain(&l.bias).any(|v| !v.is_finite()) {
@@ -284,8 +331,12 @@ impl PolicyNetwork {
     /// u ∈ (0, 1)² for raw features `x` (allocates nothing).
     pub fn unit_output(&mut self, x: &[f64; INPUTS]) -> [f64; 2] {
         let f = &self.file;
-        for i in 0..INPUTS {
-            self.a[i] = (x[i] - f.input_mean[i]) / f.input_scale[i];
+        for (a, ((x, m), s)) in self
+            .a
+            .iter_mut()
+            .zip(x.iter().zip(&f.input_mean).zip(&f.input_scale))
+        {
+            *a = (x - m) / s;
         }
         let last = f.layers.len() - 1;
         for (k, l) in f.layers.iter().enumerate() {
@@ -336,11 +387,17 @@ pub struct PolicyController {
 }
 
 impl PolicyController {
-    /// The policy of `network` around `nominal` for `criterion`.
-    pub fn new(network: PolicyNetwork, nominal: SeatCommand, criterion: CriterionKind) -> Self {
+    /// The policy of `network` around `nominal` for `criterion`, at (control period,
+    /// actuator lag) in s.
+    pub fn new(
+        network: PolicyNetwork,
+        nominal: SeatCommand,
+        criterion: CriterionKind,
+        actuator: (f64, f64),
+    ) -> Self {
         PolicyController {
             network,
-            tracker: FeatureTracker::new(nominal, criterion),
+            tracker: FeatureTracker::new(nominal, criterion, actuator),
             x: [0.0; INPUTS],
         }
     }
@@ -374,22 +431,33 @@ pub struct Example {
     pub command: SeatCommand,
 }
 
-/// Wraps a controller (the MPC) and records every sample's features and its command; the
-/// wrapped controller alone decides what the seat does. For datasets, not for real time (it
-/// pushes onto a vector).
+/// Wraps a teacher (the MPC) and records every sample's features and the teacher's command.
+/// Without a driver the teacher decides what the seat does; with one (dataset aggregation)
+/// the driver's command is applied and the teacher is told so ([`Controller::applied`]), so
+/// it labels the states the driver visits. For datasets, not for real time (it pushes onto
+/// a vector).
 pub struct Recorder {
-    inner: Box<dyn Controller>,
+    teacher: Box<dyn Controller>,
+    driver: Option<PolicyController>,
     tracker: FeatureTracker,
     /// The examples recorded so far.
     pub examples: Vec<Example>,
 }
 
 impl Recorder {
-    /// Records `inner`, with features around `nominal` for `criterion`.
-    pub fn new(inner: Box<dyn Controller>, nominal: SeatCommand, criterion: CriterionKind) -> Self {
+    /// Records `teacher`, with features around `nominal` for `criterion` at (control period,
+    /// actuator lag) in s; `driver`, if any, drives the seat instead.
+    pub fn new(
+        teacher: Box<dyn Controller>,
+        driver: Option<PolicyController>,
+        nominal: SeatCommand,
+        criterion: CriterionKind,
+        actuator: (f64, f64),
+    ) -> Self {
         Recorder {
-            inner,
-            tracker: FeatureTracker::new(nominal, criterion),
+            teacher,
+            driver,
+            tracker: FeatureTracker::new(nominal, criterion, actuator),
             examples: Vec::with_capacity(4096),
         }
     }
@@ -397,11 +465,14 @@ impl Recorder {
 
 impl Controller for Recorder {
     fn name(&self) -> &str {
-        self.inner.name()
+        self.teacher.name()
     }
 
     fn reset(&mut self) {
-        self.inner.reset();
+        self.teacher.reset();
+        if let Some(d) = self.driver.as_mut() {
+            d.reset();
+        }
         self.tracker.reset();
         self.examples.clear();
     }
@@ -409,14 +480,22 @@ impl Controller for Recorder {
     fn command(&mut self, m: &Measurement<'_>) -> SeatCommand {
         let mut x = [0.0; INPUTS];
         self.tracker.features(m, &mut x);
-        let c = self.inner.command(m);
-        self.tracker.commanded(c);
+        let label = self.teacher.command(m);
+        let applied = match self.driver.as_mut() {
+            Some(d) => {
+                let c = d.command(m);
+                self.teacher.applied(c);
+                c
+            }
+            None => label,
+        };
+        self.tracker.commanded(applied);
         self.examples.push(Example {
             time: m.time,
             features: x,
-            command: c,
+            command: label,
         });
-        c
+        applied
     }
 }
 
@@ -476,7 +555,7 @@ mod tests {
             stiffness: 5e4,
             damping: 800.0,
         };
-        let mut t = FeatureTracker::new(nominal, CriterionKind::Omega2);
+        let mut t = FeatureTracker::new(nominal, CriterionKind::Omega2, (0.005, 0.01));
         let mut x = [0.0; INPUTS];
         let m = measurement(&preview);
         t.features(&m, &mut x);
@@ -484,6 +563,8 @@ mod tests {
         assert_eq!(&x[6..9], &[0.0; 3], "no past floor samples yet");
         assert_eq!(x[9], 5e4, "the nominal seat was last commanded");
         assert_eq!(x[13], 1.0, "omega2");
+        assert_eq!((x[14], x[15]), (5e4, 800.0), "the nominal seat realised");
+        assert_eq!(x[16], 1.5, "a positive lobe of 1.5 m/s² so far");
         // h(s) = 0.02 s: the feature at 0.5 m is 0.01 m, at 8 m 0.16 m.
         assert!((x[STATE_FEATURES + 1] - 0.01).abs() < 1e-12);
         assert!((x[INPUTS - 1] - 0.16).abs() < 1e-12);
@@ -494,6 +575,9 @@ mod tests {
         t.features(&m, &mut x);
         assert_eq!(x[6], 3.0, "the last floor sample moved to lag 1");
         assert_eq!((x[9], x[10]), (7e4, 900.0));
+        // After one period of the 10 ms lag at T_c = 5 ms: e^(−1/2) of the step remains.
+        let r = 7e4 + (5e4 - 7e4) * (-0.5f64).exp();
+        assert!((x[14] - r).abs() < 1e-9, "{} vs {r}", x[14]);
         // A short preview holds its last sample; none gives zeros.
         let short = [0.0, 0.04];
         t.features(&measurement(&short), &mut x);
@@ -530,6 +614,10 @@ mod tests {
         assert!(f.validate().unwrap_err().to_string().contains("format"));
         let mut f = tiny();
         f.input_scale[3] = 0.0;
-        assert!(f.validate().unwrap_err().to_string().contains("input_scale"));
+        assert!(f
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("input_scale"));
     }
 }

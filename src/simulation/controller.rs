@@ -54,4 +54,9 @@ pub trait Controller: Send {
     fn reset(&mut self) {}
     /// The command for the period that starts at `m.time`.
     fn command(&mut self, m: &Measurement<'_>) -> SeatCommand;
+    /// Told, after `command`, that `applied` went to the actuator in place of its own
+    /// command (a teacher labelling another controller's run: imitation learning with
+    /// dataset aggregation). Controllers whose state follows their own commands update it;
+    /// the default ignores it.
+    fn applied(&mut self, _applied: SeatCommand) {}
 }

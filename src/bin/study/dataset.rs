@@ -50,6 +50,9 @@ pub struct DatasetArgs {
     /// mpc: ISO 8608 roads per criterion (default 15; quick 1)
     #[arg(long)]
     roads: Option<usize>,
+    /// mpc: a policy file that drives while the MPC labels (dataset aggregation)
+    #[arg(long, value_name = "POLICY.json")]
+    driver: Option<PathBuf>,
 }
 
 /// `study dataset`: runs this shard and prints where its CSV went.
@@ -65,6 +68,7 @@ pub fn run(args: &DatasetArgs) -> Result<()> {
                 bumps: args.bumps.unwrap_or(defaults.bumps),
                 roads: args.roads.unwrap_or(defaults.roads),
             }),
+            driver: args.driver.clone(),
         })?;
         println!(
             "dataset: {} episodes run, {} reused; {} examples in {} (SHA-256 {}); wall time {:.1} s",

@@ -10,9 +10,14 @@ use seatopt::study::policy::{run_train, TrainOptions};
 /// Arguments of `study train`.
 #[derive(Args, Debug)]
 pub struct TrainArgs {
-    /// The dataset folder holding policy-shard-*.csv (`study dataset --source mpc`'s dataset/)
-    #[arg(long, value_name = "DIR", default_value = "results/policy-data/dataset")]
-    data: PathBuf,
+    /// A dataset folder holding policy-shard-*.csv (`study dataset --source mpc`'s dataset/);
+    /// repeat it to train on several (dataset aggregation)
+    #[arg(
+        long,
+        value_name = "DIR",
+        default_value = "results/policy-data/dataset"
+    )]
+    data: Vec<PathBuf>,
     /// Output folder: policy.json, curve.csv, training_curve.svg, training.md
     #[arg(long, value_name = "DIR", default_value = "results/train")]
     out: PathBuf,

@@ -98,6 +98,9 @@ pub struct Mpc {
     base: Vec<Vector2<f64>>,
     plan_time: Option<f64>,
     realised: Vector2<f64>,
+    /// The realised seat before the last command (to redo its update when told that
+    /// another command was applied).
+    realised_before: Vector2<f64>,
     /// QP iterations and failures of the run (diagnostics).
     pub qp_iterations: usize,
     /// Subproblems that did not solve to the tolerance.
@@ -132,6 +135,7 @@ impl Mpc {
             base: vec![nominal; layout.blocks],
             plan_time: None,
             realised: nominal,
+            realised_before: nominal,
             qp_iterations: 0,
             qp_unsolved: 0,
             layout,
@@ -298,6 +302,17 @@ impl Mpc {
     }
 }
 
+impl Mpc {
+    /// The actuator's response over one period (the lag the simulation applies).
+    fn decay(&self) -> f64 {
+        if self.setup.lag > 0.0 {
+            (-self.setup.period / self.setup.lag).exp()
+        } else {
+            0.0
+        }
+    }
+}
+
 impl Controller for Mpc {
     fn name(&self) -> &str {
         &self.setup.name
@@ -308,6 +323,7 @@ impl Controller for Mpc {
         self.plan.fill(nominal);
         self.plan_time = None;
         self.realised = nominal;
+        self.realised_before = nominal;
         self.lobe = (0.0, 0.0);
         self.forecast.reset();
         self.qp_iterations = 0;
@@ -356,16 +372,20 @@ impl Controller for Mpc {
         }
         self.plan_time = Some(m.time);
         let u = self.plan[0];
-        // The actuator's response over the period (the lag the simulation applies).
-        let decay = if self.setup.lag > 0.0 {
-            (-self.setup.period / self.setup.lag).exp()
-        } else {
-            0.0
-        };
+        let decay = self.decay();
+        self.realised_before = self.realised;
         self.realised = u + (self.realised - u) * decay;
         SeatCommand {
             stiffness: u[0],
             damping: u[1],
+        }
+    }
+
+    fn applied(&mut self, applied: SeatCommand) {
+        let u = Vector2::new(applied.stiffness, applied.damping);
+        self.realised = u + (self.realised_before - u) * self.decay();
+        if let Some(first) = self.plan.first_mut() {
+            *first = u;
         }
     }
 }

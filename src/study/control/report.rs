@@ -11,7 +11,7 @@ use super::plots::write_figures;
 use super::results::{delta_percent, LimitResult, RunResult};
 use super::rows::{rows, Row};
 use super::scenario::Group;
-use super::summary::{is_design_case, mpc_targets, summaries};
+use super::summary::{is_design_case, mpc_targets, policy_targets, summaries};
 use crate::study::error::Result;
 use crate::study::io::write_text_atomic;
 
@@ -120,7 +120,8 @@ fn summary_section(s: &mut String, study: &ControlStudy, rows: &[Row]) {
             c.max_p99_us
         );
     }
-    let targets = mpc_targets(study, rows);
+    let mut targets = mpc_targets(study, rows);
+    targets.extend(policy_targets(rows));
     if !targets.is_empty() {
         let _ = writeln!(s, "\n| target | measured | reached |\n|---|---|---|");
         for (target, measured, ok) in targets {

@@ -182,7 +182,13 @@ pub fn prepare<'m>(
 ) -> Result<Prepared<'m>> {
     if let Some(bump) = s.bump {
         let shape = scaled(bump_shape(bump), s.height_factor);
-        return prepare_bump(study, shape, (s.speed_kmh, s.arrival_shift_s), model, integration);
+        return prepare_bump(
+            study,
+            shape,
+            (s.speed_kmh, s.arrival_shift_s),
+            model,
+            integration,
+        );
     }
     if let Some(path) = &s.road_file {
         let settings = ManoeuvreSettings {

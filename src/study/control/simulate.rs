@@ -30,6 +30,14 @@ pub fn control_settings(study: &ControlStudy) -> ControlSettings {
     }
 }
 
+/// The study's (control period, actuator lag), s.
+pub fn actuator(study: &ControlStudy) -> (f64, f64) {
+    (
+        study.sampling.control_period_ms * 1e-3,
+        study.sampling.actuator_lag_ms * 1e-3,
+    )
+}
+
 /// The designs of a design case as the sampled laws take them.
 fn law_design(set: &DesignSet, prepared: &Prepared<'_>, design_speed: f64) -> Result<LawDesign> {
     Ok(LawDesign {
@@ -76,6 +84,7 @@ pub fn build_controller(
             network,
             passive(set),
             criterion,
+            actuator(study),
         )));
     }
     if laws::NAMES.contains(&kind.name()) {

@@ -1,7 +1,7 @@
 //! The control study's summary figures (docs/control.md#the-control-study): per controller
 //! the median and smallest fraction of the admissible limit over the bump and CSV-road
-//! scenarios, where it is not better than skyhook, its largest per-step p99; and the issue's
-//! targets for MPC, each with the measured figure.
+//! scenarios, where it is not better than skyhook, its largest per-step p99; and the targets
+//! for MPC and for the learned policy, each with the measured figure.
 
 use super::controllers::ControllerKind;
 use super::definition::ControlStudy;
@@ -175,6 +175,68 @@ pub fn mpc_targets(study: &ControlStudy, rows: &[Row]) -> Vec<(String, String, b
             format!("step p99 ≤ T_c = {period_us:.0} µs in every scenario"),
             format!("largest p99 {p99:.0} µs"),
             p99 <= period_us,
+        ),
+    ]
+}
+
+/// The learned policy's targets (docs/policy.md#the-control-study), each as (target,
+/// measured, reached): it beats skyhook on every bump pair, its mean fraction of the limit is
+/// within 0.1 of MPC's over the pairs where both have one, its step p99 ≤ 50 µs.
+pub fn policy_targets(rows: &[Row]) -> Vec<(String, String, bool)> {
+    let of = |c: ControllerKind| -> Vec<&Row> {
+        rows.iter()
+            .filter(|r| r.controller == Some(c) && r.scenario.bump.is_some())
+            .collect()
+    };
+    let (policy, mpc) = (of(ControllerKind::Policy), of(ControllerKind::Mpc));
+    if policy.is_empty() {
+        return Vec::new();
+    }
+    let losses: Vec<String> = policy
+        .iter()
+        .filter(|r| skyhook_value(rows, r).is_some_and(|s| r.criterion_value >= s))
+        .map(|r| format!("{} {}", r.scenario.id, r.criterion.name()))
+        .collect();
+    let pairs: Vec<(f64, f64)> = policy
+        .iter()
+        .filter_map(|p| {
+            let m = mpc
+                .iter()
+                .find(|m| m.scenario.id == p.scenario.id && m.criterion == p.criterion)?;
+            (p.fraction_of_limit.is_finite() && m.fraction_of_limit.is_finite())
+                .then_some((p.fraction_of_limit, m.fraction_of_limit))
+        })
+        .collect();
+    let n = pairs.len().max(1) as f64;
+    let mean_policy = pairs.iter().map(|p| p.0).sum::<f64>() / n;
+    let mean_mpc = pairs.iter().map(|p| p.1).sum::<f64>() / n;
+    let p99 = rows
+        .iter()
+        .filter(|r| r.controller == Some(ControllerKind::Policy))
+        .filter_map(|r| r.step.map(|s| s.p99_us))
+        .fold(0.0, f64::max);
+    vec![
+        (
+            "policy beats skyhook on every bump scenario and criterion".into(),
+            if losses.is_empty() {
+                "everywhere".into()
+            } else {
+                format!("not on {} of {} pairs: {}", losses.len(), policy.len(), losses.join(", "))
+            },
+            losses.is_empty(),
+        ),
+        (
+            "policy's mean fraction of the limit within 0.1 of MPC's".into(),
+            format!(
+                "policy {mean_policy:.3}, MPC {mean_mpc:.3} over the {} bump pairs where both have one",
+                pairs.len()
+            ),
+            !pairs.is_empty() && mean_policy >= mean_mpc - 0.1,
+        ),
+        (
+            "policy step p99 ≤ 50 µs".into(),
+            format!("largest p99 {p99:.1} µs"),
+            p99 <= 50.0,
         ),
     ]
 }

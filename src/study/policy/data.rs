@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
 use super::episodes::{episodes, run_episode, Episode, EpisodeCounts, EpisodeSpec};
-use crate::control::policy::{input_names, FORMAT, INPUTS};
+use crate::control::policy::{input_names, PolicyFile, FORMAT, INPUTS};
 use crate::objective::CriterionKind;
 use crate::study::certify::commit;
 use crate::study::control::definition::ControlStudy;
@@ -36,6 +36,9 @@ pub struct PolicyDataOptions {
     pub seed: u64,
     /// Episodes per criterion (None: 60 bumps + 15 roads; quick 2 + 1).
     pub counts: Option<EpisodeCounts>,
+    /// A policy file that drives the seat while the MPC labels (dataset aggregation); None:
+    /// the MPC drives.
+    pub driver: Option<PathBuf>,
 }
 
 /// What a dataset run did.
@@ -90,10 +93,10 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Option<T> {
     serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
 }
 
-/// The inputs key of an episode file.
-fn episode_key(study: &ControlStudy, spec: &EpisodeSpec, set: &DesignSet) -> String {
+/// The inputs key of an episode file (`driver`: the driving policy file's SHA-256).
+fn episode_key(study: &ControlStudy, spec: &EpisodeSpec, set: &DesignSet, driver: &str) -> String {
     format!(
-        "v{} {FORMAT} | {:?} | sampling={:?} | {:?} | {}",
+        "v{} {FORMAT} {INPUTS} inputs | {:?} | sampling={:?} | {:?} | {} | driver={driver}",
         env!("CARGO_PKG_VERSION"),
         spec,
         study.sampling,
@@ -143,16 +146,22 @@ pub fn run_policy_dataset(opts: &PolicyDataOptions) -> Result<PolicyDataOutcome>
             .expect("optimised above")
             .1
     };
-    let path = |e: &EpisodeSpec| opts.out.join("episodes").join(format!("{}.json", e.id));
-    let stored = |e: &EpisodeSpec| {
-        read_json::<Episode>(&path(e)).filter(|s| s.key == episode_key(&study, e, set_of(e)))
+    let (driver, driver_sum) = match &opts.driver {
+        Some(p) => {
+            let bytes = std::fs::read(p).map_err(StudyError::io("cannot read the driver", p))?;
+            (Some(PolicyFile::read(p)?), sha256_hex(&bytes))
+        }
+        None => (None, "mpc".to_string()),
     };
+    let key_of = |e: &EpisodeSpec| episode_key(&study, e, set_of(e), &driver_sum);
+    let path = |e: &EpisodeSpec| opts.out.join("episodes").join(format!("{}.json", e.id));
+    let stored = |e: &EpisodeSpec| read_json::<Episode>(&path(e)).filter(|s| s.key == key_of(e));
     let todo: Vec<&&EpisodeSpec> = mine.iter().filter(|e| stored(e).is_none()).collect();
     let reused = mine.len() - todo.len();
     todo.par_iter()
         .map(|e| -> Result<()> {
-            let key = episode_key(&study, e, set_of(e));
-            let ep = run_episode(&study, e, set_of(e), &key)
+            let key = key_of(e);
+            let ep = run_episode(&study, e, set_of(e), driver.as_ref(), &key)
                 .within(|| format!("episode {}", e.id))?;
             write_json_atomic(&path(e), &ep)?;
             eprintln!(

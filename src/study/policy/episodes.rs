@@ -10,19 +10,21 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::control::policy::{Example, Recorder, INPUTS};
+use crate::control::policy::{
+    Example, PolicyController, PolicyFile, PolicyNetwork, Recorder, INPUTS,
+};
 use crate::objective::CriterionKind;
+use crate::simulation::controller::SeatCommand;
 use crate::simulation::random_road::RoadClass;
 use crate::simulation::road::BumpShape;
 use crate::study::control::controllers::ControllerKind;
 use crate::study::control::definition::ControlStudy;
 use crate::study::control::scenario::{prepare_bump, prepare_random_road, Integration};
-use crate::study::control::simulate::{build_controller, run_controlled};
+use crate::study::control::simulate::{actuator, build_controller, run_controlled};
 use crate::study::design_case::scenario_model;
 use crate::study::error::Result;
 use crate::study::robustness::definition::Bump;
 use crate::study::robustness::designs::DesignSet;
-use crate::simulation::controller::SeatCommand;
 
 /// The road of one episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -159,11 +161,14 @@ pub struct Episode {
     pub cpu_seconds: f64,
 }
 
-/// Runs the MPC in closed loop on `spec` with the designs `set` and records every period.
+/// Runs the MPC in closed loop on `spec` with the designs `set` and records every period;
+/// with a `driver` policy (dataset aggregation) the policy drives and the MPC labels the
+/// states it visits.
 pub fn run_episode(
     study: &ControlStudy,
     spec: &EpisodeSpec,
     set: &DesignSet,
+    driver: Option<&PolicyFile>,
     key: &str,
 ) -> Result<Episode> {
     let cpu = cpu_time::ThreadTime::now();
@@ -203,9 +208,23 @@ pub fn run_episode(
         stiffness: set.passive.0,
         damping: set.passive.1,
     };
-    let mut recorder = Recorder::new(mpc, nominal, spec.criterion);
+    let driver = match driver {
+        Some(file) => Some(PolicyController::new(
+            PolicyNetwork::new(file.clone())?,
+            nominal,
+            spec.criterion,
+            actuator(study),
+        )),
+        None => None,
+    };
+    let mut recorder = Recorder::new(mpc, driver, nominal, spec.criterion, actuator(study));
     run_controlled(study, &prepared, &mut recorder)?;
-    Ok(episode_of(spec, key, &recorder.examples, cpu.elapsed().as_secs_f64()))
+    Ok(episode_of(
+        spec,
+        key,
+        &recorder.examples,
+        cpu.elapsed().as_secs_f64(),
+    ))
 }
 
 fn episode_of(spec: &EpisodeSpec, key: &str, examples: &[Example], cpu_seconds: f64) -> Episode {
@@ -227,7 +246,10 @@ mod tests {
 
     #[test]
     fn the_episode_list_is_seeded_split_by_road_and_kept_off_the_studys_roads() {
-        let counts = EpisodeCounts { bumps: 10, roads: 5 };
+        let counts = EpisodeCounts {
+            bumps: 10,
+            roads: 5,
+        };
         let criteria = [CriterionKind::Omega1, CriterionKind::Omega2];
         let a = episodes(7, counts, &criteria);
         assert_eq!(a, episodes(7, counts, &criteria));
@@ -241,7 +263,9 @@ mod tests {
             .count();
         assert_eq!(potholes, 4);
         for e in &a {
-            assert!((5.0..30.0).contains(&e.speed_kmh) || matches!(&e.road, EpisodeRoad::Iso { .. }));
+            assert!(
+                (5.0..30.0).contains(&e.speed_kmh) || matches!(&e.road, EpisodeRoad::Iso { .. })
+            );
             if let EpisodeRoad::Iso { seed, .. } = &e.road {
                 let seed = *seed;
                 assert!(seed >= 100_000, "not the control study's road seed");

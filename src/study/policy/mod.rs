@@ -1,9 +1,11 @@
 //! The learned policy (docs/policy.md): the MPC's closed-loop dataset on training roads
 //! ([`episodes`], [`data`]), its imitation by a small network ([`train`], candle), and
-//! `study train`'s outputs — the policy file, the training curve and a report.
+//! `study train`'s outputs — the policy file, the training curve and a report — and a
+//! policy's evaluation on one case ([`evaluate`]).
 
 pub mod data;
 pub mod episodes;
+pub mod evaluate;
 #[cfg(feature = "train")]
 pub mod train;
 
@@ -26,8 +28,9 @@ mod training {
     /// Options of `study train`.
     #[derive(Clone, Debug)]
     pub struct TrainOptions {
-        /// The dataset folder (its `policy-shard-*.csv`).
-        pub data: PathBuf,
+        /// The dataset folders (their `policy-shard-*.csv`): the MPC's own, then any
+        /// aggregated ones.
+        pub data: Vec<PathBuf>,
         /// Output folder: policy.json, training_curve.svg, training.md, curve.csv.
         pub out: PathBuf,
         /// Training settings.
@@ -72,22 +75,35 @@ mod training {
         )
         .with_series(Series::new(
             "training (mini-batch mean)",
-            outcome.curve.iter().map(|&(e, t, _)| (e as f64, t)).collect(),
+            outcome
+                .curve
+                .iter()
+                .map(|&(e, t, _)| (e as f64, t))
+                .collect(),
             SeriesStyle::Line,
         ))
         .with_series(Series::new(
             "validation (held-out roads)",
-            outcome.curve.iter().map(|&(e, _, v)| (e as f64, v)).collect(),
+            outcome
+                .curve
+                .iter()
+                .map(|&(e, _, v)| (e as f64, v))
+                .collect(),
             SeriesStyle::Line,
         ));
-        fig.log_y = true;
+        let top = outcome
+            .curve
+            .iter()
+            .map(|c| c.1.max(c.2))
+            .fold(0.0, f64::max);
+        fig.y_range = Some((0.0, 1.05 * top));
         let svg = opts.out.join("training_curve.svg");
         write_svg(&fig, &svg).map_err(|e| StudyError::Design(e.to_string()))?;
         let p = &outcome.policy.provenance;
         let mut md = String::from("# Training of the learned policy\n\n");
         writeln!(
             md,
-            "Written by `{}` at commit {}.\n\nData: {} files, SHA-256 {} ({} training and {} \
+            "Written by `{}` at commit {}.\n\nData: {} files, SHA-256 over all {} ({} training and {} \
              validation examples, split by episode). Network: {} inputs, hidden {:?}, tanh, \
              sigmoid outputs; Adam, learning rate {}, batch {}, {} epochs, seed {}.\n\n\
              Best validation loss {:.5} at epoch {} (kept); training took {:.1} s wall.\n",

@@ -6,7 +6,7 @@
 //! generator, and candle's CPU kernels are deterministic for a given input, so the same data
 //! and seed give the same weights bit for bit (tested).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use candle_core::{DType, Device, Tensor, Var};
@@ -77,33 +77,39 @@ impl Examples {
     }
 }
 
-/// Reads every `policy-shard-*.csv` in `dir` (name order); targets within the bounds.
+/// Reads every `policy-shard-*.csv` of each folder in `dirs` (folders in the given order,
+/// files in name order); targets within the bounds.
 pub fn read_examples(
-    dir: &Path,
+    dirs: &[PathBuf],
     stiffness: (f64, f64),
     damping: (f64, f64),
 ) -> Result<Examples> {
-    let io = |e: std::io::Error| StudyError::Design(format!("{}: {e}", dir.display()));
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(io)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("policy-shard-") && n.ends_with(".csv"))
-        })
-        .collect();
-    files.sort();
-    if files.is_empty() {
-        return Err(StudyError::Design(format!(
-            "{}: no policy-shard-*.csv (run `study dataset --source mpc` first)",
-            dir.display()
-        )));
+    let mut files: Vec<PathBuf> = Vec::new();
+    for dir in dirs {
+        let io = |e: std::io::Error| StudyError::Design(format!("{}: {e}", dir.display()));
+        let mut here: Vec<PathBuf> = std::fs::read_dir(dir)
+            .map_err(io)?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("policy-shard-") && n.ends_with(".csv"))
+            })
+            .collect();
+        if here.is_empty() {
+            return Err(StudyError::Design(format!(
+                "{}: no policy-shard-*.csv (run `study dataset --source mpc` first)",
+                dir.display()
+            )));
+        }
+        here.sort();
+        files.extend(here);
     }
     let mut out = Examples::default();
     let mut all = Vec::new();
     for f in &files {
-        let bytes = std::fs::read(f).map_err(io)?;
+        let bytes =
+            std::fs::read(f).map_err(|e| StudyError::Design(format!("{}: {e}", f.display())))?;
         all.extend_from_slice(&bytes);
         let mut reader = csv::Reader::from_reader(bytes.as_slice());
         let header: Vec<String> = reader
@@ -187,8 +193,8 @@ pub fn train(
     let mut mean = vec![0.0; INPUTS];
     let mut scale = vec![0.0; INPUTS];
     for &r in &train_rows {
-        for i in 0..INPUTS {
-            mean[i] += data.x[r * INPUTS + i];
+        for (m, x) in mean.iter_mut().zip(&data.x[r * INPUTS..(r + 1) * INPUTS]) {
+            *m += x;
         }
     }
     mean.iter_mut().for_each(|m| *m /= train_rows.len() as f64);
@@ -238,7 +244,9 @@ pub fn train(
     let forward = |x: &Tensor, vars: &[(Var, Var)]| -> candle_core::Result<Tensor> {
         let mut h = x.clone();
         for (k, (w, b)) in vars.iter().enumerate() {
-            h = h.matmul(&w.as_tensor().t()?)?.broadcast_add(b.as_tensor())?;
+            h = h
+                .matmul(&w.as_tensor().t()?)?
+                .broadcast_add(b.as_tensor())?;
             if k + 1 < vars.len() {
                 h = h.tanh()?;
             }
