@@ -10,8 +10,9 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::axes::{check_range, clip_polyline, plottable, ranges, tick_label};
 use super::{Figure, FigureError, LegendCorner, Series, SeriesStyle};
 
-/// Tableau-10 palette: distinct colours in series order (repeating after 10).
-const PALETTE: [RGBColor; 10] = [
+/// Tableau-10 palette and two dark colours after it: distinct colours in series order
+/// (repeating after 12; the control study's figure has 11 controllers).
+const PALETTE: [RGBColor; 12] = [
     RGBColor(31, 119, 180),
     RGBColor(255, 127, 14),
     RGBColor(44, 160, 44),
@@ -22,6 +23,8 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(127, 127, 127),
     RGBColor(188, 189, 34),
     RGBColor(23, 190, 207),
+    RGBColor(0, 40, 100),
+    RGBColor(0, 0, 0),
 ];
 
 /// Font family of every text (the SVG viewer picks the actual font).

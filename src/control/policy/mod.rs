@@ -4,13 +4,14 @@
 //!
 //! The features are computed by one [`FeatureTracker`] both when a dataset is recorded under
 //! another controller ([`Recorder`]) and when the policy runs ([`PolicyController`]), so that
-//! training and deployment see the same numbers.
+//! training and deployment see the same numbers; the network and its file are [`network`].
 
-use serde::{Deserialize, Serialize};
-
-use crate::error::SimulationError;
 use crate::objective::CriterionKind;
 use crate::simulation::controller::{Controller, Measurement, SeatCommand};
+
+mod network;
+
+pub use network::{sigmoid, unit_command, DenseLayer, PolicyFile, PolicyNetwork, PolicyProvenance};
 
 /// The file format's name and version, the `format` field of every policy file.
 pub const FORMAT: &str = "seatopt-policy-1";
@@ -166,219 +167,6 @@ fn preview_at(m: &Measurement<'_>, s: f64) -> f64 {
     p[i] * (1.0 - w) + p[i + 1] * w
 }
 
-/// One dense layer: `outputs × inputs` weights, row-major, and a bias per output.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DenseLayer {
-    /// Inputs of the layer.
-    pub inputs: usize,
-    /// Outputs of the layer.
-    pub outputs: usize,
-    /// Weights W[o][i] at `o · inputs + i`.
-    pub weights: Vec<f64>,
-    /// Bias per output.
-    pub bias: Vec<f64>,
-}
-
-/// Where a policy came from.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct PolicyProvenance {
-    /// The command that trained it.
-    pub command: String,
-    /// The commit it was trained at.
-    pub commit: String,
-    /// SHA-256 of the training data (the dataset's CSV files, in order).
-    pub data_checksum: String,
-    /// Random seed of the initialisation and the batches.
-    pub seed: u64,
-    /// Examples used for training / validation.
-    pub examples: (usize, usize),
-    /// Validation loss (mean square of the normalised commands) at the end.
-    pub validation_loss: f64,
-}
-
-/// A policy file: the network, its input normalisation and output bounds (docs/policy.md,
-/// "The policy file"). Hidden layers use tanh; the output layer's two values pass through a
-/// logistic sigmoid to u ∈ (0, 1)², mapped to c = c_lo + u₀(c_hi − c_lo), d likewise.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PolicyFile {
-    /// [`FORMAT`].
-    pub format: String,
-    /// Input names, in order ([`input_names`]).
-    pub inputs: Vec<String>,
-    /// Per-input mean subtracted before the first layer.
-    pub input_mean: Vec<f64>,
-    /// Per-input scale the centred input is divided by.
-    pub input_scale: Vec<f64>,
-    /// The layers, first to last; the last has 2 outputs.
-    pub layers: Vec<DenseLayer>,
-    /// Stiffness bounds, N/m.
-    pub stiffness_bounds: (f64, f64),
-    /// Damping bounds, N·s/m.
-    pub damping_bounds: (f64, f64),
-    /// Where it came from.
-    pub provenance: PolicyProvenance,
-}
-
-impl PolicyFile {
-    /// Checks format, names and every layer's shape; the error names the field.
-    pub fn validate(&self) -> Result<(), SimulationError> {
-        let bad = |field: &str, why: String| {
-            SimulationError::Input(format!("policy file: field '{field}': {why}"))
-        };
-        if self.format != FORMAT {
-            return Err(bad(
-                "format",
-                format!("'{}', expected '{FORMAT}'", self.format),
-            ));
-        }
-        if self.inputs != input_names() {
-            return Err(bad(
-                "inputs",
-                format!("do not match this program's {INPUTS} features"),
-            ));
-        }
-        if self.input_mean.len() != INPUTS || self.input_scale.len() != INPUTS {
-            return Err(bad(
-                "input_mean / input_scale",
-                format!("need {INPUTS} values"),
-            ));
-        }
-        if self
-            .input_scale
-            .iter()
-            .any(|&s| !(s > 0.0 && s.is_finite()))
-        {
-            return Err(bad("input_scale", "values must be positive".into()));
-        }
-        let mut width = INPUTS;
-        for (i, l) in self.layers.iter().enumerate() {
-            if l.inputs != width
-                || l.weights.len() != l.inputs * l.outputs
-                || l.bias.len() != l.outputs
-            {
-                return Err(bad(
-                    &format!("layers[{i}]"),
-                    format!(
-                        "shape {}×{} does not chain from {width}",
-                        l.outputs, l.inputs
-                    ),
-                ));
-            }
-            if l.weights.iter().chain(&l.bias).any(|v| !v.is_finite()) {
-                return Err(bad(&format!("layers[{i}]"), "non-finite weight".into()));
-            }
-            width = l.outputs;
-        }
-        if self.layers.is_empty() || width != 2 {
-            return Err(bad("layers", "the last layer must have 2 outputs".into()));
-        }
-        for (field, (lo, hi)) in [
-            ("stiffness_bounds", self.stiffness_bounds),
-            ("damping_bounds", self.damping_bounds),
-        ] {
-            if !(lo < hi && lo.is_finite() && hi.is_finite()) {
-                return Err(bad(field, format!("({lo}, {hi}) is not an interval")));
-            }
-        }
-        Ok(())
-    }
-
-    /// Reads and validates a policy file; errors name the file.
-    pub fn read(path: &std::path::Path) -> Result<Self, SimulationError> {
-        let named = |e: String| SimulationError::Input(format!("{}: {e}", path.display()));
-        let text = std::fs::read_to_string(path).map_err(|e| named(e.to_string()))?;
-        let file: PolicyFile = serde_json::from_str(&text).map_err(|e| named(e.to_string()))?;
-        file.validate().map_err(|e| named(e.to_string()))?;
-        Ok(file)
-    }
-
-    /// The widest layer (the size of the evaluation buffers).
-    fn width(&self) -> usize {
-        self.layers
-            .iter()
-            .map(|l| l.outputs)
-            .max()
-            .unwrap_or(0)
-            .max(INPUTS)
-    }
-}
-
-/// The network evaluated into preallocated buffers.
-#[derive(Clone, Debug)]
-pub struct PolicyNetwork {
-    file: PolicyFile,
-    a: Vec<f64>,
-    b: Vec<f64>,
-}
-
-impl PolicyNetwork {
-    /// The network of a validated file.
-    pub fn new(file: PolicyFile) -> Result<Self, SimulationError> {
-        file.validate()?;
-        let w = file.width();
-        Ok(PolicyNetwork {
-            file,
-            a: vec![0.0; w],
-            b: vec![0.0; w],
-        })
-    }
-
-    /// Its file.
-    pub fn file(&self) -> &PolicyFile {
-        &self.file
-    }
-
-    /// u ∈ (0, 1)² for raw features `x` (allocates nothing).
-    pub fn unit_output(&mut self, x: &[f64; INPUTS]) -> [f64; 2] {
-        let f = &self.file;
-        for (a, ((x, m), s)) in self
-            .a
-            .iter_mut()
-            .zip(x.iter().zip(&f.input_mean).zip(&f.input_scale))
-        {
-            *a = (x - m) / s;
-        }
-        let last = f.layers.len() - 1;
-        for (k, l) in f.layers.iter().enumerate() {
-            for o in 0..l.outputs {
-                let row = &l.weights[o * l.inputs..(o + 1) * l.inputs];
-                let s: f64 = l.bias[o]
-                    + row
-                        .iter()
-                        .zip(&self.a[..l.inputs])
-                        .map(|(w, v)| w * v)
-                        .sum::<f64>();
-                self.b[o] = if k == last { s } else { s.tanh() };
-            }
-            std::mem::swap(&mut self.a, &mut self.b);
-        }
-        [sigmoid(self.a[0]), sigmoid(self.a[1])]
-    }
-
-    /// The command for raw features `x`, within the bounds.
-    pub fn command(&mut self, x: &[f64; INPUTS]) -> SeatCommand {
-        let [u, v] = self.unit_output(x);
-        let (c, d) = (self.file.stiffness_bounds, self.file.damping_bounds);
-        SeatCommand {
-            stiffness: c.0 + u * (c.1 - c.0),
-            damping: d.0 + v * (d.1 - d.0),
-        }
-    }
-}
-
-/// The logistic function.
-pub fn sigmoid(x: f64) -> f64 {
-    1.0 / (1.0 + (-x).exp())
-}
-
-/// (c, d) as the network's unit targets u ∈ [0, 1]² within `file`'s bounds.
-pub fn unit_command(c: SeatCommand, stiffness: (f64, f64), damping: (f64, f64)) -> [f64; 2] {
-    [
-        ((c.stiffness - stiffness.0) / (stiffness.1 - stiffness.0)).clamp(0.0, 1.0),
-        ((c.damping - damping.0) / (damping.1 - damping.0)).clamp(0.0, 1.0),
-    ]
-}
-
 /// The learned policy on the sampled interface (`policy`).
 pub struct PolicyController {
     network: PolicyNetwork,
@@ -517,37 +305,6 @@ mod tests {
         }
     }
 
-    /// A one-hidden-layer network with hand-set weights.
-    fn tiny() -> PolicyFile {
-        let hidden = 3;
-        let mut w1 = vec![0.0; hidden * INPUTS];
-        w1[0] = 1.0; // h0 = tanh(speed')
-        w1[INPUTS + 1] = 2.0; // h1 = tanh(2 travel')
-        PolicyFile {
-            format: FORMAT.into(),
-            inputs: input_names(),
-            input_mean: vec![0.0; INPUTS],
-            input_scale: vec![1.0; INPUTS],
-            layers: vec![
-                DenseLayer {
-                    inputs: INPUTS,
-                    outputs: hidden,
-                    weights: w1,
-                    bias: vec![0.0, 0.0, 0.5],
-                },
-                DenseLayer {
-                    inputs: hidden,
-                    outputs: 2,
-                    weights: vec![1.0, 0.0, 0.0, 0.0, 1.0, 1.0],
-                    bias: vec![0.0, -1.0],
-                },
-            ],
-            stiffness_bounds: (10_000.0, 200_000.0),
-            damping_bounds: (100.0, 4_000.0),
-            provenance: PolicyProvenance::default(),
-        }
-    }
-
     #[test]
     fn features_follow_the_measurement_the_memory_and_the_preview() {
         let preview: Vec<f64> = (0..161).map(|i| i as f64 * 0.001).collect(); // h = 0.02 s
@@ -584,40 +341,5 @@ mod tests {
         assert_eq!(x[INPUTS - 1], 0.04);
         t.features(&measurement(&[]), &mut x);
         assert_eq!(x[INPUTS - 1], 0.0);
-    }
-
-    #[test]
-    fn the_network_matches_a_hand_evaluation_and_stays_in_bounds() {
-        let mut net = PolicyNetwork::new(tiny()).unwrap();
-        let mut x = [0.0; INPUTS];
-        x[0] = 0.3;
-        x[1] = -0.2;
-        let h = [0.3f64.tanh(), (-0.4f64).tanh(), 0.5f64.tanh()];
-        let u = [sigmoid(h[0]), sigmoid(h[1] + h[2] - 1.0)];
-        let got = net.unit_output(&x);
-        assert!((got[0] - u[0]).abs() < 1e-15 && (got[1] - u[1]).abs() < 1e-15);
-        let c = net.command(&x);
-        assert!((c.stiffness - (10_000.0 + u[0] * 190_000.0)).abs() < 1e-9);
-        x[0] = 1e6;
-        let c = net.command(&x);
-        assert!(c.stiffness <= 200_000.0 && c.damping >= 100.0);
-    }
-
-    #[test]
-    fn a_bad_file_names_its_field() {
-        let mut f = tiny();
-        f.layers[1].inputs = 4;
-        let e = f.validate().unwrap_err().to_string();
-        assert!(e.contains("layers[1]"), "{e}");
-        let mut f = tiny();
-        f.format = "other".into();
-        assert!(f.validate().unwrap_err().to_string().contains("format"));
-        let mut f = tiny();
-        f.input_scale[3] = 0.0;
-        assert!(f
-            .validate()
-            .unwrap_err()
-            .to_string()
-            .contains("input_scale"));
     }
 }
