@@ -30,6 +30,13 @@ pub struct TrainArgs {
     /// Seed of the initialisation and the batches
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Hidden layer widths, e.g. 64,64
+    #[arg(long, value_delimiter = ',', default_value = "64,64")]
+    hidden: Vec<usize>,
+    /// Weight k of the bump passages: an example's squared error counts 1 + k·x̂² (x̂ the
+    /// normalised floor acceleration); 0 unweighted
+    #[arg(long, default_value_t = 0.0)]
+    floor_weight: f64,
 }
 
 /// `study train`: trains and prints where the policy went.
@@ -40,6 +47,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             .epochs
             .unwrap_or(if args.quick { 3 } else { defaults.epochs }),
         seed: args.seed,
+        hidden: args.hidden.clone(),
+        floor_weight: args.floor_weight,
         ..defaults
     };
     let r = run_train(&TrainOptions {

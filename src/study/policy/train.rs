@@ -36,6 +36,10 @@ pub struct TrainSettings {
     pub learning_rate: f64,
     /// Seed of the initialisation and the batches [1].
     pub seed: u64,
+    /// Weight of the bump passages: each example's squared error counts 1 + k·x̂², x̂ the
+    /// normalised floor acceleration, so the periods where the floor moves weigh more than
+    /// the flat road between bumps [0: unweighted].
+    pub floor_weight: f64,
 }
 
 impl Default for TrainSettings {
@@ -46,6 +50,7 @@ impl Default for TrainSettings {
             batch: 256,
             learning_rate: 2e-3,
             seed: 1,
+            floor_weight: 0.0,
         }
     }
 }
@@ -208,22 +213,28 @@ pub fn train(
         *s = if sd > 1e-12 { sd } else { 1.0 };
     }
     let dev = Device::Cpu;
-    let matrix = |rows: &[usize]| -> Result<(Tensor, Tensor)> {
+    // The floor acceleration's input (the weight of `floor_weight`).
+    let floor = 5;
+    let matrix = |rows: &[usize]| -> Result<(Tensor, Tensor, Tensor)> {
         let mut x = Vec::with_capacity(rows.len() * INPUTS);
         let mut y = Vec::with_capacity(rows.len() * 2);
+        let mut w = Vec::with_capacity(rows.len());
         for &r in rows {
             for i in 0..INPUTS {
                 x.push((data.x[r * INPUTS + i] - mean[i]) / scale[i]);
             }
             y.extend_from_slice(&data.y[2 * r..2 * r + 2]);
+            let f = (data.x[r * INPUTS + floor] - mean[floor]) / scale[floor];
+            w.push(1.0 + settings.floor_weight * f * f);
         }
         Ok((
             Tensor::from_vec(x, (rows.len(), INPUTS), &dev).map_err(candle_err)?,
             Tensor::from_vec(y, (rows.len(), 2), &dev).map_err(candle_err)?,
+            Tensor::from_vec(w, (rows.len(), 1), &dev).map_err(candle_err)?,
         ))
     };
-    let (x_train, y_train) = matrix(&train_rows)?;
-    let (x_valid, y_valid) = matrix(&valid_rows)?;
+    let (x_train, y_train, w_train) = matrix(&train_rows)?;
+    let (x_valid, y_valid, w_valid) = matrix(&valid_rows)?;
     // Glorot-uniform weights, zero biases, from the seed.
     let mut rng = ChaCha8Rng::seed_from_u64(settings.seed);
     let mut widths = vec![INPUTS];
@@ -253,9 +264,16 @@ pub fn train(
         }
         candle_nn::ops::sigmoid(&h)
     };
-    let loss_of = |x: &Tensor, y: &Tensor, vars: &[(Var, Var)]| -> candle_core::Result<Tensor> {
-        (forward(x, vars)? - y)?.sqr()?.mean_all()
-    };
+    // Σ w·|u − y|² / (2 Σ w): the mean square of the unit commands when unweighted.
+    let loss_of =
+        |x: &Tensor, y: &Tensor, w: &Tensor, vars: &[(Var, Var)]| -> candle_core::Result<Tensor> {
+            let e = (forward(x, vars)? - y)?.sqr()?;
+            if settings.floor_weight == 0.0 {
+                // As trained before the weight existed (bit for bit).
+                return e.mean_all();
+            }
+            e.broadcast_mul(w)?.sum_all()? / (2.0 * w.sum_all()?.to_scalar::<f64>()?)
+        };
     let all_vars: Vec<Var> = vars
         .iter()
         .flat_map(|(w, b)| [w.clone(), b.clone()])
@@ -299,12 +317,13 @@ pub fn train(
             let idx = Tensor::from_slice(chunk, chunk.len(), &dev).map_err(candle_err)?;
             let xb = x_train.index_select(&idx, 0).map_err(candle_err)?;
             let yb = y_train.index_select(&idx, 0).map_err(candle_err)?;
-            let loss = loss_of(&xb, &yb, &vars).map_err(candle_err)?;
+            let wb = w_train.index_select(&idx, 0).map_err(candle_err)?;
+            let loss = loss_of(&xb, &yb, &wb, &vars).map_err(candle_err)?;
             opt.backward_step(&loss).map_err(candle_err)?;
             sum += loss.to_scalar::<f64>().map_err(candle_err)?;
             batches += 1;
         }
-        let valid = loss_of(&x_valid, &y_valid, &vars)
+        let valid = loss_of(&x_valid, &y_valid, &w_valid, &vars)
             .and_then(|l| l.to_scalar::<f64>())
             .map_err(candle_err)?;
         curve.push((epoch, sum / batches as f64, valid));
