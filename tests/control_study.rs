@@ -226,3 +226,24 @@ fn bad_study_files_and_options_fail_with_the_file_field_and_value() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("--speed -3"), "{err}");
 }
+
+#[test]
+fn a_bad_policy_file_stops_the_study_before_any_work_and_names_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("policy.json");
+    std::fs::write(&bad, r#"{"format": "seatopt-policy-1"}"#).unwrap();
+    let mut study = ControlStudy::default_study(true).unwrap();
+    study.policy_file = bad.clone();
+    let out = dir.path().join("out");
+    let e = run_control(&ControlOptions {
+        study,
+        roads: Vec::new(),
+        out: out.clone(),
+        shard: None,
+        interrupt: Arc::new(AtomicBool::new(false)),
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("policy.json"), "{e}");
+    assert!(!out.join("designs").exists(), "no design was optimised");
+}

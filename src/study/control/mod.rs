@@ -164,6 +164,10 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
     let wall = Instant::now();
     let study = &opts.study;
     let out = &opts.out;
+    // A bad policy file stops the study before any design is optimised.
+    if study.controllers.contains(&ControllerKind::Policy) {
+        crate::control::policy::PolicyFile::read(&study.policy_file)?;
+    }
     let all_scenarios = scenarios(study, &opts.roads);
     let pairs: Vec<Pair> = all_scenarios
         .iter()
