@@ -302,14 +302,32 @@ impl Mpc {
     }
 }
 
+/// The current lobe of a signal (sign, peak |a| so far) after the sample `a`: the same lobe
+/// while the sign holds, a new one from |a| when it changes. The MPC's Ω1 cost and the learned
+/// policy's inputs both track the seat acceleration's lobe this way.
+pub fn next_lobe((sign, peak): (f64, f64), a: f64) -> (f64, f64) {
+    let s = if a >= 0.0 { 1.0 } else { -1.0 };
+    if s == sign {
+        (s, peak.max(a.abs()))
+    } else {
+        (s, a.abs())
+    }
+}
+
+/// What remains of a step in the command after one control `period` through a first-order
+/// actuator `lag` (s): exp(−period/lag), 0 without a lag.
+pub fn actuator_decay(period: f64, lag: f64) -> f64 {
+    if lag > 0.0 {
+        (-period / lag).exp()
+    } else {
+        0.0
+    }
+}
+
 impl Mpc {
     /// The actuator's response over one period (the lag the simulation applies).
     fn decay(&self) -> f64 {
-        if self.setup.lag > 0.0 {
-            (-self.setup.period / self.setup.lag).exp()
-        } else {
-            0.0
-        }
+        actuator_decay(self.setup.period, self.setup.lag)
     }
 }
 
@@ -331,13 +349,7 @@ impl Controller for Mpc {
     }
 
     fn command(&mut self, m: &Measurement<'_>) -> SeatCommand {
-        let a = m.seat_acceleration;
-        let sign = if a >= 0.0 { 1.0 } else { -1.0 };
-        self.lobe = if sign == self.lobe.0 {
-            (sign, self.lobe.1.max(a.abs()))
-        } else {
-            (sign, a.abs())
-        };
+        self.lobe = next_lobe(self.lobe, m.seat_acceleration);
         self.forecast.forecast(m, &mut self.floor);
         self.shift_plan(m.time);
         let x0 = Vector4::new(

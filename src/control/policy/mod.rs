@@ -6,6 +6,7 @@
 //! another controller ([`Recorder`]) and when the policy runs ([`PolicyController`]), so that
 //! training and deployment see the same numbers; the network and its file are [`network`].
 
+use super::mpc::{actuator_decay, next_lobe};
 use crate::objective::CriterionKind;
 use crate::simulation::controller::{Controller, Measurement, SeatCommand};
 
@@ -87,11 +88,7 @@ impl FeatureTracker {
         FeatureTracker {
             nominal,
             criterion,
-            decay: if lag > 0.0 {
-                (-period / lag).exp()
-            } else {
-                0.0
-            },
+            decay: actuator_decay(period, lag),
             floor: [0.0; FLOOR_LAGS],
             last: nominal,
             realised: nominal,
@@ -125,13 +122,7 @@ impl FeatureTracker {
         out[k + 4] = f64::from(u8::from(self.criterion == CriterionKind::Omega2));
         out[k + 5] = self.realised.stiffness;
         out[k + 6] = self.realised.damping;
-        let a = m.seat_acceleration;
-        let sign = if a >= 0.0 { 1.0 } else { -1.0 };
-        self.lobe = if sign == self.lobe.0 {
-            (sign, self.lobe.1.max(a.abs()))
-        } else {
-            (sign, a.abs())
-        };
+        self.lobe = next_lobe(self.lobe, m.seat_acceleration);
         out[k + 7] = self.lobe.0 * self.lobe.1;
         for i in 0..PREVIEW_FEATURES {
             out[STATE_FEATURES + i] = preview_at(m, i as f64 * PREVIEW_FEATURE_SPACING);

@@ -36,7 +36,7 @@ use self::results::{LimitResult, RunResult};
 use self::scenario::{scenarios, CsvRoad, Scenario};
 use super::definition::Shard;
 use super::error::{Context, Result};
-use super::io::write_json_atomic;
+use super::io::{read_stored_json, sha256_hex, write_json_atomic};
 use crate::objective::CriterionKind;
 use crate::study::robustness::definition::Bump;
 use crate::study::robustness::designs::{design_key, optimise_designs, DesignSet};
@@ -84,10 +84,6 @@ impl Pair<'_> {
     }
 }
 
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Option<T> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
-}
-
 /// The design set of `bump` optimised for `criterion`, from `out/designs/` or optimised now
 /// (and stored there).
 pub fn design_set(
@@ -101,7 +97,7 @@ pub fn design_set(
         .join("designs")
         .join(format!("{}_{}.json", bump.name(), criterion.name()));
     let key = design_key(&design_study, bump);
-    if let Some(set) = read_json::<DesignSet>(&path).filter(|s| s.key == key) {
+    if let Some(set) = read_stored_json::<DesignSet>(&path).filter(|s| s.key == key) {
         return Ok(set);
     }
     let set = optimise_designs(&design_study, bump).within(|| {
@@ -120,7 +116,7 @@ fn run_key(study: &ControlStudy, set: &DesignSet) -> String {
     // The learned policy's weights are an input of its rows: its file's checksum.
     let policy = if study.controllers.contains(&ControllerKind::Policy) {
         std::fs::read(&study.policy_file)
-            .map(|b| crate::study::policy::data::sha256_hex(&b))
+            .map(|b| sha256_hex(&b))
             .unwrap_or_else(|_| "missing".into())
     } else {
         String::new()
@@ -211,9 +207,9 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
             .1
     };
     let stored_run =
-        |p: &Pair, key: &str| read_json::<RunResult>(&run_path(p)).filter(|r| r.key == key);
+        |p: &Pair, key: &str| read_stored_json::<RunResult>(&run_path(p)).filter(|r| r.key == key);
     let stored_limit = |p: &Pair| {
-        read_json::<LimitResult>(&limit_path(p))
+        read_stored_json::<LimitResult>(&limit_path(p))
             .filter(|l| l.key == limit_key(study, p.scenario, p.criterion, set_of(p)))
     };
     let done = |p: &Pair| {

@@ -5,12 +5,11 @@
 //! the command and commit, and the SHA-256 of every CSV file).
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 
 use super::episodes::{episodes, run_episode, Episode, EpisodeCounts, EpisodeSpec};
 use crate::control::policy::{input_names, PolicyFile, FORMAT, INPUTS};
@@ -20,7 +19,7 @@ use crate::study::control::definition::ControlStudy;
 use crate::study::control::design_set;
 use crate::study::definition::Shard;
 use crate::study::error::{Context, Result, StudyError};
-use crate::study::io::{write_json_atomic, write_text_atomic};
+use crate::study::io::{read_stored_json, sha256_hex, write_json_atomic, write_text_atomic};
 use crate::study::robustness::designs::DesignSet;
 
 /// Options of the MPC dataset.
@@ -89,10 +88,6 @@ pub fn default_counts(quick: bool) -> EpisodeCounts {
     }
 }
 
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Option<T> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
-}
-
 /// The inputs key of an episode file (`driver`: the driving policy file's SHA-256).
 fn episode_key(study: &ControlStudy, spec: &EpisodeSpec, set: &DesignSet, driver: &str) -> String {
     format!(
@@ -155,7 +150,8 @@ pub fn run_policy_dataset(opts: &PolicyDataOptions) -> Result<PolicyDataOutcome>
     };
     let key_of = |e: &EpisodeSpec| episode_key(&study, e, set_of(e), &driver_sum);
     let path = |e: &EpisodeSpec| opts.out.join("episodes").join(format!("{}.json", e.id));
-    let stored = |e: &EpisodeSpec| read_json::<Episode>(&path(e)).filter(|s| s.key == key_of(e));
+    let stored =
+        |e: &EpisodeSpec| read_stored_json::<Episode>(&path(e)).filter(|s| s.key == key_of(e));
     let todo: Vec<&&EpisodeSpec> = mine.iter().filter(|e| stored(e).is_none()).collect();
     let reused = mine.len() - todo.len();
     todo.par_iter()
@@ -221,7 +217,7 @@ fn write_schema(
     (name, examples, checksum): (&str, usize, &str),
 ) -> Result<()> {
     let path = opts.out.join("dataset").join("policy-schema.json");
-    let mut shards: Vec<(String, usize, String)> = read_json::<PolicySchema>(&path)
+    let mut shards: Vec<(String, usize, String)> = read_stored_json::<PolicySchema>(&path)
         .filter(|s| s.seed == opts.seed && s.counts == (counts.bumps, counts.roads))
         .map(|s| s.shards)
         .unwrap_or_default();
@@ -254,26 +250,9 @@ fn write_schema(
     write_json_atomic(&path, &schema)
 }
 
-/// Lower-case hex SHA-256 of `bytes`.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn sha256_of_a_known_string() {
-        // FIPS 180-2's example "abc".
-        assert_eq!(
-            sha256_hex(b"abc"),
-            "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
-        );
-    }
 
     #[test]
     fn columns_are_the_inputs_between_the_ids_and_the_commands() {

@@ -16,12 +16,13 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::data::{columns, sha256_hex};
+use super::data::columns;
 use crate::control::policy::{
     input_names, unit_command, DenseLayer, PolicyFile, PolicyProvenance, FORMAT, INPUTS,
 };
 use crate::simulation::controller::SeatCommand;
 use crate::study::error::{Result, StudyError};
+use crate::study::io::sha256_hex;
 
 /// Training settings (defaults in brackets).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -28,7 +28,7 @@ use self::definition::{Bump, RobustnessStudy};
 use self::designs::{design_key, optimise_designs, DesignSet};
 use self::scenario::{run_scenario, scenarios, Group, ScenarioResult};
 use super::definition::Shard;
-use super::io::write_json_atomic;
+use super::io::{read_stored_json, write_json_atomic};
 
 /// How to run the robustness study.
 #[derive(Clone, Debug)]
@@ -67,10 +67,6 @@ fn design_cases(study: &RobustnessStudy) -> Vec<Bump> {
     cases
 }
 
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Option<T> {
-    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
-}
-
 /// The design sets, from the folder or optimised now (in parallel over the cases).
 fn load_or_optimise_designs(study: &RobustnessStudy, out: &Path) -> Result<Vec<DesignSet>> {
     design_cases(study)
@@ -78,7 +74,7 @@ fn load_or_optimise_designs(study: &RobustnessStudy, out: &Path) -> Result<Vec<D
         .map(|bump| {
             let path = out.join("designs").join(format!("{}.json", bump.name()));
             if let Some(set) =
-                read_json::<DesignSet>(&path).filter(|s| s.key == design_key(study, bump))
+                read_stored_json::<DesignSet>(&path).filter(|s| s.key == design_key(study, bump))
             {
                 return Ok(set);
             }
@@ -116,7 +112,8 @@ pub fn run_robustness(opts: &RobustnessOptions) -> Result<RobustnessOutcome> {
     let key = scenario_key(study, &designs);
     let all = scenarios(study);
     let path = |id: &str| opts.out.join("scenarios").join(format!("{id}.json"));
-    let existing = |id: &str| read_json::<ScenarioResult>(&path(id)).filter(|r| r.key == key);
+    let existing =
+        |id: &str| read_stored_json::<ScenarioResult>(&path(id)).filter(|r| r.key == key);
     let mine: Vec<_> = all
         .iter()
         .enumerate()
