@@ -1,7 +1,8 @@
 //! Cost of one control period of the preview controllers (docs/control.md#the-mpc): the
 //! causal floor forecast alone (the identified FIR over the remembered and previewed road),
-//! one MPC step for Ω2 and for Ω1 (forecast, shifted-plan simulation with tangents, condensed
-//! QP, interior point, line search), and one preview-LQR step. The controllers are primed by
+//! one MPC step for Ω2 and for Ω1 at the default 0.6 s and at the control study's 1.0 s
+//! horizon (forecast, shifted-plan simulation with tangents, condensed QP, interior point,
+//! line search), and one preview-LQR step. The controllers are primed by
 //! 0.5 s of calls on the smooth bump's preview at 10 km/h, so the bump is in the horizon.
 //!
 //! Run: `cargo bench --bench control`.
@@ -74,6 +75,23 @@ fn bench(cr: &mut Criterion) {
     cr.bench_function("floor forecast (FIR, 0.6 s)", |b| {
         b.iter(|| forecast.forecast(black_box(&measurement(0.5, speed, &mut preview)), &mut out))
     });
+    // The MPC also at the control study's horizon (studies/control.toml: 1.0 s), where the
+    // peak rows and blocks are most numerous.
+    let study_horizon = ControlSettings {
+        horizon: 1.0,
+        ..settings.clone()
+    };
+    for (label, criterion) in [
+        ("mpc step, omega2, 1.0 s horizon", CriterionKind::Omega2),
+        ("mpc step, omega1, 1.0 s horizon", CriterionKind::Omega1),
+    ] {
+        let mut c = build_controller("mpc", &context(criterion), &study_horizon).expect("mpc");
+        let t = primed(c.as_mut(), speed);
+        let mut preview = vec![0.0; 161];
+        cr.bench_function(label, |b| {
+            b.iter(|| c.command(black_box(&measurement(t, speed, &mut preview))))
+        });
+    }
     for (label, criterion, name) in [
         ("mpc step, omega2", CriterionKind::Omega2, "mpc"),
         ("mpc step, omega1", CriterionKind::Omega1, "mpc"),

@@ -33,6 +33,9 @@ pub struct DenseQp {
     pub rl: DVector<f64>,
     /// Row upper bounds ru (finite, > rl).
     pub ru: DVector<f64>,
+    /// Where the interior point starts (moved inside the box by a margin of a tenth of each
+    /// variable's range, at most 0.1; a box narrower than 1e-6 starts at its centre) [0].
+    pub x_start: DVector<f64>,
     /// The solution (after `solve`).
     pub x: DVector<f64>,
     /// Iterations of the last solve.
@@ -59,6 +62,10 @@ struct Work {
     m: DMatrix<f64>,
     scaled_rows: DMatrix<f64>,
     row_t: DVector<f64>,
+    /// Per variable, the first and one past the last active row whose entry is nonzero
+    /// (the condensed rows are causal: later controls reach only later rows).
+    row_first: Vec<usize>,
+    row_end: Vec<usize>,
 }
 
 impl DenseQp {
@@ -74,6 +81,7 @@ impl DenseQp {
             rows: DMatrix::zeros(r, n),
             rl: v(r),
             ru: v(r),
+            x_start: v(n),
             x: v(n),
             iterations: 0,
             active_rows: r,
@@ -91,6 +99,8 @@ impl DenseQp {
                 m: DMatrix::zeros(n, n),
                 scaled_rows: DMatrix::zeros(r, n),
                 row_t: v(r),
+                row_first: vec![0; n],
+                row_end: vec![0; n],
             },
         }
     }
@@ -154,22 +164,43 @@ impl DenseQp {
     fn start(&mut self) {
         let (n, r) = (self.x.len(), self.active_rows);
         for i in 0..n {
-            self.x[i] = 0.5 * (self.lb[i] + self.ub[i]);
+            let width = self.ub[i] - self.lb[i];
+            // A sliver of a box (a variable the caller has all but fixed) starts at its centre,
+            // so that its two slacks and duals are equal and cancel in the Newton system.
+            let margin = if width < 1e-6 {
+                0.5 * width
+            } else {
+                (0.1 * width).min(0.1)
+            };
+            self.x[i] = self.x_start[i].clamp(self.lb[i] + margin, self.ub[i] - margin);
         }
         let rows = self.rows.rows(0, r);
         rows.mul_to(&self.x, &mut self.work.gx.rows_mut(0, r));
         let w = &mut self.work;
         for i in 0..n {
-            let half = 0.5 * (self.ub[i] - self.lb[i]);
-            w.s[i] = half;
-            w.s[n + i] = half;
+            w.s[i] = self.ub[i] - self.x[i];
+            w.s[n + i] = self.x[i] - self.lb[i];
         }
         for j in 0..r {
-            let floor = 0.1 * (self.ru[j] - self.rl[j]);
+            let floor = (0.1 * (self.ru[j] - self.rl[j])).min(1.0);
             w.s[2 * n + j] = (self.ru[j] - w.gx[j]).max(floor);
             w.s[2 * n + r + j] = (w.gx[j] - self.rl[j]).max(floor);
         }
-        w.lam.fill(1.0);
+        let pairs = 2 * (n + r);
+        for i in 0..pairs {
+            w.lam[i] = (1.0 / w.s[i]).clamp(1e-4, 1e4);
+        }
+        let stride = self.rows.nrows();
+        for i in 0..n {
+            let column = &self.rows.as_slice()[i * stride..i * stride + r];
+            let first = column.iter().position(|&a| a != 0.0).unwrap_or(r);
+            let end = column
+                .iter()
+                .rposition(|&a| a != 0.0)
+                .map_or(first, |j| j + 1);
+            w.row_first[i] = first;
+            w.row_end[i] = end;
+        }
     }
 
     /// Dual residual rd = Hx + g + Aᵀλ and primal residuals rp = A x + s − b.
@@ -196,22 +227,39 @@ impl DenseQp {
         }
     }
 
-    /// Forms and factors M = H + Σ aᵢ (λᵢ/sᵢ) aᵢᵀ (Cholesky in place, lower triangle).
+    /// Forms and factors M = H + Σ aᵢ (λᵢ/sᵢ) aᵢᵀ (Cholesky in place, lower triangle). Only
+    /// the lower triangle is formed, each entry as a dot product over the rows where both
+    /// columns can be nonzero (`row_first`, `row_end`).
     fn factor(&mut self) -> bool {
         let (n, r) = (self.x.len(), self.active_rows);
         let w = &mut self.work;
         for j in 0..r {
             let d = w.lam[2 * n + j] / w.s[2 * n + j] + w.lam[2 * n + r + j] / w.s[2 * n + r + j];
-            let root = d.sqrt();
-            for i in 0..n {
-                w.scaled_rows[(j, i)] = root * self.rows[(j, i)];
+            w.row_t[j] = d.sqrt();
+        }
+        let stride = w.scaled_rows.nrows();
+        let scaled = w.scaled_rows.as_mut_slice();
+        let rows = self.rows.as_slice();
+        for i in 0..n {
+            for j in w.row_first[i]..w.row_end[i] {
+                scaled[i * stride + j] = w.row_t[j] * rows[i * stride + j];
             }
         }
-        let scaled = w.scaled_rows.rows(0, r);
-        scaled.tr_mul_to(&scaled, &mut w.m);
-        w.m += &self.h;
-        for i in 0..n {
-            w.m[(i, i)] += w.lam[i] / w.s[i] + w.lam[n + i] / w.s[n + i];
+        let m = w.m.as_mut_slice();
+        let h = self.h.as_slice();
+        for a in 0..n {
+            let column_a = &scaled[a * stride..(a + 1) * stride];
+            for b in a..n {
+                let lo = w.row_first[a].max(w.row_first[b]);
+                let hi = w.row_end[a].min(w.row_end[b]);
+                let mut v = h[a * n + b];
+                if lo < hi {
+                    let column_b = &scaled[b * stride..(b + 1) * stride];
+                    v += dot(&column_a[lo..hi], &column_b[lo..hi]);
+                }
+                m[a * n + b] = v;
+            }
+            m[a * n + a] += w.lam[a] / w.s[a] + w.lam[n + a] / w.s[n + a];
         }
         cholesky_in_place(&mut w.m)
     }
@@ -266,26 +314,33 @@ impl DenseQp {
     }
 }
 
-/// Cholesky factorisation M = L Lᵀ in place (L in the lower triangle); false when M is not
-/// positive definite.
+/// Cholesky factorisation M = L Lᵀ in place (L in the lower triangle, read from M's lower
+/// triangle; the upper one is left as it was); false when M is not positive definite.
+/// Left-looking by columns, so every inner loop runs down a contiguous column.
 pub fn cholesky_in_place(m: &mut DMatrix<f64>) -> bool {
     let n = m.nrows();
+    let data = m.as_mut_slice();
     for j in 0..n {
-        let mut d = m[(j, j)];
+        let (done, rest) = data.split_at_mut(j * n);
+        let column = &mut rest[j..n];
         for k in 0..j {
-            d -= m[(j, k)] * m[(j, k)];
+            let l_k = &done[k * n + j..(k + 1) * n];
+            let ljk = l_k[0];
+            if ljk != 0.0 {
+                for (c, l) in column.iter_mut().zip(l_k) {
+                    *c -= ljk * l;
+                }
+            }
         }
+        let d = column[0];
         if d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
-        m[(j, j)] = d;
-        for i in j + 1..n {
-            let mut v = m[(i, j)];
-            for k in 0..j {
-                v -= m[(i, k)] * m[(j, k)];
-            }
-            m[(i, j)] = v / d;
+        column[0] = d;
+        let inverse = 1.0 / d;
+        for c in &mut column[1..] {
+            *c *= inverse;
         }
     }
     true
@@ -294,20 +349,38 @@ pub fn cholesky_in_place(m: &mut DMatrix<f64>) -> bool {
 /// Solves L Lᵀ x = b in place with the factor of [`cholesky_in_place`].
 pub fn cholesky_solve(l: &DMatrix<f64>, b: &mut DVector<f64>) {
     let n = l.nrows();
-    for i in 0..n {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= l[(i, k)] * b[k];
+    let l = l.as_slice();
+    let b = b.as_mut_slice();
+    // L y = b, by columns: y_k, then the rest of the column subtracted.
+    for k in 0..n {
+        let y = b[k] / l[k * n + k];
+        b[k] = y;
+        for (bi, lik) in b[k + 1..].iter_mut().zip(&l[k * n + k + 1..(k + 1) * n]) {
+            *bi -= y * lik;
         }
-        b[i] = v / l[(i, i)];
     }
+    // Lᵀ x = y, by rows of Lᵀ (columns of L).
     for i in (0..n).rev() {
-        let mut v = b[i];
-        for k in i + 1..n {
-            v -= l[(k, i)] * b[k];
-        }
-        b[i] = v / l[(i, i)];
+        let tail = dot(&l[i * n + i + 1..(i + 1) * n], &b[i + 1..]);
+        b[i] = (b[i] - tail) / l[i * n + i];
     }
+}
+
+/// Σ aᵢ bᵢ with four partial sums (so that the compiler can vectorise it).
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut sums = [0.0; 4];
+    let (a4, a_rest) = a.split_at(a.len() - a.len() % 4);
+    let (b4, b_rest) = b.split_at(a4.len());
+    for (x, y) in a4.chunks_exact(4).zip(b4.chunks_exact(4)) {
+        for q in 0..4 {
+            sums[q] += x[q] * y[q];
+        }
+    }
+    let mut total = (sums[0] + sums[1]) + (sums[2] + sums[3]);
+    for (x, y) in a_rest.iter().zip(b_rest) {
+        total += x * y;
+    }
+    total
 }
 
 #[cfg(test)]
@@ -359,5 +432,105 @@ mod tests {
         let mut b = DVector::from_row_slice(&[1.0, 2.0, 3.0]);
         cholesky_solve(&l, &mut b);
         assert!((&a * &b - DVector::from_row_slice(&[1.0, 2.0, 3.0])).amax() < 1e-12);
+    }
+
+    /// A condensed-MPC-shaped problem (causal rows: row j reaches only the first variables,
+    /// plus one peak-like column; zero columns; fewer rows in use than allocated) against
+    /// Clarabel on the same data: an independent interior point.
+    #[test]
+    fn causal_problem_agrees_with_clarabel() {
+        use clarabel::algebra::CscMatrix;
+        use clarabel::solver::{
+            DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
+        };
+        let (n, r_max, r) = (12, 20, 15);
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut qp = DenseQp::new(n, r_max);
+        let a = DMatrix::from_fn(n, n, |_, _| next());
+        qp.h.copy_from(&(&a * a.transpose() * 0.1 + DMatrix::identity(n, n) * 0.01));
+        for i in 0..n {
+            qp.g[i] = 3.0 * next();
+            qp.lb[i] = -1.0 + 0.2 * next();
+            qp.ub[i] = 1.0 + 0.2 * next();
+        }
+        qp.rows.fill(0.0);
+        for j in 0..r_max {
+            let reach = (1 + j / 2).min(n - 2);
+            for i in 0..reach {
+                qp.rows[(j, i)] = next();
+            }
+            qp.rows[(j, n - 1)] = -1.0;
+            qp.ru[j] = 0.3 * next();
+            qp.rl[j] = qp.ru[j] - 2.0;
+        }
+        qp.active_rows = r;
+        assert_eq!(qp.solve(1e-9, 60), QpStatus::Solved);
+
+        // Clarabel: ½xᵀHx + gᵀx, [I; −I; G; −G] x + s = [ub; −lb; ru; −rl], s ≥ 0.
+        let (mut pr, mut pc, mut pv) = (Vec::new(), Vec::new(), Vec::new());
+        for col in 0..n {
+            for row in 0..=col {
+                pr.push(row);
+                pc.push(col);
+                pv.push(qp.h[(row, col)]);
+            }
+        }
+        let p = CscMatrix::new_from_triplets(n, n, pr, pc, pv);
+        let (mut ar, mut ac, mut av, mut b) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for i in 0..n {
+            ar.extend([2 * i, 2 * i + 1]);
+            ac.extend([i, i]);
+            av.extend([1.0, -1.0]);
+            b.extend([qp.ub[i], -qp.lb[i]]);
+        }
+        for j in 0..r {
+            for i in 0..n {
+                if qp.rows[(j, i)] != 0.0 {
+                    ar.extend([2 * n + 2 * j, 2 * n + 2 * j + 1]);
+                    ac.extend([i, i]);
+                    av.extend([qp.rows[(j, i)], -qp.rows[(j, i)]]);
+                }
+            }
+            b.extend([qp.ru[j], -qp.rl[j]]);
+        }
+        let a = CscMatrix::new_from_triplets(2 * (n + r), n, ar, ac, av);
+        let cones = [SupportedConeT::NonnegativeConeT(2 * (n + r))];
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .build()
+            .unwrap();
+        let mut solver = DefaultSolver::new(&p, qp.g.as_slice(), &a, &b, &cones, settings).unwrap();
+        solver.solve();
+        assert_eq!(solver.solution.status, SolverStatus::Solved);
+        let want = DVector::from_column_slice(&solver.solution.x);
+        assert!((&qp.x - &want).amax() < 1e-6, "{} vs {}", qp.x, want);
+        // Some rows bind, so the test exercises the row terms.
+        let gx = qp.rows.rows(0, r) * &qp.x;
+        assert!((0..r).any(|j| (gx[j] - qp.ru[j]).abs() < 1e-6));
+    }
+
+    /// The column-oriented Cholesky against nalgebra's on a random SPD matrix.
+    #[test]
+    fn cholesky_matches_nalgebra() {
+        let n = 9;
+        let a = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 3) % 11) as f64 - 5.0);
+        let spd = &a * a.transpose() + DMatrix::identity(n, n);
+        let mut l = spd.clone();
+        assert!(cholesky_in_place(&mut l));
+        let want = spd.clone().cholesky().unwrap().l();
+        for j in 0..n {
+            for i in j..n {
+                assert!((l[(i, j)] - want[(i, j)]).abs() < 1e-10);
+            }
+        }
+        let mut not_pd = spd.clone();
+        not_pd[(4, 4)] = -1.0;
+        assert!(!cholesky_in_place(&mut not_pd));
     }
 }

@@ -270,13 +270,24 @@ impl Condensed {
                 }
             }
         }
+        // The interior point starts from the shifted plan (no change) and each peak at its
+        // lobe's largest |ā_k|.
+        qp.x_start.fill(0.0);
+        for k in 0..layout.steps {
+            let l = cost.lobe_of[k + 1];
+            if l < layout.lobes {
+                let peak = &mut qp.x_start[nc + l];
+                *peak = peak.max(self.accel[k + 1].abs());
+            }
+        }
         for l in 0..layout.lobes {
             let lower = if l == 0 { cost.first_floor } else { 0.0 };
             qp.lb[nc + l] = lower;
+            // Unused peaks (no rows, unit curvature) settle at their lower bound.
             qp.ub[nc + l] = if l < cost.lobes {
                 lower + 1e3
             } else {
-                lower + 1e-9
+                lower + 1.0
             };
         }
     }
