@@ -156,14 +156,16 @@ where
         let colour = series_colour(series.colour.unwrap_or(index));
         draw_series(&mut chart, fig, series, colour, (xr, yr))?;
     }
-    if fig.series.iter().any(|s| !s.label.is_empty()) {
+    let corner = match fig.legend {
+        LegendCorner::UpperRight => Some(SeriesLabelPosition::UpperRight),
+        LegendCorner::UpperLeft => Some(SeriesLabelPosition::UpperLeft),
+        LegendCorner::LowerLeft => Some(SeriesLabelPosition::LowerLeft),
+        LegendCorner::Hidden => None,
+    };
+    if let Some(corner) = corner.filter(|_| fig.series.iter().any(|s| !s.label.is_empty())) {
         chart
             .configure_series_labels()
-            .position(match fig.legend {
-                LegendCorner::UpperRight => SeriesLabelPosition::UpperRight,
-                LegendCorner::UpperLeft => SeriesLabelPosition::UpperLeft,
-                LegendCorner::LowerLeft => SeriesLabelPosition::LowerLeft,
-            })
+            .position(corner)
             .margin(10)
             .label_font((FONT, 14))
             .background_style(WHITE.mix(0.85))

@@ -105,6 +105,8 @@ pub enum LegendCorner {
     UpperLeft,
     /// Lower left.
     LowerLeft,
+    /// No legend (a grid of panels that share one legend drawn in another panel).
+    Hidden,
 }
 
 impl Figure {
