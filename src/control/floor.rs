@@ -109,12 +109,20 @@ impl RoadHistory {
 /// The causal forecast: a_f(t + iΔ) = Σ_j h_j r(t + (i − j)Δ) with the identified taps h_j
 /// and the road r under the front axle (remembered behind, previewed ahead, held beyond the
 /// preview), plus the present error a_f,measured − a_f,model decaying as e^{−iΔ/τ_c}.
+/// The past road is read where the front axle actually was at each past time (the truck
+/// slows on a bump: at 10 km/h over the sharp bump its speed ranges over −17 … +8 %), the
+/// future at the present speed.
 #[derive(Clone, Debug)]
 pub struct FirForecast {
     model: FloorModel,
     road: RoadHistory,
     correction_time: f64,
     samples: Vec<f64>,
+    /// (time, front-axle distance) of each call, a ring buffer; `track_len` entries, the
+    /// newest at `track_head`.
+    track: Vec<(f64, f64)>,
+    track_head: usize,
+    track_len: usize,
 }
 
 impl FirForecast {
@@ -124,12 +132,25 @@ impl FirForecast {
         let taps = model.taps.len();
         let reach = model.speed * model.step * (taps + max_len) as f64 + 10.0;
         let capacity = (reach / 0.01).ceil() as usize;
+        // Calls at least every Δ/4 cover the model's memory (else the oldest past is read
+        // at the present speed, as ahead).
+        let track = 4 * (taps + 2);
         FirForecast {
             samples: vec![0.0; taps + max_len],
             road: RoadHistory::new(capacity),
             model,
             correction_time,
+            track: vec![(0.0, 0.0); track],
+            track_head: 0,
+            track_len: 0,
         }
+    }
+
+    /// Records the front axle's distance at time `t`.
+    fn record(&mut self, t: f64, distance: f64) {
+        self.track_head = (self.track_head + 1) % self.track.len();
+        self.track[self.track_head] = (t, distance);
+        self.track_len = (self.track_len + 1).min(self.track.len());
     }
 
     /// The identified model.
@@ -141,6 +162,7 @@ impl FirForecast {
 impl FloorForecast for FirForecast {
     fn reset(&mut self) {
         self.road.reset();
+        self.track_len = 0;
     }
 
     fn step(&self) -> f64 {
@@ -149,14 +171,44 @@ impl FloorForecast for FirForecast {
 
     fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]) {
         self.road.update(m);
+        self.record(m.time, self.road.distance());
         let (taps, dt) = (&self.model.taps, self.model.step);
         let m_len = taps.len();
         let n = out.len().min(self.samples.len() - m_len + 1);
         // samples[q] = r(t + (q − (M − 1))Δ), q = 0 … M + n − 2.
         let x0 = self.road.distance();
         let ds = m.speed * dt;
-        for (q, s) in self.samples[..m_len + n - 1].iter_mut().enumerate() {
-            *s = self.road.height(x0 + (q as f64 - (m_len - 1) as f64) * ds);
+        for (q, s) in self.samples[m_len - 1..m_len + n - 1]
+            .iter_mut()
+            .enumerate()
+        {
+            *s = self.road.height(x0 + q as f64 * ds);
+        }
+        // The past, newest first: the axle's distance at t − jΔ interpolated between the
+        // recorded calls (a cursor walking back through the track); before the oldest call,
+        // extrapolated at the present speed.
+        let cap = self.track.len();
+        let mut cursor = 0; // entries back from the newest
+        for j in 1..m_len {
+            let t = m.time - j as f64 * dt;
+            while cursor + 1 < self.track_len
+                && self.track[(self.track_head + cap - cursor - 1) % cap].0 > t
+            {
+                cursor += 1;
+            }
+            let newer = self.track[(self.track_head + cap - cursor) % cap];
+            let x = if cursor + 1 < self.track_len {
+                let older = self.track[(self.track_head + cap - cursor - 1) % cap];
+                let span = newer.0 - older.0;
+                if span > 0.0 {
+                    older.1 + (newer.1 - older.1) * (t - older.0) / span
+                } else {
+                    newer.1
+                }
+            } else {
+                newer.1 - m.speed * (newer.0 - t)
+            };
+            self.samples[m_len - 1 - j] = self.road.height(x);
         }
         for (i, o) in out[..n].iter_mut().enumerate() {
             // r at i − j ↔ samples[i − j + M − 1].
@@ -284,6 +336,46 @@ mod tests {
             let want = 2.0 * road + (-(i as f64) * 0.01 / 0.02).exp();
             assert!((o - want).abs() < 1e-12, "{i}: {o} vs {want}");
         }
+    }
+
+    /// The past road is read where the axle was, not at the present speed: a truck braking
+    /// from 3 to 1.5 m/s over a ramp h(x) = 0.1 x, a model a_f(t) = r(t − 20Δ), so
+    /// out[1] = r(t − 19Δ) = 0.1 x(t − 0.19 s), with x from the speeds of the calls since;
+    /// reading it at the present speed (x(t) − 0.19 v(t)) would be 6.7 cm off.
+    #[test]
+    fn fir_forecast_reads_the_past_where_the_axle_was() {
+        let mut taps = vec![0.0; 21];
+        taps[20] = 1.0;
+        let model = FloorModel {
+            speed: 2.0,
+            step: 0.01,
+            taps,
+        };
+        let mut f = FirForecast::new(model, 4, 0.0);
+        let mut preview = vec![0.0; 41];
+        let mut out = [0.0; 4];
+        let (period, mut x) = (0.005, 0.0);
+        let speed_at = |t: f64| 3.0 - 1.5 * t / 0.4;
+        let mut distances = Vec::new();
+        for k in 0..80 {
+            let t = k as f64 * period;
+            if k > 0 {
+                x += speed_at(t) * period; // as RoadHistory advances: the new call's speed
+            }
+            distances.push(x);
+            for (i, p) in preview.iter_mut().enumerate() {
+                *p = 0.1 * (x + i as f64 * 0.05);
+            }
+            f.forecast(&measurement(t, speed_at(t), &preview, 0.0), &mut out);
+        }
+        // 19Δ = 38 control periods back.
+        let want = 0.1 * distances[distances.len() - 1 - 38];
+        assert!((out[1] - want).abs() < 1e-12, "{} vs {want}", out[1]);
+        let constant_speed = 0.1 * (x - speed_at(79.0 * period) * 0.19);
+        assert!(
+            (constant_speed - want).abs() > 5e-3,
+            "{constant_speed} vs {want}"
+        );
     }
 
     #[test]
