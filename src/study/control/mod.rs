@@ -111,16 +111,20 @@ pub fn design_set(
     Ok(set)
 }
 
-/// The inputs key of a run file.
-fn run_key(study: &ControlStudy, set: &DesignSet) -> String {
-    // The learned policy's weights are an input of its rows: its file's checksum.
-    let policy = if study.controllers.contains(&ControllerKind::Policy) {
+/// The learned policy's part of the run key: its file's checksum (its weights are an input of
+/// its rows), empty when the study runs no policy. Read once per study run.
+fn policy_checksum(study: &ControlStudy) -> String {
+    if study.controllers.contains(&ControllerKind::Policy) {
         std::fs::read(&study.policy_file)
             .map(|b| sha256_hex(&b))
             .unwrap_or_else(|_| "missing".into())
     } else {
         String::new()
-    };
+    }
+}
+
+/// The inputs key of a run file (`policy`: [`policy_checksum`]).
+fn run_key(study: &ControlStudy, set: &DesignSet, policy: &str) -> String {
     format!(
         "v{} | {} | controllers={:?} sampling={:?} end_stop={} road_length={} road_seed={} \
          csv_duration={} | {:?}{policy}",
@@ -206,6 +210,7 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
             .expect("optimised above")
             .1
     };
+    let policy = policy_checksum(study);
     let stored_run =
         |p: &Pair, key: &str| read_stored_json::<RunResult>(&run_path(p)).filter(|r| r.key == key);
     let stored_limit = |p: &Pair| {
@@ -213,7 +218,7 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
             .filter(|l| l.key == limit_key(study, p.scenario, p.criterion, set_of(p)))
     };
     let done = |p: &Pair| {
-        stored_run(p, &run_key(study, set_of(p))).is_some()
+        stored_run(p, &run_key(study, set_of(p), &policy)).is_some()
             && (!wants_limit(p) || stored_limit(p).is_some())
     };
     let todo: Vec<&&Pair> = mine.iter().filter(|p| !done(p)).collect();
@@ -225,7 +230,7 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
                 return Ok(false);
             }
             let set = set_of(p);
-            let key = run_key(study, set);
+            let key = run_key(study, set, &policy);
             if stored_run(p, &key).is_none() {
                 let r = run::run_scenario(study, p.scenario, p.criterion, set, &key)
                     .within(|| format!("scenario {} ({})", p.scenario.id, p.criterion.name()))?;
@@ -251,7 +256,7 @@ pub fn run_control(opts: &ControlOptions) -> Result<ControlOutcome> {
         // A pair whose design case this shard did not need is missing here.
         let known = sets.iter().any(|(c, _)| *c == case);
         let run = known
-            .then(|| stored_run(p, &run_key(study, set_of(p))))
+            .then(|| stored_run(p, &run_key(study, set_of(p), &policy)))
             .flatten();
         let limit = match (known, wants_limit(p)) {
             (false, _) => None,
