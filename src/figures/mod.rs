@@ -130,18 +130,26 @@ impl Figure {
         self
     }
 
-    /// Fixes the y range to the data (and 0) with 5 % margins plus room above for the
-    /// legend: `share_per_entry` of the span per series, for figures whose every corner
-    /// holds data. The span is taken at least `min_span` (a guard for flat data).
+    /// Fixes the y range to the data (and 0) with 5 % margins plus room for the legend on its
+    /// side (above for an upper corner, below for the lower left, none when hidden):
+    /// `share_per_entry` of the span per series, for figures whose every corner holds data.
+    /// A y range already fixed (e.g. one clipping outliers) is taken as the data's. The span
+    /// is taken at least `min_span` (a guard for flat data).
     pub fn leave_room_for_legend(&mut self, share_per_entry: f64, min_span: f64) {
-        let (lo, hi) = self
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1))
-            .fold((0.0_f64, 0.0_f64), |(lo, hi), y| (lo.min(y), hi.max(y)));
+        let (lo, hi) = self.y_range.unwrap_or_else(|| {
+            self.series
+                .iter()
+                .flat_map(|s| s.points.iter().map(|p| p.1))
+                .fold((0.0_f64, 0.0_f64), |(lo, hi), y| (lo.min(y), hi.max(y)))
+        });
         let span = (hi - lo).max(min_span);
         let room = share_per_entry * span * self.series.len() as f64;
-        self.y_range = Some((lo - 0.05 * span, hi + 0.05 * span + room));
+        let (below, above) = match self.legend {
+            LegendCorner::UpperRight | LegendCorner::UpperLeft => (0.0, room),
+            LegendCorner::LowerLeft => (room, 0.0),
+            LegendCorner::Hidden => (0.0, 0.0),
+        };
+        self.y_range = Some((lo - 0.05 * span - below, hi + 0.05 * span + above));
     }
 }
 

@@ -284,3 +284,28 @@ fn legend_room_is_a_share_of_the_span_per_series_above_the_data() {
     flat.leave_room_for_legend(0.1, 1.0);
     assert_eq!(flat.y_range, Some((-0.05, 0.05 + 0.1)));
 }
+
+#[test]
+fn legend_room_goes_below_for_a_lower_left_legend_and_keeps_a_fixed_range() {
+    // A fixed (clipped) range [−1, 1]: span 2, margins 0.1, room 0.1 · 2 · 2 = 0.4 below.
+    let mut fig = Figure::new("t", "x", "y")
+        .with_series(Series::new(
+            "a",
+            vec![(0.0, -14.0), (1.0, 0.9)],
+            SeriesStyle::Line,
+        ))
+        .with_series(Series::new("b", vec![(0.0, 0.5)], SeriesStyle::Line));
+    fig.y_range = Some((-1.0, 1.0));
+    fig.legend = LegendCorner::LowerLeft;
+    fig.leave_room_for_legend(0.1, 0.0);
+    let (lo, hi) = fig.y_range.unwrap();
+    assert!(
+        (lo + 1.5).abs() < 1e-12 && (hi - 1.1).abs() < 1e-12,
+        "{lo}, {hi}"
+    );
+    // Hidden: margins only.
+    fig.y_range = Some((-1.0, 1.0));
+    fig.legend = LegendCorner::Hidden;
+    fig.leave_room_for_legend(0.1, 0.0);
+    assert_eq!(fig.y_range, Some((-1.1, 1.1)));
+}

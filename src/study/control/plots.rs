@@ -143,26 +143,11 @@ pub fn write_figures(study: &ControlStudy, rows: &[Row], dir: &Path) -> Result<V
         return Ok(Vec::new());
     }
     // One legend for the grid (every panel has the same controllers and colours), in the
-    // first panel, whose y axis is extended downwards so that the legend sits below its
-    // curves instead of over them.
+    // first panel's lower left, with room below its curves so that it covers none of them.
     for fig in &mut figs[1..] {
         fig.legend = LegendCorner::Hidden;
     }
-    let first = &mut figs[0];
-    let (low, high) = first.y_range.unwrap_or_else(|| {
-        let values = first
-            .series
-            .iter()
-            .flat_map(|s| s.points.iter().map(|p| p.1));
-        let finite = values.filter(|v| v.is_finite());
-        finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        })
-    });
-    if low.is_finite() && high.is_finite() {
-        let span = (high - low).max(0.1);
-        first.y_range = Some((low - 1.6 * span, high + 0.05 * span));
-    }
+    figs[0].leave_room_for_legend(0.14, 0.1);
     let columns = figs.len().min(groups.len());
     write_svg_grid(&figs, columns, &dir.join(FRACTION_FIGURE))?;
     Ok(vec![format!("figures/{FRACTION_FIGURE}")])
