@@ -3,6 +3,8 @@
 //! linear truck of [`super::identify`] driven by the remembered and previewed road), or
 //! handed the true floor motion ([`RecordedFloor`], the oracle: an upper bound, not causal).
 
+use std::collections::VecDeque;
+
 use super::identify::FloorModel;
 use crate::simulation::controller::Measurement;
 
@@ -118,11 +120,9 @@ pub struct FirForecast {
     road: RoadHistory,
     correction_time: f64,
     samples: Vec<f64>,
-    /// (time, front-axle distance) of each call, a ring buffer; `track_len` entries, the
-    /// newest at `track_head`.
-    track: Vec<(f64, f64)>,
-    track_head: usize,
-    track_len: usize,
+    /// (time, front-axle distance) of the latest calls, oldest first (its capacity fixed
+    /// at construction: the oldest entry goes when it is full).
+    track: VecDeque<(f64, f64)>,
 }
 
 impl FirForecast {
@@ -134,23 +134,22 @@ impl FirForecast {
         let capacity = (reach / 0.01).ceil() as usize;
         // Calls at least every Δ/4 cover the model's memory (else the oldest past is read
         // at the present speed, as ahead).
-        let track = 4 * (taps + 2);
+        let track = VecDeque::with_capacity(4 * (taps + 2));
         FirForecast {
             samples: vec![0.0; taps + max_len],
             road: RoadHistory::new(capacity),
             model,
             correction_time,
-            track: vec![(0.0, 0.0); track],
-            track_head: 0,
-            track_len: 0,
+            track,
         }
     }
 
     /// Records the front axle's distance at time `t`.
     fn record(&mut self, t: f64, distance: f64) {
-        self.track_head = (self.track_head + 1) % self.track.len();
-        self.track[self.track_head] = (t, distance);
-        self.track_len = (self.track_len + 1).min(self.track.len());
+        if self.track.len() == self.track.capacity() {
+            self.track.pop_front();
+        }
+        self.track.push_back((t, distance));
     }
 
     /// The identified model.
@@ -162,7 +161,7 @@ impl FirForecast {
 impl FloorForecast for FirForecast {
     fn reset(&mut self) {
         self.road.reset();
-        self.track_len = 0;
+        self.track.clear();
     }
 
     fn step(&self) -> f64 {
@@ -187,18 +186,17 @@ impl FloorForecast for FirForecast {
         // The past, newest first: the axle's distance at t − jΔ interpolated between the
         // recorded calls (a cursor walking back through the track); before the oldest call,
         // extrapolated at the present speed.
-        let cap = self.track.len();
+        let len = self.track.len();
+        let back = |k: usize| self.track[len - 1 - k];
         let mut cursor = 0; // entries back from the newest
         for j in 1..m_len {
             let t = m.time - j as f64 * dt;
-            while cursor + 1 < self.track_len
-                && self.track[(self.track_head + cap - cursor - 1) % cap].0 > t
-            {
+            while cursor + 1 < len && back(cursor + 1).0 > t {
                 cursor += 1;
             }
-            let newer = self.track[(self.track_head + cap - cursor) % cap];
-            let x = if cursor + 1 < self.track_len {
-                let older = self.track[(self.track_head + cap - cursor - 1) % cap];
+            let newer = back(cursor);
+            let x = if cursor + 1 < len {
+                let older = back(cursor + 1);
                 let span = newer.0 - older.0;
                 if span > 0.0 {
                     older.1 + (newer.1 - older.1) * (t - older.0) / span
