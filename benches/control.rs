@@ -1,5 +1,6 @@
 //! Cost of one control period of the preview controllers (docs/control.md#the-mpc): the
-//! causal floor forecast alone (the identified FIR over the remembered and previewed road),
+//! causal floor forecast alone (the identified FIRs over the wheel path of the remembered
+//! and previewed road),
 //! one MPC step for Ω2 and for Ω1 at the default 0.6 s and at the control study's 1.0 s
 //! horizon (forecast, shifted-plan simulation with tangents, condensed QP, interior point,
 //! line search), and one preview-LQR step. The controllers are primed by
@@ -9,9 +10,9 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::control::build::{
-    build_controller, identified_floor, ControlContext, ControlSettings, SeatDesign,
+    build_controller, causal_forecast, ControlContext, ControlSettings, SeatDesign,
 };
-use seatopt::control::floor::{FirForecast, FloorForecast};
+use seatopt::control::floor::FloorForecast;
 use seatopt::objective::CriterionKind;
 use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
 use seatopt::simulation::decoupled_seat::Slider;
@@ -67,9 +68,9 @@ fn bench(cr: &mut Criterion) {
         },
         true_floor: None,
     };
-    let floor = identified_floor(&model, &settings, slider.mass).expect("floor model");
     let points = (settings.horizon / settings.prediction_step).round() as usize + 1;
-    let mut forecast = FirForecast::new((*floor).clone(), points, settings.correction_time);
+    let mut forecast =
+        causal_forecast(&model, &settings, slider.mass, points).expect("floor models");
     let mut out = vec![0.0; points];
     let mut preview = vec![0.0; 161];
     cr.bench_function("floor forecast (FIR, 0.6 s)", |b| {

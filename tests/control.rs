@@ -6,6 +6,7 @@ use seatopt::control::build::{
     build_controller, identified_floor, ControlContext, ControlSettings, SeatDesign,
 };
 use seatopt::control::decoupled_loop::{run_decoupled, LoopSettings};
+use seatopt::control::identify::wheel_path;
 use seatopt::control::laws::{by_name, LawDesign};
 use seatopt::objective::criteria::{omega2, trapezoid_weights};
 use seatopt::objective::CriterionKind;
@@ -17,12 +18,14 @@ use seatopt::simulation::manoeuvre::{
 use seatopt::simulation::road::{Bump, HeightProfile, Road};
 use seatopt::study::robustness::scenario::scenario_model;
 
-/// The FIR identified at 10 km/h on random bumps predicts the full model's floor
-/// acceleration on the two speed bumps (held out), open loop over the whole run (no
-/// correction by the measured floor), with an RMS error below 55 % of the signal's RMS
-/// (measured: smooth 44 %, sharp 51 %) and, on the smooth bump, a peak error below 65 % of its
-/// peak (measured 59 %; the sharp bump's corners are beyond the 10 ms FIR: 99 %). This error,
-/// not the optimiser, is what separates `mpc` from `mpc-oracle` (docs/control.md).
+/// The FIR identified at 10 km/h on random bumps (up to 10 cm) predicts the full model's
+/// floor acceleration on the two speed bumps (held out), open loop over the whole run (no
+/// correction by the measured floor), with RMS and peak errors below 35 % and 40 % of the
+/// signal's (measured: RMS smooth 30 %, sharp 22 %; peak 22 %, 31 %). Its input is the front
+/// tyre's wheel path; on the road height under the axle the same FIR missed by 44 % and 51 %
+/// RMS, 59 % and 99 % at the peak (the tyre meets the sharp bump's edge 60 ms before the
+/// contact point does). What error remains separates `mpc` from `mpc-oracle`
+/// (docs/control.md).
 #[test]
 fn identified_floor_model_predicts_the_full_truck_on_held_out_bumps() {
     let model = scenario_model(10.0, 80.0, 80.0).unwrap();
@@ -39,7 +42,10 @@ fn identified_floor_model_predicts_the_full_truck_on_held_out_bumps() {
         let dt = floor.step;
         let samples = (m.grid.time(m.grid.steps) / dt).floor() as usize;
         let heights: Vec<f64> = (0..samples)
-            .map(|k| m.road.height_at(front + floor.speed * k as f64 * dt))
+            .map(|k| {
+                let x = front + floor.speed * k as f64 * dt;
+                wheel_path(|x| m.road.height_at(x), x, floor.wheel_radius)
+            })
             .collect();
         let predicted = floor.response(&heights);
         let h = m.grid.step;
@@ -59,12 +65,12 @@ fn identified_floor_model_predicts_the_full_truck_on_held_out_bumps() {
             road.name()
         );
         assert!(
-            rel_rms < 0.55,
+            rel_rms < 0.35,
             "{}: relative RMS error {rel_rms}",
             road.name()
         );
         assert!(
-            road != Road::Bump(Bump::Smooth) || rel_peak < 0.65,
+            rel_peak < 0.40,
             "{}: relative peak error {rel_peak}",
             road.name()
         );

@@ -81,6 +81,12 @@ pub struct ControlSettings {
     pub identification_settling: f64,
     /// Simulated time of the identification run, s [40].
     pub identification_duration: f64,
+    /// The identified FIR's input: the front tyre's wheel path over the road (true) or the
+    /// road height under the axle (false) [true] (docs/control.md#the-floor-forecast-and-its-error).
+    pub identification_wheel_path: bool,
+    /// Largest bump heights of the identification roads, m, increasing [0.10, 0.16]: one FIR
+    /// per height, each forecast using the first that covers the road in its window.
+    pub identification_heights: Vec<f64>,
 }
 
 impl Default for ControlSettings {
@@ -108,6 +114,8 @@ impl Default for ControlSettings {
             lqr_switched_stiffness: false,
             identification_settling: 1.5,
             identification_duration: 40.0,
+            identification_wheel_path: true,
+            identification_heights: vec![0.10, 0.16],
         }
     }
 }
@@ -174,24 +182,74 @@ impl ControlSettings {
                 "must be at least 1",
             ));
         }
+        let heights = &self.identification_heights;
+        if heights.is_empty()
+            || heights.iter().any(|h| !(h.is_finite() && *h > 0.0))
+            || heights.windows(2).any(|w| w[1] <= w[0])
+        {
+            return Err(SettingsError::new(
+                "control.identification_heights",
+                format!("{heights:?}"),
+                "must be one or more positive heights, increasing",
+            ));
+        }
         Ok(())
     }
 }
 
-/// The floor model of `model` at its speed, identified once per (speed, seat mass,
-/// settings) in this process and shared.
+/// The floor model of `model` at its speed on the first (lowest) of the identification
+/// heights ([`identified_floor_at`]).
 pub fn identified_floor(
     model: &Model,
     settings: &ControlSettings,
     seat_mass: f64,
 ) -> Result<Arc<FloorModel>, SimulationError> {
+    let first = settings
+        .identification_heights
+        .first()
+        .copied()
+        .unwrap_or(0.10);
+    identified_floor_at(model, settings, seat_mass, first)
+}
+
+/// The causal forecast of `model` for horizons of `len` points: the bank of floor models,
+/// one per identification height.
+pub fn causal_forecast(
+    model: &Model,
+    settings: &ControlSettings,
+    seat_mass: f64,
+    len: usize,
+) -> Result<FirForecast, SimulationError> {
+    let mut forecast = FirForecast::new(
+        (*identified_floor(model, settings, seat_mass)?).clone(),
+        len,
+        settings.correction_time,
+    );
+    for &height in settings.identification_heights.iter().skip(1) {
+        let band = identified_floor_at(model, settings, seat_mass, height)?;
+        forecast = forecast
+            .with_band((*band).clone())
+            .map_err(SimulationError::Input)?;
+    }
+    Ok(forecast)
+}
+
+/// The floor model of `model` at its speed, identified on bumps up to `max_height`, once per
+/// (speed, seat mass, height, settings) in this process and shared.
+pub fn identified_floor_at(
+    model: &Model,
+    settings: &ControlSettings,
+    seat_mass: f64,
+    max_height: f64,
+) -> Result<Arc<FloorModel>, SimulationError> {
     static CACHE: OnceLock<Mutex<HashMap<String, Arc<FloorModel>>>> = OnceLock::new();
     let speed = model.drive.as_ref().map_or(0.0, |d| d.speed);
     let key = format!(
-        "{speed:e}/{seat_mass:e}/{}/{}/{}/{}",
+        "{speed:e}/{seat_mass:e}/{max_height:e}/{}/{}/{}/{}/{}",
         settings.prediction_step,
         settings.identification_settling,
         settings.identification_duration,
+        settings.identification_wheel_path,
         model.dof()
     );
     let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
@@ -202,6 +260,8 @@ pub fn identified_floor(
         step: settings.prediction_step,
         settling: settings.identification_settling,
         duration: settings.identification_duration,
+        wheel_path: settings.identification_wheel_path,
+        max_height,
         ..IdentificationSettings::default()
     };
     let floor = Arc::new(identify(model, &id)?);
@@ -224,12 +284,12 @@ pub fn build_controller(
 ) -> Result<Box<dyn Controller>, SimulationError> {
     settings.validate()?;
     let causal = |len: usize| -> Result<Box<dyn FloorForecast>, SimulationError> {
-        let model = identified_floor(ctx.model, settings, ctx.seat.seat_mass)?;
-        Ok(Box::new(FirForecast::new(
-            (*model).clone(),
+        Ok(Box::new(causal_forecast(
+            ctx.model,
+            settings,
+            ctx.seat.seat_mass,
             len,
-            settings.correction_time,
-        )))
+        )?))
     };
     let horizon_points = (settings.horizon / settings.prediction_step).round() as usize + 1;
     match name {

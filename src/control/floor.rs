@@ -5,7 +5,7 @@
 
 use std::collections::VecDeque;
 
-use super::identify::FloorModel;
+use super::identify::{wheel_path, FloorModel};
 use crate::simulation::controller::Measurement;
 
 /// A forecast of the floor acceleration a_f at t + iΔ, i = 0 … out.len() − 1.
@@ -109,14 +109,22 @@ impl RoadHistory {
 }
 
 /// The causal forecast: a_f(t + iΔ) = Σ_j h_j r(t + (i − j)Δ) with the identified taps h_j
-/// and the road r under the front axle (remembered behind, previewed ahead, held beyond the
-/// preview), plus the present error a_f,measured − a_f,model decaying as e^{−iΔ/τ_c}.
+/// and r the front tyre's wheel path ([`wheel_path`]) over the road (remembered behind,
+/// previewed ahead, held beyond the preview), plus the present error a_f,measured − a_f,model decaying as e^{−iΔ/τ_c}.
 /// The past road is read where the front axle actually was at each past time (the truck
 /// slows on a bump: at 10 km/h over the sharp bump its speed ranges over −17 … +8 %), the
 /// future at the present speed.
+///
+/// A forecast may hold a bank of models identified on roads of increasing bump height
+/// ([`Self::with_band`]): each call uses the first whose identification height, with 5 %
+/// to spare, covers the largest |r| in the call's window (the model's memory behind, the
+/// horizon ahead). The truck is not linear in the road: a model identified on the bumps up
+/// to 16 cm over-predicts a 10 cm bump's response, one identified up to 10 cm under-predicts
+/// a 13 cm bump's (docs/control.md#the-floor-forecast-and-its-error).
 #[derive(Clone, Debug)]
 pub struct FirForecast {
-    model: FloorModel,
+    /// The models by increasing `max_height`, the first the one [`Self::new`] was given.
+    models: Vec<FloorModel>,
     road: RoadHistory,
     correction_time: f64,
     samples: Vec<f64>,
@@ -130,7 +138,8 @@ impl FirForecast {
     /// correcting with time constant `correction_time` (s; 0: no correction).
     pub fn new(model: FloorModel, max_len: usize, correction_time: f64) -> FirForecast {
         let taps = model.taps.len();
-        let reach = model.speed * model.step * (taps + max_len) as f64 + 10.0;
+        let reach =
+            model.speed * model.step * (taps + max_len) as f64 + 2.0 * model.wheel_radius + 10.0;
         let capacity = (reach / 0.01).ceil() as usize;
         // Calls at least every Δ/4 cover the model's memory (else the oldest past is read
         // at the present speed, as ahead).
@@ -138,7 +147,7 @@ impl FirForecast {
         FirForecast {
             samples: vec![0.0; taps + max_len],
             road: RoadHistory::new(capacity),
-            model,
+            models: vec![model],
             correction_time,
             track,
         }
@@ -152,9 +161,35 @@ impl FirForecast {
         self.track.push_back((t, distance));
     }
 
-    /// The identified model.
+    /// Adds `model`, identified on taller bumps than the models so far, for the roads they
+    /// do not cover. Errors when its speed, step, wheel radius or number of taps differ from
+    /// the first model's, or its `max_height` is not above the last one's.
+    pub fn with_band(mut self, model: FloorModel) -> Result<FirForecast, String> {
+        let (first, last) = (&self.models[0], &self.models[self.models.len() - 1]);
+        if model.speed != first.speed
+            || model.step != first.step
+            || model.wheel_radius != first.wheel_radius
+            || model.taps.len() != first.taps.len()
+        {
+            return Err(format!(
+                "a floor model for bumps up to {} m differs from the first in speed, step, \
+                 wheel radius or taps",
+                model.max_height
+            ));
+        }
+        if model.max_height.partial_cmp(&last.max_height) != Some(std::cmp::Ordering::Greater) {
+            return Err(format!(
+                "floor model bands must grow: {} m after {} m",
+                model.max_height, last.max_height
+            ));
+        }
+        self.models.push(model);
+        Ok(self)
+    }
+
+    /// The first identified model.
     pub fn model(&self) -> &FloorModel {
-        &self.model
+        &self.models[0]
     }
 }
 
@@ -165,23 +200,25 @@ impl FloorForecast for FirForecast {
     }
 
     fn step(&self) -> f64 {
-        self.model.step
+        self.models[0].step
     }
 
     fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]) {
         self.road.update(m);
         self.record(m.time, self.road.distance());
-        let (taps, dt) = (&self.model.taps, self.model.step);
-        let m_len = taps.len();
+        let dt = self.models[0].step;
+        let m_len = self.models[0].taps.len();
         let n = out.len().min(self.samples.len() - m_len + 1);
         // samples[q] = r(t + (q − (M − 1))Δ), q = 0 … M + n − 2.
         let x0 = self.road.distance();
         let ds = m.speed * dt;
+        let (road, radius) = (&self.road, self.models[0].wheel_radius);
+        let path = |x: f64| wheel_path(|x| road.height(x), x, radius);
         for (q, s) in self.samples[m_len - 1..m_len + n - 1]
             .iter_mut()
             .enumerate()
         {
-            *s = self.road.height(x0 + q as f64 * ds);
+            *s = path(x0 + q as f64 * ds);
         }
         // The past, newest first: the axle's distance at t − jΔ interpolated between the
         // recorded calls (a cursor walking back through the track); before the oldest call,
@@ -206,8 +243,16 @@ impl FloorForecast for FirForecast {
             } else {
                 newer.1 - m.speed * (newer.0 - t)
             };
-            self.samples[m_len - 1 - j] = self.road.height(x);
+            self.samples[m_len - 1 - j] = path(x);
         }
+        let used = &self.samples[..m_len + n - 1];
+        let amplitude = used.iter().fold(0.0_f64, |a, r| a.max(r.abs()));
+        let taps = &self
+            .models
+            .iter()
+            .find(|model| amplitude <= 1.05 * model.max_height)
+            .unwrap_or(&self.models[self.models.len() - 1])
+            .taps;
         for (i, o) in out[..n].iter_mut().enumerate() {
             // r at i − j ↔ samples[i − j + M − 1].
             let window = &self.samples[i..i + m_len];
@@ -322,6 +367,8 @@ mod tests {
         let model = FloorModel {
             speed: 1.0,
             step: 0.01,
+            wheel_radius: 0.0,
+            max_height: 1.0,
             taps: vec![2.0],
         };
         let mut f = FirForecast::new(model, 10, 0.02);
@@ -347,6 +394,8 @@ mod tests {
         let model = FloorModel {
             speed: 2.0,
             step: 0.01,
+            wheel_radius: 0.0,
+            max_height: 1.0,
             taps,
         };
         let mut f = FirForecast::new(model, 4, 0.0);
@@ -374,6 +423,41 @@ mod tests {
             (constant_speed - want).abs() > 5e-3,
             "{constant_speed} vs {want}"
         );
+    }
+
+    /// A bank of two one-tap models (gain 2 up to 5 cm, gain 3 up to 20 cm) forecasts a
+    /// 4 cm step with the first and a 10 cm step with the second; a band that does not grow,
+    /// or whose taps differ, is refused.
+    #[test]
+    fn fir_forecast_picks_the_band_that_covers_the_road() {
+        let one_tap = |gain: f64, max_height: f64| FloorModel {
+            speed: 1.0,
+            step: 0.01,
+            wheel_radius: 0.0,
+            max_height,
+            taps: vec![gain],
+        };
+        let bank = FirForecast::new(one_tap(2.0, 0.05), 10, 0.0)
+            .with_band(one_tap(3.0, 0.20))
+            .unwrap();
+        for (height, gain) in [(0.04, 2.0), (0.10, 3.0)] {
+            let mut f = bank.clone();
+            let preview = vec![height; 21];
+            let mut out = [0.0; 10];
+            f.forecast(&measurement(0.0, 1.0, &preview, 0.0), &mut out);
+            // out[0] is the measured floor (the correction); the rest the model's.
+            for o in &out[1..] {
+                assert!((o - gain * height).abs() < 1e-12, "{height}: {o}");
+            }
+        }
+        assert!(FirForecast::new(one_tap(2.0, 0.05), 10, 0.0)
+            .with_band(one_tap(3.0, 0.05))
+            .is_err());
+        let mut two_taps = one_tap(3.0, 0.2);
+        two_taps.taps.push(0.0);
+        assert!(FirForecast::new(one_tap(2.0, 0.05), 10, 0.0)
+            .with_band(two_taps)
+            .is_err());
     }
 
     #[test]
