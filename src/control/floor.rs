@@ -5,7 +5,7 @@
 
 use std::collections::VecDeque;
 
-use super::identify::{wheel_path, FloorModel};
+use super::identify::FloorModel;
 use crate::simulation::controller::Measurement;
 
 /// A forecast of the floor acceleration a_f at t + iΔ, i = 0 … out.len() − 1.
@@ -21,9 +21,15 @@ pub trait FloorForecast: Send {
 /// The road heights seen so far on a distance grid of the preview's spacing: the newest
 /// reading of each point kept (the preview overwrites as the truck approaches), a ring
 /// buffer long enough for the model's memory behind the front axle and the preview ahead.
+/// Beside each height, the wheel path there ([`super::identify::wheel_path`] of a wheel of [`Self::wheel`]'s
+/// radius, over the grid's points within it), updated with the heights it depends on.
 #[derive(Clone, Debug)]
 pub struct RoadHistory {
     heights: Vec<f64>,
+    paths: Vec<f64>,
+    radius: f64,
+    /// √(R² − (iΔx)²) − R for i = 0 … ⌊R/Δx⌋ on the latest grid spacing Δx.
+    lift: Vec<f64>,
     spacing: f64,
     /// Distance travelled by the front axle since the start, m.
     distance: f64,
@@ -37,6 +43,9 @@ impl RoadHistory {
     pub fn new(capacity: usize) -> RoadHistory {
         RoadHistory {
             heights: vec![0.0; capacity.max(2)],
+            paths: vec![0.0; capacity.max(2)],
+            radius: 0.0,
+            lift: vec![0.0],
             spacing: 0.05,
             distance: 0.0,
             written: None,
@@ -44,9 +53,25 @@ impl RoadHistory {
         }
     }
 
+    /// The same history keeping the path of a wheel of `radius` (m) beside the heights.
+    pub fn wheel(mut self, radius: f64) -> RoadHistory {
+        self.radius = radius.max(0.0);
+        self.set_lift();
+        self
+    }
+
+    fn set_lift(&mut self) {
+        let (r, dx) = (self.radius, self.spacing);
+        let n = (r / dx + 1e-9).floor() as usize;
+        self.lift.clear();
+        self.lift
+            .extend((0..=n).map(|i| (r * r - (i as f64 * dx).powi(2)).max(0.0).sqrt() - r));
+    }
+
     /// Forgets everything.
     pub fn reset(&mut self) {
         self.heights.fill(0.0);
+        self.paths.fill(0.0);
         self.distance = 0.0;
         self.written = None;
         self.last_time = None;
@@ -68,7 +93,11 @@ impl RoadHistory {
         if n == 0 || m.preview_spacing <= 0.0 {
             return;
         }
-        self.spacing = m.preview_spacing;
+        if self.spacing != m.preview_spacing {
+            // Only a first call (or a sensor of another spacing) gets here: allocates once.
+            self.spacing = m.preview_spacing;
+            self.set_lift();
+        }
         let cap = self.heights.len() as i64;
         let start = self.distance / self.spacing;
         let first = start.ceil() as i64;
@@ -88,18 +117,43 @@ impl RoadHistory {
             None => (first, last),
             Some((lo, hi)) => (lo.max(last - cap + 1), hi.max(last)),
         });
+        // The paths that depend on a height just written: within the wheel's reach of it.
+        if let Some((lo, hi)) = self.written {
+            let reach = self.lift.len() as i64 - 1;
+            for g in (first - reach).max(lo)..=last.min(hi) {
+                let mut path = f64::NEG_INFINITY;
+                for (i, lift) in self.lift.iter().enumerate() {
+                    let i = i as i64;
+                    let (behind, ahead) = ((g - i).clamp(lo, hi), (g + i).clamp(lo, hi));
+                    let h = self.heights[behind.rem_euclid(cap) as usize]
+                        .max(self.heights[ahead.rem_euclid(cap) as usize]);
+                    path = path.max(h + lift);
+                }
+                self.paths[g.rem_euclid(cap) as usize] = path;
+            }
+        }
     }
 
     /// The road height at distance `x` (m from the front axle's start): linear between grid
     /// points, held at the oldest and newest points beyond them; 0 before any preview.
     pub fn height(&self, x: f64) -> f64 {
+        self.interpolate(&self.heights, x)
+    }
+
+    /// The wheel path at distance `x`, as [`Self::height`] reads the heights (the heights
+    /// themselves for radius 0).
+    pub fn path(&self, x: f64) -> f64 {
+        self.interpolate(&self.paths, x)
+    }
+
+    fn interpolate(&self, values: &[f64], x: f64) -> f64 {
         let Some((lo, hi)) = self.written else {
             return 0.0;
         };
         let p = (x / self.spacing).clamp(lo as f64, hi as f64);
         let g = (p.floor() as i64).min(hi - 1).max(lo);
-        let cap = self.heights.len() as i64;
-        let at = |g: i64| self.heights[g.rem_euclid(cap) as usize];
+        let cap = values.len() as i64;
+        let at = |g: i64| values[g.rem_euclid(cap) as usize];
         if hi == lo {
             return at(lo);
         }
@@ -146,7 +200,7 @@ impl FirForecast {
         let track = VecDeque::with_capacity(4 * (taps + 2));
         FirForecast {
             samples: vec![0.0; taps + max_len],
-            road: RoadHistory::new(capacity),
+            road: RoadHistory::new(capacity).wheel(model.wheel_radius),
             models: vec![model],
             correction_time,
             track,
@@ -212,8 +266,8 @@ impl FloorForecast for FirForecast {
         // samples[q] = r(t + (q − (M − 1))Δ), q = 0 … M + n − 2.
         let x0 = self.road.distance();
         let ds = m.speed * dt;
-        let (road, radius) = (&self.road, self.models[0].wheel_radius);
-        let path = |x: f64| wheel_path(|x| road.height(x), x, radius);
+        let road = &self.road;
+        let path = |x: f64| road.path(x);
         for (q, s) in self.samples[m_len - 1..m_len + n - 1]
             .iter_mut()
             .enumerate()
@@ -358,6 +412,38 @@ mod tests {
         // Beyond the preview's 2 m: held at its last value.
         let end = 0.1 * (x + 2.0);
         assert!((road.height(x + 3.0) - end).abs() < 0.1 * 0.05 + 1e-12);
+    }
+
+    /// The kept wheel path over a 10 cm step at 1 m, read through a moving preview: on the
+    /// grid (behind the axle, at it and ahead) the hand-derived path of a 0.5 m wheel, h + √(R² − (1 − x)²) − R where that is
+    /// above the road ahead of the step, h on it.
+    #[test]
+    fn road_history_keeps_the_wheel_path() {
+        let (r, h) = (0.5_f64, 0.1);
+        let mut road = RoadHistory::new(2000).wheel(r);
+        let mut preview = vec![0.0; 41];
+        // 10 m/s: one grid spacing per call, so the preview's samples are grid points.
+        for k in 0..20 {
+            let t = k as f64 * 0.005;
+            let x = 10.0 * t;
+            for (i, p) in preview.iter_mut().enumerate() {
+                *p = if x + i as f64 * 0.05 >= 1.0 - 1e-9 {
+                    h
+                } else {
+                    0.0
+                };
+            }
+            road.update(&measurement(t, 10.0, &preview, 0.0));
+        }
+        for g in 10..30 {
+            let x = g as f64 * 0.05;
+            let want = if x >= 1.0 - 1e-9 {
+                h
+            } else {
+                (h + (r * r - (1.0 - x).powi(2)).max(0.0).sqrt() - r).max(0.0)
+            };
+            assert!((road.path(x) - want).abs() < 1e-12, "{x}: {}", road.path(x));
+        }
     }
 
     /// A one-tap model a_f = h₀ r(t) forecasts the previewed road scaled by h₀, plus the
