@@ -82,7 +82,8 @@ pub struct ControlSettings {
     /// Simulated time of the identification run, s [40].
     pub identification_duration: f64,
     /// The identified FIR's input: the front tyre's wheel path over the road (true) or the
-    /// road height under the axle (false) [true] (docs/control.md#the-floor-forecast-and-its-error).
+    /// road height under the axle (false) [true]
+    /// (docs/control.md#the-floor-forecast-and-its-error).
     pub identification_wheel_path: bool,
     /// Largest bump heights of the identification roads, m, increasing [0.10, 0.16]: one FIR
     /// per height, each forecast using the first that covers the road in its window.

@@ -21,8 +21,9 @@ pub trait FloorForecast: Send {
 /// The road heights seen so far on a distance grid of the preview's spacing: the newest
 /// reading of each point kept (the preview overwrites as the truck approaches), a ring
 /// buffer long enough for the model's memory behind the front axle and the preview ahead.
-/// Beside each height, the wheel path there ([`super::identify::wheel_path`] of a wheel of [`Self::wheel`]'s
-/// radius, over the grid's points within it), updated with the heights it depends on.
+/// Beside each height, the wheel path there ([`super::identify::wheel_path`] of a wheel of
+/// [`Self::wheel`]'s radius, over the grid's points within it), updated with the heights it
+/// depends on.
 #[derive(Clone, Debug)]
 pub struct RoadHistory {
     heights: Vec<f64>,
@@ -163,8 +164,9 @@ impl RoadHistory {
 }
 
 /// The causal forecast: a_f(t + iΔ) = Σ_j h_j r(t + (i − j)Δ) with the identified taps h_j
-/// and r the front tyre's wheel path ([`wheel_path`]) over the road (remembered behind,
-/// previewed ahead, held beyond the preview), plus the present error a_f,measured − a_f,model decaying as e^{−iΔ/τ_c}.
+/// and r the front tyre's wheel path ([`super::identify::wheel_path`]) over the road
+/// (remembered behind, previewed ahead, held beyond the preview, kept by [`RoadHistory`]),
+/// plus the present error a_f,measured − a_f,model decaying as e^{−iΔ/τ_c}.
 /// The past road is read where the front axle actually was at each past time (the truck
 /// slows on a bump: at 10 km/h over the sharp bump its speed ranges over −17 … +8 %), the
 /// future at the present speed.
@@ -266,13 +268,11 @@ impl FloorForecast for FirForecast {
         // samples[q] = r(t + (q − (M − 1))Δ), q = 0 … M + n − 2.
         let x0 = self.road.distance();
         let ds = m.speed * dt;
-        let road = &self.road;
-        let path = |x: f64| road.path(x);
         for (q, s) in self.samples[m_len - 1..m_len + n - 1]
             .iter_mut()
             .enumerate()
         {
-            *s = path(x0 + q as f64 * ds);
+            *s = self.road.path(x0 + q as f64 * ds);
         }
         // The past, newest first: the axle's distance at t − jΔ interpolated between the
         // recorded calls (a cursor walking back through the track); before the oldest call,
@@ -297,7 +297,7 @@ impl FloorForecast for FirForecast {
             } else {
                 newer.1 - m.speed * (newer.0 - t)
             };
-            self.samples[m_len - 1 - j] = path(x);
+            self.samples[m_len - 1 - j] = self.road.path(x);
         }
         let used = &self.samples[..m_len + n - 1];
         let amplitude = used.iter().fold(0.0_f64, |a, r| a.max(r.abs()));
@@ -415,8 +415,8 @@ mod tests {
     }
 
     /// The kept wheel path over a 10 cm step at 1 m, read through a moving preview: on the
-    /// grid (behind the axle, at it and ahead) the hand-derived path of a 0.5 m wheel, h + √(R² − (1 − x)²) − R where that is
-    /// above the road ahead of the step, h on it.
+    /// grid (behind the axle, at it and ahead) the hand-derived path of a 0.5 m wheel,
+    /// h + √(R² − (1 − x)²) − R where that is above the road ahead of the step, h on it.
     #[test]
     fn road_history_keeps_the_wheel_path() {
         let (r, h) = (0.5_f64, 0.1);
