@@ -1,8 +1,7 @@
 //! Cost of one control period of the preview controllers (docs/control.md#the-mpc): the
 //! causal floor forecast alone (the identified FIRs over the wheel path of the remembered
-//! and previewed road),
-//! one MPC step for Ω2 and for Ω1 at the default 0.6 s and at the control study's 1.0 s
-//! horizon (forecast, shifted-plan simulation with tangents, condensed QP, interior point,
+//! and previewed road), one MPC step for Ω2 and for Ω1 at the default 0.6 s and at the
+//! control study's 1.0 s horizon (forecast, shifted-plan simulation with tangents, condensed QP, interior point,
 //! line search), and one preview-LQR step. The controllers are primed by
 //! 0.5 s of calls on the smooth bump's preview at 10 km/h, so the bump is in the horizon.
 //!

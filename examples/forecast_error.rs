@@ -1,5 +1,5 @@
-//! The floor forecast's open-loop error on the sharp bump at 10 km/h (docs/control.md#the-floor-forecast-and-its-error):
-//! the full truck with the reference seat against the identified FIR (10 cm band), driven by
+//! The floor forecast's open-loop error on the sharp bump at 10 km/h
+//! (docs/control.md#the-floor-forecast-and-its-error): the full truck with the reference seat against the identified FIR (10 cm band), driven by
 //! the road height under the front axle and by the front tyre's wheel path, per 0.25 s
 //! window; when the floor and the height under the axle first move; and how far the truck is
 //! from linear in the bump's height (a(h) against 2 a(h/2)).
@@ -7,6 +7,7 @@
 //! `cargo run --release --example forecast_error [-- HEIGHT_FACTOR]` (default 1: the 10 cm bump)
 
 use seatopt::control::build::{identified_floor, ControlSettings};
+use seatopt::control::floor::RecordedFloor;
 use seatopt::control::identify::wheel_path;
 use seatopt::simulation::decoupled_seat::{Slider, FLOOR_COLUMNS};
 use seatopt::simulation::manoeuvre::{
@@ -19,7 +20,7 @@ use seatopt::study::robustness::scenario::scenario_model;
 /// the road.
 type Record = (Vec<f64>, Vec<f64>, HeightProfile);
 
-/// The floor acceleration on the grid Δ and the front axle's distance at each sample.
+/// The reference seat's run over the sharp bump ×`factor`, read on the grid `dt`.
 fn run(factor: f64, dt: f64) -> Result<Record, Box<dyn std::error::Error>> {
     let model = scenario_model(10.0, 80.0, 80.0)?;
     let shape = BumpShape::Sharp {
@@ -32,21 +33,23 @@ fn run(factor: f64, dt: f64) -> Result<Record, Box<dyn std::error::Error>> {
     let run = m.simulate(&reference_schedule(&model))?;
     let front = front_contact_x(&model, &HeightProfile::flat(-20.0, 40.0)?, &m.initial)?;
     let s = &run.signals;
-    let floor = s.column(s.index(FLOOR_COLUMNS[2]).ok_or("no floor column")?);
     let speed = s.column(s.index("forward_speed_mps").ok_or("no speed column")?);
     let h = m.grid.step;
     let mut x = vec![front; speed.len()];
     for k in 1..speed.len() {
         x[k] = x[k - 1] + 0.5 * (speed[k] + speed[k - 1]) * h;
     }
-    let at = |f: &[f64], t: f64| {
-        let p = t / h;
-        let i = (p.floor() as usize).min(f.len() - 2);
-        f[i] + (p - i as f64) * (f[i + 1] - f[i])
+    // Both signals resampled onto the grid dt as the identification reads its run.
+    let on_grid = |values: Vec<f64>| RecordedFloor {
+        record_step: h,
+        values,
+        step: dt,
     };
+    let floor = on_grid(s.column(s.index(FLOOR_COLUMNS[2]).ok_or("no floor column")?));
+    let x = on_grid(x);
     let n = (m.grid.time(m.grid.steps) / dt).floor() as usize;
-    let truth = (0..n).map(|k| at(&floor, k as f64 * dt)).collect();
-    let axle = (0..n).map(|k| at(&x, k as f64 * dt)).collect();
+    let truth = (0..n).map(|k| floor.at(k as f64 * dt)).collect();
+    let axle = (0..n).map(|k| x.at(k as f64 * dt)).collect();
     Ok((truth, axle, m.road.clone()))
 }
 

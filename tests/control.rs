@@ -6,6 +6,7 @@ use seatopt::control::build::{
     build_controller, identified_floor, ControlContext, ControlSettings, SeatDesign,
 };
 use seatopt::control::decoupled_loop::{run_decoupled, LoopSettings};
+use seatopt::control::floor::RecordedFloor;
 use seatopt::control::identify::wheel_path;
 use seatopt::control::laws::{by_name, LawDesign};
 use seatopt::objective::criteria::{omega2, trapezoid_weights};
@@ -48,14 +49,12 @@ fn identified_floor_model_predicts_the_full_truck_on_held_out_bumps() {
             })
             .collect();
         let predicted = floor.response(&heights);
-        let h = m.grid.step;
-        let truth: Vec<f64> = (0..samples)
-            .map(|k| {
-                let p = k as f64 * dt / h;
-                let i = p.floor() as usize;
-                full[i] + (p - i as f64) * (full[i + 1] - full[i])
-            })
-            .collect();
+        let full = RecordedFloor {
+            record_step: m.grid.step,
+            values: full,
+            step: dt,
+        };
+        let truth: Vec<f64> = (0..samples).map(|k| full.at(k as f64 * dt)).collect();
         let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt();
         let error: Vec<f64> = predicted.iter().zip(&truth).map(|(p, t)| p - t).collect();
         let peak = |v: &[f64]| v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));

@@ -2,12 +2,15 @@
 //! height under the front axle to the vertical acceleration of the cabin floor under the
 //! seat, identified per speed from a full-model run over a random sequence of bumps and
 //! dips. The rear axle's response to the same road, a wheelbase later, is inside the FIR:
-//! its memory spans the wheelbase's delay plus the truck's settling time. Its input is not the road
-//! height under the axle but the path of a rigid wheel of the tyre's radius rolling over it
-//! ([`wheel_path`]): a tyre meets a bump's edge ahead of its contact point, so the floor
-//! answers before the height under the axle changes, and no linear FIR of that height can.
+//! its memory spans the wheelbase's delay plus the truck's settling time. Its input is not
+//! the road height under the axle but the path of a rigid wheel of the tyre's radius rolling
+//! over it ([`wheel_path`]): a tyre meets a bump's edge ahead of its contact point, so the
+//! floor answers before the height under the axle changes, and no linear FIR of that height
+//! can.
 
 use nalgebra::{DMatrix, DVector};
+
+use super::floor::RecordedFloor;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -202,15 +205,15 @@ pub fn identify(
         .signals
         .index(FLOOR_COLUMNS[2])
         .ok_or_else(|| SimulationError::Input("the run records no floor acceleration".into()))?;
-    let floor = run.signals.column(column);
-    let h = manoeuvre.grid.step;
-    let samples = (duration / settings.step).floor() as usize;
-    let at = |t: f64| {
-        let p = t / h;
-        let k = (p.floor() as usize).min(floor.len() - 2);
-        floor[k] + (p - k as f64) * (floor[k + 1] - floor[k])
+    let floor = RecordedFloor {
+        record_step: manoeuvre.grid.step,
+        values: run.signals.column(column),
+        step: settings.step,
     };
-    let y: Vec<f64> = (0..samples).map(|k| at(k as f64 * settings.step)).collect();
+    let samples = (duration / settings.step).floor() as usize;
+    let y: Vec<f64> = (0..samples)
+        .map(|k| floor.at(k as f64 * settings.step))
+        .collect();
     let r: Vec<f64> = (0..samples)
         .map(|k| {
             let x = front + speed * k as f64 * settings.step;
