@@ -31,6 +31,9 @@ pub struct RoadHistory {
     radius: f64,
     /// √(R² − (iΔx)²) − R for i = 0 … ⌊R/Δx⌋ on the latest grid spacing Δx.
     lift: Vec<f64>,
+    /// The heights around the ones just written, contiguous and clamped to the written
+    /// range: the path update's working copy (its capacity set with `lift`).
+    scratch: Vec<f64>,
     spacing: f64,
     /// Distance travelled by the front axle since the start, m.
     distance: f64,
@@ -40,13 +43,16 @@ pub struct RoadHistory {
 }
 
 impl RoadHistory {
-    /// A history holding `capacity` samples.
+    /// A history holding at least `capacity` samples (the next power of two, so that a
+    /// grid index finds its slot by a mask).
     pub fn new(capacity: usize) -> RoadHistory {
+        let capacity = capacity.max(2).next_power_of_two();
         RoadHistory {
-            heights: vec![0.0; capacity.max(2)],
-            paths: vec![0.0; capacity.max(2)],
+            heights: vec![0.0; capacity],
+            paths: vec![0.0; capacity],
             radius: 0.0,
             lift: vec![0.0],
+            scratch: Vec::with_capacity(capacity + 2),
             spacing: 0.05,
             distance: 0.0,
             written: None,
@@ -67,6 +73,9 @@ impl RoadHistory {
         self.lift.clear();
         self.lift
             .extend((0..=n).map(|i| (r * r - (i as f64 * dx).powi(2)).max(0.0).sqrt() - r));
+        let need = self.heights.len() + 2 * self.lift.len();
+        self.scratch
+            .reserve(need.saturating_sub(self.scratch.len()));
     }
 
     /// Forgets everything.
@@ -103,6 +112,7 @@ impl RoadHistory {
         let start = self.distance / self.spacing;
         let first = start.ceil() as i64;
         let last = ((start + (n - 1) as f64).floor() as i64).min(first + cap - 1);
+        let mut slot = self.slot(first); // of g in the ring
         for g in first..=last {
             let p = g as f64 - start;
             let i = (p.floor() as usize).min(n.saturating_sub(2));
@@ -112,27 +122,53 @@ impl RoadHistory {
             } else {
                 m.preview[i] + r * (m.preview[i + 1] - m.preview[i])
             };
-            self.heights[g.rem_euclid(cap) as usize] = h;
+            self.heights[slot] = h;
+            slot = if slot + 1 == cap as usize {
+                0
+            } else {
+                slot + 1
+            };
         }
         self.written = Some(match self.written {
             None => (first, last),
             Some((lo, hi)) => (lo.max(last - cap + 1), hi.max(last)),
         });
-        // The paths that depend on a height just written: within the wheel's reach of it.
+        // The paths that depend on a height just written: within the wheel's reach of it,
+        // each the largest of h(g ± i) + lift_i, the indices clamped to the written range
+        // (read from a contiguous copy of the heights g0 − reach … g1 + reach).
         if let Some((lo, hi)) = self.written {
             let reach = self.lift.len() as i64 - 1;
-            for g in (first - reach).max(lo)..=last.min(hi) {
+            let (g0, g1) = ((first - reach).max(lo), last.min(hi));
+            if g0 > g1 {
+                return;
+            }
+            let base = g0 - reach;
+            self.scratch.clear();
+            let mask = self.heights.len() - 1;
+            let heights = &self.heights;
+            self.scratch
+                .extend((base..=g1 + reach).map(|g| heights[(g.clamp(lo, hi) as usize) & mask]));
+            let mut slot = self.slot(g0);
+            for g in g0..=g1 {
+                let c = (g - base) as usize;
                 let mut path = f64::NEG_INFINITY;
                 for (i, lift) in self.lift.iter().enumerate() {
-                    let i = i as i64;
-                    let (behind, ahead) = ((g - i).clamp(lo, hi), (g + i).clamp(lo, hi));
-                    let h = self.heights[behind.rem_euclid(cap) as usize]
-                        .max(self.heights[ahead.rem_euclid(cap) as usize]);
+                    let h = self.scratch[c - i].max(self.scratch[c + i]);
                     path = path.max(h + lift);
                 }
-                self.paths[g.rem_euclid(cap) as usize] = path;
+                self.paths[slot] = path;
+                slot = if slot + 1 == cap as usize {
+                    0
+                } else {
+                    slot + 1
+                };
             }
         }
+    }
+
+    /// The ring's slot of grid index `g` (g mod the power-of-two capacity, negative g too).
+    fn slot(&self, g: i64) -> usize {
+        (g as usize) & (self.heights.len() - 1)
     }
 
     /// The road height at distance `x` (m from the front axle's start): linear between grid
@@ -153,13 +189,17 @@ impl RoadHistory {
         };
         let p = (x / self.spacing).clamp(lo as f64, hi as f64);
         let g = (p.floor() as i64).min(hi - 1).max(lo);
-        let cap = values.len() as i64;
-        let at = |g: i64| values[g.rem_euclid(cap) as usize];
+        let slot = self.slot(g);
         if hi == lo {
-            return at(lo);
+            return values[slot];
         }
+        let next = if slot + 1 == values.len() {
+            0
+        } else {
+            slot + 1
+        };
         let r = p - g as f64;
-        at(g) + r * (at(g + 1) - at(g))
+        values[slot] + r * (values[next] - values[slot])
     }
 }
 
@@ -247,24 +287,41 @@ impl FirForecast {
     pub fn model(&self) -> &FloorModel {
         &self.models[0]
     }
-}
 
-impl FloorForecast for FirForecast {
-    fn reset(&mut self) {
-        self.road.reset();
-        self.track.clear();
+    /// The forecast at chosen points only: `out[k]` = a_f(m.time + points[k]·Δ), m/s² (the
+    /// same numbers as [`FloorForecast::forecast`]'s at those points, up to the rounding of
+    /// the correction's weight; a point beyond the horizon the forecast was built for reads
+    /// its last). For callers that need a few points of a long horizon (the learned
+    /// policy's inputs): the cost is one convolution per point, not per horizon step.
+    /// Allocates nothing. Panics if `points` and `out` differ in length.
+    pub fn forecast_at(&mut self, m: &Measurement<'_>, points: &[usize], out: &mut [f64]) {
+        assert_eq!(points.len(), out.len(), "one output per forecast point");
+        let longest = points.iter().copied().max().unwrap_or(0) + 1;
+        let n = longest.min(self.samples.len() - self.models[0].taps.len() + 1);
+        let model = self.prepare(m, n);
+        let (error, decay) = self.correction(m, self.convolve(model, 0));
+        let at = |k: usize| points[k].min(n - 1);
+        let quads = points.len() / 4;
+        for q in 0..quads {
+            let k = 4 * q;
+            let sums = self.convolve4(model, [at(k), at(k + 1), at(k + 2), at(k + 3)]);
+            out[k..k + 4].copy_from_slice(&sums);
+        }
+        for (k, o) in out.iter_mut().enumerate().skip(4 * quads) {
+            *o = self.convolve(model, at(k));
+        }
+        for (k, o) in out.iter_mut().enumerate() {
+            *o += decay.powi(at(k) as i32) * error;
+        }
     }
 
-    fn step(&self) -> f64 {
-        self.models[0].step
-    }
-
-    fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]) {
+    /// Updates the road and the track with `m` and fills the samples of the road under the
+    /// axle for `n` points ahead; returns the index of the model whose band covers them.
+    fn prepare(&mut self, m: &Measurement<'_>, n: usize) -> usize {
         self.road.update(m);
         self.record(m.time, self.road.distance());
         let dt = self.models[0].step;
         let m_len = self.models[0].taps.len();
-        let n = out.len().min(self.samples.len() - m_len + 1);
         // samples[q] = r(t + (q − (M − 1))Δ), q = 0 … M + n − 2.
         let x0 = self.road.distance();
         let ds = m.speed * dt;
@@ -301,27 +358,75 @@ impl FloorForecast for FirForecast {
         }
         let used = &self.samples[..m_len + n - 1];
         let amplitude = used.iter().fold(0.0_f64, |a, r| a.max(r.abs()));
-        let taps = &self
-            .models
+        self.models
             .iter()
-            .find(|model| amplitude <= 1.05 * model.max_height)
-            .unwrap_or(&self.models[self.models.len() - 1])
-            .taps;
-        for (i, o) in out[..n].iter_mut().enumerate() {
-            // r at i − j ↔ samples[i − j + M − 1].
-            let window = &self.samples[i..i + m_len];
-            *o = taps
-                .iter()
-                .zip(window.iter().rev())
-                .map(|(h, r)| h * r)
-                .sum();
+            .position(|model| amplitude <= 1.05 * model.max_height)
+            .unwrap_or(self.models.len() - 1)
+    }
+
+    /// [`Self::convolve`] at four points at once: each point's sum in the same order (the
+    /// same numbers), the four interleaved so that they do not wait on each other.
+    fn convolve4(&self, model: usize, points: [usize; 4]) -> [f64; 4] {
+        let taps = &self.models[model].taps;
+        let m_len = taps.len();
+        let w = points.map(|i| &self.samples[i..i + m_len]);
+        let mut sums = [0.0; 4];
+        for (j, h) in taps.iter().enumerate() {
+            let k = m_len - 1 - j;
+            for (s, w) in sums.iter_mut().zip(&w) {
+                *s += h * w[k];
+            }
         }
-        let error = m.floor_acceleration - out[0];
+        sums
+    }
+
+    /// The uncorrected forecast at point `i` of the prepared samples with model `model`.
+    fn convolve(&self, model: usize, i: usize) -> f64 {
+        let taps = &self.models[model].taps;
+        // r at i − j ↔ samples[i − j + M − 1].
+        let window = &self.samples[i..i + taps.len()];
+        taps.iter()
+            .zip(window.iter().rev())
+            .map(|(h, r)| h * r)
+            .sum()
+    }
+
+    /// The measured error of the uncorrected forecast `now` of the present sample and the
+    /// correction's decay per step.
+    fn correction(&self, m: &Measurement<'_>, now: f64) -> (f64, f64) {
         let decay = if self.correction_time > 0.0 {
-            (-dt / self.correction_time).exp()
+            (-self.models[0].step / self.correction_time).exp()
         } else {
             0.0
         };
+        (m.floor_acceleration - now, decay)
+    }
+}
+
+impl FloorForecast for FirForecast {
+    fn reset(&mut self) {
+        self.road.reset();
+        self.track.clear();
+    }
+
+    fn step(&self) -> f64 {
+        self.models[0].step
+    }
+
+    fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]) {
+        let n = out
+            .len()
+            .min(self.samples.len() - self.models[0].taps.len() + 1);
+        let model = self.prepare(m, n);
+        let quads = n / 4;
+        for q in 0..quads {
+            let i = 4 * q;
+            out[i..i + 4].copy_from_slice(&self.convolve4(model, [i, i + 1, i + 2, i + 3]));
+        }
+        for (i, o) in out[..n].iter_mut().enumerate().skip(4 * quads) {
+            *o = self.convolve(model, i);
+        }
+        let (error, decay) = self.correction(m, out[0]);
         let mut weight = 1.0;
         for o in out[..n].iter_mut() {
             *o += weight * error;
@@ -473,6 +578,51 @@ mod tests {
     /// from 3 to 1.5 m/s over a ramp h(x) = 0.1 x, a model a_f(t) = r(t − 20Δ), so
     /// out[1] = r(t − 19Δ) = 0.1 x(t − 0.19 s), with x from the speeds of the calls since;
     /// reading it at the present speed (x(t) − 0.19 v(t)) would be 6.7 cm off.
+    #[test]
+    fn forecast_at_points_matches_the_full_forecast() {
+        // Two bands and a memory of several taps, on a sin² bump in the preview; the truck
+        // driven for a while so that the past matters too.
+        let model = |max_height: f64, gain: f64| FloorModel {
+            speed: 2.0,
+            step: 0.01,
+            wheel_radius: 0.3,
+            max_height,
+            taps: (0..40).map(|j| gain * (j as f64 * 0.3).sin()).collect(),
+        };
+        let build = || {
+            FirForecast::new(model(0.05, 1.0), 60, 0.03)
+                .with_band(model(0.2, 0.7))
+                .unwrap()
+        };
+        let (mut full, mut sparse) = (build(), build());
+        let bump = crate::simulation::road::BumpShape::smooth();
+        let points = [1, 2, 5, 17, 59, 80];
+        // Built for 60 points, it holds 61; the point at 80 reads the 61st.
+        let mut out = [0.0; 61];
+        let mut at = [0.0; 6];
+        let mut preview = vec![0.0; 81];
+        for k in 0..120 {
+            let t = k as f64 * 0.005;
+            for (i, p) in preview.iter_mut().enumerate() {
+                *p = bump.height_at(2.0 * t + i as f64 * 0.05 - 1.0);
+            }
+            let m = measurement(t, 2.0, &preview, 0.3 * (t * 7.0).sin());
+            full.forecast(&m, &mut out);
+            sparse.forecast_at(&m, &points, &mut at);
+            for (o, &p) in at.iter().zip(&points) {
+                let want = out[p.min(60)];
+                assert!(
+                    (o - want).abs() < 1e-12 * (1.0 + want.abs()),
+                    "{t} s, {p}: {o} vs {want}"
+                );
+            }
+        }
+        assert!(
+            out.iter().any(|o| o.abs() > 0.01),
+            "the bump reached the forecast"
+        );
+    }
+
     #[test]
     fn fir_forecast_reads_the_past_where_the_axle_was() {
         let mut taps = vec![0.0; 21];
