@@ -1,15 +1,20 @@
 //! Cost of one control period of the learned policy (docs/policy.md#real-time): features from
-//! the measurement and preview, the network (the committed `studies/policy.json`), the
-//! command. The target is 50 µs per period (`step_p99_us` in `study control` reports the
+//! the measurement and preview (the causal floor forecast at its 19 points among them, on the
+//! truck at 10 km/h), the network (the committed `studies/policy.json`), the command. The target is 50 µs per period (`step_p99_us` in `study control` reports the
 //! same call inside the closed loop).
 //!
 //! Run: `cargo bench --bench policy`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use seatopt::control::policy::{PolicyController, PolicyFile, PolicyNetwork};
+use seatopt::control::build::{causal_forecast, ControlSettings};
+use seatopt::control::policy::{
+    FeatureTracker, PolicyController, PolicyFile, PolicyNetwork, FORECAST_LEN,
+};
 use seatopt::objective::CriterionKind;
 use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
+use seatopt::simulation::decoupled_seat::Slider;
 use seatopt::simulation::road::BumpShape;
+use seatopt::study::robustness::scenario::scenario_model;
 
 fn bench(cr: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/policy.json");
@@ -18,18 +23,31 @@ fn bench(cr: &mut Criterion) {
         stiffness: 2e4,
         damping: 1000.0,
     };
-    let mut policy = PolicyController::new(
-        PolicyNetwork::new(file).expect("valid"),
-        nominal,
-        CriterionKind::Omega1,
+    let model = scenario_model(10.0, 80.0, 80.0).expect("model");
+    let slider = Slider::of(&model).expect("seat");
+    let speed = model.drive.as_ref().expect("drive").speed;
+    let forecast = causal_forecast(
+        &model,
+        &ControlSettings::default(),
+        slider.mass,
+        FORECAST_LEN,
+    )
+    .expect("floor models");
+    let tracker = FeatureTracker::new(
+        (nominal, CriterionKind::Omega1, slider.mass),
         (0.005, 0.01),
-    );
+        forecast,
+    )
+    .expect("forecast step");
+    let mut policy = PolicyController::new(PolicyNetwork::new(file).expect("valid"), tracker);
     let bump = BumpShape::smooth();
-    let speed = 10.0 / 3.6;
     let mut preview = vec![0.0; 161];
     let mut k = 0usize;
     cr.bench_function("policy step (features + network)", |b| {
         b.iter(|| {
+            if k.is_multiple_of(600) {
+                policy.reset(); // a new 3 s pass over the bump
+            }
             let t = (k % 600) as f64 * 0.005;
             k += 1;
             for (i, p) in preview.iter_mut().enumerate() {

@@ -1,11 +1,13 @@
 //! A learned seat policy (docs/policy.md): a small multilayer perceptron from the sampled
-//! interface's measurement, a few past floor samples, the road preview and the speed to the
-//! seat's (c, d), read from a documented JSON file and evaluated without allocating.
+//! interface's measurement, a few past floor samples, the floor forecast from the road
+//! preview (the MPC's, at a few points of its horizon) and the speed to the seat's (c, d),
+//! read from a documented JSON file and evaluated without allocating.
 //!
 //! The features are computed by one [`FeatureTracker`] both when a dataset is recorded under
 //! another controller ([`Recorder`]) and when the policy runs ([`PolicyController`]), so that
 //! training and deployment see the same numbers; the network and its file are [`network`].
 
+use super::floor::{FirForecast, FloorForecast};
 use super::mpc::{actuator_decay, next_lobe};
 use crate::objective::CriterionKind;
 use crate::simulation::controller::{Controller, Measurement, SeatCommand};
@@ -15,17 +17,25 @@ mod network;
 pub use network::{sigmoid, unit_command, DenseLayer, PolicyFile, PolicyNetwork, PolicyProvenance};
 
 /// The file format's name and version, the `format` field of every policy file.
-pub const FORMAT: &str = "seatopt-policy-1";
-/// Spacing of the preview features, m.
-pub const PREVIEW_FEATURE_SPACING: f64 = 0.5;
-/// Preview features: road heights at 0, 0.5, …, 8 m ahead of the front axle.
-pub const PREVIEW_FEATURES: usize = 17;
+pub const FORMAT: &str = "seatopt-policy-2";
+/// Times ahead of the forecast features, s: the floor acceleration the causal forecast
+/// (the MPC's, [`FirForecast`]) expects then, dense near the present and sparse to the
+/// 1 s horizon.
+pub const FORECAST_TIMES_S: [f64; FORECAST_FEATURES] = [
+    0.01, 0.02, 0.03, 0.04, 0.06, 0.08, 0.10, 0.13, 0.16, 0.20, 0.25, 0.30, 0.35, 0.40, 0.50, 0.60,
+    0.70, 0.80, 1.00,
+];
+/// Number of forecast features.
+pub const FORECAST_FEATURES: usize = 19;
+/// The horizon, in forecast steps of 0.01 s, that the policy's forecast must be built for
+/// (the last forecast time and the present).
+pub const FORECAST_LEN: usize = 101;
 /// Past floor-acceleration samples beside the current one (one per control period).
 pub const FLOOR_LAGS: usize = 3;
-/// Features before the preview.
-const STATE_FEATURES: usize = 14 + FLOOR_LAGS;
+/// Features before the forecast.
+const STATE_FEATURES: usize = 15 + FLOOR_LAGS;
 /// Number of inputs of the network.
-pub const INPUTS: usize = STATE_FEATURES + PREVIEW_FEATURES;
+pub const INPUTS: usize = STATE_FEATURES + FORECAST_FEATURES;
 
 /// The name of every input, in order, with its unit (the dataset's schema uses them too).
 pub fn input_names() -> Vec<String> {
@@ -52,12 +62,13 @@ pub fn input_names() -> Vec<String> {
         "realised_stiffness_n_per_m",
         "realised_damping_ns_per_m",
         "seat_acceleration_lobe_peak_m_per_s2",
+        "seat_mass_kg",
     ] {
         names.push(s.to_string());
     }
-    for i in 0..PREVIEW_FEATURES {
-        let cm = (i as f64 * PREVIEW_FEATURE_SPACING * 100.0).round() as usize;
-        names.push(format!("preview_{cm}cm_m"));
+    for t in FORECAST_TIMES_S {
+        let ms = (t * 1000.0).round() as usize;
+        names.push(format!("floor_forecast_{ms}ms_m_per_s2"));
     }
     debug_assert_eq!(names.len(), INPUTS);
     names
@@ -65,35 +76,59 @@ pub fn input_names() -> Vec<String> {
 
 /// The memory the features need: past floor samples, the last command and the seat it has
 /// realised through the actuator lag, the current lobe of the seat acceleration (sign and
-/// peak so far, as the MPC's Ω1 cost tracks it), the nominal seat and the criterion. Reset
-/// before each run.
+/// peak so far, as the MPC's Ω1 cost tracks it), the nominal seat, the criterion, the
+/// suspended mass and the floor forecast (its road history). Reset before each run.
 #[derive(Clone, Debug)]
 pub struct FeatureTracker {
     /// The nominal seat the controller is designed around.
     pub nominal: SeatCommand,
     /// The criterion the policy serves.
     pub criterion: CriterionKind,
+    /// The seat's suspended mass (seat and driver), kg: what the MPC's seat model is given.
+    pub seat_mass: f64,
     /// exp(−T_c/τ): the actuator's response over one control period.
     decay: f64,
     floor: [f64; FLOOR_LAGS],
     last: SeatCommand,
     realised: SeatCommand,
     lobe: (f64, f64),
+    forecast: FirForecast,
+    points: [usize; FORECAST_FEATURES],
 }
 
 impl FeatureTracker {
-    /// A tracker around `nominal` for `criterion`, for control period and actuator lag
-    /// `(period, lag)` in s.
-    pub fn new(nominal: SeatCommand, criterion: CriterionKind, (period, lag): (f64, f64)) -> Self {
-        FeatureTracker {
+    /// A tracker around `nominal` for `criterion` and a suspended mass `seat_mass` (kg), for
+    /// control period and actuator lag `(period, lag)` in s, reading the floor ahead from
+    /// `forecast` (the scenario's causal forecast, built for [`FORECAST_LEN`] points).
+    /// Errors when the forecast's step does not divide the forecast times.
+    pub fn new(
+        (nominal, criterion, seat_mass): (SeatCommand, CriterionKind, f64),
+        (period, lag): (f64, f64),
+        forecast: FirForecast,
+    ) -> Result<Self, String> {
+        let step = forecast.step();
+        let mut points = [0; FORECAST_FEATURES];
+        for (p, t) in points.iter_mut().zip(FORECAST_TIMES_S) {
+            let k = (t / step).round();
+            if (k * step - t).abs() > 1e-9 || k < 1.0 {
+                return Err(format!(
+                    "the policy's forecast inputs need a forecast step dividing {t} s, not {step} s"
+                ));
+            }
+            *p = k as usize;
+        }
+        Ok(FeatureTracker {
             nominal,
             criterion,
+            seat_mass,
             decay: actuator_decay(period, lag),
             floor: [0.0; FLOOR_LAGS],
             last: nominal,
             realised: nominal,
             lobe: (0.0, 0.0),
-        }
+            forecast,
+            points,
+        })
     }
 
     /// Clears the memory (no past floor motion, the nominal seat commanded and realised).
@@ -102,6 +137,7 @@ impl FeatureTracker {
         self.last = self.nominal;
         self.realised = self.nominal;
         self.lobe = (0.0, 0.0);
+        self.forecast.reset();
     }
 
     /// The features of measurement `m` into `out`; then the measurement's floor sample
@@ -124,9 +160,9 @@ impl FeatureTracker {
         out[k + 6] = self.realised.damping;
         self.lobe = next_lobe(self.lobe, m.seat_acceleration);
         out[k + 7] = self.lobe.0 * self.lobe.1;
-        for i in 0..PREVIEW_FEATURES {
-            out[STATE_FEATURES + i] = preview_at(m, i as f64 * PREVIEW_FEATURE_SPACING);
-        }
+        out[k + 8] = self.seat_mass;
+        self.forecast
+            .forecast_at(m, &self.points, &mut out[STATE_FEATURES..]);
         self.floor.rotate_right(1);
         self.floor[0] = m.floor_acceleration;
     }
@@ -142,22 +178,6 @@ impl FeatureTracker {
     }
 }
 
-/// The preview's height at distance `s` ahead (linear between its samples; its last sample
-/// beyond its range; 0 without a preview sensor).
-fn preview_at(m: &Measurement<'_>, s: f64) -> f64 {
-    let p = m.preview;
-    if p.is_empty() || m.preview_spacing <= 0.0 {
-        return 0.0;
-    }
-    let x = s / m.preview_spacing;
-    let i = x.floor() as usize;
-    if i + 1 >= p.len() {
-        return p[p.len() - 1];
-    }
-    let w = x - i as f64;
-    p[i] * (1.0 - w) + p[i + 1] * w
-}
-
 /// The learned policy on the sampled interface (`policy`).
 pub struct PolicyController {
     network: PolicyNetwork,
@@ -166,17 +186,12 @@ pub struct PolicyController {
 }
 
 impl PolicyController {
-    /// The policy of `network` around `nominal` for `criterion`, at (control period,
-    /// actuator lag) in s.
-    pub fn new(
-        network: PolicyNetwork,
-        nominal: SeatCommand,
-        criterion: CriterionKind,
-        actuator: (f64, f64),
-    ) -> Self {
+    /// The policy of `network` on the features of `tracker` (its nominal seat, criterion,
+    /// actuator and forecast).
+    pub fn new(network: PolicyNetwork, tracker: FeatureTracker) -> Self {
         PolicyController {
             network,
-            tracker: FeatureTracker::new(nominal, criterion, actuator),
+            tracker,
             x: [0.0; INPUTS],
         }
     }
@@ -224,19 +239,17 @@ pub struct Recorder {
 }
 
 impl Recorder {
-    /// Records `teacher`, with features around `nominal` for `criterion` at (control period,
-    /// actuator lag) in s; `driver`, if any, drives the seat instead.
+    /// Records `teacher`, with the features of `tracker`; `driver`, if any, drives the seat
+    /// instead.
     pub fn new(
         teacher: Box<dyn Controller>,
         driver: Option<PolicyController>,
-        nominal: SeatCommand,
-        criterion: CriterionKind,
-        actuator: (f64, f64),
+        tracker: FeatureTracker,
     ) -> Self {
         Recorder {
             teacher,
             driver,
-            tracker: FeatureTracker::new(nominal, criterion, actuator),
+            tracker,
             examples: Vec::with_capacity(4096),
         }
     }
@@ -296,14 +309,32 @@ mod tests {
         }
     }
 
+    /// A forecast of a_f(t) = r(t − 2Δ) (Δ = `step`; the road height, no wheel), at 2.5 m/s,
+    /// without correction.
+    fn delay_forecast(step: f64) -> FirForecast {
+        let model = crate::control::identify::FloorModel {
+            speed: 2.5,
+            step,
+            wheel_radius: 0.0,
+            max_height: 1.0,
+            taps: vec![0.0, 0.0, 1.0],
+        };
+        FirForecast::new(model, FORECAST_LEN, 0.0)
+    }
+
     #[test]
-    fn features_follow_the_measurement_the_memory_and_the_preview() {
+    fn features_follow_the_measurement_the_memory_and_the_forecast() {
         let preview: Vec<f64> = (0..161).map(|i| i as f64 * 0.001).collect(); // h = 0.02 s
         let nominal = SeatCommand {
             stiffness: 5e4,
             damping: 800.0,
         };
-        let mut t = FeatureTracker::new(nominal, CriterionKind::Omega2, (0.005, 0.01));
+        let mut t = FeatureTracker::new(
+            (nominal, CriterionKind::Omega2, 95.0),
+            (0.005, 0.01),
+            delay_forecast(0.01),
+        )
+        .unwrap();
         let mut x = [0.0; INPUTS];
         let m = measurement(&preview);
         t.features(&m, &mut x);
@@ -313,9 +344,22 @@ mod tests {
         assert_eq!(x[13], 1.0, "omega2");
         assert_eq!((x[14], x[15]), (5e4, 800.0), "the nominal seat realised");
         assert_eq!(x[16], 1.5, "a positive lobe of 1.5 m/s² so far");
-        // h(s) = 0.02 s: the feature at 0.5 m is 0.01 m, at 8 m 0.16 m.
-        assert!((x[STATE_FEATURES + 1] - 0.01).abs() < 1e-12);
-        assert!((x[INPUTS - 1] - 0.16).abs() < 1e-12);
+        assert_eq!(x[17], 95.0, "the suspended mass");
+        // a_f(t + τ) = h(2.5 m/s · (τ − 0.02 s)) = 0.05 (τ − 0.02): 0 at 20 ms, 0.049 at 1 s.
+        assert_eq!(FORECAST_TIMES_S[1], 0.02);
+        assert!(
+            x[STATE_FEATURES + 1].abs() < 1e-12,
+            "{}",
+            x[STATE_FEATURES + 1]
+        );
+        for (k, tau) in FORECAST_TIMES_S.iter().enumerate().skip(1) {
+            let want = 0.05 * (tau - 0.02);
+            assert!(
+                (x[STATE_FEATURES + k] - want).abs() < 1e-9,
+                "{tau} s: {}",
+                x[STATE_FEATURES + k]
+            );
+        }
         t.commanded(SeatCommand {
             stiffness: 7e4,
             damping: 900.0,
@@ -326,11 +370,20 @@ mod tests {
         // After one period of the 10 ms lag at T_c = 5 ms: e^(−1/2) of the step remains.
         let r = 7e4 + (5e4 - 7e4) * (-0.5f64).exp();
         assert!((x[14] - r).abs() < 1e-9, "{} vs {r}", x[14]);
-        // A short preview holds its last sample; none gives zeros.
-        let short = [0.0, 0.04];
-        t.features(&measurement(&short), &mut x);
-        assert_eq!(x[INPUTS - 1], 0.04);
-        t.features(&measurement(&[]), &mut x);
-        assert_eq!(x[INPUTS - 1], 0.0);
+    }
+
+    #[test]
+    fn a_forecast_step_that_misses_the_forecast_times_is_refused() {
+        let nominal = SeatCommand {
+            stiffness: 5e4,
+            damping: 800.0,
+        };
+        let e = FeatureTracker::new(
+            (nominal, CriterionKind::Omega1, 95.0),
+            (0.005, 0.01),
+            delay_forecast(0.02),
+        )
+        .unwrap_err();
+        assert!(e.contains("0.01 s") && e.contains("0.02 s"), "{e}");
     }
 }

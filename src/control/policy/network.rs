@@ -182,15 +182,29 @@ impl PolicyNetwork {
         }
         let last = f.layers.len() - 1;
         for (k, l) in f.layers.iter().enumerate() {
-            for o in 0..l.outputs {
+            let act = |s: f64| if k == last { s } else { s.tanh() };
+            let x = &self.a[..l.inputs];
+            // Four rows at a time, each summed in input order (as one row alone would be):
+            // the four sums do not wait on each other.
+            let quads = l.outputs / 4;
+            for q in 0..quads {
+                let o = 4 * q;
+                let rows =
+                    [0, 1, 2, 3].map(|r| &l.weights[(o + r) * l.inputs..(o + r + 1) * l.inputs]);
+                let mut sums = [0.0; 4];
+                for (i, v) in x.iter().enumerate() {
+                    for (s, row) in sums.iter_mut().zip(&rows) {
+                        *s += row[i] * v;
+                    }
+                }
+                for ((b, bias), s) in self.b[o..o + 4].iter_mut().zip(&l.bias[o..o + 4]).zip(sums) {
+                    *b = act(bias + s);
+                }
+            }
+            for o in 4 * quads..l.outputs {
                 let row = &l.weights[o * l.inputs..(o + 1) * l.inputs];
-                let s: f64 = l.bias[o]
-                    + row
-                        .iter()
-                        .zip(&self.a[..l.inputs])
-                        .map(|(w, v)| w * v)
-                        .sum::<f64>();
-                self.b[o] = if k == last { s } else { s.tanh() };
+                let s: f64 = row.iter().zip(x).map(|(w, v)| w * v).sum();
+                self.b[o] = act(l.bias[o] + s);
             }
             std::mem::swap(&mut self.a, &mut self.b);
         }

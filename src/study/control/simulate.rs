@@ -8,7 +8,9 @@ use super::definition::ControlStudy;
 use super::scenario::Prepared;
 use crate::control::build::{self, ControlContext, SeatDesign};
 use crate::control::laws::{self, LawDesign, Passive};
-use crate::control::policy::{PolicyController, PolicyFile, PolicyNetwork};
+use crate::control::policy::{
+    FeatureTracker, PolicyController, PolicyFile, PolicyNetwork, FORECAST_LEN,
+};
 use crate::objective::CriterionKind;
 use crate::simulation::controlled::{simulate_controlled_on_road, ControlSettings, ControlledRun};
 use crate::simulation::controller::{Controller, Measurement, SeatCommand};
@@ -60,6 +62,28 @@ fn passive(set: &DesignSet) -> SeatCommand {
     }
 }
 
+/// The learned policy's feature tracker for `criterion` on the prepared scenario, around the
+/// design case's passive seat, with the scenario's suspended mass and causal floor forecast
+/// (the MPC's).
+pub fn policy_tracker(
+    study: &ControlStudy,
+    criterion: CriterionKind,
+    set: &DesignSet,
+    prepared: &Prepared<'_>,
+) -> Result<FeatureTracker> {
+    let model = prepared.manoeuvre.model;
+    let seat = model.seat.as_ref().ok_or(StudyError::NoSeat)?;
+    let seat_mass = model.bodies[seat.body].inertia.mass;
+    let forecast =
+        build::causal_forecast(model, &study.preview_controllers, seat_mass, FORECAST_LEN)?;
+    FeatureTracker::new(
+        (passive(set), criterion, seat_mass),
+        actuator(study),
+        forecast,
+    )
+    .map_err(|e| StudyError::Design(format!("controller policy: {e}")))
+}
+
 /// The controller `kind` for `criterion` on the prepared scenario; `true_floor` (record step,
 /// the cabin floor's acceleration from t = 0) is what `mpc-oracle` is handed.
 pub fn build_controller(
@@ -80,12 +104,8 @@ pub fn build_controller(
     if kind == ControllerKind::Policy {
         let file = PolicyFile::read(&study.policy_file)?;
         let network = PolicyNetwork::new(file)?;
-        return Ok(Box::new(PolicyController::new(
-            network,
-            passive(set),
-            criterion,
-            actuator(study),
-        )));
+        let tracker = policy_tracker(study, criterion, set, prepared)?;
+        return Ok(Box::new(PolicyController::new(network, tracker)));
     }
     if laws::NAMES.contains(&kind.name()) {
         let design = law_design(set, prepared, study.base.design_speed_kmh / 3.6)?;

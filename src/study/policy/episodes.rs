@@ -14,13 +14,12 @@ use crate::control::policy::{
     Example, PolicyController, PolicyFile, PolicyNetwork, Recorder, INPUTS,
 };
 use crate::objective::CriterionKind;
-use crate::simulation::controller::SeatCommand;
 use crate::simulation::random_road::RoadClass;
 use crate::simulation::road::BumpShape;
 use crate::study::control::controllers::ControllerKind;
 use crate::study::control::definition::ControlStudy;
 use crate::study::control::scenario::{prepare_bump, prepare_random_road, Integration};
-use crate::study::control::simulate::{actuator, build_controller, run_controlled};
+use crate::study::control::simulate::{build_controller, policy_tracker, run_controlled};
 use crate::study::design_case::scenario_model;
 use crate::study::error::Result;
 use crate::study::robustness::definition::Bump;
@@ -204,20 +203,15 @@ pub fn run_episode(
         &prepared,
         None,
     )?;
-    let nominal = SeatCommand {
-        stiffness: set.passive.0,
-        damping: set.passive.1,
-    };
+    let tracker = policy_tracker(study, spec.criterion, set, &prepared)?;
     let driver = match driver {
         Some(file) => Some(PolicyController::new(
             PolicyNetwork::new(file.clone())?,
-            nominal,
-            spec.criterion,
-            actuator(study),
+            tracker.clone(),
         )),
         None => None,
     };
-    let mut recorder = Recorder::new(mpc, driver, nominal, spec.criterion, actuator(study));
+    let mut recorder = Recorder::new(mpc, driver, tracker);
     run_controlled(study, &prepared, &mut recorder)?;
     Ok(episode_of(
         spec,
