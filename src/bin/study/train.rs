@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
+use seatopt::control::policy::EndStopGuard;
 use seatopt::study::policy::train::TrainSettings;
 use seatopt::study::policy::{run_train, TrainOptions};
 
@@ -37,6 +38,10 @@ pub struct TrainArgs {
     /// normalised floor acceleration); 0 unweighted
     #[arg(long, default_value_t = 0.0)]
     floor_weight: f64,
+    /// End-stop guard written into the policy file, ONSET_MM,STOP_MM (e.g. 65,75): moving
+    /// towards a stop beyond ONSET_MM of travel, the damping rises to the largest at STOP_MM
+    #[arg(long, value_delimiter = ',', num_args = 2, value_name = "MM")]
+    end_stop_guard: Option<Vec<f64>>,
 }
 
 /// `study train`: trains and prints where the policy went.
@@ -51,10 +56,15 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         floor_weight: args.floor_weight,
         ..defaults
     };
+    let end_stop_guard = args.end_stop_guard.as_ref().map(|mm| EndStopGuard {
+        onset_m: mm[0] * 1e-3,
+        stop_m: mm[1] * 1e-3,
+    });
     let r = run_train(&TrainOptions {
         data: args.data.clone(),
         out: args.out.clone(),
         settings,
+        end_stop_guard,
     })?;
     let p = &r.outcome.policy.provenance;
     println!(

@@ -14,7 +14,9 @@ use crate::simulation::controller::{Controller, Measurement, SeatCommand};
 
 mod network;
 
-pub use network::{sigmoid, unit_command, DenseLayer, PolicyFile, PolicyNetwork, PolicyProvenance};
+pub use network::{
+    sigmoid, unit_command, DenseLayer, EndStopGuard, PolicyFile, PolicyNetwork, PolicyProvenance,
+};
 
 /// The file format's name and version, the `format` field of every policy file.
 pub const FORMAT: &str = "seatopt-policy-2";
@@ -208,7 +210,11 @@ impl Controller for PolicyController {
 
     fn command(&mut self, m: &Measurement<'_>) -> SeatCommand {
         self.tracker.features(m, &mut self.x);
-        let c = self.network.command(&self.x);
+        let mut c = self.network.command(&self.x);
+        let file = self.network.file();
+        if let Some(guard) = &file.end_stop_guard {
+            c = guard.apply(c, m.travel, m.relative_velocity, file.damping_bounds.1);
+        }
         self.tracker.commanded(c);
         c
     }

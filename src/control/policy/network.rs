@@ -57,8 +57,45 @@ pub struct PolicyFile {
     pub stiffness_bounds: (f64, f64),
     /// Damping bounds, N·s/m.
     pub damping_bounds: (f64, f64),
+    /// End-stop protection on top of the network's damping, if any (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_stop_guard: Option<EndStopGuard>,
     /// Where it came from.
     pub provenance: PolicyProvenance,
+}
+
+/// End-stop protection, as semi-active seats have it: while the seat travels towards a stop
+/// beyond `onset_m` (z·ż > 0, |z| > onset), the damping rises from the network's linearly in
+/// |z| to the largest at `stop_m`. Not learned: a rule on top of the network, stated in the
+/// policy file so that the file is the whole controller.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EndStopGuard {
+    /// Travel where the guard starts, m.
+    pub onset_m: f64,
+    /// Travel of the end stop, m (the largest damping there and beyond).
+    pub stop_m: f64,
+}
+
+impl EndStopGuard {
+    /// The command `c` with the guard's damping for travel `travel` (m) and relative
+    /// velocity `relative_velocity` (m/s); `damping_max` is the largest damping, N·s/m.
+    pub fn apply(
+        &self,
+        c: SeatCommand,
+        travel: f64,
+        relative_velocity: f64,
+        damping_max: f64,
+    ) -> SeatCommand {
+        if travel * relative_velocity <= 0.0 {
+            return c;
+        }
+        let w = ((travel.abs() - self.onset_m) / (self.stop_m - self.onset_m)).clamp(0.0, 1.0);
+        SeatCommand {
+            stiffness: c.stiffness,
+            damping: c.damping + w * (damping_max - c.damping),
+        }
+    }
 }
 
 impl PolicyFile {
@@ -120,6 +157,17 @@ impl PolicyFile {
         ] {
             if !(lo < hi && lo.is_finite() && hi.is_finite()) {
                 return Err(bad(field, format!("({lo}, {hi}) is not an interval")));
+            }
+        }
+        if let Some(g) = self.end_stop_guard {
+            if !(g.onset_m > 0.0 && g.onset_m < g.stop_m && g.stop_m.is_finite()) {
+                return Err(bad(
+                    "end_stop_guard",
+                    format!(
+                        "onset_m {} and stop_m {} need 0 < onset_m < stop_m",
+                        g.onset_m, g.stop_m
+                    ),
+                ));
             }
         }
         Ok(())
@@ -266,6 +314,7 @@ mod tests {
             ],
             stiffness_bounds: (10_000.0, 200_000.0),
             damping_bounds: (100.0, 4_000.0),
+            end_stop_guard: None,
             provenance: PolicyProvenance::default(),
         }
     }
@@ -285,6 +334,86 @@ mod tests {
         x[0] = 1e6;
         let c = net.command(&x);
         assert!(c.stiffness <= 200_000.0 && c.damping >= 100.0);
+    }
+
+    #[test]
+    fn rows_summed_four_at_a_time_match_a_plain_evaluation() {
+        // Hidden widths 6 and 5: a group of four rows and a remainder in each layer.
+        let (h1, h2) = (6, 5);
+        let w = |n: usize, k: f64| (0..n).map(|i| ((i as f64 + k) * 0.37).sin()).collect();
+        let layer = |inputs: usize, outputs: usize, k: f64| DenseLayer {
+            inputs,
+            outputs,
+            weights: w(inputs * outputs, k),
+            bias: w(outputs, k + 0.5),
+        };
+        let f = PolicyFile {
+            layers: vec![
+                layer(INPUTS, h1, 1.0),
+                layer(h1, h2, 2.0),
+                layer(h2, 2, 3.0),
+            ],
+            ..tiny()
+        };
+        let mut x = [0.0; INPUTS];
+        for (i, v) in x.iter_mut().enumerate() {
+            *v = (i as f64 * 0.7).cos();
+        }
+        let mut a: Vec<f64> = x.to_vec();
+        for (k, l) in f.layers.iter().enumerate() {
+            a = (0..l.outputs)
+                .map(|o| {
+                    let s = l.bias[o]
+                        + (0..l.inputs)
+                            .map(|i| l.weights[o * l.inputs + i] * a[i])
+                            .sum::<f64>();
+                    if k + 1 == f.layers.len() {
+                        s
+                    } else {
+                        s.tanh()
+                    }
+                })
+                .collect();
+        }
+        let got = PolicyNetwork::new(f).unwrap().unit_output(&x);
+        assert_eq!(got, [sigmoid(a[0]), sigmoid(a[1])]);
+    }
+
+    #[test]
+    fn the_end_stop_guard_raises_the_damping_only_towards_a_near_stop() {
+        let g = EndStopGuard {
+            onset_m: 0.065,
+            stop_m: 0.075,
+        };
+        let c = SeatCommand {
+            stiffness: 3e4,
+            damping: 1000.0,
+        };
+        // 70 mm, moving outward: half way from the network's damping to the largest.
+        let out = g.apply(c, -0.070, -0.2, 4000.0);
+        assert!((out.damping - 2500.0).abs() < 1e-9, "{}", out.damping);
+        assert_eq!(out.stiffness, 3e4);
+        assert_eq!(
+            g.apply(c, 0.080, 0.1, 4000.0).damping,
+            4000.0,
+            "beyond the stop"
+        );
+        assert_eq!(g.apply(c, 0.070, -0.2, 4000.0), c, "moving back");
+        assert_eq!(g.apply(c, 0.060, 0.2, 4000.0), c, "before the onset");
+        let mut f = tiny();
+        f.end_stop_guard = Some(EndStopGuard {
+            onset_m: 0.08,
+            stop_m: 0.075,
+        });
+        let e = f.validate().unwrap_err().to_string();
+        assert!(e.contains("end_stop_guard"), "{e}");
+        // Absent from a file without one, and read back when present.
+        f.end_stop_guard = None;
+        let text = serde_json::to_string(&f).unwrap();
+        assert!(!text.contains("end_stop_guard"));
+        f.end_stop_guard = Some(g);
+        let back: PolicyFile = serde_json::from_str(&serde_json::to_string(&f).unwrap()).unwrap();
+        assert_eq!(back.end_stop_guard, Some(g));
     }
 
     #[test]

@@ -18,7 +18,7 @@ mod training {
     use std::path::PathBuf;
 
     use super::train::{read_examples, train, TrainOutcome, TrainSettings};
-    use crate::control::policy::PolicyProvenance;
+    use crate::control::policy::{EndStopGuard, PolicyProvenance};
     use crate::figures::{write_svg, Figure, Series, SeriesStyle};
     use crate::simulation::controlled::ControlSettings;
     use crate::study::certify::commit;
@@ -35,6 +35,8 @@ mod training {
         pub out: PathBuf,
         /// Training settings.
         pub settings: TrainSettings,
+        /// The end-stop guard written into the policy file (not used in training).
+        pub end_stop_guard: Option<EndStopGuard>,
     }
 
     /// What `study train` wrote.
@@ -59,7 +61,9 @@ mod training {
             commit: commit(),
             ..PolicyProvenance::default()
         };
-        let outcome = train(&data, &opts.settings, (c, d), provenance)?;
+        let mut outcome = train(&data, &opts.settings, (c, d), provenance)?;
+        outcome.policy.end_stop_guard = opts.end_stop_guard;
+        outcome.policy.validate()?;
         let policy = opts.out.join("policy.json");
         write_json_atomic(&policy, &outcome.policy)?;
         let mut csv = String::from("epoch,training_loss,validation_loss\n");
@@ -124,6 +128,16 @@ mod training {
             outcome.wall_seconds
         )
         .expect("write to a String");
+        if let Some(g) = opts.end_stop_guard {
+            writeln!(
+                md,
+                "End-stop guard in the file (not trained): damping raised towards the largest \
+                 from {} mm to {} mm of travel towards a stop.",
+                g.onset_m * 1e3,
+                g.stop_m * 1e3
+            )
+            .expect("write to a String");
+        }
         let report = opts.out.join("training.md");
         write_text_atomic(&report, &md)?;
         Ok(TrainRun {

@@ -344,6 +344,7 @@ pub fn train(
         layers: best.2,
         stiffness_bounds: bounds.0,
         damping_bounds: bounds.1,
+        end_stop_guard: None,
         provenance,
     };
     policy
