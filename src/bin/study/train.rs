@@ -40,7 +40,7 @@ pub struct TrainArgs {
     floor_weight: f64,
     /// End-stop guard written into the policy file, ONSET_MM,STOP_MM (e.g. 65,75): moving
     /// towards a stop beyond ONSET_MM of travel, the damping rises to the largest at STOP_MM
-    #[arg(long, value_delimiter = ',', num_args = 2, value_name = "MM")]
+    #[arg(long, value_delimiter = ',', value_name = "ONSET_MM,STOP_MM")]
     end_stop_guard: Option<Vec<f64>>,
 }
 
@@ -56,10 +56,16 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         floor_weight: args.floor_weight,
         ..defaults
     };
-    let end_stop_guard = args.end_stop_guard.as_ref().map(|mm| EndStopGuard {
-        onset_m: mm[0] * 1e-3,
-        stop_m: mm[1] * 1e-3,
-    });
+    let end_stop_guard = match args.end_stop_guard.as_deref() {
+        None => None,
+        Some(&[onset, stop]) => Some(EndStopGuard {
+            onset_m: onset * 1e-3,
+            stop_m: stop * 1e-3,
+        }),
+        Some(other) => {
+            anyhow::bail!("--end-stop-guard: expected ONSET_MM,STOP_MM (two values), got {other:?}")
+        }
+    };
     let r = run_train(&TrainOptions {
         data: args.data.clone(),
         out: args.out.clone(),
