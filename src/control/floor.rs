@@ -148,20 +148,41 @@ impl RoadHistory {
             let heights = &self.heights;
             self.scratch
                 .extend((base..=g1 + reach).map(|g| heights[(g.clamp(lo, hi) as usize) & mask]));
-            let mut slot = self.slot(g0);
-            for g in g0..=g1 {
-                let c = (g - base) as usize;
+            // Four points at a time (max is exact: the same numbers in any order), so that
+            // their chains of maxima do not wait on each other.
+            let (scratch, lift) = (&self.scratch, &self.lift);
+            let path_at = |c: usize| {
                 let mut path = f64::NEG_INFINITY;
-                for (i, lift) in self.lift.iter().enumerate() {
-                    let h = self.scratch[c - i].max(self.scratch[c + i]);
-                    path = path.max(h + lift);
+                for (i, lift) in lift.iter().enumerate() {
+                    path = path.max(scratch[c - i].max(scratch[c + i]) + lift);
                 }
-                self.paths[slot] = path;
-                slot = if slot + 1 == cap as usize {
-                    0
+                path
+            };
+            let mut slot = self.slot(g0);
+            let mut g = g0;
+            while g <= g1 {
+                let c = (g - base) as usize;
+                let mut four = [f64::NEG_INFINITY; 4];
+                let n = if g + 3 <= g1 {
+                    for (i, lift) in lift.iter().enumerate() {
+                        for (k, p) in four.iter_mut().enumerate() {
+                            *p = p.max(scratch[c + k - i].max(scratch[c + k + i]) + lift);
+                        }
+                    }
+                    4
                 } else {
-                    slot + 1
+                    four[0] = path_at(c);
+                    1
                 };
+                for p in &four[..n] {
+                    self.paths[slot] = *p;
+                    slot = if slot + 1 == cap as usize {
+                        0
+                    } else {
+                        slot + 1
+                    };
+                }
+                g += n as i64;
             }
         }
     }
@@ -183,6 +204,7 @@ impl RoadHistory {
         self.interpolate(&self.paths, x)
     }
 
+    #[inline]
     fn interpolate(&self, values: &[f64], x: f64) -> f64 {
         let Some((lo, hi)) = self.written else {
             return 0.0;
