@@ -8,7 +8,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::control::build::{causal_forecast, ControlSettings};
 use seatopt::control::policy::{
-    FeatureTracker, PolicyController, PolicyFile, PolicyNetwork, FORECAST_LEN,
+    forecast_len, FeatureTracker, PolicyController, PolicyFile, PolicyNetwork,
 };
 use seatopt::objective::CriterionKind;
 use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
@@ -26,13 +26,9 @@ fn bench(cr: &mut Criterion) {
     let model = scenario_model(10.0, 80.0, 80.0).expect("model");
     let slider = Slider::of(&model).expect("seat");
     let speed = model.drive.as_ref().expect("drive").speed;
-    let forecast = causal_forecast(
-        &model,
-        &ControlSettings::default(),
-        slider.mass,
-        FORECAST_LEN,
-    )
-    .expect("floor models");
+    let settings = ControlSettings::default();
+    let points = forecast_len(settings.prediction_step);
+    let forecast = causal_forecast(&model, &settings, slider.mass, points).expect("floor models");
     let tracker = FeatureTracker::new(
         (nominal, CriterionKind::Omega1, slider.mass),
         (0.005, 0.01),

@@ -310,6 +310,12 @@ impl FirForecast {
         &self.models[0]
     }
 
+    /// The most points one forecast fills (the present included; at least the `max_len` it
+    /// was built for).
+    pub fn horizon_points(&self) -> usize {
+        self.samples.len() - self.models[0].taps.len() + 1
+    }
+
     /// The forecast at chosen points only: `out[k]` = a_f(m.time + points[k]·Δ), m/s² (the
     /// same numbers as [`FloorForecast::forecast`]'s at those points, up to the rounding of
     /// the correction's weight; a point beyond the horizon the forecast was built for reads

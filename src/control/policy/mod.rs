@@ -29,9 +29,11 @@ pub const FORECAST_TIMES_S: [f64; FORECAST_FEATURES] = [
 ];
 /// Number of forecast features.
 pub const FORECAST_FEATURES: usize = 19;
-/// The horizon, in forecast steps of 0.01 s, that the policy's forecast must be built for
-/// (the last forecast time and the present).
-pub const FORECAST_LEN: usize = 101;
+/// The horizon, in points of a forecast of step `step` (s), that the policy's forecast must
+/// be built for: the present and up to the last forecast time (101 at the default 0.01 s).
+pub fn forecast_len(step: f64) -> usize {
+    (FORECAST_TIMES_S[FORECAST_FEATURES - 1] / step).round() as usize + 1
+}
 /// Past floor-acceleration samples beside the current one (one per control period).
 pub const FLOOR_LAGS: usize = 3;
 /// Features before the forecast.
@@ -101,8 +103,9 @@ pub struct FeatureTracker {
 impl FeatureTracker {
     /// A tracker around `nominal` for `criterion` and a suspended mass `seat_mass` (kg), for
     /// control period and actuator lag `(period, lag)` in s, reading the floor ahead from
-    /// `forecast` (the scenario's causal forecast, built for [`FORECAST_LEN`] points).
-    /// Errors when the forecast's step does not divide the forecast times.
+    /// `forecast` (the scenario's causal forecast, built for [`forecast_len`] points).
+    /// Errors when the forecast's step does not divide the forecast times or its horizon
+    /// does not reach the last of them.
     pub fn new(
         (nominal, criterion, seat_mass): (SeatCommand, CriterionKind, f64),
         (period, lag): (f64, f64),
@@ -118,6 +121,13 @@ impl FeatureTracker {
                 ));
             }
             *p = k as usize;
+        }
+        if forecast.horizon_points() < forecast_len(step) {
+            return Err(format!(
+                "the policy's forecast inputs need a forecast of {} points, not {}",
+                forecast_len(step),
+                forecast.horizon_points()
+            ));
         }
         Ok(FeatureTracker {
             nominal,
@@ -325,7 +335,7 @@ mod tests {
             max_height: 1.0,
             taps: vec![0.0, 0.0, 1.0],
         };
-        FirForecast::new(model, FORECAST_LEN, 0.0)
+        FirForecast::new(model, forecast_len(step), 0.0)
     }
 
     #[test]
@@ -391,5 +401,16 @@ mod tests {
         )
         .unwrap_err();
         assert!(e.contains("0.01 s") && e.contains("0.02 s"), "{e}");
+        let model = crate::control::identify::FloorModel {
+            speed: 2.5,
+            step: 0.01,
+            wheel_radius: 0.0,
+            max_height: 1.0,
+            taps: vec![0.0, 0.0, 1.0],
+        };
+        let short = FirForecast::new(model, 61, 0.0); // 0.6 s: short of 1 s
+        let e = FeatureTracker::new((nominal, CriterionKind::Omega1, 95.0), (0.005, 0.01), short)
+            .unwrap_err();
+        assert!(e.contains("101 points"), "{e}");
     }
 }

@@ -9,7 +9,7 @@ use super::scenario::Prepared;
 use crate::control::build::{self, ControlContext, SeatDesign};
 use crate::control::laws::{self, LawDesign, Passive};
 use crate::control::policy::{
-    FeatureTracker, PolicyController, PolicyFile, PolicyNetwork, FORECAST_LEN,
+    forecast_len, FeatureTracker, PolicyController, PolicyFile, PolicyNetwork,
 };
 use crate::objective::CriterionKind;
 use crate::simulation::controlled::{simulate_controlled_on_road, ControlSettings, ControlledRun};
@@ -74,8 +74,13 @@ pub fn policy_tracker(
     let model = prepared.manoeuvre.model;
     let seat = model.seat.as_ref().ok_or(StudyError::NoSeat)?;
     let seat_mass = model.bodies[seat.body].inertia.mass;
-    let forecast =
-        build::causal_forecast(model, &study.preview_controllers, seat_mass, FORECAST_LEN)?;
+    let step = study.preview_controllers.prediction_step;
+    let forecast = build::causal_forecast(
+        model,
+        &study.preview_controllers,
+        seat_mass,
+        forecast_len(step),
+    )?;
     FeatureTracker::new(
         (passive(set), criterion, seat_mass),
         actuator(study),
