@@ -112,7 +112,7 @@ impl RoadHistory {
         let start = self.distance / self.spacing;
         let first = start.ceil() as i64;
         let last = ((start + (n - 1) as f64).floor() as i64).min(first + cap - 1);
-        let mut slot = self.slot(first); // of g in the ring
+        let mask = self.heights.len() - 1; // slot of grid index g: g & mask
         for g in first..=last {
             let p = g as f64 - start;
             let i = (p.floor() as usize).min(n.saturating_sub(2));
@@ -122,12 +122,7 @@ impl RoadHistory {
             } else {
                 m.preview[i] + r * (m.preview[i + 1] - m.preview[i])
             };
-            self.heights[slot] = h;
-            slot = if slot + 1 == cap as usize {
-                0
-            } else {
-                slot + 1
-            };
+            self.heights[(g as usize) & mask] = h;
         }
         self.written = Some(match self.written {
             None => (first, last),
@@ -144,7 +139,6 @@ impl RoadHistory {
             }
             let base = g0 - reach;
             self.scratch.clear();
-            let mask = self.heights.len() - 1;
             let heights = &self.heights;
             self.scratch
                 .extend((base..=g1 + reach).map(|g| heights[(g.clamp(lo, hi) as usize) & mask]));
@@ -158,7 +152,6 @@ impl RoadHistory {
                 }
                 path
             };
-            let mut slot = self.slot(g0);
             let mut g = g0;
             while g <= g1 {
                 let c = (g - base) as usize;
@@ -174,13 +167,8 @@ impl RoadHistory {
                     four[0] = path_at(c);
                     1
                 };
-                for p in &four[..n] {
-                    self.paths[slot] = *p;
-                    slot = if slot + 1 == cap as usize {
-                        0
-                    } else {
-                        slot + 1
-                    };
+                for (k, p) in four[..n].iter().enumerate() {
+                    self.paths[((g + k as i64) as usize) & mask] = *p;
                 }
                 g += n as i64;
             }
@@ -215,11 +203,7 @@ impl RoadHistory {
         if hi == lo {
             return values[slot];
         }
-        let next = if slot + 1 == values.len() {
-            0
-        } else {
-            slot + 1
-        };
+        let next = self.slot(g + 1);
         let r = p - g as f64;
         values[slot] + r * (values[next] - values[slot])
     }
@@ -325,7 +309,7 @@ impl FirForecast {
     pub fn forecast_at(&mut self, m: &Measurement<'_>, points: &[usize], out: &mut [f64]) {
         assert_eq!(points.len(), out.len(), "one output per forecast point");
         let longest = points.iter().copied().max().unwrap_or(0) + 1;
-        let n = longest.min(self.samples.len() - self.models[0].taps.len() + 1);
+        let n = longest.min(self.horizon_points());
         let model = self.prepare(m, n);
         let (error, decay) = self.correction(m, self.convolve(model, 0));
         let at = |k: usize| points[k].min(n - 1);
@@ -442,9 +426,7 @@ impl FloorForecast for FirForecast {
     }
 
     fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]) {
-        let n = out
-            .len()
-            .min(self.samples.len() - self.models[0].taps.len() + 1);
+        let n = out.len().min(self.horizon_points());
         let model = self.prepare(m, n);
         let quads = n / 4;
         for q in 0..quads {
