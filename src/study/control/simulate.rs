@@ -62,6 +62,13 @@ fn passive(set: &DesignSet) -> SeatCommand {
     }
 }
 
+/// The seat's suspended mass (seat body with its driver) in the prepared scenario, kg.
+fn seat_mass(prepared: &Prepared<'_>) -> Result<f64> {
+    let model = prepared.manoeuvre.model;
+    let seat = model.seat.as_ref().ok_or(StudyError::NoSeat)?;
+    Ok(model.bodies[seat.body].inertia.mass)
+}
+
 /// The learned policy's feature tracker for `criterion` on the prepared scenario, around the
 /// design case's passive seat, with the scenario's suspended mass and causal floor forecast
 /// (the MPC's).
@@ -72,8 +79,7 @@ pub fn policy_tracker(
     prepared: &Prepared<'_>,
 ) -> Result<FeatureTracker> {
     let model = prepared.manoeuvre.model;
-    let seat = model.seat.as_ref().ok_or(StudyError::NoSeat)?;
-    let seat_mass = model.bodies[seat.body].inertia.mass;
+    let seat_mass = seat_mass(prepared)?;
     let step = study.preview_controllers.prediction_step;
     let forecast = build::causal_forecast(
         model,
@@ -117,12 +123,11 @@ pub fn build_controller(
         return laws::by_name(kind.name(), &design).map_err(refused);
     }
     let model = prepared.manoeuvre.model;
-    let seat = model.seat.as_ref().ok_or(StudyError::NoSeat)?;
     let bounds = ControlSettings::default();
     let ctx = ControlContext {
         model,
         seat: SeatDesign {
-            seat_mass: model.bodies[seat.body].inertia.mass,
+            seat_mass: seat_mass(prepared)?,
             stiffness_bounds: bounds.stiffness_bounds,
             damping_bounds: bounds.damping_bounds,
             nominal: passive(set),
