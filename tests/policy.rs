@@ -1,12 +1,15 @@
 //! The learned policy (docs/policy.md): training on the committed small sample is
 //! reproducible (same seed, same weights; another seed, other weights), it learns (its loss
 //! falls), and the allocation-free inference that the controller runs reproduces the
-//! training's own forward pass (the validation loss recomputed from the written file).
+//! training's own forward pass (the validation loss recomputed from the written file);
+//! `study ensemble` of two seeds commands the mean of the two networks.
 #![cfg(feature = "train")]
 
 use std::path::Path;
 
-use seatopt::control::policy::{PolicyNetwork, PolicyProvenance, INPUTS};
+use seatopt::control::policy::{
+    PolicyFile, PolicyNetwork, PolicyProvenance, ENSEMBLE_FORMAT, INPUTS,
+};
 use seatopt::simulation::controlled::ControlSettings;
 use seatopt::study::policy::train::{read_examples, train, TrainSettings};
 
@@ -104,5 +107,69 @@ fn the_floor_weight_counts_each_example_by_its_floor_acceleration() {
         (num / den - want).abs() <= 1e-9 * want,
         "{} vs {want}",
         num / den
+    );
+}
+
+#[test]
+fn study_ensemble_averages_two_seeds_and_names_a_bad_file() {
+    let data = sample();
+    let bounds = ControlSettings::default();
+    let b = (bounds.stiffness_bounds, bounds.damping_bounds);
+    let dir = tempfile::tempdir().unwrap();
+    let mut paths = Vec::new();
+    let mut nets = Vec::new();
+    for seed in [5, 6] {
+        let out = train(&data, &settings(seed), b, PolicyProvenance::default()).unwrap();
+        let path = dir.path().join(format!("seed{seed}.json"));
+        std::fs::write(&path, serde_json::to_string(&out.policy).unwrap()).unwrap();
+        nets.push(PolicyNetwork::new(out.policy).unwrap());
+        paths.push(path);
+    }
+    let both = dir.path().join("ensemble.json");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_study"))
+        .args(["ensemble", "--policy"])
+        .arg(&paths[0])
+        .arg("--policy")
+        .arg(&paths[1])
+        .arg("--out")
+        .arg(&both)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let file = PolicyFile::read(&both).unwrap();
+    assert_eq!(
+        (file.format.as_str(), file.members.len()),
+        (ENSEMBLE_FORMAT, 1)
+    );
+    let mut ensemble = PolicyNetwork::new(file).unwrap();
+    for i in (0..data.len()).step_by(97) {
+        let mut x = [0.0; INPUTS];
+        x.copy_from_slice(&data.x[i * INPUTS..(i + 1) * INPUTS]);
+        let (u1, u2) = (nets[0].unit_output(&x), nets[1].unit_output(&x));
+        let u = ensemble.unit_output(&x);
+        assert_eq!(
+            u,
+            [(u1[0] + u2[0]) / 2.0, (u1[1] + u2[1]) / 2.0],
+            "example {i}"
+        );
+    }
+    let missing = dir.path().join("missing.json");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_study"))
+        .args(["ensemble", "--policy"])
+        .arg(&paths[0])
+        .arg("--policy")
+        .arg(&missing)
+        .arg("--out")
+        .arg(dir.path().join("x.json"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        !run.status.success() && err.contains("missing.json"),
+        "{err}"
     );
 }

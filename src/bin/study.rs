@@ -1,7 +1,7 @@
 //! The `study` command line (docs/design.md#10-outputs): one subcommand per job, each in its own file under
 //! `src/bin/study/` with its arguments and what it prints — `model` (inspect a vehicle),
 //! `simulate`, `evaluate`, `optimise`, `compare-optimisers`, `merge`, `robustness`, `dataset`,
-//! `certify`, `limit`, `control`, `seat-test` and `train`. The library (`seatopt::study`) takes options and returns outcomes;
+//! `certify`, `limit`, `control`, `seat-test`, `train` and `ensemble`. The library (`seatopt::study`) takes options and returns outcomes;
 //! only this binary parses arguments and prints.
 
 use std::io::Write;
@@ -24,6 +24,8 @@ mod compare_optimisers;
 mod control;
 #[path = "study/dataset.rs"]
 mod dataset;
+#[path = "study/ensemble.rs"]
+mod ensemble;
 #[path = "study/evaluate.rs"]
 mod evaluate;
 #[path = "study/limit.rs"]
@@ -73,6 +75,8 @@ enum Command {
     /// Train the learned policy on the MPC dataset (candle, CPU)
     #[cfg(feature = "train")]
     Train(train::TrainArgs),
+    /// Several trained policies as one whose command is the mean of theirs (an ensemble)
+    Ensemble(ensemble::EnsembleArgs),
     /// Find and certify the best-known optimum f* of every case (studies/best-known.json)
     Certify(certify::CertifyArgs),
     /// The semi-active limit: optimal c(t), d(t) on a fine grid, beside the parametrised seats
@@ -124,6 +128,7 @@ fn run(command: Command) -> Result<()> {
         Command::Merge(args) => merge::run(&args),
         Command::Robustness(args) => robustness::run(&args),
         Command::Dataset(args) => dataset::run(&args),
+        Command::Ensemble(args) => ensemble::run(&args),
         #[cfg(feature = "train")]
         Command::Train(args) => train::run(&args),
         Command::Certify(args) => certify::run(&args),

@@ -15,11 +15,17 @@ use crate::simulation::controller::{Controller, Measurement, SeatCommand};
 mod network;
 
 pub use network::{
-    sigmoid, unit_command, DenseLayer, EndStopGuard, PolicyFile, PolicyNetwork, PolicyProvenance,
+    sigmoid, unit_command, DenseLayer, EndStopGuard, PolicyFile, PolicyMember, PolicyNetwork,
+    PolicyProvenance,
 };
 
-/// The file format's name and version, the `format` field of every policy file.
+/// The file format's name and version, the `format` field of a policy file with one
+/// network (and of the datasets' schema: the inputs are this format's).
 pub const FORMAT: &str = "seatopt-policy-2";
+/// The `format` of a policy file with further networks (`members`) averaged with the
+/// first: the same inputs as [`FORMAT`]; a program that knows only [`FORMAT`] refuses it
+/// rather than run its first network alone.
+pub const ENSEMBLE_FORMAT: &str = "seatopt-policy-3";
 /// Times ahead of the forecast features, s: the floor acceleration the causal forecast
 /// (the MPC's, [`FirForecast`]) expects then, dense near the present and sparse to the
 /// 1 s horizon.

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{input_names, FORMAT, INPUTS};
+use super::{input_names, ENSEMBLE_FORMAT, FORMAT, INPUTS};
 use crate::error::SimulationError;
 use crate::simulation::controller::SeatCommand;
 
@@ -38,12 +38,23 @@ pub struct PolicyProvenance {
     pub validation_loss: f64,
 }
 
+/// A further network of an ensemble: its layers (the same input normalisation and output
+/// bounds as the file's first network) and where it came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PolicyMember {
+    /// The layers, first to last; the last has 2 outputs.
+    pub layers: Vec<DenseLayer>,
+    /// Where it came from (its own seed and validation loss).
+    pub provenance: PolicyProvenance,
+}
+
 /// A policy file: the network, its input normalisation and output bounds (docs/policy.md,
 /// "The policy file"). Hidden layers use tanh; the output layer's two values pass through a
-/// logistic sigmoid to u ∈ (0, 1)², mapped to c = c_lo + u₀(c_hi − c_lo), d likewise.
+/// logistic sigmoid to u ∈ (0, 1)², mapped to c = c_lo + u₀(c_hi − c_lo), d likewise. With
+/// `members`, u is the mean of every network's (the first's and the members').
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PolicyFile {
-    /// [`FORMAT`].
+    /// [`FORMAT`], or [`ENSEMBLE_FORMAT`] with `members`.
     pub format: String,
     /// Input names, in order ([`input_names`]).
     pub inputs: Vec<String>,
@@ -60,8 +71,11 @@ pub struct PolicyFile {
     /// End-stop protection on top of the network's damping, if any (absent: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_stop_guard: Option<EndStopGuard>,
-    /// Where it came from.
+    /// Where it came from (the first network's provenance).
     pub provenance: PolicyProvenance,
+    /// Further networks averaged with the first (an ensemble; absent: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub members: Vec<PolicyMember>,
 }
 
 /// End-stop protection, as semi-active seats have it: while the seat travels towards a stop
@@ -104,10 +118,19 @@ impl PolicyFile {
         let bad = |field: &str, why: String| {
             SimulationError::Input(format!("policy file: field '{field}': {why}"))
         };
-        if self.format != FORMAT {
+        let format = if self.members.is_empty() {
+            FORMAT
+        } else {
+            ENSEMBLE_FORMAT
+        };
+        if self.format != format {
             return Err(bad(
                 "format",
-                format!("'{}', expected '{FORMAT}'", self.format),
+                format!(
+                    "'{}', expected '{format}' for a file with {} network(s)",
+                    self.format,
+                    1 + self.members.len()
+                ),
             ));
         }
         if self.inputs != input_names() {
@@ -129,27 +152,35 @@ impl PolicyFile {
         {
             return Err(bad("input_scale", "values must be positive".into()));
         }
-        let mut width = INPUTS;
-        for (i, l) in self.layers.iter().enumerate() {
-            if l.inputs != width
-                || l.weights.len() != l.inputs * l.outputs
-                || l.bias.len() != l.outputs
-            {
-                return Err(bad(
-                    &format!("layers[{i}]"),
-                    format!(
-                        "shape {}×{} does not chain from {width}",
-                        l.outputs, l.inputs
-                    ),
-                ));
+        let networks = std::iter::once(("layers".to_string(), &self.layers)).chain(
+            self.members
+                .iter()
+                .enumerate()
+                .map(|(k, m)| (format!("members[{k}].layers"), &m.layers)),
+        );
+        for (field, layers) in networks {
+            let mut width = INPUTS;
+            for (i, l) in layers.iter().enumerate() {
+                if l.inputs != width
+                    || l.weights.len() != l.inputs * l.outputs
+                    || l.bias.len() != l.outputs
+                {
+                    return Err(bad(
+                        &format!("{field}[{i}]"),
+                        format!(
+                            "shape {}×{} does not chain from {width}",
+                            l.outputs, l.inputs
+                        ),
+                    ));
+                }
+                if l.weights.iter().chain(&l.bias).any(|v| !v.is_finite()) {
+                    return Err(bad(&format!("{field}[{i}]"), "non-finite weight".into()));
+                }
+                width = l.outputs;
             }
-            if l.weights.iter().chain(&l.bias).any(|v| !v.is_finite()) {
-                return Err(bad(&format!("layers[{i}]"), "non-finite weight".into()));
+            if layers.is_empty() || width != 2 {
+                return Err(bad(&field, "the last layer must have 2 outputs".into()));
             }
-            width = l.outputs;
-        }
-        if self.layers.is_empty() || width != 2 {
-            return Err(bad("layers", "the last layer must have 2 outputs".into()));
         }
         for (field, (lo, hi)) in [
             ("stiffness_bounds", self.stiffness_bounds),
@@ -182,14 +213,77 @@ impl PolicyFile {
         Ok(file)
     }
 
-    /// The widest layer (the size of the evaluation buffers).
+    /// The widest layer of any network (the size of the evaluation buffers).
     fn width(&self) -> usize {
-        self.layers
-            .iter()
+        self.networks()
+            .flatten()
             .map(|l| l.outputs)
             .max()
             .unwrap_or(0)
             .max(INPUTS)
+    }
+
+    /// Every network's layers: the first's, then the members'.
+    pub fn networks(&self) -> impl Iterator<Item = &Vec<DenseLayer>> {
+        std::iter::once(&self.layers).chain(self.members.iter().map(|m| &m.layers))
+    }
+
+    /// The ensemble of `files` (path, file; at least one): the first's network,
+    /// normalisation, bounds, guard and provenance, the others' networks as `members`.
+    /// Errors, naming the file and the field, where a file's inputs, normalisation, bounds
+    /// or guard differ from the first's (the networks must read the same numbers and give
+    /// commands in the same bounds), or where a file is itself an ensemble.
+    pub fn ensemble(files: &[(std::path::PathBuf, PolicyFile)]) -> Result<Self, SimulationError> {
+        let Some(((_, first), rest)) = files.split_first() else {
+            return Err(SimulationError::Input(
+                "an ensemble needs at least one policy file".into(),
+            ));
+        };
+        let mut out = first.clone();
+        for (path, f) in files {
+            let differs = |field: &str| {
+                SimulationError::Input(format!(
+                    "{}: field '{field}' differs from the first policy file's",
+                    path.display()
+                ))
+            };
+            if !f.members.is_empty() {
+                return Err(SimulationError::Input(format!(
+                    "{}: field 'members': already an ensemble",
+                    path.display()
+                )));
+            }
+            if f.inputs != first.inputs {
+                return Err(differs("inputs"));
+            }
+            if f.input_mean != first.input_mean {
+                return Err(differs("input_mean"));
+            }
+            if f.input_scale != first.input_scale {
+                return Err(differs("input_scale"));
+            }
+            if f.stiffness_bounds != first.stiffness_bounds {
+                return Err(differs("stiffness_bounds"));
+            }
+            if f.damping_bounds != first.damping_bounds {
+                return Err(differs("damping_bounds"));
+            }
+            if f.end_stop_guard != first.end_stop_guard {
+                return Err(differs("end_stop_guard"));
+            }
+        }
+        out.members = rest
+            .iter()
+            .map(|(_, f)| PolicyMember {
+                layers: f.layers.clone(),
+                provenance: f.provenance.clone(),
+            })
+            .collect();
+        if !out.members.is_empty() {
+            out.format = ENSEMBLE_FORMAT.into();
+        }
+        out.validate()?;
+        Ok(out)
     }
 }
 
@@ -197,8 +291,40 @@ impl PolicyFile {
 #[derive(Clone, Debug)]
 pub struct PolicyNetwork {
     file: PolicyFile,
+    /// Each network's layers (the file's first, then its members), the weights stored
+    /// input-major for the evaluation.
+    members: Vec<Vec<InputMajor>>,
+    x: Vec<f64>,
     a: Vec<f64>,
     b: Vec<f64>,
+}
+
+/// A dense layer's weights stored input by input (`w[i · outputs + o]` = W[o][i]), so that
+/// one input's products with every output are contiguous; each output is still summed in
+/// input order, the same numbers as row by row.
+#[derive(Clone, Debug)]
+struct InputMajor {
+    inputs: usize,
+    outputs: usize,
+    w: Vec<f64>,
+    bias: Vec<f64>,
+}
+
+impl InputMajor {
+    fn of(l: &DenseLayer) -> InputMajor {
+        let mut w = vec![0.0; l.weights.len()];
+        for o in 0..l.outputs {
+            for i in 0..l.inputs {
+                w[i * l.outputs + o] = l.weights[o * l.inputs + i];
+            }
+        }
+        InputMajor {
+            inputs: l.inputs,
+            outputs: l.outputs,
+            w,
+            bias: l.bias.clone(),
+        }
+    }
 }
 
 impl PolicyNetwork {
@@ -206,8 +332,14 @@ impl PolicyNetwork {
     pub fn new(file: PolicyFile) -> Result<Self, SimulationError> {
         file.validate()?;
         let w = file.width();
+        let members = file
+            .networks()
+            .map(|layers| layers.iter().map(InputMajor::of).collect())
+            .collect();
         Ok(PolicyNetwork {
             file,
+            members,
+            x: vec![0.0; w],
             a: vec![0.0; w],
             b: vec![0.0; w],
         })
@@ -218,45 +350,24 @@ impl PolicyNetwork {
         &self.file
     }
 
-    /// u ∈ (0, 1)² for raw features `x` (allocates nothing).
+    /// u ∈ (0, 1)² for raw features `x`, the mean of every network's (allocates nothing).
     pub fn unit_output(&mut self, x: &[f64; INPUTS]) -> [f64; 2] {
         let f = &self.file;
         for (a, ((x, m), s)) in self
-            .a
+            .x
             .iter_mut()
             .zip(x.iter().zip(&f.input_mean).zip(&f.input_scale))
         {
             *a = (x - m) / s;
         }
-        let last = f.layers.len() - 1;
-        for (k, l) in f.layers.iter().enumerate() {
-            let act = |s: f64| if k == last { s } else { s.tanh() };
-            let x = &self.a[..l.inputs];
-            // Four rows at a time, each summed in input order (as one row alone would be):
-            // the four sums do not wait on each other.
-            let quads = l.outputs / 4;
-            for q in 0..quads {
-                let o = 4 * q;
-                let rows =
-                    [0, 1, 2, 3].map(|r| &l.weights[(o + r) * l.inputs..(o + r + 1) * l.inputs]);
-                let mut sums = [0.0; 4];
-                for (i, v) in x.iter().enumerate() {
-                    for (s, row) in sums.iter_mut().zip(&rows) {
-                        *s += row[i] * v;
-                    }
-                }
-                for ((b, bias), s) in self.b[o..o + 4].iter_mut().zip(&l.bias[o..o + 4]).zip(sums) {
-                    *b = act(bias + s);
-                }
-            }
-            for o in 4 * quads..l.outputs {
-                let row = &l.weights[o * l.inputs..(o + 1) * l.inputs];
-                let s: f64 = row.iter().zip(x).map(|(w, v)| w * v).sum();
-                self.b[o] = act(l.bias[o] + s);
-            }
-            std::mem::swap(&mut self.a, &mut self.b);
+        let mut u = [0.0; 2];
+        for layers in &self.members {
+            let v = forward(layers, &self.x, &mut self.a, &mut self.b);
+            u[0] += v[0];
+            u[1] += v[1];
         }
-        [sigmoid(self.a[0]), sigmoid(self.a[1])]
+        let n = self.members.len() as f64;
+        [u[0] / n, u[1] / n]
     }
 
     /// The command for raw features `x`, within the bounds.
@@ -268,6 +379,29 @@ impl PolicyNetwork {
             damping: d.0 + v * (d.1 - d.0),
         }
     }
+}
+
+/// One network's u ∈ (0, 1)² for the normalised inputs `x`, through the buffers `a`, `b`.
+fn forward(layers: &[InputMajor], x: &[f64], a: &mut Vec<f64>, b: &mut Vec<f64>) -> [f64; 2] {
+    a[..x.len()].copy_from_slice(x);
+    let last = layers.len() - 1;
+    for (k, l) in layers.iter().enumerate() {
+        let sums = &mut b[..l.outputs];
+        sums.fill(0.0);
+        for (v, column) in a[..l.inputs].iter().zip(l.w.chunks_exact(l.outputs)) {
+            for (s, w) in sums.iter_mut().zip(column) {
+                *s += w * v;
+            }
+        }
+        for (s, bias) in sums.iter_mut().zip(&l.bias) {
+            *s += bias;
+            if k != last {
+                *s = s.tanh();
+            }
+        }
+        std::mem::swap(a, b);
+    }
+    [sigmoid(a[0]), sigmoid(a[1])]
 }
 
 /// The logistic function.
@@ -316,6 +450,7 @@ mod tests {
             damping_bounds: (100.0, 4_000.0),
             end_stop_guard: None,
             provenance: PolicyProvenance::default(),
+            members: Vec::new(),
         }
     }
 
@@ -337,8 +472,8 @@ mod tests {
     }
 
     #[test]
-    fn rows_summed_four_at_a_time_match_a_plain_evaluation() {
-        // Hidden widths 6 and 5: a group of four rows and a remainder in each layer.
+    fn the_input_major_evaluation_matches_a_plain_one_to_the_last_digit() {
+        // Hidden widths 6 and 5; each output summed in input order, as row by row.
         let (h1, h2) = (6, 5);
         let w = |n: usize, k: f64| (0..n).map(|i| ((i as f64 + k) * 0.37).sin()).collect();
         let layer = |inputs: usize, outputs: usize, k: f64| DenseLayer {
@@ -414,6 +549,71 @@ mod tests {
         f.end_stop_guard = Some(g);
         let back: PolicyFile = serde_json::from_str(&serde_json::to_string(&f).unwrap()).unwrap();
         assert_eq!(back.end_stop_guard, Some(g));
+    }
+
+    #[test]
+    fn an_ensemble_averages_its_networks_unit_outputs() {
+        let one = tiny();
+        let mut two = tiny();
+        two.layers[0].weights[0] = -0.7;
+        two.layers[1].bias = vec![0.4, 0.2];
+        two.provenance.seed = 2;
+        let path = |s: &str| std::path::PathBuf::from(s);
+        let both =
+            PolicyFile::ensemble(&[(path("a.json"), one.clone()), (path("b.json"), two.clone())])
+                .unwrap();
+        assert_eq!(both.format, ENSEMBLE_FORMAT);
+        assert_eq!(both.members.len(), 1);
+        assert_eq!(both.members[0].provenance.seed, 2);
+        let mut x = [0.0; INPUTS];
+        x[0] = 0.3;
+        x[1] = -0.2;
+        let u1 = PolicyNetwork::new(one.clone()).unwrap().unit_output(&x);
+        let u2 = PolicyNetwork::new(two).unwrap().unit_output(&x);
+        assert_ne!(u1, u2);
+        let text = serde_json::to_string(&both).unwrap();
+        let back: PolicyFile = serde_json::from_str(&text).unwrap();
+        let u = PolicyNetwork::new(back).unwrap().unit_output(&x);
+        assert_eq!(u, [(u1[0] + u2[0]) / 2.0, (u1[1] + u2[1]) / 2.0]);
+        // An ensemble of one file is that file.
+        let alone = PolicyFile::ensemble(&[(path("a.json"), one.clone())]).unwrap();
+        assert_eq!(alone, one);
+        assert!(!serde_json::to_string(&alone).unwrap().contains("members"));
+    }
+
+    #[test]
+    fn an_ensemble_refuses_networks_that_read_other_numbers() {
+        let path = |s: &str| std::path::PathBuf::from(s);
+        let mut other = tiny();
+        other.input_mean[3] = 0.5;
+        let e = PolicyFile::ensemble(&[(path("a.json"), tiny()), (path("b.json"), other)])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("b.json") && e.contains("input_mean"), "{e}");
+        let mut guarded = tiny();
+        guarded.end_stop_guard = Some(EndStopGuard {
+            onset_m: 0.065,
+            stop_m: 0.075,
+        });
+        let e = PolicyFile::ensemble(&[(path("a.json"), tiny()), (path("g.json"), guarded)])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("g.json") && e.contains("end_stop_guard"), "{e}");
+        let both =
+            PolicyFile::ensemble(&[(path("a.json"), tiny()), (path("b.json"), tiny())]).unwrap();
+        let e = PolicyFile::ensemble(&[(path("e.json"), both.clone())])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("e.json") && e.contains("members"), "{e}");
+        // The format says whether there are members; a member's layers are checked too.
+        let mut f = both.clone();
+        f.format = FORMAT.into();
+        let e = f.validate().unwrap_err().to_string();
+        assert!(e.contains("'format'") && e.contains(ENSEMBLE_FORMAT), "{e}");
+        let mut f = both;
+        f.members[0].layers[1].inputs = 4;
+        let e = f.validate().unwrap_err().to_string();
+        assert!(e.contains("members[0].layers[1]"), "{e}");
     }
 
     #[test]

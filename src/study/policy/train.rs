@@ -346,6 +346,7 @@ pub fn train(
         damping_bounds: bounds.1,
         end_stop_guard: None,
         provenance,
+        members: Vec::new(),
     };
     policy
         .validate()
