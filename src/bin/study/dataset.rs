@@ -44,7 +44,7 @@ pub struct DatasetArgs {
     /// mpc: seed of the training roads
     #[arg(long, default_value_t = 2025)]
     seed: u64,
-    /// mpc: bumps and potholes per criterion (default 75; quick 2)
+    /// mpc: bumps and potholes per criterion (default 60; quick 2)
     #[arg(long)]
     bumps: Option<usize>,
     /// mpc: ISO 8608 roads per criterion (default 15; quick 1)

@@ -33,7 +33,7 @@ pub struct PolicyDataOptions {
     pub shard: Option<Shard>,
     /// Seed of the road generator.
     pub seed: u64,
-    /// Episodes per criterion (None: 75 bumps + 15 roads; quick 2 + 1).
+    /// Episodes per criterion (None: 60 bumps + 15 roads; quick 2 + 1).
     pub counts: Option<EpisodeCounts>,
     /// A policy file that drives the seat while the MPC labels (dataset aggregation); None:
     /// the MPC drives.
@@ -82,7 +82,7 @@ pub fn default_counts(quick: bool) -> EpisodeCounts {
         EpisodeCounts { bumps: 2, roads: 1 }
     } else {
         EpisodeCounts {
-            bumps: 75,
+            bumps: 60,
             roads: 15,
         }
     }

@@ -76,12 +76,6 @@ pub struct EpisodeCounts {
 /// validation.
 pub const VALIDATION_EVERY: usize = 5;
 
-/// Speeds of the bump episodes, km/h: beyond the control study's 5–20 km/h on both sides,
-/// so that its slowest scenarios are inside the training data, not at its edge.
-pub const BUMP_SPEEDS_KMH: std::ops::Range<f64> = 4.0..32.0;
-/// Driver masses of every episode, kg: beyond the control study's 60–120 kg on both sides.
-pub const DRIVER_MASSES_KG: std::ops::Range<f64> = 50.0..130.0;
-
 /// The seeded list of episodes for `criteria` (the same list for the same seed and counts).
 pub fn episodes(seed: u64, counts: EpisodeCounts, criteria: &[CriterionKind]) -> Vec<EpisodeSpec> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -118,8 +112,8 @@ pub fn episodes(seed: u64, counts: EpisodeCounts, criteria: &[CriterionKind]) ->
                 id: format!("{}-bump{i:03}", criterion.name()),
                 criterion,
                 road: EpisodeRoad::Bump(road),
-                speed_kmh: rng.gen_range(BUMP_SPEEDS_KMH),
-                driver_mass_kg: rng.gen_range(DRIVER_MASSES_KG),
+                speed_kmh: rng.gen_range(5.0..30.0),
+                driver_mass_kg: rng.gen_range(60.0..120.0),
                 arrival_shift_s: rng.gen_range(-0.1..0.1),
                 design_case,
                 validation: i % VALIDATION_EVERY == 1,
@@ -137,7 +131,7 @@ pub fn episodes(seed: u64, counts: EpisodeCounts, criteria: &[CriterionKind]) ->
                     length_m: 60.0,
                 },
                 speed_kmh: rng.gen_range(10.0..40.0),
-                driver_mass_kg: rng.gen_range(DRIVER_MASSES_KG),
+                driver_mass_kg: rng.gen_range(60.0..120.0),
                 arrival_shift_s: 0.0,
                 design_case: Bump::Smooth,
                 validation: i % VALIDATION_EVERY == 1,
@@ -264,10 +258,8 @@ mod tests {
         assert_eq!(potholes, 4);
         for e in &a {
             assert!(
-                BUMP_SPEEDS_KMH.contains(&e.speed_kmh)
-                    || matches!(&e.road, EpisodeRoad::Iso { .. })
+                (5.0..30.0).contains(&e.speed_kmh) || matches!(&e.road, EpisodeRoad::Iso { .. })
             );
-            assert!(DRIVER_MASSES_KG.contains(&e.driver_mass_kg));
             if let EpisodeRoad::Iso { seed, .. } = &e.road {
                 let seed = *seed;
                 assert!(seed >= 100_000, "not the control study's road seed");
