@@ -126,15 +126,21 @@ fn study_ensemble_averages_two_seeds_and_names_a_bad_file() {
         paths.push(path);
     }
     let both = dir.path().join("ensemble.json");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_study"))
-        .args(["ensemble", "--policy"])
-        .arg(&paths[0])
-        .arg("--policy")
-        .arg(&paths[1])
-        .arg("--out")
-        .arg(&both)
-        .output()
-        .unwrap();
+    // `study ensemble --policy A --policy B --out OUT`.
+    let study_ensemble = |a: &Path, b: &Path, out: &Path| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_study"))
+            .arg("ensemble")
+            .args([
+                "--policy".as_ref(),
+                a.as_os_str(),
+                "--policy".as_ref(),
+                b.as_os_str(),
+            ])
+            .args(["--out".as_ref(), out.as_os_str()])
+            .output()
+            .unwrap()
+    };
+    let run = study_ensemble(&paths[0], &paths[1], &both);
     assert!(
         run.status.success(),
         "{}",
@@ -158,15 +164,7 @@ fn study_ensemble_averages_two_seeds_and_names_a_bad_file() {
         );
     }
     let missing = dir.path().join("missing.json");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_study"))
-        .args(["ensemble", "--policy"])
-        .arg(&paths[0])
-        .arg("--policy")
-        .arg(&missing)
-        .arg("--out")
-        .arg(dir.path().join("x.json"))
-        .output()
-        .unwrap();
+    let run = study_ensemble(&paths[0], &missing, &dir.path().join("x.json"));
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(
         !run.status.success() && err.contains("missing.json"),

@@ -332,8 +332,8 @@ mod tests {
     }
 
     /// A forecast of a_f(t) = r(t − 2Δ) (Δ = `step`; the road height, no wheel), at 2.5 m/s,
-    /// without correction.
-    fn delay_forecast(step: f64) -> FirForecast {
+    /// without correction, for horizons up to `points`.
+    fn delay_forecast(step: f64, points: usize) -> FirForecast {
         let model = crate::control::identify::FloorModel {
             speed: 2.5,
             step,
@@ -341,7 +341,7 @@ mod tests {
             max_height: 1.0,
             taps: vec![0.0, 0.0, 1.0],
         };
-        FirForecast::new(model, forecast_len(step), 0.0)
+        FirForecast::new(model, points, 0.0)
     }
 
     #[test]
@@ -354,7 +354,7 @@ mod tests {
         let mut t = FeatureTracker::new(
             (nominal, CriterionKind::Omega2, 95.0),
             (0.005, 0.01),
-            delay_forecast(0.01),
+            delay_forecast(0.01, forecast_len(0.01)),
         )
         .unwrap();
         let mut x = [0.0; INPUTS];
@@ -403,18 +403,11 @@ mod tests {
         let e = FeatureTracker::new(
             (nominal, CriterionKind::Omega1, 95.0),
             (0.005, 0.01),
-            delay_forecast(0.02),
+            delay_forecast(0.02, forecast_len(0.02)),
         )
         .unwrap_err();
         assert!(e.contains("0.01 s") && e.contains("0.02 s"), "{e}");
-        let model = crate::control::identify::FloorModel {
-            speed: 2.5,
-            step: 0.01,
-            wheel_radius: 0.0,
-            max_height: 1.0,
-            taps: vec![0.0, 0.0, 1.0],
-        };
-        let short = FirForecast::new(model, 61, 0.0); // 0.6 s: short of 1 s
+        let short = delay_forecast(0.01, 61); // 0.6 s: short of 1 s
         let e = FeatureTracker::new((nominal, CriterionKind::Omega1, 95.0), (0.005, 0.01), short)
             .unwrap_err();
         assert!(e.contains("101 points"), "{e}");

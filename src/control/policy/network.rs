@@ -253,23 +253,19 @@ impl PolicyFile {
                     path.display()
                 )));
             }
-            if f.inputs != first.inputs {
-                return Err(differs("inputs"));
-            }
-            if f.input_mean != first.input_mean {
-                return Err(differs("input_mean"));
-            }
-            if f.input_scale != first.input_scale {
-                return Err(differs("input_scale"));
-            }
-            if f.stiffness_bounds != first.stiffness_bounds {
-                return Err(differs("stiffness_bounds"));
-            }
-            if f.damping_bounds != first.damping_bounds {
-                return Err(differs("damping_bounds"));
-            }
-            if f.end_stop_guard != first.end_stop_guard {
-                return Err(differs("end_stop_guard"));
+            let same = [
+                ("inputs", f.inputs == first.inputs),
+                ("input_mean", f.input_mean == first.input_mean),
+                ("input_scale", f.input_scale == first.input_scale),
+                (
+                    "stiffness_bounds",
+                    f.stiffness_bounds == first.stiffness_bounds,
+                ),
+                ("damping_bounds", f.damping_bounds == first.damping_bounds),
+                ("end_stop_guard", f.end_stop_guard == first.end_stop_guard),
+            ];
+            if let Some((field, _)) = same.iter().find(|(_, same)| !same) {
+                return Err(differs(field));
             }
         }
         out.members = rest
