@@ -197,6 +197,17 @@ impl RoadHistory {
             .is_none_or(|(lo, _)| x / self.spacing <= lo as f64)
     }
 
+    /// The distance (m) below which the wheel path is final while the axle does not back
+    /// up: the next calls store heights from the axle on, and a path changes only with
+    /// the heights within the wheel's reach of it (−∞ before any preview).
+    pub fn settled(&self) -> f64 {
+        if self.written.is_none() {
+            return f64::NEG_INFINITY;
+        }
+        let reach = self.lift.len() as f64 - 1.0;
+        ((self.distance / self.spacing).ceil() - reach - 1.0) * self.spacing
+    }
+
     /// The ring's slot of grid index `g` (g mod the power-of-two capacity, negative g too).
     fn slot(&self, g: i64) -> usize {
         (g as usize) & (self.heights.len() - 1)
@@ -210,11 +221,12 @@ impl RoadHistory {
 
     /// The wheel path at distance `x`, as [`Self::height`] reads the heights (the heights
     /// themselves for radius 0).
+    #[inline]
     pub fn path(&self, x: f64) -> f64 {
         self.interpolate(&self.paths, x)
     }
 
-    #[inline]
+    #[inline(always)]
     fn interpolate(&self, values: &[f64], x: f64) -> f64 {
         let Some((lo, hi)) = self.written else {
             return 0.0;
@@ -255,6 +267,50 @@ pub struct FirForecast {
     /// (time, front-axle distance) of the latest calls, oldest first (its capacity fixed
     /// at construction: the oldest entry goes when it is full).
     track: VecDeque<(f64, f64)>,
+    /// The past road samples of the last two calls, reused where a call's past grid
+    /// t − jΔ falls on an earlier call's (every other call at T_c = Δ/2).
+    past: [PastSamples; 2],
+    /// Where the next call writes its past samples (0 or 1).
+    next_past: usize,
+    /// Scratch for a call's past distances (swapped into `past`).
+    past_x: Vec<f64>,
+}
+
+/// One call's past road samples: r(t − jΔ) and the axle's distance there, j = 1 … M − 1.
+#[derive(Clone, Debug)]
+struct PastSamples {
+    /// The call's time, s (NaN: empty).
+    time: f64,
+    /// The road's settled distance at that call ([`RoadHistory::settled`]), m.
+    settled: f64,
+    /// `x[j − 1]`: the axle's distance at t − jΔ, m (+∞ where it was extrapolated at the
+    /// call's speed, before the oldest recorded call: never reused).
+    x: Vec<f64>,
+    /// `r[j − 1]` = r(t − jΔ), m.
+    r: Vec<f64>,
+}
+
+impl PastSamples {
+    fn empty(len: usize) -> PastSamples {
+        PastSamples {
+            time: f64::NAN,
+            settled: f64::NEG_INFINITY,
+            x: vec![f64::INFINITY; len],
+            r: vec![0.0; len],
+        }
+    }
+
+    /// The whole number of steps `dt` from this call to `time` if `time` is on this
+    /// call's grid (within 10⁻⁶ of a step) and later, else 0.
+    fn lag(&self, time: f64, dt: f64) -> usize {
+        let steps = (time - self.time) / dt;
+        let s = steps.round();
+        if s >= 1.0 && (steps - s).abs() < 1e-6 {
+            s as usize
+        } else {
+            0
+        }
+    }
 }
 
 impl FirForecast {
@@ -268,7 +324,11 @@ impl FirForecast {
         // Calls at least every Δ/4 cover the model's memory (else the oldest past is read
         // at the present speed, as ahead).
         let track = VecDeque::with_capacity(4 * (taps + 2));
+        let past = taps.saturating_sub(1);
         FirForecast {
+            past: [PastSamples::empty(past), PastSamples::empty(past)],
+            next_past: 0,
+            past_x: vec![0.0; past],
             samples: vec![0.0; taps + max_len],
             road: RoadHistory::new(capacity).wheel(model.wheel_radius),
             models: vec![model],
@@ -277,12 +337,23 @@ impl FirForecast {
         }
     }
 
-    /// Records the front axle's distance at time `t`.
+    /// Records the front axle's distance at time `t`. An axle that backs up may change
+    /// the wheel path behind it: the kept past samples are forgotten.
     fn record(&mut self, t: f64, distance: f64) {
+        if self.track.back().is_some_and(|&(_, x)| distance < x) {
+            self.forget_past();
+        }
         if self.track.len() == self.track.capacity() {
             self.track.pop_front();
         }
         self.track.push_back((t, distance));
+    }
+
+    /// Empties the kept past samples.
+    fn forget_past(&mut self) {
+        for p in &mut self.past {
+            p.time = f64::NAN;
+        }
     }
 
     /// Adds `model`, identified on taller bumps than the models so far, for the roads they
@@ -324,26 +395,42 @@ impl FirForecast {
 
     /// The forecast at chosen points only: `out[k]` = a_f(m.time + points[k]·Δ), m/s² (the
     /// same numbers as [`FloorForecast::forecast`]'s at those points, up to the rounding of
-    /// the correction's weight; a point beyond the horizon the forecast was built for reads
-    /// its last). For callers that need a few points of a long horizon (the learned
-    /// policy's inputs): the cost is one convolution per point, not per horizon step.
-    /// Allocates nothing. Panics if `points` and `out` differ in length.
+    /// the correction's weight and of the past sample times; a point beyond the horizon the
+    /// forecast was built for reads its last). For callers that need a few points of a long
+    /// horizon (the learned policy's inputs): the cost is one convolution per point, not per
+    /// horizon step, and the past road samples of an earlier call are reused where this
+    /// call's grid t − jΔ meets its grid and the wheel path there had settled (every other
+    /// call at T_c = Δ/2: the samples of the axle's last few decimetres are read anew).
+    /// [`FloorForecast::forecast`] (the MPC's) reads every sample anew. Allocates nothing. Panics if `points` and `out` differ in length.
     pub fn forecast_at(&mut self, m: &Measurement<'_>, points: &[usize], out: &mut [f64]) {
         assert_eq!(points.len(), out.len(), "one output per forecast point");
         let longest = points.iter().copied().max().unwrap_or(0) + 1;
         let n = longest.min(self.horizon_points());
-        let model = self.prepare(m, n);
-        let (error, decay) = self.correction(m, self.convolve(model, 0));
-        let at = |k: usize| points[k].min(n - 1);
-        let quads = points.len() / 4;
+        let model = self.prepare(m, n, true);
+        // The present (for the correction) first, then the points: all in groups of four.
+        let at = |k: usize| if k == 0 { 0 } else { points[k - 1].min(n - 1) };
+        let total = points.len() + 1;
+        let mut now = 0.0;
+        let mut put = |k: usize, value: f64| {
+            if k == 0 {
+                now = value;
+            } else {
+                out[k - 1] = value;
+            }
+        };
+        let quads = total / 4;
         for q in 0..quads {
             let k = 4 * q;
             let sums = self.convolve4(model, [at(k), at(k + 1), at(k + 2), at(k + 3)]);
-            out[k..k + 4].copy_from_slice(&sums);
+            for (j, s) in sums.into_iter().enumerate() {
+                put(k + j, s);
+            }
         }
-        for (k, o) in out.iter_mut().enumerate().skip(4 * quads) {
-            *o = self.convolve(model, at(k));
+        for k in 4 * quads..total {
+            put(k, self.convolve(model, at(k)));
         }
+        let (error, decay) = self.correction(m, now);
+        let at = |k: usize| points[k].min(n - 1);
         for (k, o) in out.iter_mut().enumerate() {
             *o += decay.powi(at(k) as i32) * error;
         }
@@ -351,7 +438,7 @@ impl FirForecast {
 
     /// Updates the road and the track with `m` and fills the samples of the road under the
     /// axle for `n` points ahead; returns the index of the model whose band covers them.
-    fn prepare(&mut self, m: &Measurement<'_>, n: usize) -> usize {
+    fn prepare(&mut self, m: &Measurement<'_>, n: usize, reuse_past: bool) -> usize {
         let dt = self.models[0].step;
         let m_len = self.models[0].taps.len();
         self.road.update_ahead(m, m.speed.max(0.0) * dt * n as f64);
@@ -367,11 +454,28 @@ impl FirForecast {
         }
         // The past, newest first: the axle's distance at t − jΔ interpolated between the
         // recorded calls (a cursor walking back through the track); before the oldest call,
-        // extrapolated at the present speed.
+        // extrapolated at the present speed. A sample on an earlier call's grid whose wheel
+        // path had settled then is that call's (the same track entries, the same path; the
+        // time t − jΔ up to rounding).
+        let reuse = self
+            .past
+            .iter()
+            .position(|p| p.lag(m.time, dt) > 0)
+            .filter(|_| reuse_past);
+        let lag = reuse.map_or(0, |k| self.past[k].lag(m.time, dt));
         let len = self.track.len();
         let back = |k: usize| self.track[len - 1 - k];
         let mut cursor = 0; // entries back from the newest
         for j in 1..m_len {
+            if let Some(k) = reuse.filter(|_| j > lag) {
+                let old = &self.past[k];
+                let x = old.x[j - lag - 1];
+                if x < old.settled {
+                    self.past_x[j - 1] = x;
+                    self.samples[m_len - 1 - j] = old.r[j - lag - 1];
+                    continue;
+                }
+            }
             let t = m.time - j as f64 * dt;
             while cursor + 1 < len && back(cursor + 1).0 > t {
                 cursor += 1;
@@ -389,17 +493,41 @@ impl FirForecast {
             } else {
                 (newer.1 - m.speed * (newer.0 - t), false)
             };
+            self.past_x[j - 1] = if interpolated { x } else { f64::INFINITY };
             self.samples[m_len - 1 - j] = self.road.path(x);
             if !interpolated && m.speed >= 0.0 && self.road.holds_before(x) {
                 // Before the oldest stored point (and farther back for the older samples):
                 // the path held there.
                 let held = self.samples[m_len - 1 - j];
                 self.samples[..m_len - 1 - j].fill(held);
+                self.past_x[j..].fill(f64::INFINITY);
                 break;
             }
         }
+        // This call's samples replace the older of the two kept.
+        let slot = &mut self.past[self.next_past];
+        std::mem::swap(&mut slot.x, &mut self.past_x);
+        for (j, r) in slot.r.iter_mut().enumerate() {
+            *r = self.samples[m_len - 2 - j];
+        }
+        slot.time = m.time;
+        slot.settled = self.road.settled();
+        self.next_past = 1 - self.next_past;
+        // The largest |r| (max is exact in any order: eight running maxima, so that the
+        // chain does not wait on itself).
         let used = &self.samples[..m_len + n - 1];
-        let amplitude = used.iter().fold(0.0_f64, |a, r| a.max(r.abs()));
+        let mut eight = [0.0_f64; 8];
+        let chunks = used.chunks_exact(8);
+        let rest = chunks
+            .remainder()
+            .iter()
+            .fold(0.0_f64, |a, r| a.max(r.abs()));
+        for chunk in chunks {
+            for (a, r) in eight.iter_mut().zip(chunk) {
+                *a = a.max(r.abs());
+            }
+        }
+        let amplitude = eight.iter().fold(rest, |a, &b| a.max(b));
         self.models
             .iter()
             .position(|model| amplitude <= 1.05 * model.max_height)
@@ -449,6 +577,7 @@ impl FloorForecast for FirForecast {
     fn reset(&mut self) {
         self.road.reset();
         self.track.clear();
+        self.forget_past();
     }
 
     fn step(&self) -> f64 {
@@ -457,7 +586,7 @@ impl FloorForecast for FirForecast {
 
     fn forecast(&mut self, m: &Measurement<'_>, out: &mut [f64]) {
         let n = out.len().min(self.horizon_points());
-        let model = self.prepare(m, n);
+        let model = self.prepare(m, n, false);
         let quads = n / 4;
         for q in 0..quads {
             let i = 4 * q;
@@ -659,24 +788,35 @@ mod tests {
         );
     }
 
-    /// A history that stores the preview only as far as its reader reads gives that reader
-    /// the same numbers, to the last digit, as one that stores all of it: a preview with new
-    /// noise at every call (the newest reading of a point wins), a wheel of 0.3 m, a truck
-    /// slowing from 2 to 1 m/s, read from 3 m behind the axle to 1 m ahead of it.
+    /// The kept past samples are reused only where nothing has changed them: a preview
+    /// with new noise at every call (the wheel path near the axle moves with it), a truck
+    /// slowing from 2 to 1 m/s, calls every Δ/2 (reuse) and then every Δ/4 (none), and
+    /// forecasts at chosen points equal to the full forecast, which reads every sample
+    /// anew, to rounding.
     #[test]
-    fn storing_only_what_is_read_changes_nothing_read() {
-        let (mut all, mut ahead) = (
-            RoadHistory::new(4000).wheel(0.3),
-            RoadHistory::new(4000).wheel(0.3),
+    fn forecast_at_reuses_only_the_settled_past() {
+        let model = FloorModel {
+            speed: 2.0,
+            step: 0.01,
+            wheel_radius: 0.3,
+            max_height: 1.0,
+            taps: (0..80).map(|j| (j as f64 * 0.2).cos()).collect(),
+        };
+        let (mut full, mut sparse) = (
+            FirForecast::new(model.clone(), 30, 0.0),
+            FirForecast::new(model, 30, 0.0),
         );
-        let mut preview = vec![0.0; 81];
+        let points = [0, 3, 10, 29];
+        let (mut out, mut at) = ([0.0; 30], [0.0; 4]);
+        let mut preview = vec![0.0; 61];
         let mut noise = 12345_u64;
         let (mut t, mut x) = (0.0, 0.0);
         for k in 0..400 {
+            let period = if k < 300 { 0.005 } else { 0.0025 };
             let speed = 2.0 - k as f64 / 400.0;
             if k > 0 {
-                t += 0.005;
-                x += speed * 0.005;
+                t += period;
+                x += speed * period;
             }
             for (i, p) in preview.iter_mut().enumerate() {
                 noise = noise.wrapping_mul(6364136223846793005).wrapping_add(1);
@@ -684,14 +824,15 @@ mod tests {
                 *p = 0.05 * ((x + i as f64 * 0.05) * 3.0).sin() + 0.01 * e;
             }
             let m = measurement(t, speed, &preview, 0.0);
-            all.update(&m);
-            ahead.update_ahead(&m, 1.0);
-            for q in 0..400 {
-                let at = all.distance() - 3.0 + q as f64 * 0.01;
-                assert_eq!(all.path(at), ahead.path(at), "call {k}, {at} m");
-                assert_eq!(all.height(at), ahead.height(at), "call {k}, {at} m");
+            full.forecast(&m, &mut out);
+            sparse.forecast_at(&m, &points, &mut at);
+            for (o, &p) in at.iter().zip(&points) {
+                let want = out[p];
+                assert!(
+                    (o - want).abs() < 1e-12 * (1.0 + want.abs()),
+                    "call {k}, point {p}: {o} vs {want}"
+                );
             }
-            assert!(!ahead.holds_before(all.distance()) || k == 0);
         }
     }
 
