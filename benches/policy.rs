@@ -4,6 +4,10 @@
 //! members, every network), the command. The target is 50 µs per period (`step_p99_us` in
 //! `study control` reports the same call inside the closed loop).
 //!
+//! Before criterion's timing of each case, ten passes are timed call by call with the
+//! study's clock (thread CPU time, `timed_call`) and their median, 99th percentile and
+//! maximum printed: the bench's own check of the p99 target.
+//!
 //! Run: `cargo bench --bench policy`.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
@@ -12,10 +16,14 @@ use seatopt::control::policy::{
     forecast_len, FeatureTracker, PolicyController, PolicyFile, PolicyNetwork,
 };
 use seatopt::objective::CriterionKind;
+use seatopt::simulation::controlled::{timed_call, ComputeTimes};
 use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
 use seatopt::simulation::decoupled_seat::Slider;
 use seatopt::simulation::road::BumpShape;
 use seatopt::study::robustness::scenario::scenario_model;
+
+/// Control periods in one 6 s pass.
+const PASS: usize = 1200;
 
 fn bench(cr: &mut Criterion) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/policy.json");
@@ -43,42 +51,73 @@ fn step(cr: &mut Criterion, file: &PolicyFile, speed_kmh: f64) {
         (0.005, 0.01),
         forecast,
     )
-    .expect("forecast step");
+    .expect("forecast step")
+    .reusing_past(); // as `study control` runs it
     let network = PolicyNetwork::new(file.clone()).expect("valid");
     let mut policy = PolicyController::new(network, tracker);
     let bump = BumpShape::smooth();
     let mut preview = vec![0.0; 161];
-    let mut k = 0usize;
-    // A 6 s pass over the bump, as a control study's scenario, then again.
+    // Period k of a 6 s pass over the bump (as a control study's scenario), its preview
+    // written into `preview`.
+    let measurement_at = |k: usize, preview: &mut Vec<f64>| {
+        let t = k as f64 * 0.005;
+        for (i, p) in preview.iter_mut().enumerate() {
+            *p = bump.height_at(speed * t + i as f64 * 0.05 - 1.0);
+        }
+        t
+    };
+    // The distribution the study reports (`step_p99_us`): each call's thread CPU time
+    // (`timed_call`, the study's clock) over ten passes.
+    let (mut wall, mut cpu) = (Vec::with_capacity(PASS * 10), Vec::with_capacity(PASS * 10));
+    for _ in 0..10 {
+        policy.reset();
+        for k in 0..PASS {
+            let t = measurement_at(k, &mut preview);
+            let m = measurement(t, speed, &preview);
+            black_box(timed_call(&mut wall, &mut cpu, || policy.command(&m)));
+        }
+    }
+    let times = ComputeTimes::of(&cpu);
+    println!(
+        "policy step at {speed_kmh} km/h, thread CPU time of {} calls: median {:.1} µs, \
+         p99 {:.1} µs, max {:.1} µs",
+        cpu.len(),
+        times.median_us,
+        times.p99_us,
+        times.max_us
+    );
     let name = if speed_kmh == 10.0 {
         "policy step (features + network)".to_string()
     } else {
         format!("policy step at {speed_kmh} km/h")
     };
+    let mut k = 0usize;
+    policy.reset();
     cr.bench_function(&name, |b| {
         b.iter(|| {
-            if k.is_multiple_of(1200) {
+            if k.is_multiple_of(PASS) {
                 policy.reset();
             }
-            let t = (k % 1200) as f64 * 0.005;
+            let t = measurement_at(k % PASS, &mut preview);
             k += 1;
-            for (i, p) in preview.iter_mut().enumerate() {
-                *p = bump.height_at(speed * t + i as f64 * 0.05 - 1.0);
-            }
-            let m = Measurement {
-                time: t,
-                speed,
-                travel: -0.01,
-                relative_velocity: 0.05,
-                seat_velocity: 0.02,
-                seat_acceleration: 0.5,
-                floor_acceleration: 1.0,
-                preview: &preview,
-                preview_spacing: 0.05,
-            };
-            black_box(policy.command(black_box(&m)))
+            black_box(policy.command(black_box(&measurement(t, speed, &preview))))
         })
     });
+}
+
+/// The measurement at time `t` (s) at `speed` (m/s) with `preview`.
+fn measurement(t: f64, speed: f64, preview: &[f64]) -> Measurement<'_> {
+    Measurement {
+        time: t,
+        speed,
+        travel: -0.01,
+        relative_velocity: 0.05,
+        seat_velocity: 0.02,
+        seat_acceleration: 0.5,
+        floor_acceleration: 1.0,
+        preview,
+        preview_spacing: 0.05,
+    }
 }
 
 criterion_group!(benches, bench);

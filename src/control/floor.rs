@@ -274,6 +274,8 @@ pub struct FirForecast {
     next_past: usize,
     /// Scratch for a call's past distances (swapped into `past`).
     past_x: Vec<f64>,
+    /// Whether [`Self::forecast_at`] reuses `past` ([`Self::reusing_past`]).
+    reuse_past: bool,
 }
 
 /// One call's past road samples: r(t − jΔ) and the axle's distance there, j = 1 … M − 1.
@@ -329,6 +331,7 @@ impl FirForecast {
             past: [PastSamples::empty(past), PastSamples::empty(past)],
             next_past: 0,
             past_x: vec![0.0; past],
+            reuse_past: false,
             samples: vec![0.0; taps + max_len],
             road: RoadHistory::new(capacity).wheel(model.wheel_radius),
             models: vec![model],
@@ -393,20 +396,32 @@ impl FirForecast {
         self.samples.len() - self.models[0].taps.len() + 1
     }
 
+    /// The same forecast with [`Self::forecast_at`] reusing the past road samples of an
+    /// earlier call where this call's grid t − jΔ meets its grid and the wheel path there
+    /// had settled (every other call at T_c = Δ/2; the samples of the axle's last few
+    /// decimetres are read anew). About a third less work per call at the policy's points;
+    /// the numbers differ from reading every sample anew in the last digits only (the past
+    /// times t − jΔ against t' − (j − 1)Δ). Off by default: the learned policy's dataset
+    /// reads every sample anew, so that its pipeline reproduces bit for bit
+    /// (docs/policy.md#real-time).
+    pub fn reusing_past(mut self) -> FirForecast {
+        self.reuse_past = true;
+        self
+    }
+
     /// The forecast at chosen points only: `out[k]` = a_f(m.time + points[k]·Δ), m/s² (the
     /// same numbers as [`FloorForecast::forecast`]'s at those points, up to the rounding of
-    /// the correction's weight and of the past sample times; a point beyond the horizon the
-    /// forecast was built for reads its last). For callers that need a few points of a long
-    /// horizon (the learned policy's inputs): the cost is one convolution per point, not per
-    /// horizon step, and the past road samples of an earlier call are reused where this
-    /// call's grid t − jΔ meets its grid and the wheel path there had settled (every other
-    /// call at T_c = Δ/2: the samples of the axle's last few decimetres are read anew).
-    /// [`FloorForecast::forecast`] (the MPC's) reads every sample anew. Allocates nothing. Panics if `points` and `out` differ in length.
+    /// the correction's weight, and of the past sample times where [`Self::reusing_past`];
+    /// a point beyond the horizon the forecast was built for reads its last). For callers
+    /// that need a few points of a long horizon (the learned policy's inputs): the cost is
+    /// one convolution per point, not per horizon step. [`FloorForecast::forecast`] (the
+    /// MPC's) reads every sample anew. Allocates nothing. Panics if `points` and `out`
+    /// differ in length.
     pub fn forecast_at(&mut self, m: &Measurement<'_>, points: &[usize], out: &mut [f64]) {
         assert_eq!(points.len(), out.len(), "one output per forecast point");
         let longest = points.iter().copied().max().unwrap_or(0) + 1;
         let n = longest.min(self.horizon_points());
-        let model = self.prepare(m, n, true);
+        let model = self.prepare(m, n, self.reuse_past);
         // The present (for the correction) first, then the points: all in groups of four.
         let at = |k: usize| if k == 0 { 0 } else { points[k - 1].min(n - 1) };
         let total = points.len() + 1;
@@ -802,12 +817,14 @@ mod tests {
             max_height: 1.0,
             taps: (0..80).map(|j| (j as f64 * 0.2).cos()).collect(),
         };
-        let (mut full, mut sparse) = (
+        let (mut full, mut exact, mut sparse) = (
             FirForecast::new(model.clone(), 30, 0.0),
-            FirForecast::new(model, 30, 0.0),
+            FirForecast::new(model.clone(), 30, 0.0),
+            FirForecast::new(model, 30, 0.0).reusing_past(),
         );
         let points = [0, 3, 10, 29];
-        let (mut out, mut at) = ([0.0; 30], [0.0; 4]);
+        let (mut out, mut at, mut at_exact) = ([0.0; 30], [0.0; 4], [0.0; 4]);
+        let mut reused = false;
         let mut preview = vec![0.0; 61];
         let mut noise = 12345_u64;
         let (mut t, mut x) = (0.0, 0.0);
@@ -826,6 +843,7 @@ mod tests {
             let m = measurement(t, speed, &preview, 0.0);
             full.forecast(&m, &mut out);
             sparse.forecast_at(&m, &points, &mut at);
+            exact.forecast_at(&m, &points, &mut at_exact);
             for (o, &p) in at.iter().zip(&points) {
                 let want = out[p];
                 assert!(
@@ -833,6 +851,45 @@ mod tests {
                     "call {k}, point {p}: {o} vs {want}"
                 );
             }
+            // Reading every sample anew gives other last digits where samples were reused.
+            reused |= at != at_exact;
+        }
+        assert!(reused, "some past samples were reused");
+    }
+
+    /// A history that stores the preview only as far as its reader reads gives that reader
+    /// the same numbers, to the last digit, as one that stores all of it: a preview with new
+    /// noise at every call (the newest reading of a point wins), a wheel of 0.3 m, a truck
+    /// slowing from 2 to 1 m/s, read from 3 m behind the axle to 1 m ahead of it.
+    #[test]
+    fn storing_only_what_is_read_changes_nothing_read() {
+        let (mut all, mut ahead) = (
+            RoadHistory::new(4000).wheel(0.3),
+            RoadHistory::new(4000).wheel(0.3),
+        );
+        let mut preview = vec![0.0; 81];
+        let mut noise = 12345_u64;
+        let (mut t, mut x) = (0.0, 0.0);
+        for k in 0..400 {
+            let speed = 2.0 - k as f64 / 400.0;
+            if k > 0 {
+                t += 0.005;
+                x += speed * 0.005;
+            }
+            for (i, p) in preview.iter_mut().enumerate() {
+                noise = noise.wrapping_mul(6364136223846793005).wrapping_add(1);
+                let e = (noise >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                *p = 0.05 * ((x + i as f64 * 0.05) * 3.0).sin() + 0.01 * e;
+            }
+            let m = measurement(t, speed, &preview, 0.0);
+            all.update(&m);
+            ahead.update_ahead(&m, 1.0);
+            for q in 0..400 {
+                let at = all.distance() - 3.0 + q as f64 * 0.01;
+                assert_eq!(all.path(at), ahead.path(at), "call {k}, {at} m");
+                assert_eq!(all.height(at), ahead.height(at), "call {k}, {at} m");
+            }
+            assert!(!ahead.holds_before(all.distance()) || k == 0);
         }
     }
 

@@ -149,6 +149,14 @@ impl FeatureTracker {
         })
     }
 
+    /// The same tracker with its forecast reusing past road samples between calls
+    /// ([`FirForecast::reusing_past`]: the features the same to the last digits, a third less
+    /// work). The controller in `study control` runs so; the dataset reads every sample anew.
+    pub fn reusing_past(mut self) -> Self {
+        self.forecast = self.forecast.reusing_past();
+        self
+    }
+
     /// Clears the memory (no past floor motion, the nominal seat commanded and realised).
     pub fn reset(&mut self) {
         self.floor = [0.0; FLOOR_LAGS];

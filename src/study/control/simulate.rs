@@ -115,7 +115,9 @@ pub fn build_controller(
     if kind == ControllerKind::Policy {
         let file = PolicyFile::read(&study.policy_file)?;
         let network = PolicyNetwork::new(file)?;
-        let tracker = policy_tracker(study, criterion, set, prepared)?;
+        // Past road samples reused between calls (the features to the last digits of the
+        // dataset's, which reads them anew: docs/policy.md#real-time).
+        let tracker = policy_tracker(study, criterion, set, prepared)?.reusing_past();
         return Ok(Box::new(PolicyController::new(network, tracker)));
     }
     if laws::NAMES.contains(&kind.name()) {
