@@ -77,37 +77,41 @@ fn the_controllers_inference_reproduces_the_trainings_validation_loss() {
 }
 
 #[test]
-fn the_floor_weight_counts_each_example_by_its_floor_acceleration() {
+fn the_weights_count_each_example_by_its_floor_and_seat_acceleration() {
     let data = sample();
     let bounds = ControlSettings::default();
     let b = (bounds.stiffness_bounds, bounds.damping_bounds);
-    let k = 10.0;
-    let weighted = TrainSettings {
-        floor_weight: k,
-        ..settings(6)
-    };
-    let out = train(&data, &weighted, b, PolicyProvenance::default()).unwrap();
     let plain = train(&data, &settings(6), b, PolicyProvenance::default()).unwrap();
-    assert_ne!(out.policy.layers, plain.policy.layers);
-    // Σ w·|u − y|² / (2 Σ w) with w = 1 + k·x̂², x̂ the normalised floor acceleration (input 5),
-    // recomputed from the written file: the validation loss the training reports.
-    let mut net = PolicyNetwork::new(out.policy.clone()).unwrap();
-    let (mean, scale) = (out.policy.input_mean[5], out.policy.input_scale[5]);
-    let (mut num, mut den) = (0.0, 0.0);
-    for i in (0..data.len()).filter(|&i| data.validation[i]) {
-        let mut x = [0.0; INPUTS];
-        x.copy_from_slice(&data.x[i * INPUTS..(i + 1) * INPUTS]);
-        let u = net.unit_output(&x);
-        let w = 1.0 + k * ((x[5] - mean) / scale).powi(2);
-        num += w * ((u[0] - data.y[2 * i]).powi(2) + (u[1] - data.y[2 * i + 1]).powi(2));
-        den += 2.0 * w;
+    for (kf, ks) in [(10.0, 0.0), (0.0, 4.0), (10.0, 4.0)] {
+        let weighted = TrainSettings {
+            floor_weight: kf,
+            seat_weight: ks,
+            ..settings(6)
+        };
+        let out = train(&data, &weighted, b, PolicyProvenance::default()).unwrap();
+        assert_ne!(out.policy.layers, plain.policy.layers);
+        // Σ w·|u − y|² / (2 Σ w) with w = 1 + kf·x̂² + ks·ŝ², x̂ and ŝ the normalised floor
+        // and seat accelerations (inputs 5 and 4), recomputed from the written file: the
+        // validation loss the training reports.
+        let mut net = PolicyNetwork::new(out.policy.clone()).unwrap();
+        let p = &out.policy;
+        let normalised = |x: &[f64; INPUTS], i: usize| (x[i] - p.input_mean[i]) / p.input_scale[i];
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in (0..data.len()).filter(|&i| data.validation[i]) {
+            let mut x = [0.0; INPUTS];
+            x.copy_from_slice(&data.x[i * INPUTS..(i + 1) * INPUTS]);
+            let u = net.unit_output(&x);
+            let w = 1.0 + kf * normalised(&x, 5).powi(2) + ks * normalised(&x, 4).powi(2);
+            num += w * ((u[0] - data.y[2 * i]).powi(2) + (u[1] - data.y[2 * i + 1]).powi(2));
+            den += 2.0 * w;
+        }
+        let want = p.provenance.validation_loss;
+        assert!(
+            (num / den - want).abs() <= 1e-9 * want,
+            "weights {kf}, {ks}: {} vs {want}",
+            num / den
+        );
     }
-    let want = out.policy.provenance.validation_loss;
-    assert!(
-        (num / den - want).abs() <= 1e-9 * want,
-        "{} vs {want}",
-        num / den
-    );
 }
 
 #[test]

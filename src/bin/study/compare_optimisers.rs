@@ -19,10 +19,12 @@ pub struct CompareArgs {
     /// Small budgets: a quick end-to-end check of the whole pipeline
     #[arg(long)]
     quick: bool,
-    /// Results folder (run files, tables.md, tables.csv, timings.csv, results.json) [default: results]
+    /// Results folder (run files, tables.md, tables.csv, timings.csv, results.json) [default:
+    /// results; results/quick with --quick]
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-    /// Folder for the SVG figures [default: figures with the default --out, else OUT/figures]
+    /// Folder for the SVG figures [default: figures for the default run (no --out, no
+    /// --quick), else OUT/figures]
     #[arg(long, value_name = "DIR")]
     figures: Option<PathBuf>,
     /// Run only the k-th of N slices of the runs (e.g. a job-array index); merge afterwards
@@ -43,7 +45,8 @@ pub struct CompareArgs {
 /// `study compare-optimisers`: runs (or resumes) the study and prints the summary.
 pub fn run(args: &CompareArgs) -> Result<()> {
     let interrupt = interrupt_flag("stopping the running optimisations (finished runs are kept)")?;
-    let (out, figures) = compare::figures_folder(args.out.as_deref(), args.figures.as_deref());
+    let (out, figures) =
+        compare::figures_folder(args.out.as_deref(), args.figures.as_deref(), args.quick);
     if args.resume {
         eprintln!("resuming: finished runs in {}/runs are kept", out.display());
     }

@@ -33,7 +33,8 @@ pub struct MergeArgs {
 
 /// `study merge`: merges the shards and prints the summary.
 pub fn run(args: &MergeArgs) -> Result<()> {
-    let (out, figures) = compare::figures_folder(args.out.as_deref(), args.figures.as_deref());
+    let (out, figures) =
+        compare::figures_folder(args.out.as_deref(), args.figures.as_deref(), false);
     let r = compare::merge(&MergeOptions {
         dirs: args.dirs.clone(),
         study: args.study.clone(),

@@ -38,6 +38,10 @@ pub struct TrainArgs {
     /// normalised floor acceleration); 0 unweighted
     #[arg(long, default_value_t = 0.0)]
     floor_weight: f64,
+    /// Weight k of the seat's peaks: an example's squared error counts a further k·ŝ² (ŝ
+    /// the normalised seat acceleration); 0 unweighted
+    #[arg(long, default_value_t = 0.0)]
+    seat_weight: f64,
     /// End-stop guard written into the policy file, ONSET_MM,STOP_MM (e.g. 65,75): moving
     /// towards a stop beyond ONSET_MM of travel, the damping rises to the largest at STOP_MM
     #[arg(long, value_delimiter = ',', value_name = "ONSET_MM,STOP_MM")]
@@ -54,6 +58,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         seed: args.seed,
         hidden: args.hidden.clone(),
         floor_weight: args.floor_weight,
+        seat_weight: args.seat_weight,
         ..defaults
     };
     let end_stop_guard = match args.end_stop_guard.as_deref() {

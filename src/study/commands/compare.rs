@@ -143,11 +143,24 @@ fn write_results_document(
     crate::study::io::write_text_atomic(doc, &text)
 }
 
-/// The folder the figures go to: `figures` when given, else `figures/` for the default
+/// The results and figures folders: `figures` when given, else `figures/` for the default
 /// results folder (the README's run, which refreshes the committed figures), else
-/// `OUT/figures` (so a run into another folder leaves the committed figures alone).
-pub fn figures_folder(out: Option<&Path>, figures: Option<&Path>) -> (PathBuf, PathBuf) {
-    let default_out = PathBuf::from(DEFAULT_RESULTS);
+/// `OUT/figures` (so a run into another folder leaves the committed figures alone). A
+/// `quick` run without `out` goes to `results/quick` (its figures under it), so that it
+/// neither overwrites the committed figures nor shares its runs with the full study's.
+pub fn figures_folder(
+    out: Option<&Path>,
+    figures: Option<&Path>,
+    quick: bool,
+) -> (PathBuf, PathBuf) {
+    let default_out = if quick {
+        PathBuf::from(DEFAULT_QUICK_RESULTS)
+    } else {
+        PathBuf::from(DEFAULT_RESULTS)
+    };
+    if quick && out.is_none() && figures.is_none() {
+        return (default_out.clone(), default_out.join("figures"));
+    }
     match (out, figures) {
         (out, Some(f)) => (out.map_or(default_out, Path::to_path_buf), f.to_path_buf()),
         (None, None) => (default_out, PathBuf::from(DEFAULT_FIGURES)),
@@ -157,6 +170,8 @@ pub fn figures_folder(out: Option<&Path>, figures: Option<&Path>) -> (PathBuf, P
 
 /// The default results folder.
 pub const DEFAULT_RESULTS: &str = "results";
+/// The default results folder of a `--quick` run.
+pub const DEFAULT_QUICK_RESULTS: &str = "results/quick";
 /// The committed figures folder, written by the default run.
 pub const DEFAULT_FIGURES: &str = "figures";
 
@@ -399,9 +414,23 @@ mod tests {
     #[test]
     fn figures_go_under_the_results_folder_unless_told_or_the_default_run() {
         let p = |s: &str| PathBuf::from(s);
-        let folders =
-            |o: Option<&str>, f: Option<&str>| figures_folder(o.map(Path::new), f.map(Path::new));
+        let folders = |o: Option<&str>, f: Option<&str>| {
+            figures_folder(o.map(Path::new), f.map(Path::new), false)
+        };
         assert_eq!(folders(None, None), (p("results"), p("figures")));
+        // A quick run never writes the committed figures unless told to.
+        let quick = |o: Option<&str>, f: Option<&str>| {
+            figures_folder(o.map(Path::new), f.map(Path::new), true)
+        };
+        assert_eq!(
+            quick(None, None),
+            (p("results/quick"), p("results/quick/figures"))
+        );
+        assert_eq!(
+            quick(Some("/tmp/r"), None),
+            (p("/tmp/r"), p("/tmp/r/figures"))
+        );
+        assert_eq!(quick(None, Some("f")), (p("results/quick"), p("f")));
         assert_eq!(
             folders(Some("/tmp/r"), None),
             (p("/tmp/r"), p("/tmp/r/figures"))

@@ -41,6 +41,10 @@ pub struct TrainSettings {
     /// normalised floor acceleration, so the periods where the floor moves weigh more than
     /// the flat road between bumps [0: unweighted].
     pub floor_weight: f64,
+    /// Weight of the seat's own peaks: each example's squared error counts a further
+    /// k·ŝ², ŝ the normalised seat acceleration, so the periods around the lobes that Ω1
+    /// sums weigh more [0: unweighted].
+    pub seat_weight: f64,
 }
 
 impl Default for TrainSettings {
@@ -52,6 +56,7 @@ impl Default for TrainSettings {
             learning_rate: 2e-3,
             seed: 1,
             floor_weight: 0.0,
+            seat_weight: 0.0,
         }
     }
 }
@@ -214,8 +219,9 @@ pub fn train(
         *s = if sd > 1e-12 { sd } else { 1.0 };
     }
     let dev = Device::Cpu;
-    // The floor acceleration's input (the weight of `floor_weight`).
-    let floor = 5;
+    // The floor and seat accelerations' inputs (the weights of `floor_weight`,
+    // `seat_weight`).
+    let (floor, seat) = (5, 4);
     let matrix = |rows: &[usize]| -> Result<(Tensor, Tensor, Tensor)> {
         let mut x = Vec::with_capacity(rows.len() * INPUTS);
         let mut y = Vec::with_capacity(rows.len() * 2);
@@ -226,7 +232,8 @@ pub fn train(
             }
             y.extend_from_slice(&data.y[2 * r..2 * r + 2]);
             let f = (data.x[r * INPUTS + floor] - mean[floor]) / scale[floor];
-            w.push(1.0 + settings.floor_weight * f * f);
+            let a = (data.x[r * INPUTS + seat] - mean[seat]) / scale[seat];
+            w.push(1.0 + settings.floor_weight * f * f + settings.seat_weight * a * a);
         }
         Ok((
             Tensor::from_vec(x, (rows.len(), INPUTS), &dev).map_err(candle_err)?,
@@ -269,7 +276,7 @@ pub fn train(
     let loss_of =
         |x: &Tensor, y: &Tensor, w: &Tensor, vars: &[(Var, Var)]| -> candle_core::Result<Tensor> {
             let e = (forward(x, vars)? - y)?.sqr()?;
-            if settings.floor_weight == 0.0 {
+            if settings.floor_weight == 0.0 && settings.seat_weight == 0.0 {
                 // As trained before the weight existed (bit for bit).
                 return e.mean_all();
             }
