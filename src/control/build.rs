@@ -41,9 +41,9 @@ pub struct ControlSettings {
     pub prediction_step: f64,
     /// MPC horizon, s [0.6] (0.5–1.5 s).
     pub horizon: f64,
-    /// MPC blocks of one step at the start of the horizon [4].
+    /// MPC blocks of one step at the start of the horizon \[4\].
     pub fine_blocks: usize,
-    /// MPC prediction steps per block after them [4].
+    /// MPC prediction steps per block after them \[4\].
     pub coarse_block_steps: usize,
     /// Margin kept inside the end stops' travel, m [0.005].
     pub travel_margin: f64,
@@ -51,17 +51,17 @@ pub struct ControlSettings {
     pub mean_square_weight: f64,
     /// Peak rows only where |ā_k| ≥ this fraction of its lobe's peak [0.5].
     pub peak_row_fraction: f64,
-    /// Peak variables of the MPC (lobes in the horizon; later ones share the last) [6].
+    /// Peak variables of the MPC (lobes in the horizon; later ones share the last) \[6\].
     pub lobes: usize,
     /// Acceleration floor ε of the weights, m/s² [0.3].
     pub weight_floor: f64,
-    /// Terminal weight on the travel and relative velocity at the horizon's end [0].
+    /// Terminal weight on the travel and relative velocity at the horizon's end \[0\].
     pub terminal_time: f64,
     /// Levenberg weight of the subproblem, relative to the Hessian's mean diagonal [1e-4].
     pub regularisation: f64,
     /// QP tolerance [1e-4].
     pub qp_tolerance: f64,
-    /// QP iteration cap [15].
+    /// QP iteration cap \[15\].
     pub qp_max_iterations: usize,
     /// MPC trust region per iteration, as a fraction of each control's range [0.3].
     pub trust_radius: f64,
@@ -79,7 +79,7 @@ pub struct ControlSettings {
     pub lqr_switched_stiffness: bool,
     /// Memory of the identified FIR beyond the wheelbase's delay, s [1.5].
     pub identification_settling: f64,
-    /// Simulated time of the identification run, s [40].
+    /// Simulated time of the identification run, s \[40\].
     pub identification_duration: f64,
     /// The identified FIR's input: the front tyre's wheel path over the road (true) or the
     /// road height under the axle (false) [true]

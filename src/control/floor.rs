@@ -409,7 +409,7 @@ impl FirForecast {
         self
     }
 
-    /// The forecast at chosen points only: `out[k]` = a_f(m.time + points[k]·Δ), m/s² (the
+    /// The forecast at chosen points only: `out[k]` = a_f(m.time + `points[k]`·Δ), m/s² (the
     /// same numbers as [`FloorForecast::forecast`]'s at those points, up to the rounding of
     /// the correction's weight, and of the past sample times where [`Self::reusing_past`];
     /// a point beyond the horizon the forecast was built for reads its last). For callers

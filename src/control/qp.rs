@@ -34,7 +34,7 @@ pub struct DenseQp {
     /// Row upper bounds ru (finite, > rl).
     pub ru: DVector<f64>,
     /// Where the interior point starts (moved inside the box by a margin of a tenth of each
-    /// variable's range, at most 0.1; a box narrower than 1e-6 starts at its centre) [0].
+    /// variable's range, at most 0.1; a box narrower than 1e-6 starts at its centre) \[0\].
     pub x_start: DVector<f64>,
     /// The solution (after `solve`).
     pub x: DVector<f64>,

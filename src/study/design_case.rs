@@ -61,7 +61,7 @@ pub fn scenario_model(
 }
 
 /// The design case's manoeuvre settings (the default integrator and step, 3 s, bump 1 m
-/// ahead); a scenario at another speed takes [`step_for_speed`]'s step.
+/// ahead); a scenario at another speed takes [`crate::simulation::manoeuvre::step_for_speed`]'s step.
 pub fn design_manoeuvre_settings() -> ManoeuvreSettings {
     ManoeuvreSettings {
         duration: DESIGN_DURATION,

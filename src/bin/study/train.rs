@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use seatopt::control::policy::EndStopGuard;
+use seatopt::control::policy::{EndStopFilter, EndStopGuard};
 use seatopt::study::policy::train::TrainSettings;
 use seatopt::study::policy::{run_train, TrainOptions};
 
@@ -46,6 +46,10 @@ pub struct TrainArgs {
     /// towards a stop beyond ONSET_MM of travel, the damping rises to the largest at STOP_MM
     #[arg(long, value_delimiter = ',', value_name = "ONSET_MM,STOP_MM")]
     end_stop_guard: Option<Vec<f64>>,
+    /// End-stop filter written into the policy file, LIMIT_MM,HORIZON_MS (e.g. 72,200): the
+    /// damping raised just enough to keep the seat predicted HORIZON_MS ahead within LIMIT_MM
+    #[arg(long, value_delimiter = ',', value_name = "LIMIT_MM,HORIZON_MS")]
+    end_stop_filter: Option<Vec<f64>>,
 }
 
 /// `study train`: trains and prints where the policy went.
@@ -71,11 +75,22 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             anyhow::bail!("--end-stop-guard: expected ONSET_MM,STOP_MM (two values), got {other:?}")
         }
     };
+    let end_stop_filter = match args.end_stop_filter.as_deref() {
+        None => None,
+        Some(&[limit, horizon]) => Some(EndStopFilter {
+            limit_m: limit * 1e-3,
+            horizon_s: horizon * 1e-3,
+        }),
+        Some(other) => anyhow::bail!(
+            "--end-stop-filter: expected LIMIT_MM,HORIZON_MS (two values), got {other:?}"
+        ),
+    };
     let r = run_train(&TrainOptions {
         data: args.data.clone(),
         out: args.out.clone(),
         settings,
         end_stop_guard,
+        end_stop_filter,
     })?;
     let p = &r.outcome.policy.provenance;
     println!(

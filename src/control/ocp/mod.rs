@@ -4,7 +4,7 @@
 //! - **Dynamics**: the seat-decoupled model (docs/design.md#12-multi-fidelity-optimisation),
 //!   the 1-DOF seat on a given cabin-floor motion, plus a zeroth-order correction of its
 //!   output; collocated by the model's own RK4 step on its time grid.
-//! - **Controls** ([`transcription::Controls`]): the node values of a d3 linear-spline
+//! - **Controls** ([`controls::Controls`]): the node values of a d3 linear-spline
 //!   schedule (any n_d), or commands held piecewise constant over a control period and
 //!   realised through a first-order actuator lag (the realised c, d are lag states: linear
 //!   equality rows).

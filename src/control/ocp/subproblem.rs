@@ -2,7 +2,7 @@
 //! variable layout and scales (node values, commands, states, outputs), the linearised step
 //! maps, outputs and actuator lag as equality rows, the box and trust region, the travel
 //! bound's penalty rows, and the criterion's exact convex form on the output variables
-//! ([`crate::optimise::conic_criteria`]).
+//! (`optimise::conic_criteria`).
 
 use std::ops::Range;
 

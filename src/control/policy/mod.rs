@@ -5,15 +5,17 @@
 //!
 //! The features are computed by one [`FeatureTracker`] both when a dataset is recorded under
 //! another controller ([`Recorder`]) and when the policy runs ([`PolicyController`]), so that
-//! training and deployment see the same numbers; the network and its file are [`network`].
+//! training and deployment see the same numbers; the network and its file are `network`'s.
 
 use super::floor::{FirForecast, FloorForecast};
 use super::mpc::{actuator_decay, next_lobe};
 use crate::objective::CriterionKind;
 use crate::simulation::controller::{Controller, Measurement, SeatCommand};
 
+mod end_stop;
 mod network;
 
+pub use end_stop::{EndStopFilter, SeatNow};
 pub use network::{
     sigmoid, unit_command, DenseLayer, EndStopGuard, PolicyFile, PolicyMember, PolicyNetwork,
     PolicyProvenance,
@@ -98,6 +100,8 @@ pub struct FeatureTracker {
     pub seat_mass: f64,
     /// exp(−T_c/τ): the actuator's response over one control period.
     decay: f64,
+    /// The actuator's time constant τ, s.
+    lag: f64,
     floor: [f64; FLOOR_LAGS],
     last: SeatCommand,
     realised: SeatCommand,
@@ -140,6 +144,7 @@ impl FeatureTracker {
             criterion,
             seat_mass,
             decay: actuator_decay(period, lag),
+            lag,
             floor: [0.0; FLOOR_LAGS],
             last: nominal,
             realised: nominal,
@@ -193,6 +198,18 @@ impl FeatureTracker {
         self.floor[0] = m.floor_acceleration;
     }
 
+    /// The seat now, as the end-stop filter predicts it from: the measured travel and
+    /// relative velocity, the realised (c, d), the suspended mass and the actuator lag.
+    pub fn seat_now(&self, m: &Measurement<'_>) -> SeatNow {
+        SeatNow {
+            travel: m.travel,
+            relative_velocity: m.relative_velocity,
+            realised: self.realised,
+            mass: self.seat_mass,
+            lag: self.lag,
+        }
+    }
+
     /// Records the command applied for the period (and the seat it realises by the next).
     pub fn commanded(&mut self, c: SeatCommand) {
         self.last = c;
@@ -238,6 +255,10 @@ impl Controller for PolicyController {
         let file = self.network.file();
         if let Some(guard) = &file.end_stop_guard {
             c = guard.apply(c, m.travel, m.relative_velocity, file.damping_bounds.1);
+        }
+        if let Some(filter) = &file.end_stop_filter {
+            let now = self.tracker.seat_now(m);
+            c = filter.apply(c, &now, &self.x, file.damping_bounds.1);
         }
         self.tracker.commanded(c);
         c

@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{input_names, ENSEMBLE_FORMAT, FORMAT, INPUTS};
+use super::{input_names, EndStopFilter, ENSEMBLE_FORMAT, FORMAT, INPUTS};
 use crate::error::SimulationError;
 use crate::simulation::controller::SeatCommand;
 
@@ -15,7 +15,7 @@ pub struct DenseLayer {
     pub inputs: usize,
     /// Outputs of the layer.
     pub outputs: usize,
-    /// Weights W[o][i] at `o · inputs + i`.
+    /// Weights `W[o][i]` at `o · inputs + i`.
     pub weights: Vec<f64>,
     /// Bias per output.
     pub bias: Vec<f64>,
@@ -71,6 +71,9 @@ pub struct PolicyFile {
     /// End-stop protection on top of the network's damping, if any (absent: none).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_stop_guard: Option<EndStopGuard>,
+    /// Predictive end-stop protection after the guard, if any (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_stop_filter: Option<EndStopFilter>,
     /// Where it came from (the first network's provenance).
     pub provenance: PolicyProvenance,
     /// Further networks averaged with the first (an ensemble; absent: none).
@@ -201,6 +204,9 @@ impl PolicyFile {
                 ));
             }
         }
+        if let Some(f) = self.end_stop_filter {
+            f.validate().map_err(|e| bad("end_stop_filter", e))?;
+        }
         Ok(())
     }
 
@@ -263,6 +269,10 @@ impl PolicyFile {
                 ),
                 ("damping_bounds", f.damping_bounds == first.damping_bounds),
                 ("end_stop_guard", f.end_stop_guard == first.end_stop_guard),
+                (
+                    "end_stop_filter",
+                    f.end_stop_filter == first.end_stop_filter,
+                ),
             ];
             if let Some((field, _)) = same.iter().find(|(_, same)| !same) {
                 return Err(differs(field));
@@ -445,6 +455,7 @@ mod tests {
             stiffness_bounds: (10_000.0, 200_000.0),
             damping_bounds: (100.0, 4_000.0),
             end_stop_guard: None,
+            end_stop_filter: None,
             provenance: PolicyProvenance::default(),
             members: Vec::new(),
         }
@@ -545,6 +556,27 @@ mod tests {
         f.end_stop_guard = Some(g);
         let back: PolicyFile = serde_json::from_str(&serde_json::to_string(&f).unwrap()).unwrap();
         assert_eq!(back.end_stop_guard, Some(g));
+        // The filter likewise: refused with its field named, absent when none, read back.
+        let filter = EndStopFilter {
+            limit_m: 0.072,
+            horizon_s: 0.2,
+        };
+        f.end_stop_filter = Some(EndStopFilter {
+            horizon_s: 3.0,
+            ..filter
+        });
+        let e = f.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("end_stop_filter") && e.contains("horizon_s"),
+            "{e}"
+        );
+        f.end_stop_filter = None;
+        assert!(!serde_json::to_string(&f)
+            .unwrap()
+            .contains("end_stop_filter"));
+        f.end_stop_filter = Some(filter);
+        let back: PolicyFile = serde_json::from_str(&serde_json::to_string(&f).unwrap()).unwrap();
+        assert_eq!(back.end_stop_filter, Some(filter));
     }
 
     #[test]

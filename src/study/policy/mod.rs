@@ -18,7 +18,7 @@ mod training {
     use std::path::PathBuf;
 
     use super::train::{read_examples, train, TrainOutcome, TrainSettings};
-    use crate::control::policy::{EndStopGuard, PolicyProvenance};
+    use crate::control::policy::{EndStopFilter, EndStopGuard, PolicyProvenance};
     use crate::figures::{write_svg, Figure, Series, SeriesStyle};
     use crate::simulation::controlled::ControlSettings;
     use crate::study::certify::commit;
@@ -37,6 +37,8 @@ mod training {
         pub settings: TrainSettings,
         /// The end-stop guard written into the policy file (not used in training).
         pub end_stop_guard: Option<EndStopGuard>,
+        /// The end-stop filter written into the policy file (not used in training).
+        pub end_stop_filter: Option<EndStopFilter>,
     }
 
     /// What `study train` wrote.
@@ -63,6 +65,7 @@ mod training {
         };
         let mut outcome = train(&data, &opts.settings, (c, d), provenance)?;
         outcome.policy.end_stop_guard = opts.end_stop_guard;
+        outcome.policy.end_stop_filter = opts.end_stop_filter;
         outcome.policy.validate()?;
         let policy = opts.out.join("policy.json");
         write_json_atomic(&policy, &outcome.policy)?;
@@ -135,6 +138,16 @@ mod training {
                  from {} mm to {} mm of travel towards a stop.",
                 g.onset_m * 1e3,
                 g.stop_m * 1e3
+            )
+            .expect("write to a String");
+        }
+        if let Some(f) = opts.end_stop_filter {
+            writeln!(
+                md,
+                "End-stop filter in the file (not trained): the seat predicted {} ms ahead \
+                 kept within {} mm of travel by the least damping that does.",
+                f.horizon_s * 1e3,
+                f.limit_m * 1e3
             )
             .expect("write to a String");
         }

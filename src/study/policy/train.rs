@@ -27,15 +27,15 @@ use crate::study::io::sha256_hex;
 /// Training settings (defaults in brackets).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainSettings {
-    /// Hidden layer widths [64, 64].
+    /// Hidden layer widths \[64, 64\].
     pub hidden: Vec<usize>,
-    /// Epochs [60].
+    /// Epochs \[60\].
     pub epochs: usize,
-    /// Mini-batch size [256].
+    /// Mini-batch size \[256\].
     pub batch: usize,
-    /// Adam's learning rate [2e-3], halved at 50 % and 75 % of the epochs.
+    /// Adam's learning rate \[2e-3\], halved at 50 % and 75 % of the epochs.
     pub learning_rate: f64,
-    /// Seed of the initialisation and the batches [1].
+    /// Seed of the initialisation and the batches \[1\].
     pub seed: u64,
     /// Weight of the bump passages: each example's squared error counts 1 + k·x̂², x̂ the
     /// normalised floor acceleration, so the periods where the floor moves weigh more than
@@ -352,6 +352,7 @@ pub fn train(
         stiffness_bounds: bounds.0,
         damping_bounds: bounds.1,
         end_stop_guard: None,
+        end_stop_filter: None,
         provenance,
         members: Vec::new(),
     };
