@@ -1,7 +1,8 @@
 //! Cost of one control period of the learned policy (docs/policy.md#real-time): features from
 //! the measurement and preview (the causal floor forecast at its 19 points among them, on the
 //! truck at 10 and at 5 km/h), the network (the committed `studies/policy.json`: with
-//! members, every network), the command. The target is 50 µs per period (`step_p99_us` in
+//! members, every network), its end-stop guard and filter, the command; and the filter alone
+//! in its worst case (bisecting), which those passes, near the middle, do not reach. The target is 50 µs per period (`step_p99_us` in
 //! `study control` reports the same call inside the closed loop).
 //!
 //! Before criterion's timing of each case, ten passes are timed call by call with the
@@ -13,7 +14,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::control::build::{causal_forecast, ControlSettings};
 use seatopt::control::policy::{
-    forecast_len, FeatureTracker, PolicyController, PolicyFile, PolicyNetwork,
+    forecast_len, FeatureTracker, PolicyController, PolicyFile, PolicyNetwork, SeatNow, INPUTS,
 };
 use seatopt::objective::CriterionKind;
 use seatopt::simulation::controlled::{timed_call, ComputeTimes};
@@ -33,6 +34,39 @@ fn bench(cr: &mut Criterion) {
     for speed_kmh in [10.0, 5.0] {
         step(cr, &file, speed_kmh);
     }
+    filter_worst_case(cr, &file);
+}
+
+/// The end-stop filter alone where it bisects (the network's damping would run the seat
+/// beyond the limit, the largest would not): eight predictions, its most per call. On the
+/// passes above it predicts once per call (the seat near the middle).
+fn filter_worst_case(cr: &mut Criterion, file: &PolicyFile) {
+    let Some(filter) = file.end_stop_filter else {
+        return;
+    };
+    let now = SeatNow {
+        travel: 0.05,
+        relative_velocity: 0.6,
+        realised: SeatCommand {
+            stiffness: 1e4,
+            damping: 500.0,
+        },
+        mass: 140.0,
+        lag: 0.01,
+    };
+    let x = [0.0; INPUTS];
+    let c = SeatCommand {
+        stiffness: 1e4,
+        damping: 100.0,
+    };
+    let out = filter.apply(c, &now, &x, file.damping_bounds.1);
+    assert!(
+        out.damping > c.damping && out.damping < file.damping_bounds.1,
+        "the case bisects: {out:?}"
+    );
+    cr.bench_function("end-stop filter, bisecting (its worst case)", |b| {
+        b.iter(|| black_box(filter.apply(black_box(c), &now, &x, file.damping_bounds.1)))
+    });
 }
 
 fn step(cr: &mut Criterion, file: &PolicyFile, speed_kmh: f64) {
