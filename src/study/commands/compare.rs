@@ -158,11 +158,9 @@ pub fn figures_folder(
     } else {
         PathBuf::from(DEFAULT_RESULTS)
     };
-    if quick && out.is_none() && figures.is_none() {
-        return (default_out.clone(), default_out.join("figures"));
-    }
     match (out, figures) {
         (out, Some(f)) => (out.map_or(default_out, Path::to_path_buf), f.to_path_buf()),
+        (None, None) if quick => (default_out.clone(), default_out.join("figures")),
         (None, None) => (default_out, PathBuf::from(DEFAULT_FIGURES)),
         (Some(o), None) => (o.to_path_buf(), o.join("figures")),
     }
