@@ -519,15 +519,18 @@ impl FirForecast {
                 break;
             }
         }
-        // This call's samples replace the older of the two kept.
-        let slot = &mut self.past[self.next_past];
-        std::mem::swap(&mut slot.x, &mut self.past_x);
-        for (j, r) in slot.r.iter_mut().enumerate() {
-            *r = self.samples[m_len - 2 - j];
+        // This call's samples replace the older of the two kept (only where they are
+        // reused: the MPC's forecast and the dataset's keep none).
+        if reuse_past {
+            let slot = &mut self.past[self.next_past];
+            std::mem::swap(&mut slot.x, &mut self.past_x);
+            for (j, r) in slot.r.iter_mut().enumerate() {
+                *r = self.samples[m_len - 2 - j];
+            }
+            slot.time = m.time;
+            slot.settled = self.road.settled();
+            self.next_past = 1 - self.next_past;
         }
-        slot.time = m.time;
-        slot.settled = self.road.settled();
-        self.next_past = 1 - self.next_past;
         // The largest |r| (max is exact in any order: eight running maxima, so that the
         // chain does not wait on itself).
         let used = &self.samples[..m_len + n - 1];
