@@ -78,7 +78,20 @@ impl SeatPredictor {
     /// acceleration going linearly from `af0` to `af1`. Without a lag (τ = 0) the realised
     /// (c, d) are set to `u` at the step's start.
     pub fn step(&self, x: &SeatState, u: &Vector2<f64>, af0: f64, af1: f64) -> SeatState {
-        self.step_with_tangent(x, u, af0, af1).0
+        // The state part of [`Self::step_with_tangent`], the same operations in the same
+        // order (the same numbers), without the Jacobians.
+        let h = self.step;
+        let mut x0 = *x;
+        if self.lag <= 0.0 {
+            x0[2] = u[0];
+            x0[3] = u[1];
+        }
+        let amid = 0.5 * (af0 + af1);
+        let k1 = self.rate(&x0, u, af0);
+        let k2 = self.rate(&(x0 + 0.5 * h * k1), u, amid);
+        let k3 = self.rate(&(x0 + 0.5 * h * k2), u, amid);
+        let k4 = self.rate(&(x0 + h * k3), u, af1);
+        x0 + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
     }
 
     /// [`Self::step`] and its Jacobians ∂x⁺/∂x (4 × 4) and ∂x⁺/∂u (4 × 2), by forward
@@ -153,7 +166,14 @@ mod tests {
         let p = model();
         let x = Vector4::new(0.02, -0.3, 5e4, 1500.0);
         let u = Vector2::new(2e4, 3000.0);
-        let (_, jx, ju) = p.step_with_tangent(&x, &u, 1.0, -2.0);
+        let (next, jx, ju) = p.step_with_tangent(&x, &u, 1.0, -2.0);
+        // The state-only step is the same numbers.
+        assert_eq!(p.step(&x, &u, 1.0, -2.0), next);
+        let instant = SeatPredictor { lag: 0.0, ..p };
+        assert_eq!(
+            instant.step(&x, &u, 1.0, -2.0),
+            instant.step_with_tangent(&x, &u, 1.0, -2.0).0
+        );
         for i in 0..4 {
             let e = [1e-6, 1e-5, 1.0, 1e-2][i];
             let mut xp = x;

@@ -5,7 +5,10 @@
 
 use serde::{Deserialize, Serialize};
 
+use nalgebra::Vector2;
+
 use super::{FORECAST_FEATURES, FORECAST_TIMES_S, INPUTS, STATE_FEATURES};
+use crate::control::seat_prediction::{SeatPredictor, SeatState};
 use crate::simulation::controller::SeatCommand;
 
 /// Prediction step of the filter, s (the forecast inputs' first spacing).
@@ -130,50 +133,26 @@ fn floor_on_grid(x: &[f64; INPUTS], steps: usize) -> [f64; MAX_STEPS + 1] {
     grid
 }
 
-/// The largest |z| of the seat from `now` over the grid's steps with `c` held (classical
-/// RK4 on (z, ż, c_r, d_r), the floor linear within each step).
+/// The largest |z| of the seat from `now` over the grid's steps with `c` held
+/// ([`SeatPredictor::step`]: classical RK4 on (z, ż, c_r, d_r), the floor linear within
+/// each step).
 fn predicted_peak(now: &SeatNow, c: SeatCommand, floor: &[f64]) -> f64 {
-    let m = now.mass;
-    let rate_of_lag = if now.lag > 0.0 { 1.0 / now.lag } else { 0.0 };
-    let mut s = [
+    let model = SeatPredictor {
+        mass: now.mass,
+        lag: now.lag,
+        step: STEP_S,
+    };
+    let u = Vector2::new(c.stiffness, c.damping);
+    let mut x = SeatState::new(
         now.travel,
         now.relative_velocity,
         now.realised.stiffness,
         now.realised.damping,
-    ];
-    if now.lag <= 0.0 {
-        s[2] = c.stiffness;
-        s[3] = c.damping;
-    }
-    let rate = |s: &[f64; 4], af: f64| {
-        [
-            s[1],
-            -(s[2] * s[0] + s[3] * s[1]) / m - af,
-            (c.stiffness - s[2]) * rate_of_lag,
-            (c.damping - s[3]) * rate_of_lag,
-        ]
-    };
-    let add = |s: &[f64; 4], k: &[f64; 4], h: f64| {
-        [
-            s[0] + h * k[0],
-            s[1] + h * k[1],
-            s[2] + h * k[2],
-            s[3] + h * k[3],
-        ]
-    };
-    let h = STEP_S;
-    let mut peak = s[0].abs();
+    );
+    let mut peak = x[0].abs();
     for w in floor.windows(2) {
-        let (a0, a1) = (w[0], w[1]);
-        let am = 0.5 * (a0 + a1);
-        let k1 = rate(&s, a0);
-        let k2 = rate(&add(&s, &k1, 0.5 * h), am);
-        let k3 = rate(&add(&s, &k2, 0.5 * h), am);
-        let k4 = rate(&add(&s, &k3, h), a1);
-        for i in 0..4 {
-            s[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        peak = peak.max(s[0].abs());
+        x = model.step(&x, &u, w[0], w[1]);
+        peak = peak.max(x[0].abs());
     }
     peak
 }
