@@ -7,35 +7,18 @@
 //!
 //! Run: `cargo bench --bench control`.
 
+mod common;
+
+use common::measurement;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::control::build::{
     build_controller, causal_forecast, ControlContext, ControlSettings, SeatDesign,
 };
 use seatopt::control::floor::FloorForecast;
 use seatopt::objective::CriterionKind;
-use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
+use seatopt::simulation::controller::{Controller, SeatCommand};
 use seatopt::simulation::decoupled_seat::Slider;
-use seatopt::simulation::road::BumpShape;
 use seatopt::study::robustness::scenario::scenario_model;
-
-/// The measurement at time `t` on the smooth bump 1 m ahead at t = 0, a seat 1 cm down.
-fn measurement<'a>(t: f64, speed: f64, preview: &'a mut Vec<f64>) -> Measurement<'a> {
-    let bump = BumpShape::smooth();
-    for (i, p) in preview.iter_mut().enumerate() {
-        *p = bump.height_at(speed * t + i as f64 * 0.05 - 1.0);
-    }
-    Measurement {
-        time: t,
-        speed,
-        travel: -0.01,
-        relative_velocity: 0.05,
-        seat_velocity: 0.02,
-        seat_acceleration: 0.5,
-        floor_acceleration: 1.0,
-        preview,
-        preview_spacing: 0.05,
-    }
-}
 
 fn primed(c: &mut dyn Controller, speed: f64) -> f64 {
     let mut preview = vec![0.0; 161];

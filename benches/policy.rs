@@ -11,6 +11,9 @@
 //!
 //! Run: `cargo bench --bench policy`.
 
+mod common;
+
+use common::measurement;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use seatopt::control::build::{causal_forecast, ControlSettings};
 use seatopt::control::policy::{
@@ -18,9 +21,8 @@ use seatopt::control::policy::{
 };
 use seatopt::objective::CriterionKind;
 use seatopt::simulation::controlled::{timed_call, ComputeTimes};
-use seatopt::simulation::controller::{Controller, Measurement, SeatCommand};
+use seatopt::simulation::controller::{Controller, SeatCommand};
 use seatopt::simulation::decoupled_seat::Slider;
-use seatopt::simulation::road::BumpShape;
 use seatopt::study::robustness::scenario::scenario_model;
 
 /// Control periods in one 6 s pass.
@@ -89,25 +91,15 @@ fn step(cr: &mut Criterion, file: &PolicyFile, speed_kmh: f64) {
     .reusing_past(); // as `study control` runs it
     let network = PolicyNetwork::new(file.clone()).expect("valid");
     let mut policy = PolicyController::new(network, tracker);
-    let bump = BumpShape::smooth();
     let mut preview = vec![0.0; 161];
-    // Period k of a 6 s pass over the bump (as a control study's scenario), its preview
-    // written into `preview`.
-    let measurement_at = |k: usize, preview: &mut Vec<f64>| {
-        let t = k as f64 * 0.005;
-        for (i, p) in preview.iter_mut().enumerate() {
-            *p = bump.height_at(speed * t + i as f64 * 0.05 - 1.0);
-        }
-        t
-    };
     // The distribution the study reports (`step_p99_us`): each call's thread CPU time
     // (`timed_call`, the study's clock) over ten passes.
     let (mut wall, mut cpu) = (Vec::with_capacity(PASS * 10), Vec::with_capacity(PASS * 10));
     for _ in 0..10 {
         policy.reset();
         for k in 0..PASS {
-            let t = measurement_at(k, &mut preview);
-            let m = measurement(t, speed, &preview);
+            // Period k of a 6 s pass over the bump, as a control study's scenario.
+            let m = measurement(k as f64 * 0.005, speed, &mut preview);
             black_box(timed_call(&mut wall, &mut cpu, || policy.command(&m)));
         }
     }
@@ -132,26 +124,11 @@ fn step(cr: &mut Criterion, file: &PolicyFile, speed_kmh: f64) {
             if k.is_multiple_of(PASS) {
                 policy.reset();
             }
-            let t = measurement_at(k % PASS, &mut preview);
+            let t = (k % PASS) as f64 * 0.005;
             k += 1;
-            black_box(policy.command(black_box(&measurement(t, speed, &preview))))
+            black_box(policy.command(black_box(&measurement(t, speed, &mut preview))))
         })
     });
-}
-
-/// The measurement at time `t` (s) at `speed` (m/s) with `preview`.
-fn measurement(t: f64, speed: f64, preview: &[f64]) -> Measurement<'_> {
-    Measurement {
-        time: t,
-        speed,
-        travel: -0.01,
-        relative_velocity: 0.05,
-        seat_velocity: 0.02,
-        seat_acceleration: 0.5,
-        floor_acceleration: 1.0,
-        preview,
-        preview_spacing: 0.05,
-    }
 }
 
 criterion_group!(benches, bench);
